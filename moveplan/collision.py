@@ -1,0 +1,381 @@
+"""Internal and external collisions of a manipulator's bodies, vectorized over configurations.
+
+Bodies are closed sets: touching counts as colliding. Two bodies that share a joint meet there by
+construction and are not checked against each other (DESIGN.md, zero-thickness rule); bodies in
+layers that do not overlap never meet. Every body is checked against every obstacle.
+
+The numpy backend (:class:`CollisionChecker`) handles planar bodies (segments/capsules,
+points/disks, convex polygons) and obstacles (circles, simple polygons) for (N, n) batches. The
+python-fcl backend (:class:`FCLCollisionChecker`) builds 3-D shapes and serves spatial robots and
+layered planar robots; it loops over configurations in Python, as fcl has no batch API.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+
+__all__ = [
+    "CollisionChecker",
+    "CollisionReport",
+    "FCLCollisionChecker",
+    "segment_distance",
+    "points_in_polygon",
+]
+
+
+# ------------------------------------------------------------------------------------ kernels
+def segment_distance(p1, q1, p2, q2) -> np.ndarray:
+    """Distance between segments [p1, q1] and [p2, q2]; arrays (..., d) broadcast together.
+
+    Degenerate segments (points) are allowed. For d = 2, segments that cross or touch get an
+    exact 0 from orientation tests, so a crossing is never mistaken for a near miss.
+    """
+    p1, q1, p2, q2 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (p1, q1, p2, q2)))
+    d1 = q1 - p1
+    d2 = q2 - p2
+    r = p1 - p2
+    a = np.einsum("...i,...i->...", d1, d1)
+    e = np.einsum("...i,...i->...", d2, d2)
+    f = np.einsum("...i,...i->...", d2, r)
+    c = np.einsum("...i,...i->...", d1, r)
+    b = np.einsum("...i,...i->...", d1, d2)
+    tiny = 1e-300
+    with np.errstate(divide="ignore", invalid="ignore"):
+        denom = a * e - b * b
+        s = np.where(denom > 1e-14 * np.maximum(a * e, tiny), np.clip((b * f - c * e) / denom,
+                                                                        0, 1), 0.0)
+        s = np.where(a <= tiny, 0.0, s)
+        t = np.where(e <= tiny, 0.0, (b * s + f) / np.where(e <= tiny, 1.0, e))
+        # Clamp t and recompute s where t left [0, 1].
+        s_low = np.where(a <= tiny, 0.0, np.clip(-c / np.where(a <= tiny, 1.0, a), 0, 1))
+        s_high = np.where(a <= tiny, 0.0, np.clip((b - c) / np.where(a <= tiny, 1.0, a), 0, 1))
+    s = np.where(t < 0, s_low, np.where(t > 1, s_high, s))
+    s = np.where(e <= tiny, s_low, s)
+    t = np.clip(t, 0, 1)
+    gap = (p1 + s[..., None] * d1) - (p2 + t[..., None] * d2)
+    distance = np.sqrt(np.einsum("...i,...i->...", gap, gap))
+    if p1.shape[-1] == 2:
+        distance = np.where(_segments_meet_2d(p1, q1, p2, q2), 0.0, distance)
+    return distance
+
+
+def _orient(a, b, c) -> np.ndarray:
+    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (
+        c[..., 0] - a[..., 0]
+    )
+
+
+def _segments_meet_2d(p1, q1, p2, q2) -> np.ndarray:
+    o1 = np.sign(_orient(p1, q1, p2))
+    o2 = np.sign(_orient(p1, q1, q2))
+    o3 = np.sign(_orient(p2, q2, p1))
+    o4 = np.sign(_orient(p2, q2, q1))
+    # Collinear touching is caught by the distance formula itself (it is exact there).
+    return (o1 * o2 < 0) & (o3 * o4 < 0)
+
+
+def points_in_polygon(points, polygon) -> np.ndarray:
+    """Even-odd test: points (..., 2) inside closed polygons (..., k, 2) (broadcast), (...,)."""
+    points = np.asarray(points, dtype=float)[..., None, :]
+    start = np.asarray(polygon, dtype=float)
+    end = np.roll(start, -1, axis=-2)
+    px, py = points[..., 0], points[..., 1]
+    x1, y1, x2, y2 = start[..., 0], start[..., 1], end[..., 0], end[..., 1]
+    straddles = (y1 > py) != (y2 > py)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x_cross = x1 + (py - y1) * (x2 - x1) / (y2 - y1)
+    crossings = straddles & (px < x_cross)
+    return np.count_nonzero(crossings, axis=-1) % 2 == 1
+
+
+# ------------------------------------------------------------------------------------- shapes
+@dataclass(frozen=True)
+class _Shape:
+    """A body or obstacle as edges (N or 1, k, 2, d), plus polygon vertices for containment."""
+
+    name: str
+    edges: np.ndarray
+    radius: float
+    polygon: np.ndarray | None
+    anchor: np.ndarray  # one point of the shape, (N or 1, d)
+    joints: frozenset[str]
+    layer: float | None
+    thickness: float
+
+
+def _body_shape(body: Body) -> _Shape:
+    v = np.asarray(body.vertices, dtype=float)
+    if body.kind == "point":
+        edges = np.stack([v, v], axis=2)
+        polygon = None
+    elif body.kind == "segment":
+        edges = np.stack([v[:, 0:1], v[:, 1:2]], axis=2)
+        polygon = None
+    elif body.kind == "polygon":
+        edges = np.stack([v, np.roll(v, -1, axis=1)], axis=2)
+        polygon = v
+    else:
+        raise ValueError(f"unknown body kind {body.kind!r}")
+    return _Shape(body.name, edges, float(body.radius), polygon, v[:, 0], body.joints,
+                  body.layer, body.thickness)
+
+
+def _obstacle_shape(obstacle: Obstacle, name: str) -> _Shape:
+    if obstacle.kind == "circle":
+        c = np.asarray(obstacle.center, dtype=float)[None, None]
+        return _Shape(name, np.stack([c, c], axis=2), float(obstacle.radius), None, c[:, 0],
+                      frozenset(), None, 0.0)
+    v = np.asarray(obstacle.points, dtype=float)[None]
+    return _Shape(name, np.stack([v, np.roll(v, -1, axis=1)], axis=2), 0.0, v, v[:, 0],
+                  frozenset(), None, 0.0)
+
+
+def _shape_clearance(a: _Shape, b: _Shape) -> np.ndarray:
+    """Distance between the two shapes minus their radii, (N,); <= 0 means they meet."""
+    ea = a.edges[:, :, None]  # (N, ka, 1, 2, d)
+    eb = b.edges[:, None, :]  # (N, 1, kb, 2, d)
+    dist = segment_distance(ea[..., 0, :], ea[..., 1, :], eb[..., 0, :], eb[..., 1, :])
+    dist = dist.reshape(dist.shape[0], -1).min(axis=1)
+    if a.polygon is not None:
+        dist = np.where(points_in_polygon(b.anchor, a.polygon), 0.0, dist)
+    if b.polygon is not None:
+        dist = np.where(points_in_polygon(a.anchor, b.polygon), 0.0, dist)
+    return dist - a.radius - b.radius
+
+
+def _layers_meet(a, b) -> bool:
+    if a.layer is None or b.layer is None:
+        return True
+    return abs(a.layer - b.layer) < 0.5 * (a.thickness + b.thickness)
+
+
+def obstacle_names(robot: ParallelManipulator) -> list[str]:
+    """Names of the robot's obstacles: their own when unique, else obstacle1, obstacle2, ..."""
+    names = [o.name for o in robot.obstacles]
+    if len(set(names)) != len(names) or any(n == "obstacle" for n in names):
+        names = [f"obstacle{i + 1}" for i in range(len(robot.obstacles))]
+    return names
+
+
+# ------------------------------------------------------------------------------------ reports
+@dataclass(frozen=True)
+class CollisionReport:
+    """Collision verdicts for N configurations.
+
+    Attributes
+    ----------
+    pairs:
+        The P checked pairs of names (body-body, then body-obstacle).
+    clearance:
+        (N, P) distance between the two minus their radii; <= ``tolerance`` means they meet.
+        NaN for invalid configurations (which count as colliding).
+    tolerance:
+        Contact tolerance, in the robot's length unit.
+    """
+
+    pairs: tuple[tuple[str, str], ...]
+    clearance: np.ndarray
+    tolerance: float
+    valid: np.ndarray
+
+    @property
+    def colliding(self) -> np.ndarray:
+        """(N, P) bool: the pair meets (or the configuration is invalid)."""
+        return ~(self.clearance > self.tolerance)
+
+    @property
+    def collision_free(self) -> np.ndarray:
+        """(N,) bool: a valid configuration in which no pair meets."""
+        return self.valid & ~self.colliding.any(axis=1)
+
+    @property
+    def min_clearance(self) -> np.ndarray:
+        """(N,) smallest clearance over all pairs (inf when there is no pair)."""
+        if not self.pairs:
+            return np.where(self.valid, np.inf, np.nan)
+        return self.clearance.min(axis=1)
+
+    def colliding_pairs(self, i: int) -> list[tuple[str, str]]:
+        """The pairs that meet in configuration i."""
+        return [pair for pair, hit in zip(self.pairs, self.colliding[i]) if hit]
+
+
+class CollisionChecker:
+    """Vectorized planar collision checking for one robot and its obstacles.
+
+    Parameters
+    ----------
+    robot:
+        The manipulator; its ``bodies`` must be planar (d = 2).
+    tolerance:
+        Contact tolerance (default 1e-12 x the robot's length scale).
+    """
+
+    def __init__(self, robot: ParallelManipulator, tolerance: float | None = None) -> None:
+        self.robot = robot
+        self.tolerance = 1e-12 * robot.length_scale if tolerance is None else float(tolerance)
+        self._obstacles = [
+            _obstacle_shape(o, name) for o, name in zip(robot.obstacles, obstacle_names(robot))
+        ]
+        self._pairs: list[tuple[int, int]] | None = None
+        self._names: tuple[tuple[str, str], ...] = ()
+        self._obstacle_pairs: list[tuple[int, int]] = []
+
+    def _plan_pairs(self, shapes: list[_Shape]) -> None:
+        pairs = [
+            (i, j)
+            for i, j in combinations(range(len(shapes)), 2)
+            if not (shapes[i].joints & shapes[j].joints) and _layers_meet(shapes[i], shapes[j])
+        ]
+        obstacle_pairs = [(i, k) for i in range(len(shapes)) for k in range(len(self._obstacles))]
+        self._pairs, self._obstacle_pairs = pairs, obstacle_pairs
+        self._names = tuple((shapes[i].name, shapes[j].name) for i, j in pairs) + tuple(
+            (shapes[i].name, self._obstacles[k].name) for i, k in obstacle_pairs
+        )
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        """The checked pairs of names."""
+        if self._pairs is None:
+            X = self.robot.workspace_bounds.mean(axis=1)[None]
+            q = self.robot.joint_bounds.mean(axis=1)[None]
+            self._plan_pairs([_body_shape(b) for b in self.robot.bodies(X, q)])
+        return self._names
+
+    def check(self, X: np.ndarray, q: np.ndarray) -> CollisionReport:
+        """Check (N, n) poses X with joints q; returns the per-pair clearances."""
+        X = np.asarray(X, dtype=float)
+        q = np.asarray(q, dtype=float)
+        shapes = [_body_shape(b) for b in self.robot.bodies(X, q)]
+        if self._pairs is None:
+            self._plan_pairs(shapes)
+        columns = [_shape_clearance(shapes[i], shapes[j]) for i, j in self._pairs]
+        columns += [_shape_clearance(shapes[i], self._obstacles[k])
+                    for i, k in self._obstacle_pairs]
+        clearance = np.stack(columns, axis=1) if columns else np.zeros((len(X), 0))
+        valid = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
+        clearance[~valid] = np.nan
+        return CollisionReport(self._names, clearance, self.tolerance, valid)
+
+    def collision_free(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(N,) True where configuration (X, q) is valid and free of any collision."""
+        return self.check(X, q).collision_free
+
+
+# --------------------------------------------------------------------------------- fcl backend
+def _rotation_z_to(direction: np.ndarray) -> np.ndarray:
+    """Rotation matrix taking +z onto the unit vector ``direction``."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, direction)
+    sine, cosine = np.linalg.norm(axis), float(direction @ z)
+    if sine < 1e-12:
+        return np.eye(3) if cosine > 0 else np.diag([1.0, -1.0, -1.0])
+    k = axis / sine
+    skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + sine * skew + (1 - cosine) * skew @ skew
+
+
+def _prism(fcl, polygon: np.ndarray, z_low: float, z_high: float):
+    """A convex prism over a convex planar polygon (k, 2), as an fcl Convex."""
+    k = len(polygon)
+    vertices = np.vstack([np.column_stack([polygon, np.full(k, z_low)]),
+                          np.column_stack([polygon, np.full(k, z_high)])])
+    faces = [k, *range(k - 1, -1, -1), k, *range(k, 2 * k)]
+    for i in range(k):
+        j = (i + 1) % k
+        faces += [4, i, j, k + j, k + i]
+    return fcl.Convex(vertices, 2 + k, np.array(faces, dtype=np.int64))
+
+
+class FCLCollisionChecker:
+    """The same verdicts as :class:`CollisionChecker`, computed by python-fcl on 3-D shapes.
+
+    Planar bodies become 3-D: a segment of radius r a capsule, a point a sphere, a polygon a
+    prism of the body's thickness (``slab`` when it has none); a body's layer is its height.
+    Circle obstacles are tall cylinders, polygon obstacles tall prisms over their triangles.
+    Within one layer the verdicts equal the planar ones for capsules and disks (a plane through
+    the axes cuts each capsule in its planar capsule); polygons with a radius are approximated
+    by their prism. Configurations are checked one at a time (fcl has no batch interface).
+    """
+
+    def __init__(self, robot: ParallelManipulator, slab: float | None = None) -> None:
+        import fcl
+
+        self._fcl = fcl
+        self.robot = robot
+        self.slab = 1e-3 * robot.length_scale if slab is None else float(slab)
+        self._planar = CollisionChecker(robot)
+        height = 10.0 * robot.length_scale
+        self._obstacles = []
+        for obstacle, name in zip(robot.obstacles, obstacle_names(robot)):
+            if obstacle.kind == "circle":
+                geometry = [(fcl.Cylinder(obstacle.radius, height),
+                             np.array([*obstacle.center, 0.0]))]
+            else:
+                geometry = [(_prism(fcl, tri, -height / 2, height / 2), np.zeros(3))
+                            for tri in _triangles(np.asarray(obstacle.points))]
+            objects = [fcl.CollisionObject(g, fcl.Transform(offset)) for g, offset in geometry]
+            self._obstacles.append((name, objects))
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        return self._planar.pairs
+
+    def _objects(self, body: Body, i: int) -> list:
+        fcl = self._fcl
+        v = np.asarray(body.vertices[i], dtype=float)
+        z = 0.0 if body.layer is None else body.layer
+        if v.shape[1] == 2:
+            v = np.column_stack([v, np.full(len(v), z)])
+        if body.kind == "point":
+            return [fcl.CollisionObject(fcl.Sphere(max(body.radius, 1e-12)), fcl.Transform(v[0]))]
+        if body.kind == "segment":
+            axis = v[1] - v[0]
+            length = float(np.linalg.norm(axis))
+            rotation = _rotation_z_to(axis / length) if length > 0 else np.eye(3)
+            shape = fcl.Capsule(max(body.radius, 1e-12), length)
+            return [fcl.CollisionObject(shape, fcl.Transform(rotation, (v[0] + v[1]) / 2))]
+        half = 0.5 * (body.thickness or self.slab)
+        return [fcl.CollisionObject(_prism(self._fcl, v[:, :2], z - half, z + half),
+                                    fcl.Transform())]
+
+    def check(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(N, P) bool: pair p meets in configuration i (the pairs of :attr:`pairs`)."""
+        fcl = self._fcl
+        X = np.asarray(X, dtype=float)
+        q = np.asarray(q, dtype=float)
+        names = self.pairs
+        bodies = self.robot.bodies(X, q)
+        by_name = {b.name: b for b in bodies}
+        obstacles = dict(self._obstacles)
+        hits = np.zeros((len(X), len(names)), dtype=bool)
+        request = fcl.CollisionRequest()
+        for i in range(len(X)):  # fcl checks one configuration at a time
+            objects = {b.name: self._objects(b, i) for b in by_name.values()}
+            for p, (a, b) in enumerate(names):
+                others = objects[b] if b in objects else obstacles[b]
+                hits[i, p] = any(
+                    fcl.collide(oa, ob, request, fcl.CollisionResult()) > 0
+                    for oa in objects[a] for ob in others
+                )
+        return hits
+
+
+def _triangles(polygon: np.ndarray) -> list[np.ndarray]:
+    """Triangles covering a simple polygon (k, 2), counter-clockwise."""
+    import shapely
+
+    shape = shapely.Polygon(polygon)
+    triangles = shapely.constrained_delaunay_triangles(shape)
+    out = []
+    for triangle in shapely.get_parts(triangles):
+        corners = np.asarray(triangle.exterior.coords)[:3]
+        if _orient(corners[0], corners[1], corners[2]) < 0:
+            corners = corners[::-1]
+        out.append(corners)
+    return out

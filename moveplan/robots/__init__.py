@@ -1,0 +1,152 @@
+"""Robot models, presets and robot files.
+
+A robot is named by a preset (``"fivebar"``, ``"rpr3"``) or by the path of a JSON robot file::
+
+    {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+     "obstacles": [{"type": "circle", "center": [4.5, 0.0], "radius": 1.0}]}
+
+Unknown keys, unknown types, malformed numbers and obstacles are errors
+(:class:`moveplan.errors.RobotDefinitionError`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from typing import Any
+
+from moveplan.errors import RobotDefinitionError
+from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.fivebar import FiveBar
+
+__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "load_robot", "robot_from_dict",
+           "PRESETS", "ROBOT_TYPES"]
+
+
+def _robot_types() -> dict[str, type[ParallelManipulator]]:
+    types: dict[str, type[ParallelManipulator]] = {"fivebar": FiveBar}
+    try:
+        from moveplan.robots.rpr3 import RPR3
+    except ImportError:  # pragma: no cover - rpr3 ships with the package
+        pass
+    else:
+        types["rpr3"] = RPR3
+    return types
+
+
+ROBOT_TYPES = _robot_types()
+PRESETS = tuple(ROBOT_TYPES)
+
+
+def _number(value: Any, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RobotDefinitionError(f"{what} must be a finite number; got {value!r}")
+    return float(value)
+
+
+def _point(value: Any, what: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {value!r}")
+    return (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
+
+
+def parse_obstacle(data: Any, index: int) -> Obstacle:
+    """One obstacle from its JSON form: a circle {center, radius} or a polygon {points}."""
+    where = f"obstacles[{index}]"
+    if not isinstance(data, dict):
+        raise RobotDefinitionError(f"{where} must be an object with a 'type'; got {data!r}")
+    kind = data.get("type")
+    name = data.get("name", f"obstacle{index + 1}")
+    if not isinstance(name, str) or not name:
+        raise RobotDefinitionError(f"{where}.name must be a non-empty string; got {name!r}")
+    if kind == "circle":
+        _only(data, {"type", "center", "radius", "name"}, where)
+        if "center" not in data or "radius" not in data:
+            raise RobotDefinitionError(f"{where}: a circle needs 'center' and 'radius'")
+        radius = _number(data["radius"], f"{where}.radius")
+        if radius <= 0:
+            raise RobotDefinitionError(f"{where}.radius must be > 0; got {radius!r}")
+        return Obstacle("circle", center=_point(data["center"], f"{where}.center"),
+                        radius=radius, name=name)
+    if kind == "polygon":
+        _only(data, {"type", "points", "name"}, where)
+        points = data.get("points")
+        if not isinstance(points, (list, tuple)) or len(points) < 3:
+            raise RobotDefinitionError(f"{where}: a polygon needs 'points', at least 3 [x, y]")
+        vertices = tuple(_point(p, f"{where}.points[{k}]") for k, p in enumerate(points))
+        from shapely.geometry import Polygon
+
+        shape = Polygon(vertices)
+        if not shape.is_valid or shape.area <= 0:
+            raise RobotDefinitionError(
+                f"{where}: the polygon must be simple (no self-intersection) with positive area"
+            )
+        return Obstacle("polygon", points=vertices, name=name)
+    raise RobotDefinitionError(
+        f"{where}.type must be 'circle' or 'polygon'; got {kind!r}"
+    )
+
+
+def _only(data: dict, allowed: set[str], where: str) -> None:
+    unknown = sorted(set(data) - allowed)
+    if unknown:
+        raise RobotDefinitionError(
+            f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; allowed: "
+            f"{', '.join(sorted(allowed))}"
+        )
+
+
+def robot_from_dict(data: Any) -> ParallelManipulator:
+    """Build and validate a robot from the contents of a robot file."""
+    if not isinstance(data, dict):
+        raise RobotDefinitionError("a robot file must hold a JSON object with a 'type' key")
+    kind = data.get("type")
+    if kind not in ROBOT_TYPES:
+        raise RobotDefinitionError(
+            f"unknown robot type {kind!r}; allowed: {', '.join(ROBOT_TYPES)}"
+        )
+    cls = ROBOT_TYPES[kind]
+    _only(data, set(cls.PARAMETERS) | {"type"}, "robot file")
+    params = {k: v for k, v in data.items() if k != "type"}
+    obstacles = params.pop("obstacles", [])
+    if not isinstance(obstacles, list):
+        raise RobotDefinitionError(f"obstacles must be a list; got {obstacles!r}")
+    params["obstacles"] = tuple(parse_obstacle(o, i) for i, o in enumerate(obstacles))
+    for key, value in params.items():
+        if isinstance(value, bool) or (isinstance(value, (int, float)) and not math.isfinite(
+                value)):
+            raise RobotDefinitionError(f"{key} must be a finite number; got {value!r}")
+    try:
+        return cls(**params)
+    except TypeError as error:  # a parameter of the wrong kind
+        raise RobotDefinitionError(f"invalid {kind} parameters: {error}") from None
+
+
+def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> ParallelManipulator:
+    """A robot from a preset name, a robot-file path, a parsed dict, or a robot (returned as is).
+
+    Raises
+    ------
+    RobotDefinitionError
+        Unknown preset, unreadable or malformed file, invalid parameters.
+    """
+    if isinstance(spec, ParallelManipulator):
+        return spec
+    if isinstance(spec, dict):
+        return robot_from_dict(spec)
+    text = os.fspath(spec)
+    if text in ROBOT_TYPES:
+        return ROBOT_TYPES[text].preset()
+    if not os.path.exists(text):
+        raise RobotDefinitionError(
+            f"no robot {text!r}: give a preset ({', '.join(PRESETS)}) or a robot file path"
+        )
+    try:
+        with open(text, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except (OSError, UnicodeDecodeError) as error:
+        raise RobotDefinitionError(f"cannot read robot file {text!r}: {error}") from None
+    except json.JSONDecodeError as error:
+        raise RobotDefinitionError(f"robot file {text!r} is not valid JSON: {error}") from None
+    return robot_from_dict(data)

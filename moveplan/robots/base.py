@@ -1,0 +1,241 @@
+"""The abstract fully-parallel manipulator.
+
+A fully-parallel manipulator of n degrees of freedom has n legs with one actuated joint each.
+Its loop closure is F(X, q) = 0 with F_i depending on X and q_i only, so B = dF/dq is diagonal.
+
+Every method is batch-first: poses ``X`` are (N, n) arrays, joint vectors ``q`` are (N, n)
+arrays, and results carry a leading N axis. Scalars in radians, lengths in the robot's unit.
+"""
+
+from __future__ import annotations
+
+import itertools
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from moveplan.errors import InputError
+
+__all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch"]
+
+
+@dataclass(frozen=True)
+class Body:
+    """One named rigid body of the manipulator, for a batch of N configurations.
+
+    Attributes
+    ----------
+    name:
+        Unique name, e.g. ``"leg1.proximal"``, ``"base"``, ``"platform"``.
+    kind:
+        ``"segment"`` (vertices (N, 2, d)), ``"point"`` (vertices (N, 1, d)) or ``"polygon"``
+        (vertices (N, k, d), a convex polygon in order).
+    vertices:
+        Vertex coordinates, (N, k, d) with d = 2 (planar) or 3 (spatial).
+    radius:
+        Inflation radius: a segment with radius r > 0 is a capsule, a point a disk/sphere.
+    joints:
+        Names of the joints the body carries; two bodies that share a joint are adjacent and are
+        not checked against each other (they meet at that joint by construction).
+    layer:
+        Height of the body's mid-plane for planar robots whose links are stacked in layers
+        (None: the common plane). Bodies whose layers do not overlap never meet.
+    thickness:
+        Extent of the body across its layer (used with ``layer`` and by the 3-D backend).
+    """
+
+    name: str
+    kind: str
+    vertices: np.ndarray
+    radius: float = 0.0
+    joints: frozenset[str] = field(default_factory=frozenset)
+    layer: float | None = None
+    thickness: float = 0.0
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A fixed obstacle: ``"circle"`` (center, radius) or ``"polygon"`` (points, (k, 2))."""
+
+    kind: str
+    center: tuple[float, ...] = ()
+    radius: float = 0.0
+    points: tuple[tuple[float, ...], ...] = ()
+    name: str = "obstacle"
+
+    def to_json(self) -> dict:
+        if self.kind == "circle":
+            return {"type": "circle", "center": list(self.center), "radius": self.radius}
+        return {"type": "polygon", "points": [list(p) for p in self.points]}
+
+
+def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
+    """Return ``values`` as a finite float64 (N, width) array and whether it was a single row.
+
+    Raises
+    ------
+    InputError
+        When the shape is not (width,) or (N, width), or a value is NaN or infinite.
+    """
+    array = np.asarray(values, dtype=float)
+    single = array.ndim == 1
+    if single:
+        array = array[None, :]
+    if array.ndim != 2 or array.shape[1] != width:
+        raise InputError(
+            f"{what} must have shape ({width},) or (N, {width}); got shape {np.shape(values)}"
+        )
+    if not np.all(np.isfinite(array)):
+        raise InputError(f"{what} must be finite numbers; got NaN or infinity")
+    return array, single
+
+
+class ParallelManipulator(ABC):
+    """A fully-parallel manipulator: the model, nothing about the algorithms that use it.
+
+    Subclasses set the class attributes and implement the abstract methods. Every method takes
+    (N, n) arrays and returns arrays with a leading N axis.
+    """
+
+    #: preset or type name, e.g. ``"fivebar"``
+    type_name: str = ""
+    #: names of the pose coordinates X and of the actuated joints q
+    pose_names: tuple[str, ...] = ()
+    joint_names: tuple[str, ...] = ()
+    #: which pose coordinates / joints are angles (periodic with period 2 pi)
+    pose_periodic: tuple[bool, ...] = ()
+    joint_periodic: tuple[bool, ...] = ()
+    #: largest number of assembly modes (direct kinematic solutions) for one q
+    max_assembly_modes: int = 1
+
+    def __init__(self, obstacles: tuple[Obstacle, ...] = ()) -> None:
+        self.obstacles = tuple(obstacles)
+
+    # ----------------------------------------------------------------------------------- sizes
+    @property
+    def dof(self) -> int:
+        """n, the number of degrees of freedom (= legs = actuated joints)."""
+        return len(self.pose_names)
+
+    @property
+    @abstractmethod
+    def workspace_bounds(self) -> np.ndarray:
+        """(n, 2) box [lower, upper] that contains every reachable pose X."""
+
+    @property
+    @abstractmethod
+    def joint_bounds(self) -> np.ndarray:
+        """(n, 2) box of the joint space Q (joint limits, or one period for free angles)."""
+
+    @property
+    def length_scale(self) -> float:
+        """A characteristic length, used to scale geometric tolerances."""
+        bounds = self.workspace_bounds
+        return float(np.max(bounds[:, 1] - bounds[:, 0]))
+
+    # ------------------------------------------------------------------------------ kinematics
+    @abstractmethod
+    def constraint(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """Loop-closure residual F(X, q), (N, n)."""
+
+    @abstractmethod
+    def jacobians(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A = dF/dX, (N, n, n), and the diagonal of B = dF/dq, (N, n)."""
+
+    def working_modes(self) -> np.ndarray:
+        """The working modes as sign vectors of diag(B), (M, n) array of +1/-1."""
+        return np.array(list(itertools.product((1, -1), repeat=self.dof)), dtype=int)
+
+    @abstractmethod
+    def inverse(self, X: np.ndarray, working_mode) -> tuple[np.ndarray, np.ndarray]:
+        """Inverse kinematics in one working mode: q (N, n) and a validity mask (N,).
+
+        Invalid rows (pose unreachable in that working mode, or outside the joint limits) hold
+        NaN. Valid rows satisfy F(X, q) = 0 and sign(diag B) = working_mode.
+        """
+
+    @abstractmethod
+    def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:
+        """Signed reachability margin per leg, (N, n): > 0 where leg i reaches X in that working
+        mode (within its joint limits), < 0 where it does not, 0 on the boundary. Continuous in X;
+        used to locate where a path leaves the workspace."""
+
+    @abstractmethod
+    def direct(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Direct kinematics: every assembly mode X, (N, K, n), and a validity mask (N, K) with
+        K = ``max_assembly_modes``. Invalid entries hold NaN."""
+
+    @abstractmethod
+    def bodies(self, X: np.ndarray, q: np.ndarray) -> list[Body]:
+        """The named bodies (base, links, platform) in configurations (X, q)."""
+
+    # ------------------------------------------------------------------------- derived helpers
+    def det_A(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """det A, (N,)."""
+        A, _ = self.jacobians(X, q)
+        return np.linalg.det(A)
+
+    def working_mode_of(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """sign(diag B), (N, n) of -1/0/+1."""
+        _, B = self.jacobians(X, q)
+        return np.sign(B).astype(int)
+
+    def within_joint_limits(self, q: np.ndarray) -> np.ndarray:
+        """(N,) True where every joint is inside ``joint_bounds`` (periodic joints: always)."""
+        bounds = self.joint_bounds
+        ok = np.ones(len(q), dtype=bool)
+        for j, periodic in enumerate(self.joint_periodic):
+            if not periodic:
+                ok &= (q[:, j] >= bounds[j, 0]) & (q[:, j] <= bounds[j, 1])
+        return ok
+
+    def wrap_joints(self, q: np.ndarray) -> np.ndarray:
+        """Map periodic joints into their ``joint_bounds`` period."""
+        q = np.array(q, dtype=float, copy=True)
+        bounds = self.joint_bounds
+        for j, periodic in enumerate(self.joint_periodic):
+            if periodic:
+                low = bounds[j, 0]
+                q[..., j] = low + np.mod(q[..., j] - low, 2 * np.pi)
+        return q
+
+    def wrap_poses(self, X: np.ndarray) -> np.ndarray:
+        """Map periodic pose coordinates into their ``workspace_bounds`` period."""
+        X = np.array(X, dtype=float, copy=True)
+        bounds = self.workspace_bounds
+        for j, periodic in enumerate(self.pose_periodic):
+            if periodic:
+                low = bounds[j, 0]
+                X[..., j] = low + np.mod(X[..., j] - low, 2 * np.pi)
+        return X
+
+    def check_poses(self, X, what: str = "X") -> tuple[np.ndarray, bool]:
+        """Validate poses: finite, shape (n,) or (N, n). Returns the (N, n) array and a flag."""
+        return as_batch(X, self.dof, what)
+
+    def check_joints(self, q, what: str = "q") -> tuple[np.ndarray, bool]:
+        """Validate joint vectors: finite, shape (n,) or (N, n)."""
+        return as_batch(q, self.dof, what)
+
+    def check_working_mode(self, working_mode) -> np.ndarray:
+        """Validate a working mode given as a sign vector; returns it as an int array (n,)."""
+        mode = np.asarray(working_mode)
+        modes = self.working_modes()
+        if mode.shape != (self.dof,) or not np.any(np.all(modes == mode, axis=1)):
+            allowed = ", ".join(format_mode(m) for m in modes)
+            raise InputError(f"unknown working mode {working_mode!r}; allowed: {allowed}")
+        return mode.astype(int)
+
+    def to_json(self) -> dict:
+        """The robot file that describes this robot."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """A one-line human description."""
+        return f"{self.type_name} robot ({self.dof} DOF)"
+
+
+def format_mode(mode) -> str:
+    """A working mode as text: ``(+,-)``."""
+    return "(" + ",".join("+" if m > 0 else "-" for m in mode) + ")"
