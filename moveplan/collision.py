@@ -39,26 +39,27 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
     d1 = q1 - p1
     d2 = q2 - p2
     r = p1 - p2
-    a = np.einsum("...i,...i->...", d1, d1)
-    e = np.einsum("...i,...i->...", d2, d2)
-    f = np.einsum("...i,...i->...", d2, r)
-    c = np.einsum("...i,...i->...", d1, r)
-    b = np.einsum("...i,...i->...", d1, d2)
+    a = (d1 * d1).sum(axis=-1)
+    e = (d2 * d2).sum(axis=-1)
+    f = (d2 * r).sum(axis=-1)
+    c = (d1 * r).sum(axis=-1)
+    b = (d1 * d2).sum(axis=-1)
     tiny = 1e-300
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denom = a * e - b * b
-        s = np.where(denom > 1e-14 * np.maximum(a * e, tiny), np.clip((b * f - c * e) / denom,
-                                                                        0, 1), 0.0)
-        s = np.where(a <= tiny, 0.0, s)
-        t = np.where(e <= tiny, 0.0, (b * s + f) / np.where(e <= tiny, 1.0, e))
-        # Clamp t and recompute s where t left [0, 1].
-        s_low = np.where(a <= tiny, 0.0, np.clip(-c / np.where(a <= tiny, 1.0, a), 0, 1))
-        s_high = np.where(a <= tiny, 0.0, np.clip((b - c) / np.where(a <= tiny, 1.0, a), 0, 1))
+    a_zero, e_zero = a <= tiny, e <= tiny
+    a_safe = np.where(a_zero, 1.0, a)
+    e_safe = np.where(e_zero, 1.0, e)
+    denom = a * e - b * b
+    general = denom > 1e-14 * np.maximum(a * e, tiny)
+    s = np.where(general, np.clip((b * f - c * e) / np.where(general, denom, 1.0), 0, 1), 0.0)
+    s_low = np.where(a_zero, 0.0, np.clip(-c / a_safe, 0, 1))
+    s_high = np.where(a_zero, 0.0, np.clip((b - c) / a_safe, 0, 1))
+    s = np.where(a_zero, 0.0, np.where(e_zero, s_low, s))
+    t = np.where(e_zero, 0.0, (b * s + f) / e_safe)
+    # where t leaves [0, 1], clamp it and take the closest s for that end
     s = np.where(t < 0, s_low, np.where(t > 1, s_high, s))
-    s = np.where(e <= tiny, s_low, s)
     t = np.clip(t, 0, 1)
     gap = (p1 + s[..., None] * d1) - (p2 + t[..., None] * d2)
-    distance = np.sqrt(np.einsum("...i,...i->...", gap, gap))
+    distance = np.sqrt((gap * gap).sum(axis=-1))
     if p1.shape[-1] == 2:
         distance = np.where(_segments_meet_2d(p1, q1, p2, q2), 0.0, distance)
     return distance
@@ -77,6 +78,27 @@ def _segments_meet_2d(p1, q1, p2, q2) -> np.ndarray:
     o4 = np.sign(_orient(p2, q2, q1))
     # Collinear touching is caught by the distance formula itself (it is exact there).
     return (o1 * o2 < 0) & (o3 * o4 < 0)
+
+
+def segments_intersect_2d(p1, q1, p2, q2) -> np.ndarray:
+    """Closed planar segments [p1, q1] and [p2, q2] share a point; arrays (..., 2), (...,).
+
+    Orientation tests only, so it is exact for crossings and cheaper than a distance.
+    """
+    o1 = np.sign(_orient(p1, q1, p2))
+    o2 = np.sign(_orient(p1, q1, q2))
+    o3 = np.sign(_orient(p2, q2, p1))
+    o4 = np.sign(_orient(p2, q2, q1))
+    proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
+    collinear = (o1 == 0) & (o2 == 0)
+    # collinear (or degenerate) segments meet only when their extents overlap on both axes
+    overlap = np.ones(np.shape(o1), dtype=bool)
+    for axis in (0, 1):
+        overlap &= (np.maximum(np.minimum(p1[..., axis], q1[..., axis]),
+                               np.minimum(p2[..., axis], q2[..., axis]))
+                    <= np.minimum(np.maximum(p1[..., axis], q1[..., axis]),
+                                  np.maximum(p2[..., axis], q2[..., axis])))
+    return np.where(collinear, overlap, proper & overlap)
 
 
 def points_in_polygon(points, polygon) -> np.ndarray:
@@ -148,10 +170,25 @@ def _shape_clearance(a: _Shape, b: _Shape) -> np.ndarray:
     return dist - a.radius - b.radius
 
 
+def _shapes_meet(a: _Shape, b: _Shape, tolerance: float) -> np.ndarray:
+    """(N,) bool: the shapes meet. Zero-radius planar shapes use orientation tests only."""
+    if a.radius + b.radius > 0 or a.edges.shape[-1] != 2:
+        return ~(_shape_clearance(a, b) > tolerance)
+    ea = a.edges[:, :, None]
+    eb = b.edges[:, None, :]
+    meet = segments_intersect_2d(ea[..., 0, :], ea[..., 1, :], eb[..., 0, :], eb[..., 1, :])
+    meet = meet.reshape(meet.shape[0], -1).any(axis=1)
+    if a.polygon is not None:
+        meet |= points_in_polygon(b.anchor, a.polygon)
+    if b.polygon is not None:
+        meet |= points_in_polygon(a.anchor, b.polygon)
+    return meet
+
+
 def _layers_meet(a, b) -> bool:
     if a.layer is None or b.layer is None:
         return True
-    return abs(a.layer - b.layer) < 0.5 * (a.thickness + b.thickness)
+    return abs(a.layer - b.layer) <= 0.5 * (a.thickness + b.thickness)  # closed slabs
 
 
 def obstacle_names(robot: ParallelManipulator) -> list[str]:
@@ -254,17 +291,44 @@ class CollisionChecker:
         shapes = [_body_shape(b) for b in self.robot.bodies(X, q)]
         if self._pairs is None:
             self._plan_pairs(shapes)
-        columns = [_shape_clearance(shapes[i], shapes[j]) for i, j in self._pairs]
-        columns += [_shape_clearance(shapes[i], self._obstacles[k])
-                    for i, k in self._obstacle_pairs]
-        clearance = np.stack(columns, axis=1) if columns else np.zeros((len(X), 0))
+        everything = [(shapes[i], shapes[j]) for i, j in self._pairs] + [
+            (shapes[i], self._obstacles[k]) for i, k in self._obstacle_pairs]
+        clearance = np.zeros((len(X), len(everything)))
+        simple = [p for p, (a, b) in enumerate(everything)
+                  if a.polygon is None and b.polygon is None and a.edges.shape[1] == 1
+                  and b.edges.shape[1] == 1]
+        if simple:  # segments and points against each other: one batched kernel call
+            ea = np.stack([np.broadcast_to(everything[p][0].edges[:, 0], (len(X), 2,
+                           everything[p][0].edges.shape[-1])) for p in simple], axis=1)
+            eb = np.stack([np.broadcast_to(everything[p][1].edges[:, 0], ea[:, 0].shape)
+                           for p in simple], axis=1)
+            radii = np.array([everything[p][0].radius + everything[p][1].radius
+                              for p in simple])
+            clearance[:, simple] = segment_distance(ea[..., 0, :], ea[..., 1, :],
+                                                    eb[..., 0, :], eb[..., 1, :]) - radii
+        for p in sorted(set(range(len(everything))) - set(simple)):
+            clearance[:, p] = _shape_clearance(*everything[p])
         valid = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
         clearance[~valid] = np.nan
         return CollisionReport(self._names, clearance, self.tolerance, valid)
 
     def collision_free(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """(N,) True where configuration (X, q) is valid and free of any collision."""
-        return self.check(X, q).collision_free
+        """(N,) True where configuration (X, q) is valid and free of any collision.
+
+        The same verdict as ``check(X, q).collision_free``, without computing distances where
+        the bodies have no thickness.
+        """
+        X = np.asarray(X, dtype=float)
+        q = np.asarray(q, dtype=float)
+        shapes = [_body_shape(b) for b in self.robot.bodies(X, q)]
+        if self._pairs is None:
+            self._plan_pairs(shapes)
+        free = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
+        for i, j in self._pairs:
+            free &= ~_shapes_meet(shapes[i], shapes[j], self.tolerance)
+        for i, k in self._obstacle_pairs:
+            free &= ~_shapes_meet(shapes[i], self._obstacles[k], self.tolerance)
+        return free
 
 
 # --------------------------------------------------------------------------------- fcl backend
@@ -355,7 +419,9 @@ class FCLCollisionChecker:
         obstacles = dict(self._obstacles)
         hits = np.zeros((len(X), len(names)), dtype=bool)
         request = fcl.CollisionRequest()
-        for i in range(len(X)):  # fcl checks one configuration at a time
+        finite = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
+        hits[~finite] = True  # invalid configurations count as colliding, as in the planar one
+        for i in np.flatnonzero(finite):  # fcl checks one configuration at a time
             objects = {b.name: self._objects(b, i) for b in by_name.values()}
             for p, (a, b) in enumerate(names):
                 others = objects[b] if b in objects else obstacles[b]
