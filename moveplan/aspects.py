@@ -406,7 +406,7 @@ def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: in
     def membership(q: np.ndarray) -> np.ndarray:
         """(N, K_all + 2) bool: aspects, then Q and Q_F."""
         X, valid = robot.direct(q)
-        n_points, n_modes = valid.shape
+        n_points = valid.shape[0]
         rows, cols = np.nonzero(valid)
         poses = X[rows, cols]
         joints = q[rows]

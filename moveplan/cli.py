@@ -7,6 +7,7 @@ Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one lin
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 import numpy as np
@@ -19,6 +20,11 @@ __all__ = ["main"]
 
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line and exit status 2."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # Values such as "-4,6" or "-1,2 3,4" are points, not options.
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message: str):
         raise _UsageError(f"{self.prog}: {message}")

@@ -60,9 +60,28 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
     t = np.clip(t, 0, 1)
     gap = (p1 + s[..., None] * d1) - (p2 + t[..., None] * d2)
     distance = np.sqrt((gap * gap).sum(axis=-1))
+    # (Nearly) parallel segments: s = 0 above is an arbitrary choice that can miss the closest
+    # pair by up to |d1| x angle; the closest pair then has an endpoint, so take the best of the
+    # four endpoint-to-segment distances too.
+    parallel = ~general & ~a_zero & ~e_zero
+    if np.any(parallel):
+        ends = [_point_segment_distance(p1[parallel], p2[parallel], q2[parallel]),
+                _point_segment_distance(q1[parallel], p2[parallel], q2[parallel]),
+                _point_segment_distance(p2[parallel], p1[parallel], q1[parallel]),
+                _point_segment_distance(q2[parallel], p1[parallel], q1[parallel])]
+        distance = np.array(distance, copy=True)
+        distance[parallel] = np.minimum(distance[parallel], np.min(ends, axis=0))
     if p1.shape[-1] == 2:
         distance = np.where(_segments_meet_2d(p1, q1, p2, q2), 0.0, distance)
     return distance
+
+
+def _point_segment_distance(p, a, b) -> np.ndarray:
+    """Distance from points p to non-degenerate segments [a, b], arrays (M, d)."""
+    d = b - a
+    t = np.clip(((p - a) * d).sum(axis=-1) / (d * d).sum(axis=-1), 0, 1)
+    gap = p - (a + t[..., None] * d)
+    return np.sqrt((gap * gap).sum(axis=-1))
 
 
 def _orient(a, b, c) -> np.ndarray:
@@ -90,7 +109,11 @@ def segments_intersect_2d(p1, q1, p2, q2) -> np.ndarray:
     o3 = np.sign(_orient(p2, q2, p1))
     o4 = np.sign(_orient(p2, q2, q1))
     proper = (o1 * o2 <= 0) & (o3 * o4 <= 0)
-    collinear = (o1 == 0) & (o2 == 0)
+    # o1 = o2 = 0 says [p2, q2] lies on the line of [p1, q1] only when [p1, q1] is no point
+    point1 = np.all(p1 == q1, axis=-1)
+    point2 = np.all(p2 == q2, axis=-1)
+    collinear = (((o1 == 0) & (o2 == 0) & ~point1) | ((o3 == 0) & (o4 == 0) & ~point2)
+                 | (point1 & point2))
     # collinear (or degenerate) segments meet only when their extents overlap on both axes
     overlap = np.ones(np.shape(o1), dtype=bool)
     for axis in (0, 1):

@@ -69,8 +69,11 @@ def write_json(path: str | os.PathLike, document: Any) -> None:
         sys.stdout.write(text + "\n")
         sys.stdout.flush()
         return
-    with atomic_write(path) as out:
-        out.write(text + "\n")
+    try:
+        with atomic_write(path) as out:
+            out.write(text + "\n")
+    except OSError as error:  # a path the user gave: bad input, not an internal error
+        raise InputError(f"cannot write {str(path)!r}: {error}") from None
 
 
 def _parse_number(token: str, what: str) -> float:

@@ -108,6 +108,11 @@ def robot_from_dict(data: Any) -> ParallelManipulator:
         )
     cls = ROBOT_TYPES[kind]
     _only(data, set(cls.PARAMETERS) | {"type"}, "robot file")
+    missing = [key for key in getattr(cls, "REQUIRED", ()) if key not in data]
+    if missing:
+        raise RobotDefinitionError(
+            f"robot file: missing key(s) {', '.join(map(repr, missing))} for a {kind}"
+        )
     params = {k: v for k, v in data.items() if k != "type"}
     obstacles = params.pop("obstacles", [])
     if not isinstance(obstacles, list):

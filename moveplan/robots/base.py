@@ -66,8 +66,12 @@ class Obstacle:
 
     def to_json(self) -> dict:
         if self.kind == "circle":
-            return {"type": "circle", "center": list(self.center), "radius": self.radius}
-        return {"type": "polygon", "points": [list(p) for p in self.points]}
+            data = {"type": "circle", "center": list(self.center), "radius": self.radius}
+        else:
+            data = {"type": "polygon", "points": [list(p) for p in self.points]}
+        if self.name != "obstacle":  # keep a given name through a robot file round trip
+            data["name"] = self.name
+        return data
 
 
 def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
@@ -154,6 +158,15 @@ class ParallelManipulator(ABC):
         Invalid rows (pose unreachable in that working mode, or outside the joint limits) hold
         NaN. Valid rows satisfy F(X, q) = 0 and sign(diag B) = working_mode.
         """
+
+    def inverse_one(self, X, working_mode) -> tuple[float, ...] | None:
+        """Inverse kinematics of one pose (n,) in a checked working mode: q or None.
+
+        For callers that must work one pose at a time (OMPL projections); robots with a
+        closed form override it with scalar arithmetic.
+        """
+        q, valid = self.inverse(np.asarray(X, dtype=float)[None], working_mode)
+        return tuple(q[0].tolist()) if valid[0] else None
 
     @abstractmethod
     def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:

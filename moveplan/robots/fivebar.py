@@ -15,6 +15,8 @@ Convention (the paper's figure is lost; this follows the loop order A1-B1-P-B2-A
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from moveplan.errors import RobotDefinitionError
@@ -30,6 +32,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _positive_length(name: str, value) -> float:
+    if isinstance(value, (str, bytes, bool)):
+        raise RobotDefinitionError(f"{name} must be a number; got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -40,6 +44,8 @@ def _positive_length(name: str, value) -> float:
 
 
 def _radius(name: str, value) -> float:
+    if isinstance(value, (str, bytes, bool)):
+        raise RobotDefinitionError(f"{name} must be a number; got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError):
@@ -104,6 +110,8 @@ class FiveBar(ParallelManipulator):
         {"L0", "L1", "L2", "L3", "L4", "link_radius", "platform_radius", "joint_limits",
          "obstacles", "layers", "thickness"}
     )
+    #: keys a robot file must give (the others are optional)
+    REQUIRED = ("L0", "L1", "L2", "L3", "L4")
     BODY_NAMES = ("base", "leg1.proximal", "leg1.distal", "leg2.proximal", "leg2.distal",
                   "platform")
 
@@ -135,6 +143,7 @@ class FiveBar(ParallelManipulator):
         self.base_points = np.array([[0.0, 0.0], [self.L0, 0.0]])
         self.proximal = np.array([self.L1, self.L3])
         self.distal = np.array([self.L2, self.L4])
+        self._legs = ((0.0, self.L1, self.L2), (self.L0, self.L3, self.L4))
         self._check_closable()
 
     # ----------------------------------------------------------------------------- validation
@@ -250,6 +259,25 @@ class FiveBar(ParallelManipulator):
             valid &= self.within_limits(q)
         q[~valid] = np.nan
         return q, valid
+
+    def inverse_one(self, X, working_mode) -> tuple[float, ...] | None:
+        # Scalar arithmetic: OMPL projects one state at a time and numpy's per-call overhead
+        # would dominate.
+        x, y = float(X[0]), float(X[1])
+        q = []
+        for leg, (ax, l, d) in enumerate(self._legs):
+            dx = x - ax
+            r = math.hypot(dx, y)
+            if r <= 0:
+                return None
+            c = (l * l + r * r - d * d) / (2 * l * r)
+            if not -1.0 < c < 1.0:
+                return None
+            theta = math.atan2(y, dx) + working_mode[leg] * math.acos(c)
+            q.append((theta + math.pi) % (2 * math.pi) - math.pi)
+        if self.joint_limits is not None and not self.within_limits(np.array([q]))[0]:
+            return None
+        return tuple(q)
 
     def within_limits(self, q: np.ndarray) -> np.ndarray:
         if self.joint_limits is None:

@@ -1,0 +1,339 @@
+"""Plan motions inside one free aspect with OMPL, or prove that none exists.
+
+:func:`plan` first asks the aspect map which free aspects hold the start, the goal and every via
+point. When none holds them all, no continuous motion exists (a change of aspect would need a
+singularity or a collision) and the answer is ``infeasible`` at once, with the aspects of each
+point as the certificate. Otherwise it plans in the constrained (X, q) space of a common aspect,
+copies the path out of OMPL, and certifies it with :func:`moveplan.certify.certify_path`; a path
+that fails certification is never returned as solved.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from moveplan.errors import InputError, PlanningError
+from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules, unwrap_near
+from moveplan.planning.validity import AspectValidity
+from moveplan.robots.base import ParallelManipulator
+
+__all__ = ["PlanResult", "plan", "planner_names", "seed_ompl"]
+
+STATUSES = ("solved", "infeasible", "timeout", "invalid_start", "invalid_goal")
+_SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
+
+
+def planner_names() -> list[str]:
+    """Names of the geometric planners this OMPL offers."""
+    import ompl
+
+    _, og, _ = ompl_modules()
+    base = ompl.base.Planner
+    return sorted(name for name, cls in vars(og).items()
+                  if isinstance(cls, type) and issubclass(cls, base) and name != "Planner"
+                  and not name.startswith("_"))
+
+
+def seed_ompl(seed: int | None) -> bool:
+    """Seed OMPL's RNG once per process; returns whether ``seed`` is the seed in force."""
+    if seed is None:
+        return _SEED[0] is None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed <= 0:
+        raise InputError(f"seed must be a positive whole number; got {seed!r}")
+    if _SEED[0] is None:
+        _, _, ou = ompl_modules()
+        ou.RNG.setSeed(int(seed))
+        _SEED[0] = int(seed)
+    return _SEED[0] == int(seed)
+
+
+@dataclass
+class PlanResult:
+    """The answer of :func:`plan`.
+
+    ``status`` is one of solved, infeasible, timeout, invalid_start, invalid_goal. ``X`` and ``q``
+    are the path as (M, n) arrays (empty unless solved); ``certificate`` maps every given point
+    to the free aspects that hold it.
+    """
+
+    status: str
+    reason: str
+    aspect: int | None = None
+    working_mode: tuple[int, ...] | None = None
+    det_sign: int | None = None
+    X: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    q: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    planner: str = ""
+    space: str = ""
+    time_s: float = 0.0
+    planner_time_s: float = 0.0
+    certificate: list[dict] = field(default_factory=list)
+    verification: dict | None = None
+    seed: int | None = None
+    reproducible: bool = True
+
+    @property
+    def solved(self) -> bool:
+        return self.status == "solved"
+
+    def path_length(self) -> float:
+        if len(self.X) < 2:
+            return 0.0
+        return float(np.linalg.norm(np.diff(self.X, axis=0), axis=1).sum())
+
+    def to_json(self) -> dict:
+        return {"status": self.status, "reason": self.reason, "aspect": self.aspect,
+                "working_mode": None if self.working_mode is None else list(self.working_mode),
+                "det_sign": self.det_sign,
+                "path": [{"X": x.tolist(), "q": q.tolist()} for x, q in zip(self.X, self.q)],
+                "path_length": self.path_length(), "planner": self.planner,
+                "space": self.space, "time_s": self.time_s,
+                "planner_time_s": self.planner_time_s, "certificate": self.certificate,
+                "verification": self.verification, "seed": self.seed,
+                "reproducible": self.reproducible}
+
+
+def _planner(og, name: str, si):
+    cls = getattr(og, name, None) if isinstance(name, str) else None
+    base = __import__("ompl").base.Planner
+    if not (isinstance(cls, type) and issubclass(cls, base)) or name == "Planner":
+        raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
+    return cls(si)
+
+
+def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
+    rows = [robot.check_poses(start, "start")[0][0]]
+    rows += [robot.check_poses(v, f"via point {i + 1}")[0][0] for i, v in enumerate(via)]
+    rows.append(robot.check_poses(goal, "goal")[0][0])
+    return np.stack(rows)
+
+
+def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
+         planner: str = "RRTConnect", space: str = "projected", time: float = 2.0,
+         seed: int | None = None, attempts: int = 3, simplify: bool = True) -> PlanResult:
+    """Plan a motion from pose ``start`` to pose ``goal`` (through ``via`` poses, in order).
+
+    Parameters
+    ----------
+    robot:
+        The manipulator.
+    start, goal, via:
+        Cartesian poses, (n,) each.
+    aspect_map:
+        A precomputed :class:`~moveplan.aspects.AspectMap` (default: computed here, W only).
+    planner:
+        Any planner of ``ompl.geometric`` by name.
+    space:
+        ``projected`` (default), ``atlas`` or ``tangent``.
+    time:
+        Planner time limit per attempt and leg, seconds.
+    seed:
+        Seed for OMPL's RNG (it takes one seed per process: later different seeds are not
+        applied and the result says ``reproducible=False``).
+    attempts:
+        Planner runs per candidate aspect before giving up on it.
+
+    Returns
+    -------
+    PlanResult
+    """
+    started = _time.perf_counter()
+    if space not in SPACES:
+        raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
+    if not (isinstance(time, (int, float)) and np.isfinite(time) and time > 0):
+        raise InputError(f"time must be a positive number of seconds; got {time!r}")
+    points = _points(robot, start, goal, list(via))
+    reproducible = seed_ompl(seed)
+    if planner not in planner_names():
+        raise PlanningError(f"unknown planner {planner!r}; allowed: {', '.join(planner_names())}")
+    if aspect_map is None:
+        from moveplan.aspects import free_aspects
+
+        aspect_map = free_aspects(robot, depth=9, joint_space=False)
+    result = PlanResult(status="", reason="", planner=planner, space=space, seed=seed,
+                        reproducible=reproducible)
+    hits = aspect_map.locate(points)
+    names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
+    result.certificate = [{"point": name, "X": p.tolist(),
+                           "aspects": [aspect_map.aspects[k].id for k in np.flatnonzero(row)]}
+                          for name, p, row in zip(names, points, hits)]
+    for name, row, status in ((names[0], hits[0], "invalid_start"),
+                              (names[-1], hits[-1], "invalid_goal")):
+        if not row.any():
+            result.status = status
+            result.reason = (f"the {name} pose is in no free aspect: it is unreachable, "
+                             "singular or in collision in every working mode")
+            result.time_s = _time.perf_counter() - started
+            return result
+    common = np.flatnonzero(hits.all(axis=0))
+    if not len(common):
+        lonely = [c["point"] for c in result.certificate if not c["aspects"]]
+        result.status = "infeasible"
+        result.reason = ("no free aspect holds every point, so no continuous motion exists "
+                         "without crossing a singularity or a collision"
+                         + (f" ({', '.join(lonely)} in none)" if lonely else ""))
+        result.time_s = _time.perf_counter() - started
+        return result
+    # larger aspects first: they leave the planner more room
+    candidates = sorted(common, key=lambda k: -aspect_map.aspects[k].w_measure)
+    last_reason = "the planner found no path in the time allowed"
+    for k in candidates:
+        aspect = aspect_map.aspects[k]
+        outcome = _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time,
+                                  attempts, simplify, result)
+        if outcome is not None:
+            last_reason = outcome
+            continue
+        result.status = "solved"
+        result.reason = f"planned and certified inside free aspect A{aspect.id}"
+        result.aspect = aspect.id
+        result.working_mode = aspect.working_mode
+        result.det_sign = aspect.det_sign
+        break
+    else:
+        result.status = "timeout"
+        result.reason = last_reason
+    result.time_s = _time.perf_counter() - started
+    return result
+
+
+def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limit, attempts,
+                    simplify, result: PlanResult) -> str | None:
+    """Plan every leg inside one aspect; fills ``result`` and returns None on success, else a
+    reason."""
+    from moveplan.certify import certify_path
+
+    chart = aspect_map.charts[aspect.chart]
+    validity = AspectValidity(aspect_map, aspect)
+    legs_X, legs_q = [], []
+    q_previous = None
+    for leg in range(len(points) - 1):
+        a, b = points[leg], points[leg + 1]
+        qa, ok_a = robot.inverse(a[None], chart.working_mode)
+        qb, ok_b = robot.inverse(b[None], chart.working_mode)
+        if not (ok_a[0] and ok_b[0]):
+            return "a point is not reachable in the aspect's working mode"
+        periodic = np.asarray(robot.joint_periodic, dtype=bool)
+        if q_previous is not None:
+            qa = unwrap_near(qa[0], q_previous, periodic)[None]
+        qb = unwrap_near(qb[0], qa[0], periodic)[None]
+        path = None
+        for _ in range(attempts):
+            path, elapsed = _solve_leg(robot, chart, validity, a, qa[0], b, qb[0], planner,
+                                       space, time_limit, simplify)
+            result.planner_time_s += elapsed
+            if path is not None:
+                cert = certify_path(robot, path[:, : robot.dof],
+                                    charts=[(chart.working_mode, chart.det_sign)])
+                if cert.feasible:
+                    break
+                path = None
+        if path is None:
+            return f"no certified path found in aspect A{aspect.id} within {attempts} attempts"
+        legs_X.append(path[:, : robot.dof] if leg == 0 else path[1:, : robot.dof])
+        legs_q.append(path[:, robot.dof :] if leg == 0 else path[1:, robot.dof :])
+        q_previous = path[-1, robot.dof :]
+    X = np.concatenate(legs_X)
+    q = np.concatenate(legs_q)
+    cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)])
+    if not cert.feasible:
+        return "the assembled path failed certification"
+    residual = float(np.abs(robot.constraint(X, q)).max())
+    result.X, result.q = X, q
+    verdict = cert.candidates[0]
+    result.verification = {"certified": True, "max_abs_F": residual,
+                           "min_abs_det_A": verdict.min_det,
+                           "min_clearance": verdict.min_clearance,
+                           "exact_state_checks": validity.exact_calls,
+                           "state_checks": validity.calls}
+    return None
+
+
+def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify):
+    """One planner run between configurations (a, qa) and (b, qb); returns ((M, 2n), secs)."""
+    ob, og, _ = ompl_modules()
+    problem = ConstrainedProblem(robot, chart.working_mode, space)
+    n = robot.dof
+    errors: list[BaseException] = []
+
+    def is_valid(state) -> bool:
+        try:
+            X = np.array([[state[i] for i in range(n)]])
+            return bool(validity.valid(X)[0])
+        except BaseException as error:  # an exception must not cross into C++
+            errors.append(error)
+            return False
+
+    problem.si.setStateValidityChecker(is_valid)
+    problem.si.setMotionValidator(_EdgeValidator(problem, validity, errors))
+    setup = og.SimpleSetup(problem.si)
+    start = problem.state(np.concatenate([a, qa]))
+    goal = problem.state(np.concatenate([b, qb]))
+    problem.anchor(start)
+    problem.anchor(goal)
+    setup.setStartAndGoalStates(start, goal)
+    setup.setPlanner(_planner(og, planner, problem.si))
+    setup.setup()
+    t0 = _time.perf_counter()
+    status = setup.solve(ob.timedPlannerTerminationCondition(float(time_limit)))
+    elapsed = _time.perf_counter() - t0
+    if errors:
+        raise PlanningError(f"a validity callback failed: {errors[0]!r}")
+    if problem.constraint.error is not None:
+        raise PlanningError(f"the constraint callback failed: {problem.constraint.error!r}")
+    if not (bool(status) and setup.haveExactSolutionPath()):
+        return None, elapsed
+    path = og.PathGeometric(setup.getSolutionPath())
+    if simplify:
+        setup.simplifySolution(0.2 * float(time_limit))
+        path = og.PathGeometric(setup.getSolutionPath())
+    path.interpolate()
+    array = problem.to_numpy(path.getStates())
+    # closed-form joints for every vertex, continuous on periodic joints
+    q, ok = robot.inverse(array[:, :n], chart.working_mode)
+    if not ok.all():
+        return None, elapsed
+    periodic = np.asarray(robot.joint_periodic, dtype=bool)
+    unwrapped = np.unwrap(q, axis=0) if periodic.any() else q
+    unwrapped = np.where(periodic, unwrapped - np.round((unwrapped[0] - qa) / (2 * np.pi)) *
+                         2 * np.pi, q)
+    array[:, n:] = unwrapped
+    return array, elapsed
+
+
+def _edge_validator_class():
+    ob, _, _ = ompl_modules()
+
+    class EdgeValidator(ob.MotionValidator):
+        """Checks a whole edge as one batch: the straight segment in X (projection keeps X)."""
+
+        def __init__(self, problem, validity, errors) -> None:
+            super().__init__(problem.si)
+            self.problem = problem
+            self.validity = validity
+            self.errors = errors
+            bounds = problem.robot.workspace_bounds
+            self.step = float(np.max(bounds[:, 1] - bounds[:, 0])) / 2 ** (
+                validity.map.w_tree.max_depth + 1) if hasattr(validity, "map") else 0.01
+
+        def checkMotion(self, s1, s2, *rest):
+            try:
+                n = self.problem.n
+                a = np.array([s1[i] for i in range(n)])
+                b = np.array([s2[i] for i in range(n)])
+                count = int(np.ceil(np.linalg.norm(b - a) / self.step)) + 1
+                w = np.linspace(0.0, 1.0, max(count, 2))[:, None]
+                return bool(self.validity.valid(a + w * (b - a)).all())
+            except BaseException as error:
+                self.errors.append(error)
+                return False
+
+    return EdgeValidator
+
+
+def _EdgeValidator(problem, validity, errors):
+    return _edge_validator_class()(problem, validity, errors)
+

@@ -1,0 +1,77 @@
+"""State and motion validity for planning inside one free aspect.
+
+A state (X, q) is valid when X lies in the target free aspect: q_s(X) exists in the aspect's
+working mode, det A has the aspect's sign, the configuration is collision-free and the aspect
+map puts X in the target component. Poses deep inside a leaf of the map that lies wholly in the
+aspect are accepted from the map; poses in leaves that straddle its boundary are evaluated
+exactly. Every returned path is certified independently afterwards, so the map is a
+accelerator, never the last word.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moveplan.collision import CollisionChecker
+from moveplan.regions import BOUNDARY, INSIDE
+
+__all__ = ["AspectValidity", "ExactValidity"]
+
+
+class ExactValidity:
+    """Validity in one chart (working mode, det sign), evaluated from scratch per pose."""
+
+    def __init__(self, robot, working_mode, det_sign: int) -> None:
+        self.robot = robot
+        self.mode = np.asarray(working_mode, dtype=int)
+        self.det_sign = int(det_sign)
+        self.checker = CollisionChecker(robot)
+        self.calls = 0
+
+    def valid(self, X: np.ndarray) -> np.ndarray:
+        """(N,) bool for poses X (N, n)."""
+        self.calls += len(X)
+        q, ok = self.robot.inverse(X, self.mode)
+        rows = np.flatnonzero(ok)
+        if len(rows):
+            det = self.robot.det_A(X[rows], q[rows])
+            ok[rows] = (np.sign(det) == self.det_sign) & self.checker.collision_free(X[rows],
+                                                                                   q[rows])
+        return ok
+
+    def valid_configuration(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """(N,) bool for full configurations: the joint vector must be in the chart's working
+        mode too (it is q_s(X) up to 2 pi on periodic joints)."""
+        ok = self.valid(X)
+        _, B = self.robot.jacobians(X, q)
+        return ok & np.all(np.sign(B) == self.mode, axis=1)
+
+
+class AspectValidity(ExactValidity):
+    """Validity in one free aspect of an :class:`~moveplan.aspects.AspectMap`."""
+
+    def __init__(self, aspect_map, aspect) -> None:
+        chart = aspect_map.charts[aspect.chart]
+        super().__init__(aspect_map.robot, chart.working_mode, chart.det_sign)
+        self.map = aspect_map
+        self.aspect = aspect
+        tree = aspect_map.w_tree
+        components = aspect_map.components(aspect.chart)
+        cls = tree.leaf_class(aspect.chart)
+        self._tree = tree
+        self._inside = (cls == INSIDE) & (components.labels == aspect.component)
+        self._boundary = (cls == BOUNDARY) & (components.boundary_owner == aspect.component)
+        self.exact_calls = 0
+
+    def valid(self, X: np.ndarray) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        leaves = self._tree.locate(self.robot.wrap_poses(X))
+        found = leaves >= 0
+        safe = np.where(found, leaves, 0)
+        ok = found & self._inside[safe]
+        check = np.flatnonzero(found & self._boundary[safe])
+        if len(check):
+            self.exact_calls += len(check)
+            ok[check] = super().valid(X[check])
+        self.calls += len(X)
+        return ok

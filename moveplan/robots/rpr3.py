@@ -1,0 +1,403 @@
+"""The planar 3-RPR parallel manipulator (three prismatic legs between revolute joints).
+
+Convention:
+
+- base joints A_i (world frame), platform joints b_i (platform frame); pose X = (x, y, phi) is
+  the position p of the platform frame's origin and its angle, radians; joints q = rho, the leg
+  lengths, in the robot's length unit;
+- platform joint C_i = p + R(phi) b_i and leg i is the segment A_i C_i, so rho_i = |C_i - A_i|;
+- F_i(X, q) = |p + R(phi) b_i - a_i|^2 - rho_i^2;
+- A = dF/dX has rows 2 (C_i - A_i) and 2 (C_i - A_i) . (J R b_i) with J the rotation by +90
+  degrees; B = dF/drho is diagonal with B_ii = -2 rho_i, so there is one working mode (-,-,-).
+
+The preset is the classic Innocenti & Parenti-Castelli geometry: A = (0, 0), (15.91, 0), (0, 10),
+b1 = (0, 0), b2 = (17.04, 0), |b1 b3| = 20.84, |b2 b3| = 16.54 with b3 above b1 b2.
+
+Direct kinematics: for fixed phi, F_2 - F_1 and F_3 - F_1 are linear in p; substituting their
+solution into F_1 leaves a trigonometric polynomial of degree 3 in phi, i.e. a degree-6
+polynomial in z = exp(i phi) whose roots on the unit circle are the assembly modes. Using z
+rather than tan(phi / 2) leaves no singular parametrisation at phi = pi.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moveplan.errors import InputError, RobotDefinitionError
+from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+
+__all__ = ["RPR3"]
+
+_PRESET_BASE = ((0.0, 0.0), (15.91, 0.0), (0.0, 10.0))
+_PRESET_SIDES = (17.04, 20.84, 16.54)  # |b1 b2|, |b1 b3|, |b2 b3|
+_SAMPLES = 16  # angles at which the trigonometric polynomial is sampled (>= 7 needed)
+_NEWTON_STEPS = 16
+_RESIDUAL_TOL = 1e-10  # accepted |F_i|, relative to the squared length scale of the row
+_UNIT_CIRCLE_TOL = 1e-3  # candidate roots: | |z| - 1 | below this (polishing decides)
+_DUPLICATE_TOL = 1e-7  # two solutions closer than this (relative) are one
+_SINGULAR_SYSTEM = 1e-2  # |D| / (|u2| |u3|) below this: p from a line and a circle
+
+
+def _preset_platform() -> np.ndarray:
+    side12, side13, side23 = _PRESET_SIDES
+    x3 = (side13**2 - side23**2 + side12**2) / (2.0 * side12)
+    return np.array([[0.0, 0.0], [side12, 0.0], [x3, np.sqrt(side13**2 - x3**2)]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _rotate(phi: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """R(phi) applied to ``points`` (k, 2): result (phi.shape + (k, 2))."""
+    c, s = np.cos(phi)[..., None], np.sin(phi)[..., None]
+    return np.stack(
+        [c * points[:, 0] - s * points[:, 1], s * points[:, 0] + c * points[:, 1]], axis=-1
+    )
+
+
+def _solve3(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """matrix^-1 rhs for (N, 3, 3) and (N, 3), by cofactors; 0 where matrix is singular."""
+    r0, r1, r2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
+    cofactors = (np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1))
+    det = np.einsum("ni,ni->n", r0, cofactors[0])
+    numer = sum(rhs[:, i, None] * cofactors[i] for i in range(3))
+    size = np.prod(np.linalg.norm(matrix, axis=2), axis=1)
+    regular = np.abs(det) > 1e-14 * size
+    return np.where(regular[:, None], numer / np.where(regular, det, 1.0)[:, None], 0.0)
+
+
+def _triangle(name: str, value) -> np.ndarray:
+    try:
+        points = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise RobotDefinitionError(
+            f"{name} must be three points [[x, y], [x, y], [x, y]]; got {value!r}"
+        ) from None
+    if points.shape != (3, 2) or not np.all(np.isfinite(points)):
+        raise RobotDefinitionError(
+            f"{name} must be three points [[x, y], [x, y], [x, y]] of finite numbers; got {value!r}"
+        )
+    size = np.max(np.linalg.norm(points[:, None] - points[None], axis=-1))
+    if size == 0 or abs(_cross(points[1] - points[0], points[2] - points[0])) <= 1e-9 * size**2:
+        raise RobotDefinitionError(
+            f"{name} triangle is degenerate (its three points are collinear or coincide); "
+            f"got {value!r}"
+        )
+    return points
+
+
+def _radius(name: str, value) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise RobotDefinitionError(f"{name} must be a number; got {value!r}") from None
+    if not np.isfinite(number) or number < 0:
+        raise RobotDefinitionError(f"{name} must be a finite length >= 0; got {value!r}")
+    return number
+
+
+def _leg_limits(value) -> np.ndarray:
+    try:
+        limits = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise RobotDefinitionError(
+            f"joint_limits must be 3 pairs [low, high] of leg lengths; got {value!r}"
+        ) from None
+    if limits.shape != (3, 2) or not np.all(np.isfinite(limits)):
+        raise RobotDefinitionError(
+            f"joint_limits must be 3 pairs [low, high] of finite leg lengths; got {value!r}"
+        )
+    if np.any(limits[:, 0] < 0) or np.any(limits[:, 0] >= limits[:, 1]):
+        raise RobotDefinitionError(
+            f"joint_limits need 0 <= low < high for every leg; got {value!r}"
+        )
+    return limits
+
+
+def _rows(values, what: str) -> np.ndarray:
+    """(N, 3) float array; NaN rows are allowed and propagate as invalid."""
+    array = np.asarray(values, dtype=float)
+    if array.ndim == 1:
+        array = array[None, :]
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise InputError(f"{what} must have shape (3,) or (N, 3); got shape {np.shape(values)}")
+    return array
+
+
+class RPR3(ParallelManipulator):
+    """The planar 3-RPR: 3 DOF, one working mode, up to six assembly modes.
+
+    Parameters
+    ----------
+    base:
+        Base joints A1, A2, A3, (3, 2), world frame; a non-degenerate triangle.
+    platform:
+        Platform joints b1, b2, b3, (3, 2), platform frame; None for the preset triangle.
+    joint_limits:
+        ((low, high),) * 3 leg-length limits with 0 <= low < high.
+    link_radius:
+        Legs are capsules of this radius (0: segments).
+    platform_radius:
+        The platform triangle is inflated by this radius.
+    obstacles:
+        Fixed obstacles.
+    """
+
+    type_name = "rpr3"
+    pose_names = ("x", "y", "phi")
+    joint_names = ("rho1", "rho2", "rho3")
+    pose_periodic = (False, False, True)
+    joint_periodic = (False, False, False)
+    max_assembly_modes = 6
+    PARAMETERS = frozenset(
+        {"base", "platform", "joint_limits", "link_radius", "platform_radius", "obstacles"}
+    )
+
+    def __init__(
+        self,
+        base=_PRESET_BASE,
+        platform=None,
+        joint_limits=((10.0, 32.0),) * 3,
+        link_radius: float = 0.0,
+        platform_radius: float = 0.0,
+        obstacles: tuple[Obstacle, ...] = (),
+    ) -> None:
+        obstacles = tuple(obstacles)
+        for obstacle in obstacles:
+            if not isinstance(obstacle, Obstacle):
+                raise RobotDefinitionError(
+                    f"obstacles must be Obstacle instances; got {obstacle!r}"
+                )
+        super().__init__(obstacles)
+        self.base_points = _triangle("base", base)
+        self.platform_points = (
+            _preset_platform() if platform is None else _triangle("platform", platform)
+        )
+        self.joint_limits = _leg_limits(joint_limits)
+        self.link_radius = _radius("link_radius", link_radius)
+        self.platform_radius = _radius("platform_radius", platform_radius)
+        b = self.platform_points
+        ccw = _cross(b[1] - b[0], b[2] - b[0]) > 0
+        self._platform_order = [0, 1, 2] if ccw else [0, 2, 1]
+        # p = C_i - R b_i lies within rho_max_i + |b_i| of A_i whatever phi is.
+        reach = self.joint_limits[:, 1] + np.linalg.norm(b, axis=1)
+        low = (self.base_points - reach[:, None]).max(axis=0)
+        high = (self.base_points + reach[:, None]).min(axis=0)
+        if np.any(low >= high):
+            raise RobotDefinitionError(
+                "this 3-RPR cannot close: the leg-length limits leave no reachable platform "
+                f"position (joint_limits={self.joint_limits.tolist()})"
+            )
+        self._bounds = np.array([[low[0], high[0]], [low[1], high[1]], [-np.pi, np.pi]])
+
+    @classmethod
+    def preset(cls) -> RPR3:
+        """The Innocenti & Parenti-Castelli 3-RPR with legs limited to [10, 32]."""
+        return cls()
+
+    def to_json(self) -> dict:
+        """The robot file that describes this robot."""
+        return {
+            "type": "rpr3",
+            "base": self.base_points.tolist(),
+            "platform": self.platform_points.tolist(),
+            "joint_limits": self.joint_limits.tolist(),
+            "link_radius": self.link_radius,
+            "platform_radius": self.platform_radius,
+            "obstacles": [o.to_json() for o in self.obstacles],
+        }
+
+    def describe(self) -> str:
+        return f"planar 3-RPR, {len(self.obstacles)} obstacle(s)"
+
+    # ---------------------------------------------------------------------------------- bounds
+    @property
+    def workspace_bounds(self) -> np.ndarray:
+        """(3, 2): x and y from the leg limits, phi in [-pi, pi]."""
+        return self._bounds.copy()
+
+    @property
+    def joint_bounds(self) -> np.ndarray:
+        """(3, 2): the leg-length limits."""
+        return self.joint_limits.copy()
+
+    def working_modes(self) -> np.ndarray:
+        """(1, 3): rho > 0 makes every B_ii = -2 rho_i negative."""
+        return np.array([[-1, -1, -1]], dtype=int)
+
+    # ------------------------------------------------------------------------------ kinematics
+    def platform_joints(self, X: np.ndarray) -> np.ndarray:
+        """C1, C2, C3 in the world frame, (N, 3, 2), for poses X (N, 3)."""
+        X = _rows(X, "X")
+        return X[:, None, :2] + _rotate(X[:, 2], self.platform_points)
+
+    def constraint(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """F(X, q) = |C_i - A_i|^2 - rho_i^2, (N, 3), squared length units."""
+        legs = self.platform_joints(X) - self.base_points
+        return np.einsum("nij,nij->ni", legs, legs) - _rows(q, "q") ** 2
+
+    def jacobians(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A = dF/dX, (N, 3, 3), and diag B = dF/drho = -2 rho, (N, 3)."""
+        X = _rows(X, "X")
+        rotated = _rotate(X[:, 2], self.platform_points)
+        legs = X[:, None, :2] + rotated - self.base_points
+        turned = np.stack([-rotated[..., 1], rotated[..., 0]], axis=-1)  # d(R b)/dphi
+        A = 2.0 * np.concatenate([legs, np.einsum("nij,nij->ni", legs, turned)[..., None]], axis=2)
+        return A, -2.0 * _rows(q, "q")
+
+    def inverse(self, X: np.ndarray, working_mode) -> tuple[np.ndarray, np.ndarray]:
+        """Leg lengths q (N, 3) and validity (N,): all legs within limits and rho > 0."""
+        self.check_working_mode(working_mode)
+        legs = self.platform_joints(X) - self.base_points
+        q = np.linalg.norm(legs, axis=2)
+        with np.errstate(invalid="ignore"):
+            inside = (q >= self.joint_limits[:, 0]) & (q <= self.joint_limits[:, 1]) & (q > 0)
+        valid = inside.all(axis=1)
+        q[~valid] = np.nan
+        return q, valid
+
+    def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:
+        """min(rho_i - low_i, high_i - rho_i), (N, 3), length units."""
+        self.check_working_mode(working_mode)
+        rho = np.linalg.norm(self.platform_joints(X) - self.base_points, axis=2)
+        return np.minimum(rho - self.joint_limits[:, 0], self.joint_limits[:, 1] - rho)
+
+    def _eliminated(self, phi: np.ndarray, rho: np.ndarray):
+        """The linear system w . u_i = g_i (i = 2, 3, from F_i - F_1) in w = C1 - A1, for angles
+        phi (N, M) and legs rho (N, 3): u (N, M, 2, 2), g (N, M, 2), D = det, N_w = D w and
+        Phi = |N_w|^2 - rho1^2 D^2, all (N, M) but N_w (N, M, 2)."""
+        a, b = self.base_points, self.platform_points
+        offsets_b, offsets_a = b[1:] - b[0], a[1:] - a[0]  # d_i, e_i for i = 2, 3
+        rotated = _rotate(phi, offsets_b)
+        u = rotated - offsets_a
+        k = rho[:, 1:] ** 2 - rho[:, :1] ** 2 - np.sum(offsets_b**2 + offsets_a**2, axis=1)
+        g = 0.5 * k[:, None, :] + np.einsum("nmij,ij->nmi", rotated, offsets_a)
+        u2, u3, g2, g3 = u[..., 0, :], u[..., 1, :], g[..., 0], g[..., 1]
+        det = _cross(u2, u3)
+        numer = np.stack(
+            [u3[..., 1] * g2 - u2[..., 1] * g3, u2[..., 0] * g3 - u3[..., 0] * g2], axis=-1
+        )
+        return u, g, det, numer, np.sum(numer**2, axis=-1) - rho[:, :1] ** 2 * det**2
+
+    def _positions(self, phi: np.ndarray, rho: np.ndarray) -> np.ndarray:
+        """Starting guesses for w = C1 - A1 at root angles phi (N, M): (N, 2 M, 2).
+
+        Where the linear system is well conditioned, w = N_w / D (second half NaN). Near D = 0
+        w is ill-determined by it: both intersections of the circle |w| = rho1 with the better
+        line w . u_i = g_i, for Newton to sort out."""
+        u, g, det, numer, _ = self._eliminated(phi, rho)
+        lengths = np.linalg.norm(u, axis=-1)
+        near = ~(np.abs(det) >= _SINGULAR_SYSTEM * lengths[..., 0] * lengths[..., 1])
+        best = np.argmax(lengths, axis=-1)[..., None]
+        length = np.take_along_axis(lengths, best, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            unit = np.take_along_axis(u, best[..., None], axis=-2)[..., 0, :] / length
+            foot = np.take_along_axis(g, best, axis=-1) / length
+            solved = numer / det[..., None]
+        half = np.sqrt(np.maximum(rho[:, :1, None] ** 2 - foot**2, 0.0))
+        normal = np.stack([-unit[..., 1], unit[..., 0]], axis=-1)
+        first = np.where(near[..., None], foot * unit + half * normal, solved)
+        second = np.where(near[..., None], foot * unit - half * normal, np.nan)
+        return np.concatenate([first, second], axis=1)
+
+    def _to_pose(self, phi: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """Pose (..., 3) from phi and w = C1 - A1: p = A1 + w - R(phi) b1."""
+        p = self.base_points[0] + w - _rotate(phi, self.platform_points[:1])[..., 0, :]
+        return np.concatenate([p, phi[..., None]], axis=-1)
+
+    def direct(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Every real assembly mode of leg lengths q (N, 3).
+
+        Returns
+        -------
+        X:
+            (N, 6, 3) poses, phi in [-pi, pi), each row sorted by phi, invalid entries (NaN)
+            last.
+        valid:
+            (N, 6) mask of the real assembly modes.
+        """
+        q = _rows(q, "q")
+        n, modes = len(q), self.max_assembly_modes
+        samples = 2.0 * np.pi * np.arange(_SAMPLES) / _SAMPLES
+        values = self._eliminated(np.broadcast_to(samples, (n, _SAMPLES)), q)[-1]
+        # Phi is a real trigonometric polynomial of degree 3: exact Fourier coefficients.
+        fourier = np.fft.fft(np.nan_to_num(values), axis=1) / _SAMPLES
+        # z^3 Phi(z) = sum_j alpha_(j-3) z^j, highest power first; alpha_(-k) = conj(alpha_k).
+        coeffs = np.concatenate([fourier[:, 3::-1], np.conj(fourier[:, 1:4])], axis=1)
+        scale = np.max(np.abs(coeffs), axis=1, keepdims=True)
+        scale[~(scale > 0)] = 1.0  # Phi = 0 throughout: NaN legs, or a continuum of solutions
+        coeffs = coeffs / scale
+        # a vanishing leading coefficient (special designs) pushes spurious roots to infinity
+        lead = np.where(np.abs(coeffs[:, :1]) < 1e-13, 1e-13, coeffs[:, :1])
+        companion = np.zeros((n, modes, modes), dtype=complex)
+        companion[:, 0, :] = -coeffs[:, 1:] / lead
+        companion[:, np.arange(1, modes), np.arange(modes - 1)] = 1.0
+        roots = np.linalg.eigvals(companion)
+        candidate = np.abs(np.abs(roots) - 1.0) < _UNIT_CIRCLE_TOL
+        phi = np.angle(roots)
+        phi[~candidate] = np.nan
+        phi = np.concatenate([phi, phi], axis=1)
+        X, valid = self._polish(self._to_pose(phi, self._positions(phi[:, :modes], q)), q)
+        X, valid = self._sorted(self._deduplicated(X, valid))
+        return X[:, :modes], valid[:, :modes]
+
+    def _polish(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Newton on F for every candidate (N, K, 3); keep those whose residual vanishes."""
+        n, k = X.shape[:2]
+        flat, legs = X.reshape(-1, 3), np.repeat(q, k, axis=0)
+        valid = np.all(np.isfinite(flat), axis=1)
+        pose, legs = flat[valid], legs[valid]
+        sizes = np.max(legs**2, axis=1) + self.length_scale**2
+        active = np.arange(len(pose))
+        for _ in range(_NEWTON_STEPS):  # until |F| is at rounding level, row by row
+            residual = self.constraint(pose[active], legs[active])
+            unfinished = np.max(np.abs(residual), axis=1) > 1e-14 * sizes[active]
+            active, residual = active[unfinished], residual[unfinished]
+            if active.size == 0:
+                break
+            pose[active] -= _solve3(self.jacobians(pose[active], legs[active])[0], residual)
+        residual = np.max(np.abs(self.constraint(pose, legs)), axis=1)
+        converged = residual <= _RESIDUAL_TOL * sizes
+        flat = np.full_like(flat, np.nan)
+        valid[valid] = converged
+        flat[valid] = self.wrap_poses(pose[converged])
+        return flat.reshape(n, k, 3), valid.reshape(n, k)
+
+    def _deduplicated(self, X: np.ndarray, valid: np.ndarray):
+        """Invalidate every solution that repeats an earlier one in its row."""
+        scale = np.array([self.length_scale, self.length_scale, 1.0])
+        for j in range(1, X.shape[1]):
+            for i in range(j):
+                rows = np.flatnonzero(valid[:, i] & valid[:, j])
+                delta = X[rows, j] - X[rows, i]
+                delta[:, 2] = np.angle(np.exp(1j * delta[:, 2]))  # phi modulo 2 pi
+                valid[rows[np.max(np.abs(delta) / scale, axis=1) < _DUPLICATE_TOL], j] = False
+        X[~valid] = np.nan
+        return X, valid
+
+    @staticmethod
+    def _sorted(data: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        X, valid = data
+        order = np.argsort(np.where(valid, X[..., 2], np.inf), axis=1, kind="stable")
+        X = np.take_along_axis(X, order[..., None], axis=1)
+        return X, np.take_along_axis(valid, order, axis=1)
+
+    # ---------------------------------------------------------------------------------- bodies
+    def bodies(self, X: np.ndarray, q: np.ndarray) -> list[Body]:
+        """Legs ``leg1..3`` (segments A_i C_i), ``platform`` (triangle C1 C2 C3 counter-
+        clockwise) and ``base1..3`` (points A_i), for poses X (N, 3); q is not needed."""
+        joints = self.platform_joints(X)
+        anchors = np.broadcast_to(self.base_points, joints.shape)
+        legs = [
+            Body(f"leg{i}", "segment", np.stack([anchors[:, i - 1], joints[:, i - 1]], axis=1),
+                 self.link_radius, frozenset({f"A{i}", f"C{i}"}))
+            for i in (1, 2, 3)
+        ]  # fmt: skip
+        platform = Body("platform", "polygon", joints[:, self._platform_order],
+                        self.platform_radius, frozenset({"C1", "C2", "C3"}))  # fmt: skip
+        bases = [
+            Body(f"base{i}", "point", anchors[:, i - 1 : i].copy(), 0.0, frozenset({f"A{i}"}))
+            for i in (1, 2, 3)
+        ]
+        return [*legs, platform, *bases]
