@@ -368,8 +368,8 @@ def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int =
 
     w_tree = RegionTree.build(robot.workspace_bounds, classify_w, min_depth=min_depth,
                               max_depth=depth, periodic=robot.pose_periodic,
-                              progress=bar.update if bar else None)
-    if bar:
+                              progress=bar.update if bar is not None else None)
+    if bar is not None:
         bar.close()
     aspects = _components_to_aspects(w_tree, charts, 0, True, min_cells)
     plain = _components_to_aspects(w_tree, charts, len(charts), False, min_cells,
@@ -446,8 +446,8 @@ def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: in
 
         trees.append(RegionTree.build(robot.joint_bounds, classify_q, min_depth=min_depth,
                                       max_depth=depth, periodic=robot.joint_periodic,
-                                      progress=bar.update if bar else None))
-        if bar:
+                                      progress=bar.update if bar is not None else None))
+        if bar is not None:
             bar.close()
         channels.append(chunk)
     amap.q_trees, amap.q_channels = trees, channels

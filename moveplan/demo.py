@@ -1,0 +1,184 @@
+"""``moveplan demo``: Chablat & Wenger's analysis of the five-bar, end to end.
+
+It computes the free aspects of the paper's five-bar, draws the paper's figures, certifies the
+trajectories AB, CD and EFG, plans one motion inside an aspect, and writes ``report.json`` and
+``index.html`` into the output folder.
+"""
+
+from __future__ import annotations
+
+import html
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from moveplan.io import atomic_write, write_json
+
+__all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
+
+# The paper's figures are lost; these points reproduce its three trajectories on the preset.
+TRAJECTORIES = {
+    # P crosses the base segment at (4, 0): every chart fails; the one chart that holds A,
+    # (+,-) with det A < 0, fails by collision (the distal links and P meet the base).
+    "AB": {"points": [[4.0, 0.5], [4.0, -0.5]], "labels": ["A", "B"]},
+    # inside one free W-aspect of working mode (+,-), det A > 0: feasible.
+    "CD": {"points": [[4.0, 6.0], [10.0, 4.0]], "labels": ["C", "D"]},
+    # every point lies in W_F, but E is only in a (+,-) det A < 0 aspect and G only in det A > 0
+    # aspects of (+,+) and (+,-): no chart holds the whole path, so it is infeasible.
+    "EFG": {"points": [[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]], "labels": ["E", "F", "G"]},
+}
+PLANNED_MOTION = {"start": [3.0, 5.0], "goal": [6.0, 5.0]}  # both in one (+,-) det- aspect
+
+
+def _say(quiet: bool, text: str) -> None:
+    if not quiet:
+        print(text, file=sys.stderr, flush=True)
+
+
+def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
+             json_path: str | None = None) -> dict:
+    """Run the demo, write every file into ``out_dir`` and return the report."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from moveplan import plot
+    from moveplan.aspects import free_aspects
+    from moveplan.certify import certify_path
+    from moveplan.commands import print_aspect_table
+    from moveplan.figures import save_path_figure, save_plan_figure
+    from moveplan.planning import plan
+    from moveplan.robots import load_robot
+
+    started = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    robot = load_robot("fivebar")
+    depth, q_depth = (8, 7) if quick else (10, 9)
+    _say(quiet, f"[1/4] free aspects of the five-bar (depth {depth}, joint space {q_depth})")
+    amap = free_aspects(robot, depth=depth, q_depth=q_depth, progress=not quiet)
+    figures = [(p, _caption(p.name)) for p in plot.aspect_figures(amap, out)]
+
+    _say(quiet, "[2/4] trajectories AB, CD, EFG")
+    trajectories = {}
+    for name, spec in TRAJECTORIES.items():
+        path = np.array(spec["points"])
+        cert = certify_path(robot, path, aspect_map=amap)
+        trajectories[name] = {"points": spec["points"], "labels": spec["labels"],
+                              **cert.to_json(samples=False)}
+        target = out / f"trajectory_{name}.png"
+        save_path_figure(amap, path, cert, target, labels=spec["labels"],
+                              title=f"Trajectory {name}: "
+                                    f"{'feasible' if cert.feasible else 'infeasible'}")
+        figures.append((target, _trajectory_caption(name, cert)))
+
+    _say(quiet, "[3/4] planning a motion inside an aspect (OMPL RRTConnect)")
+    result = plan(robot, PLANNED_MOTION["start"], PLANNED_MOTION["goal"], aspect_map=amap,
+                  seed=1, time=2.0)
+    planned = result.to_json()
+    if result.solved:
+        motion = out / "planned_motion.png"
+        save_plan_figure(robot, result, motion, aspect_map=amap)
+        gif = plot.save_animation(robot, result.X, result.q, out / "planned_motion.gif")
+        figures.append((motion, f"A motion planned by OMPL inside free aspect A{result.aspect} "
+                                f"and certified: {len(result.X)} states."))
+        figures.append((Path(gif), "The planned motion, animated."))
+
+    _say(quiet, "[4/4] report.json and index.html")
+    report = {"command": "demo", "quick": quick, "aspects": amap.to_json(),
+              "trajectories": trajectories, "planned_motion": planned,
+              "figures": [p.name for p, _ in figures],
+              "elapsed_s": time.perf_counter() - started}
+    write_json(out / "report.json", report)
+    _write_index(out / "index.html", amap, trajectories, result, figures)
+    if json_path:
+        write_json(json_path, report)
+    if json_path != "-":
+        print_aspect_table(amap)
+        for name, verdict in trajectories.items():
+            chosen = f"in aspect A{verdict['aspect']}" if verdict["feasible"] else ""
+            reasons = sorted({c["violation"]["reason"] for c in verdict["candidates"]
+                              if c["violation"]})
+            print(f"trajectory {name}: {'FEASIBLE' if verdict['feasible'] else 'INFEASIBLE'}"
+                  f" {chosen} (chart violations: {', '.join(reasons) or 'none'})")
+        print(f"planned motion {PLANNED_MOTION['start']} -> {PLANNED_MOTION['goal']}: "
+              f"{result.status} ({result.reason}), {len(result.X)} states, "
+              f"{1000 * result.time_s:.0f} ms")
+        print(f"wrote {len(figures) + 2} files to {out} "
+              f"({time.perf_counter() - started:.1f} s); open {out / 'index.html'}")
+    return report
+
+
+_CAPTIONS = {
+    "joint_space": "The joint space Q (left) and the collision-free joint space Q_F (right): "
+                   "Q_F is clearly smaller than Q.",
+    "workspace": "The workspace W (left) and the collision-free workspace W_F (right): they are "
+                 "nearly equal.",
+    "working_modes": "The four working modes of the RR-RRR manipulator at one pose.",
+}
+
+
+def _caption(name: str) -> str:
+    stem = name.rsplit(".", 1)[0]
+    if stem in _CAPTIONS:
+        return _CAPTIONS[stem]
+    kind, _, mode = stem.partition("_aspects_")
+    signs = "(" + ",".join("+" if c == "p" else "-" for c in mode) + ")"
+    space = "W" if kind == "w" else "Q"
+    return f"Free {space}-aspects of working mode {signs}, det A > 0, one colour per aspect."
+
+
+def _trajectory_caption(name: str, cert) -> str:
+    if cert.feasible:
+        return (f"Trajectory {name} is feasible: free aspect A{cert.aspect} holds all of it, "
+                "so the robot follows it without singularity or collision.")
+    return (f"Trajectory {name} is infeasible: no free aspect holds all of it "
+            f"(start in {_ids(cert.aspects_at_start)}, end in {_ids(cert.aspects_at_end)}).")
+
+
+def _ids(ids) -> str:
+    return ", ".join(f"A{i}" for i in ids) or "no aspect"
+
+
+def _write_index(path: Path, amap, trajectories, result, figures) -> None:
+    rows = "".join(
+        f"<tr><td>A{a.id}</td><td>{html.escape(str(a.working_mode))}</td>"
+        f"<td>{'+' if a.det_sign > 0 else '-'}</td><td>{a.w_measure:.3f}</td>"
+        f"<td>[{a.w_measure_bounds[0]:.3f}, {a.w_measure_bounds[1]:.3f}]</td>"
+        f"<td>{a.q_measure:.4f}</td></tr>" for a in amap.aspects)
+    verdicts = "".join(
+        f"<tr><td>{name}</td><td>{'feasible' if v['feasible'] else 'infeasible'}</td>"
+        f"<td>{'-' if v['aspect'] is None else 'A' + str(v['aspect'])}</td>"
+        f"<td>{html.escape(_ids(v['aspects_at_start']))}</td>"
+        f"<td>{html.escape(_ids(v['aspects_at_end']))}</td></tr>"
+        for name, v in trajectories.items())
+    w, wf = amap.workspace_measure[0], amap.free_workspace_measure[0]
+    q, qf = amap.joint_space_measure[0], amap.free_joint_space_measure[0]
+    cards = "".join(
+        f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(p.stem)}">'
+        f"<figcaption>{html.escape(caption)}</figcaption></figure>" for p, caption in figures)
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8">
+<title>moveplan demo: free aspects of the five-bar</title>
+<style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}}
+figure{{display:inline-block;width:560px;margin:0.5em;vertical-align:top}}
+img{{width:100%;border:1px solid #ccc}} table{{border-collapse:collapse;margin:1em 0}}
+td,th{{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}}</style></head>
+<body><h1>Free aspects of the RR-RRR five-bar</h1>
+<p>Chablat &amp; Wenger's moveability analysis (L0=8, L1=L2=7, L3=L4=5), computed by moveplan.
+A path is feasible exactly when one free aspect holds all of it.</p>
+<h2>Measures</h2><table><tr><th>W</th><th>W_F</th><th>Q</th><th>Q_F</th></tr>
+<tr><td>{w:.3f}</td><td>{wf:.3f} ({100 * wf / w:.2f} %)</td><td>{q:.3f}</td>
+<td>{qf:.3f} ({100 * qf / q:.1f} %)</td></tr></table>
+<h2>Free aspects ({len(amap.aspects)})</h2>
+<table><tr><th>id</th><th>working mode</th><th>det A</th><th>W area</th><th>bounds</th>
+<th>Q area</th></tr>{rows}</table>
+<h2>Trajectories</h2><table><tr><th>path</th><th>verdict</th><th>aspect</th>
+<th>start in</th><th>end in</th></tr>{verdicts}</table>
+<p>Planned motion: {html.escape(result.status)}: {html.escape(result.reason)}.</p>
+<h2>Figures</h2>{cards}
+</body></html>
+"""
+    with atomic_write(path) as handle:
+        handle.write(page)
