@@ -1,7 +1,5 @@
 """``python -m moveplan``: the same program as the ``moveplan`` console script."""
 
-import sys
+from moveplan.cli import entry
 
-from moveplan.cli import main
-
-sys.exit(main())
+entry()

@@ -692,7 +692,7 @@ def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int 
     picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(poses), 1)).round().astype(int))
     artists = plot_obstacles(robot, ax)
     for rank, k in enumerate(picks):
-        alpha = 0.2 + 0.8 * (rank + 1) / len(picks)
+        alpha = min(1.0, 0.2 + 0.8 * (rank + 1) / len(picks))
         artists += plot_robot(robot, X_path[k], q_path[k], ax=ax, color=color, alpha=alpha,
                               show_obstacles=False)
     artists += ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1.5, zorder=6,
@@ -752,31 +752,30 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
 
 # ----------------------------------------------------------------------------- figure set
 def _pose_in_every_mode(robot: ParallelManipulator) -> np.ndarray:
-    """A pose reached, collision-free, by as many working modes as possible, and as far from
-    the parallel singularities as possible: largest smallest Hadamard ratio
-    |det A| / prod_i |A_i| (scale-free, 1 for orthogonal rows) over the modes."""
-    from moveplan.collision import CollisionChecker
-
+    """A pose reached by as many working modes as possible, as far from the singularities as
+    possible: largest smallest margin over the modes, where the parallel margin is the Hadamard
+    ratio |det A| / prod_i |A_i| (scale-free, 1 for orthogonal rows) and the serial one |B_jj|
+    over its largest value on the search grid. Collisions are ignored: with them hardly any
+    pose of the five-bar is free in all four modes; the figure says which ones collide."""
     bounds = robot.workspace_bounds
     count = 41 if robot.dof == 2 else 15
     axes = [np.linspace(lo, hi, count + 2)[1:-1] for lo, hi in bounds]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, robot.dof)
-    checker = CollisionChecker(robot)
-    reached = np.zeros(len(grid), dtype=int)
-    margin = np.full(len(grid), np.inf)
-    for mode in robot.working_modes():
+    modes = robot.working_modes()
+    parallel = np.zeros((len(modes), len(grid)))
+    serial = np.zeros((len(modes), len(grid), robot.dof))
+    for m, mode in enumerate(modes):
         q, valid = robot.inverse(grid, mode)
-        det = np.zeros(len(grid))
         rows = np.flatnonzero(valid)
         if len(rows):
-            ok = checker.collision_free(grid[rows], q[rows])
-            rows = rows[ok]
-            A, _ = robot.jacobians(grid[rows], q[rows])
-            rows_norm = np.prod(np.linalg.norm(A, axis=2), axis=1)
-            det[rows] = np.abs(np.linalg.det(A)) / np.maximum(rows_norm, 1e-300)
-        reached += det > 0
-        margin = np.minimum(margin, det)
-    best = np.lexsort((margin, reached))[-1]
+            A, B = robot.jacobians(grid[rows], q[rows])
+            row_norms = np.prod(np.linalg.norm(A, axis=2), axis=1)
+            parallel[m, rows] = np.abs(np.linalg.det(A)) / np.maximum(row_norms, 1e-300)
+            serial[m, rows] = np.abs(B)
+    serial /= np.maximum(serial.max(axis=(0, 1)), 1e-300)
+    margin = np.minimum(parallel, serial.min(axis=2))
+    reached = (margin > 0).sum(axis=0)
+    best = np.lexsort((margin.min(axis=0), reached))[-1]
     return grid[best]
 
 

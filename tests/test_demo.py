@@ -1,0 +1,81 @@
+"""`moveplan demo --quick`: every file, a self-consistent index.html, the paper's counts."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def demo_dir(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    out = tmp_path_factory.mktemp("demo")
+    result = subprocess.run([sys.executable, "-m", "moveplan", "demo", "--quick", "--out",
+                             str(out), "--quiet"], capture_output=True, text=True, timeout=300)
+    return out, result
+
+
+def test_demo_runs_and_summarises(demo_dir):
+    out, result = demo_dir
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # --quiet: no progress, and no OMPL shutdown noise
+    for word in ("10 free aspect(s)", "trajectory AB: INFEASIBLE", "trajectory CD: FEASIBLE",
+                 "trajectory EFG: INFEASIBLE", "planned motion"):
+        assert word in result.stdout
+
+
+def test_demo_writes_every_file(demo_dir):
+    out, _ = demo_dir
+    expected = ["index.html", "report.json", "joint_space.png", "workspace.png",
+                "working_modes.png", "trajectory_AB.png", "trajectory_CD.png",
+                "trajectory_EFG.png", "planned_motion.png", "planned_motion.gif"]
+    expected += [f"{kind}_aspects_{mode}.png" for kind in "wq" for mode in
+                 ("pp", "pm", "mp", "mm")]
+    for name in expected:
+        path = out / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    for png in out.glob("*.png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "planned_motion.gif").read_bytes()[:6] == b"GIF89a"
+
+
+def test_index_references_only_existing_files(demo_dir):
+    out, _ = demo_dir
+    page = (out / "index.html").read_text()
+    sources = re.findall(r'src="([^"]+)"', page)
+    assert len(sources) >= 15
+    for source in sources:
+        assert (out / source).is_file(), source
+
+
+def test_report_has_the_papers_counts(demo_dir):
+    out, _ = demo_dir
+    report = json.loads((out / "report.json").read_text())
+    aspects = report["aspects"]["aspects"]
+    assert len(aspects) == 10
+    positive = Counter(tuple(a["working_mode"]) for a in aspects if a["det_sign"] > 0)
+    assert sorted(positive.values()) == [1, 1, 1, 2]
+    negative = Counter(tuple(a["working_mode"]) for a in aspects if a["det_sign"] < 0)
+    # mirror about the x-axis flips every working-mode sign
+    assert negative == Counter({tuple(-m for m in mode): c for mode, c in positive.items()})
+    verdicts = {name: t["feasible"] for name, t in report["trajectories"].items()}
+    assert verdicts == {"AB": False, "CD": True, "EFG": False}
+    assert report["planned_motion"]["status"] == "solved"
+
+
+@pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian's chromium not installed")
+def test_index_renders_in_a_headless_browser(demo_dir, tmp_path):
+    out, _ = demo_dir
+    shot = tmp_path / "page.png"
+    subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu",
+                    "--disable-background-networking", "--disable-component-update",
+                    "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'u'}",
+                    f"--screenshot={shot}", "--window-size=1280,2400",
+                    (out / "index.html").as_uri()], capture_output=True, timeout=120)
+    assert shot.is_file() and shot.stat().st_size > 50_000  # a page with figures, not blank
