@@ -25,10 +25,10 @@ from moveplan.errors import InputError
 from moveplan.regions import BOUNDARY, INSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator, format_mode
 
-__all__ = ["aspect_figures", "plot_components", "plot_joint_space", "plot_motion", "plot_path",
-           "plot_q_aspects", "plot_region", "plot_region_projection", "plot_region_slice",
-           "plot_robot", "plot_w_aspects", "plot_working_modes", "plot_workspace",
-           "save_animation"]
+__all__ = ["aspect_color", "aspect_figures", "plot_components", "plot_joint_space",
+           "plot_motion", "plot_obstacles", "plot_path", "plot_q_aspects", "plot_region",
+           "plot_region_projection", "plot_region_slice", "plot_robot", "plot_w_aspects",
+           "plot_working_modes", "plot_workspace", "save_animation"]
 
 # tab10 without its grey, which is kept for backgrounds and obstacles
 _PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
@@ -184,8 +184,8 @@ def _view_text(tree: RegionTree, names, axis: int, value: float | None) -> str:
     names = names or [f"x{d}" for d in range(tree.n)]
     shown = ", ".join(names[d] for d in _view_axes(tree, axis))
     if value is None:
-        return f", projection onto ({shown})"
-    return f", slice {names[axis]} = {value:g}"
+        return f"\nprojection onto ({shown})"
+    return f"\nslice {names[axis]} = {value:g}"
 
 
 # ----------------------------------------------------------------------------------- regions
@@ -299,11 +299,15 @@ def _inflated(vertices: np.ndarray, radius: float) -> np.ndarray:
     return np.asarray(shape.buffer(radius, quad_segs=12).exterior.coords)
 
 
+def _obstacle_shapes(robot: ParallelManipulator) -> list[np.ndarray]:
+    return [_circle(o.center, o.radius) if o.kind == "circle" else np.asarray(o.points)[:, :2]
+            for o in robot.obstacles]
+
+
 def plot_obstacles(robot: ParallelManipulator, ax=None, color=_OBSTACLE) -> list:
     """Draw the robot's obstacles (circles and polygons) in grey. Returns the collection(s)."""
     ax = _axes(ax)
-    shapes = [_circle(o.center, o.radius) if o.kind == "circle" else np.asarray(o.points)[:, :2]
-              for o in robot.obstacles]
+    shapes = _obstacle_shapes(robot)
     if not shapes:
         return []
     from matplotlib.collections import PolyCollection
@@ -405,7 +409,7 @@ def _measure_word(n: int) -> str:
     return "area" if n == 2 else "volume"
 
 
-def _w_frame(ax, amap, axis: int, value) -> None:
+def _w_frame(ax, amap, axis: int) -> None:
     robot = amap.robot
     _frame(ax, amap.w_tree, robot.pose_names, robot.pose_periodic, axis)
 
@@ -424,7 +428,7 @@ def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
     artists = _draw_region(tree, channel, ax, color, True, 0.8, None, axis, value)
     measure = (amap.free_workspace_measure if free else amap.workspace_measure)[0]
     name = "Free workspace W_F" if free else "Workspace W"
-    _w_frame(ax, amap, axis, value)
+    _w_frame(ax, amap, axis)
     artists += _base_hint(robot, ax)
     ax.set_title(f"{name} ({_measure_word(tree.n)} {measure:.4g})"
                  f"{_view_text(tree, robot.pose_names, axis, value)}")
@@ -509,7 +513,7 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     handles = [Patch(color=aspect_color(a.id), label=f"A{a.id} ({word} {a.w_measure:.3g})")
                for a in aspects]
     artists += _legend(ax, handles)
-    _w_frame(ax, amap, axis, value)
+    _w_frame(ax, amap, axis)
     ax.set_title(_chart_title("W", amap.charts[chart].working_mode, det_sign)
                  + _view_text(tree, robot.pose_names, axis, value))
     return artists
@@ -595,6 +599,12 @@ def plot_working_modes(robot: ParallelManipulator, X, axes=None) -> list:
         ax.set_title(f"{format_mode(mode)}, {det}" + ("" if free else " (collision)"))
         ax.set_xlabel(robot.pose_names[0])
         ax.set_ylabel(robot.pose_names[1])
+    # one common view, so that the modes compare at a glance
+    used = axes[:len(reaching)]
+    limits = np.array([[*ax.get_xlim(), *ax.get_ylim()] for ax in used])
+    for ax in used:
+        ax.set_xlim(limits[:, 0].min(), limits[:, 1].max())
+        ax.set_ylim(limits[:, 2].min(), limits[:, 3].max())
     for ax in axes[len(reaching):]:
         ax.set_visible(False)
     return artists
@@ -660,7 +670,8 @@ def plot_path(amap_or_robot, path, certificate=None, ax=None, working_mode=None,
                                    xytext=(8, -14), textcoords="offset points", color="red",
                                    fontsize="small", zorder=9))
     if chart is not None:
-        head = _chart_title("W", chart[0], chart[1])
+        # keep the aspect figure's own title (it names the 3-D view), else name the chart
+        head = ax.get_title() if amap is not None else _chart_title("W", chart[0], chart[1])
         if verdict is not None:
             head += ": path feasible" if verdict.feasible else ": path infeasible"
         ax.set_title(head)
@@ -668,6 +679,15 @@ def plot_path(amap_or_robot, path, certificate=None, ax=None, working_mode=None,
     ax.update_datalim(poses[:, :2])
     ax.autoscale_view()
     return artists
+
+
+def _motion(robot: ParallelManipulator, X_path, q_path) -> tuple[np.ndarray, np.ndarray]:
+    X_path, _ = robot.check_poses(X_path, "X_path")
+    q_path, _ = robot.check_joints(q_path, "q_path")
+    if len(X_path) != len(q_path):
+        raise InputError(f"X_path and q_path must have the same length; got {len(X_path)} and "
+                         f"{len(q_path)}")
+    return X_path, q_path
 
 
 def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int = 6,
@@ -684,11 +704,7 @@ def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int 
     list of artists.
     """
     ax = _axes(ax)
-    X_path, _ = robot.check_poses(X_path, "X_path")
-    q_path, _ = robot.check_joints(q_path, "q_path")
-    if len(X_path) != len(q_path):
-        raise InputError(f"X_path and q_path must have the same length; got {len(X_path)} and "
-                         f"{len(q_path)}")
+    X_path, q_path = _motion(robot, X_path, q_path)
     picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(poses), 1)).round().astype(int))
     artists = plot_obstacles(robot, ax)
     for rank, k in enumerate(picks):
@@ -713,18 +729,20 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     from matplotlib.animation import PillowWriter
     from matplotlib.figure import Figure
 
-    X_path, _ = robot.check_poses(X_path, "X_path")
-    q_path, _ = robot.check_joints(q_path, "q_path")
+    X_path, q_path = _motion(robot, X_path, q_path)
     picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(frames), 1)).round().astype(int))
-    fig = Figure(figsize=(5, 5), layout="constrained")
+    # fix the view on everything the motion sweeps and the obstacles, so frames do not jump
+    bodies = robot.bodies(X_path[picks], q_path[picks])
+    extent = np.concatenate([np.asarray(b.vertices[:, :, :2]).reshape(-1, 2) for b in bodies]
+                            + _obstacle_shapes(robot))
+    radius = max(b.radius for b in bodies)
+    low, high = extent.min(axis=0) - radius, extent.max(axis=0) + radius
+    pad = 0.06 * float(np.max(high - low)) + 1e-9
+    ratio = float((high[1] - low[1] + 2 * pad) / (high[0] - low[0] + 2 * pad))
+    fig = Figure(figsize=(6.0, float(np.clip(6.0 * ratio, 2.5, 8.0)) + 0.4), layout="constrained")
     ax = fig.add_subplot()
-    # fix the view on everything the motion sweeps, so frames do not jump
-    extent = np.concatenate([np.asarray(b.vertices[:, :, :2]).reshape(-1, 2)
-                             for b in robot.bodies(X_path[picks], q_path[picks])])
-    low, high = extent.min(axis=0), extent.max(axis=0)
-    pad = 0.08 * float(np.max(high - low)) + 1e-9
     plot_obstacles(robot, ax)
-    ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1)
+    ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1, zorder=6)
     target = Path(filename)
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=".gif",
@@ -783,16 +801,16 @@ def _mode_tag(mode) -> str:
     return "".join("p" if m > 0 else "m" for m in mode)
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig, path: Path, dpi: int) -> Path:
     from moveplan.io import atomic_write
 
     with atomic_write(path, "wb") as out:
-        fig.savefig(out, format="png", dpi=_DPI)
+        fig.savefig(out, format="png", dpi=dpi)
     os.chmod(path, 0o644)  # the temporary file was private
     return path
 
 
-def aspect_figures(amap, out_dir) -> list[Path]:
+def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
     """Write the paper's figure set as PNG files in ``out_dir`` and return their paths.
 
     ``joint_space.png`` (Q, Q_F), ``workspace.png`` (W, W_F), ``working_modes.png`` (the robot
@@ -814,16 +832,17 @@ def aspect_figures(amap, out_dir) -> list[Path]:
         q_views = [(2, None), (2, float(np.mean(amap.q_trees[0].box[2])))]
     written = []
 
-    def figure(columns: int, rows: int):
-        fig = Figure(figsize=(5.6 * columns, 5.0 * rows), layout="constrained")
+    def figure(columns: int, rows: int, legend: bool = False):
+        width = 7.4 if legend else 5.6 * columns  # a legend sits right of its axes
+        fig = Figure(figsize=(width, 5.0 * rows), layout="constrained")
         return fig, np.array(fig.subplots(rows, columns, squeeze=False))
 
     def panels(name, draw, view_list, columns):
-        fig, axes = figure(columns, len(view_list))
+        fig, axes = figure(columns, len(view_list), legend=columns == 1)
         for row, (axis, value) in enumerate(view_list):
             for column in range(columns):
                 draw(axes[row, column], column, axis, value)
-        written.append(_save(fig, out / name))
+        written.append(_save(fig, out / name, dpi))
 
     if amap.q_trees:
         panels("joint_space.png", lambda ax, c, axis, value: plot_joint_space(
@@ -836,7 +855,7 @@ def aspect_figures(amap, out_dir) -> list[Path]:
     pose = _pose_in_every_mode(robot)
     plot_working_modes(robot, pose, axes=axes)
     fig.suptitle(f"Working modes at X = ({', '.join(f'{v:.3g}' for v in pose)})")
-    written.append(_save(fig, out / "working_modes.png"))
+    written.append(_save(fig, out / "working_modes.png", dpi))
     for mode in modes:
         tag = _mode_tag(mode)
         panels(f"w_aspects_{tag}.png", lambda ax, c, axis, value, mode=mode: plot_w_aspects(
