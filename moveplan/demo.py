@@ -23,7 +23,8 @@ TRAJECTORIES = {
     # P crosses the base segment at (4, 0): every chart fails; the one chart that holds A,
     # (+,-) with det A < 0, fails by collision (the distal links and P meet the base).
     "AB": {"points": [[4.0, 0.5], [4.0, -0.5]], "labels": ["A", "B"]},
-    # inside one free W-aspect of working mode (+,-), det A > 0: feasible.
+    # inside free W-aspects of (+,+) and of (+,-), det A > 0: feasible (certify picks the chart
+    # with the larger det A margin, (+,+)).
     "CD": {"points": [[4.0, 6.0], [10.0, 4.0]], "labels": ["C", "D"]},
     # every point lies in W_F, but E is only in a (+,-) det A < 0 aspect and G only in det A > 0
     # aspects of (+,+) and (+,-): no chart holds the whole path, so it is infeasible.
