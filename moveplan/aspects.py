@@ -238,7 +238,7 @@ class AspectMap:
                     "free_joint_space": triple(self.free_joint_space_measure)}
                    if self.q_trees else {}),
             },
-            "working_modes": [list(m) for m in self.robot.working_modes()],
+            "working_modes": [[int(s) for s in m] for m in self.robot.working_modes()],
             "aspect_counts": [
                 {"working_mode": list(mode), "det_sign": sign, "free_aspects": count}
                 for (mode, sign), count in self.counts().items()
@@ -324,7 +324,13 @@ def _nan(value) -> float:
 
 
 # ------------------------------------------------------------------------------------ compute
-def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int = 4,
+def default_min_depth(dof: int) -> int:
+    """The coarsest level: about 4096 initial cells whatever the dimension (6 in 2-D, 4 in
+    3-D), so that features of a few percent of the box side are not missed between corners."""
+    return max(1, round(12 / dof))
+
+
+def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int | None = None,
                  q_depth: int | None = None, joint_space: bool = True,
                  min_cells: int = MIN_CELLS, progress: bool = False) -> AspectMap:
     """Compute the free aspects (and the plain ones) of ``robot``.
@@ -333,7 +339,8 @@ def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int =
     ----------
     depth, min_depth:
         Finest and coarsest refinement levels of the workspace tree (a cell side is the box
-        side / 2^depth).
+        side / 2^depth). Every cell is refined to ``min_depth`` (default
+        :func:`default_min_depth`); a region smaller than such a cell can be missed.
     q_depth:
         Finest level of the joint-space trees (default: ``depth``).
     min_cells:
@@ -348,6 +355,8 @@ def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int =
     -------
     AspectMap
     """
+    if min_depth is None:
+        min_depth = min(default_min_depth(robot.dof), depth)
     for name, value in (("depth", depth), ("min_depth", min_depth)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
             raise InputError(f"{name} must be a whole number; got {value!r}")

@@ -131,7 +131,8 @@ def register(commands, add_common) -> None:
     aspects = commands.add_parser("aspects", help="free aspects, W/Q measures and figures")
     aspects.add_argument("robot", metavar="ROBOT")
     aspects.add_argument("--depth", type=int, default=9, help="finest workspace level (9)")
-    aspects.add_argument("--min-depth", type=int, default=4, help="coarsest level (4)")
+    aspects.add_argument("--min-depth", type=int, default=None,
+                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
     aspects.add_argument("--q-depth", type=int, default=None,
                          help="finest joint-space level (default: --depth)")
     aspects.add_argument("--out", metavar="DIR", help="write figures, aspects.npz, GeoJSON")

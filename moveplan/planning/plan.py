@@ -104,10 +104,18 @@ def _planner(og, name: str, si):
     return cls(si)
 
 
+def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
+    poses, single = robot.check_poses(value, what)
+    if not single:  # an (N, n) batch is not one pose: never keep just its first row
+        raise InputError(f"{what} must be one pose of {robot.dof} numbers; got shape "
+                         f"{np.shape(value)}")
+    return poses[0]
+
+
 def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
-    rows = [robot.check_poses(start, "start")[0][0]]
-    rows += [robot.check_poses(v, f"via point {i + 1}")[0][0] for i, v in enumerate(via)]
-    rows.append(robot.check_poses(goal, "goal")[0][0])
+    rows = [_pose(robot, start, "start")]
+    rows += [_pose(robot, v, f"via point {i + 1}") for i, v in enumerate(via)]
+    rows.append(_pose(robot, goal, "goal"))
     return np.stack(rows)
 
 
@@ -143,7 +151,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     started = _time.perf_counter()
     if space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
-    if not (isinstance(time, (int, float)) and np.isfinite(time) and time > 0):
+    if isinstance(time, (bool, np.bool_)) or not (
+            isinstance(time, (int, float, np.integer, np.floating)) and np.isfinite(time)
+            and time > 0):
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
@@ -231,6 +241,7 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
                 if cert.feasible:
                     break
                 path = None
+                validity.exact_everywhere = True  # the map misjudged a leaf: stop trusting it
         if path is None:
             return f"no certified path found in aspect A{aspect.id} within {attempts} attempts"
         legs_X.append(path[:, : robot.dof] if leg == 0 else path[1:, : robot.dof])

@@ -72,14 +72,14 @@ def _constraint_class():
                 return super().project(x)
             try:
                 n = self.n
-                q = self.robot.inverse_one((x[0], x[1], x[2])[:n] if n <= 3 else x[:n],
-                                           self._mode)
+                values = x.tolist()  # Python floats: numpy scalars make round() slow here
+                q = self.robot.inverse_one(values[:n], self._mode)
                 if q is None:
                     return False
                 for j in range(n):  # scalar on purpose: one state per call from C++
                     value = q[j]
                     if self._periodic[j]:
-                        value += round((x[n + j] - value) / _TWO_PI) * _TWO_PI
+                        value += round((values[n + j] - value) / _TWO_PI) * _TWO_PI
                     x[n + j] = value
                 return True
             except BaseException as error:

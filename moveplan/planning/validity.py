@@ -62,6 +62,9 @@ class AspectValidity(ExactValidity):
         self._inside = (cls == INSIDE) & (components.labels == aspect.component)
         self._boundary = (cls == BOUNDARY) & (components.boundary_owner == aspect.component)
         self.exact_calls = 0
+        #: evaluate poses in "inside" leaves exactly too (set once a path built on the map's
+        #: word failed certification: a leaf judged from samples can hide a small collision)
+        self.exact_everywhere = False
 
     def valid(self, X: np.ndarray) -> np.ndarray:
         X = np.asarray(X, dtype=float)
@@ -69,7 +72,8 @@ class AspectValidity(ExactValidity):
         found = leaves >= 0
         safe = np.where(found, leaves, 0)
         ok = found & self._inside[safe]
-        check = np.flatnonzero(found & self._boundary[safe])
+        doubtful = self._boundary[safe] | (self.exact_everywhere & self._inside[safe])
+        check = np.flatnonzero(found & doubtful)
         if len(check):
             self.exact_calls += len(check)
             ok[check] = super().valid(X[check])
