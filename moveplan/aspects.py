@@ -182,21 +182,24 @@ class AspectMap:
         inside_box = leaves >= 0
         safe = np.where(inside_box, leaves, 0)
         result = np.zeros((len(poses), len(aspects)), dtype=bool)
-        exact = None
+        boundary = [inside_box & (self.w_tree.leaf_class(offset + c)[safe] == BOUNDARY)
+                    for c in range(len(self.charts))]
+        # the exact predicate only where some chart needs it (a few percent of the poses)
+        rows = np.flatnonzero(np.logical_or.reduce(boundary)) if boundary else np.empty(0, int)
+        exact = np.zeros((len(poses), len(self.charts)), dtype=bool)
+        if rows.size:
+            exact[rows] = self._exact(poses[rows], plain)
         for chart_index in range(len(self.charts)):
             channel = offset + chart_index
             components = self.components(channel)
             labels = components.labels[safe]
             owners = components.boundary_owner[safe]
-            on_boundary = inside_box & (self.w_tree.leaf_class(channel)[safe] == BOUNDARY)
-            if on_boundary.any() and exact is None:
-                exact = self._exact(poses, plain)
+            on_boundary = boundary[chart_index]
             for k, aspect in enumerate(aspects):
                 if aspect.chart != chart_index:
                     continue
                 hit = inside_box & (labels == aspect.component)
-                if exact is not None:
-                    hit |= on_boundary & exact[:, chart_index] & (owners == aspect.component)
+                hit |= on_boundary & exact[:, chart_index] & (owners == aspect.component)
                 result[:, k] = hit
         return result
 

@@ -143,11 +143,12 @@ class Certificate:
 class _Evaluator:
     """Evaluates every chart's watched functions at a batch of poses."""
 
-    def __init__(self, robot: ParallelManipulator, charts) -> None:
+    def __init__(self, robot: ParallelManipulator, charts, collisions: bool = True) -> None:
         self.robot = robot
         self.charts = charts
+        self.collisions = collisions
         self.checker = CollisionChecker(robot)
-        self.pairs = self.checker.pairs
+        self.pairs = self.checker.pairs if collisions else ()
         self.n_functions = 3 + len(self.pairs)
 
     def quick(self, X: np.ndarray) -> np.ndarray:
@@ -161,8 +162,9 @@ class _Evaluator:
                 continue
             _, B = self.robot.jacobians(X[rows], q[rows])
             det = self.robot.det_A(X[rows], q[rows])
-            ok = ((B * mode_array).min(axis=1) > 0) & self.checker.collision_free(X[rows],
-                                                                                 q[rows])
+            ok = (B * mode_array).min(axis=1) > 0
+            if self.collisions:
+                ok &= self.checker.collision_free(X[rows], q[rows])
             for c, (chart_mode, sign) in enumerate(self.charts):
                 if chart_mode == mode:
                     outside[c, rows] = ~(ok & (sign * det > 0))
@@ -198,7 +200,8 @@ class _Evaluator:
                 A, B = robot.jacobians(Xm[rows], q[rows])
                 serial[rows] = (B * mode_array).min(axis=1)
                 det[rows] = np.linalg.det(A)
-                clearance[rows] = self.checker.check(Xm[rows], q[rows]).clearance
+                if self.collisions:
+                    clearance[rows] = self.checker.check(Xm[rows], q[rows]).clearance
             for c in members:
                 sign = charts[c][1]
                 values[c, 0, points], values[c, 1, points] = reach, serial
@@ -271,7 +274,7 @@ def _polyline(path: np.ndarray):
 
 def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step: float | None
                  = None, tolerance: float = 1e-9, safety: float = 4.0,
-                 charts=None, max_rounds: int = 60) -> Certificate:
+                 charts=None, collisions: bool = True, max_rounds: int = 60) -> Certificate:
     """Decide, for every chart, whether the whole polyline ``path`` stays in it.
 
     Parameters
@@ -291,6 +294,9 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
         Factor on the measured curvature bound (see the module docstring).
     charts:
         Restrict to these (working_mode, det_sign) pairs (default: every chart).
+    collisions:
+        Watch collisions too (default). ``False`` certifies against singularities and
+        reachability only, the classical aspects of a robot whose bodies never meet.
 
     Returns
     -------
@@ -315,7 +321,7 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     if not (max_step > 0 and np.isfinite(max_step)):
         raise InputError(f"max_step must be a positive length; got {max_step!r}")
 
-    evaluate = _Evaluator(robot, charts)
+    evaluate = _Evaluator(robot, charts, collisions)
     arc, pose_at = _polyline(poses)
     length = float(arc[-1])
     s = _initial_samples(arc, max_step)

@@ -22,7 +22,7 @@ def demo_dir(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
 
 
 def test_demo_runs_and_summarises(demo_dir):
-    out, result = demo_dir
+    _, result = demo_dir
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""  # --quiet: no progress, and no OMPL shutdown noise
     for word in ("10 free aspect(s)", "trajectory AB: INFEASIBLE", "trajectory CD: FEASIBLE",

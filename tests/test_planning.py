@@ -400,7 +400,7 @@ def test_exact_fallback_when_the_map_misjudges_a_leaf():
     from moveplan.planning.validity import AspectValidity, ExactValidity
 
     robot = FiveBar(obstacles=(Obstacle("circle", center=(12.0, 3.0), radius=0.5),))
-    amap = free_aspects(robot, depth=9, joint_space=False)
+    amap = free_aspects(robot, depth=9, min_depth=4, joint_space=False)  # coarse on purpose
     X = np.array([[11.92, -2.4]])
     k = int(np.flatnonzero(amap.locate(X)[0] & [a.det_sign == -1 and a.working_mode == (-1, 1)
                                                  for a in amap.aspects])[0])

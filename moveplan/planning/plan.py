@@ -121,7 +121,8 @@ def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
 
 def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
          planner: str = "RRTConnect", space: str = "projected", time: float = 2.0,
-         seed: int | None = None, attempts: int = 3, simplify: bool = True) -> PlanResult:
+         seed: int | None = None, attempts: int = 3, simplify: bool = True,
+         collisions: bool = True) -> PlanResult:
     """Plan a motion from pose ``start`` to pose ``goal`` (through ``via`` poses, in order).
 
     Parameters
@@ -143,6 +144,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         applied and the result says ``reproducible=False``).
     attempts:
         Planner runs per candidate aspect before giving up on it.
+    collisions:
+        Plan in the free aspects (default). ``False`` plans in the plain aspects, free of
+        singularities only, for robots whose bodies are known not to meet.
 
     Returns
     -------
@@ -165,40 +169,44 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         aspect_map = free_aspects(robot, depth=9, joint_space=False)
     result = PlanResult(status="", reason="", planner=planner, space=space, seed=seed,
                         reproducible=reproducible)
-    hits = aspect_map.locate(points)
+    hits = aspect_map.locate(points, plain=not collisions)
+    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
+    kind = "free aspect" if collisions else "aspect (collisions ignored)"
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
     result.certificate = [{"point": name, "X": p.tolist(),
-                           "aspects": [aspect_map.aspects[k].id for k in np.flatnonzero(row)]}
+                           "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
                           for name, p, row in zip(names, points, hits)]
     for name, row, status in ((names[0], hits[0], "invalid_start"),
                               (names[-1], hits[-1], "invalid_goal")):
         if not row.any():
             result.status = status
-            result.reason = (f"the {name} pose is in no free aspect: it is unreachable, "
-                             "singular or in collision in every working mode")
+            result.reason = (f"the {name} pose is in no {kind}: it is unreachable, "
+                             "singular" + (" or in collision" if collisions else "")
+                             + " in every working mode")
             result.time_s = _time.perf_counter() - started
             return result
     common = np.flatnonzero(hits.all(axis=0))
     if not len(common):
         lonely = [c["point"] for c in result.certificate if not c["aspects"]]
         result.status = "infeasible"
-        result.reason = ("no free aspect holds every point, so no continuous motion exists "
-                         "without crossing a singularity or a collision"
+        result.reason = (f"no {kind} holds every point, so no continuous motion exists "
+                         "without crossing a singularity" + (" or a collision" if collisions
+                                                             else "")
                          + (f" ({', '.join(lonely)} in none)" if lonely else ""))
         result.time_s = _time.perf_counter() - started
         return result
     # larger aspects first: they leave the planner more room
-    candidates = sorted(common, key=lambda k: -aspect_map.aspects[k].w_measure)
+    candidates = sorted(common, key=lambda k: -aspects[k].w_measure)
     last_reason = "the planner found no path in the time allowed"
     for k in candidates:
-        aspect = aspect_map.aspects[k]
+        aspect = aspects[k]
         outcome = _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time,
                                   attempts, simplify, result)
         if outcome is not None:
             last_reason = outcome
             continue
         result.status = "solved"
-        result.reason = f"planned and certified inside free aspect A{aspect.id}"
+        result.reason = f"planned and certified inside {kind} A{aspect.id}"
         result.aspect = aspect.id
         result.working_mode = aspect.working_mode
         result.det_sign = aspect.det_sign
@@ -236,7 +244,7 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
                                        space, time_limit, simplify)
             result.planner_time_s += elapsed
             if path is not None:
-                cert = certify_path(robot, path[:, : robot.dof],
+                cert = certify_path(robot, path[:, : robot.dof], collisions=aspect.free,
                                     charts=[(chart.working_mode, chart.det_sign)])
                 if cert.feasible:
                     break
@@ -249,7 +257,8 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
         q_previous = path[-1, robot.dof :]
     X = np.concatenate(legs_X)
     q = np.concatenate(legs_q)
-    cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)])
+    cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)],
+                        collisions=aspect.free)
     if not cert.feasible:
         return "the assembled path failed certification"
     residual = float(np.abs(robot.constraint(X, q)).max())
@@ -282,10 +291,16 @@ def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit,
     problem.si.setMotionValidator(_EdgeValidator(problem, validity, errors))
     setup = og.SimpleSetup(problem.si)
     start = problem.state(np.concatenate([a, qa]))
-    goal = problem.state(np.concatenate([b, qb]))
     problem.anchor(start)
-    problem.anchor(goal)
-    setup.setStartAndGoalStates(start, goal)
+    setup.setStartState(start)
+    # the goal in every representative of its periodic coordinates: a motion may wind once
+    # around an angle, and then it reaches the goal shifted by 2 pi
+    goals = ob.GoalStates(problem.si)
+    for vector in problem.equivalents(np.concatenate([b, qb])):
+        state = problem.state(vector)
+        problem.anchor(state)
+        goals.addState(state)
+    setup.setGoal(goals)
     setup.setPlanner(_planner(og, planner, problem.si))
     setup.setup()
     t0 = _time.perf_counter()

@@ -120,8 +120,12 @@ class ConstrainedProblem:
         w = robot.workspace_bounds
         qb = robot.joint_bounds
         for i in range(n):
-            bounds.setLow(i, float(w[i, 0]))
-            bounds.setHigh(i, float(w[i, 1]))
+            if robot.pose_periodic[i]:  # an angle of the platform may wind past +-pi too
+                bounds.setLow(i, -_JOINT_MARGIN * np.pi)
+                bounds.setHigh(i, _JOINT_MARGIN * np.pi)
+            else:
+                bounds.setLow(i, float(w[i, 0]))
+                bounds.setHigh(i, float(w[i, 1]))
             if robot.joint_periodic[i]:
                 low, high = -_JOINT_MARGIN * np.pi, _JOINT_MARGIN * np.pi
             else:
@@ -130,6 +134,10 @@ class ConstrainedProblem:
             bounds.setHigh(n + i, high)
         ambient.setBounds(bounds)
         self.ambient = ambient
+        self.low = np.array([bounds.low[i] for i in range(2 * n)])
+        self.high = np.array([bounds.high[i] for i in range(2 * n)])
+        self.periodic = np.array(list(robot.pose_periodic) + list(robot.joint_periodic),
+                                 dtype=bool)
         self.constraint = LoopClosure(robot, working_mode, closed_form)
         if space == "projected":
             self.space = ob.ProjectedStateSpace(ambient, self.constraint)
@@ -141,7 +149,8 @@ class ConstrainedProblem:
             self.space = ob.TangentBundleStateSpace(ambient, self.constraint)
             self.si = ob.TangentBundleSpaceInformation(self.space)
         # interpolation step: a fraction of the workspace size, so edges are checked finely
-        self.space.setDelta(float(0.02 * np.max(w[:, 1] - w[:, 0])))
+        # (OMPL refuses a delta of about 1 or more: "fraction of the extent" in setup)
+        self.space.setDelta(float(min(0.02 * np.max(w[:, 1] - w[:, 0]), 0.5)))
 
     def state(self, vector: np.ndarray):
         """A new OMPL state holding the 2n-vector (checked length and finiteness)."""
@@ -151,6 +160,23 @@ class ConstrainedProblem:
         s = self.space.allocState()
         s.copy(vector.tolist())
         return s
+
+    def equivalents(self, vector: np.ndarray) -> np.ndarray:
+        """Every representative of one configuration within the ambient bounds: periodic
+        coordinates shifted by multiples of 2 pi, (K, 2n) with ``vector`` first."""
+        import itertools
+
+        vector = np.asarray(vector, dtype=float)
+        axes = np.flatnonzero(self.periodic)
+        out = [vector]
+        for shifts in itertools.product((-1, 0, 1), repeat=len(axes)):
+            if not any(shifts):
+                continue
+            moved = vector.copy()
+            moved[axes] += 2 * np.pi * np.asarray(shifts)
+            if np.all(moved >= self.low) and np.all(moved <= self.high):
+                out.append(moved)
+        return np.stack(out)
 
     def anchor(self, state) -> None:
         """Atlas and tangent-bundle spaces need charts at the start and goal."""

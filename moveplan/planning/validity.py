@@ -21,11 +21,12 @@ __all__ = ["AspectValidity", "ExactValidity"]
 class ExactValidity:
     """Validity in one chart (working mode, det sign), evaluated from scratch per pose."""
 
-    def __init__(self, robot, working_mode, det_sign: int) -> None:
+    def __init__(self, robot, working_mode, det_sign: int, collisions: bool = True) -> None:
         self.robot = robot
         self.mode = np.asarray(working_mode, dtype=int)
         self.det_sign = int(det_sign)
         self.checker = CollisionChecker(robot)
+        self.collisions = collisions
         self.calls = 0
 
     def valid(self, X: np.ndarray) -> np.ndarray:
@@ -35,8 +36,9 @@ class ExactValidity:
         rows = np.flatnonzero(ok)
         if len(rows):
             det = self.robot.det_A(X[rows], q[rows])
-            ok[rows] = (np.sign(det) == self.det_sign) & self.checker.collision_free(X[rows],
-                                                                                   q[rows])
+            ok[rows] = np.sign(det) == self.det_sign
+            if self.collisions:
+                ok[rows] &= self.checker.collision_free(X[rows], q[rows])
         return ok
 
     def valid_configuration(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -52,12 +54,15 @@ class AspectValidity(ExactValidity):
 
     def __init__(self, aspect_map, aspect) -> None:
         chart = aspect_map.charts[aspect.chart]
-        super().__init__(aspect_map.robot, chart.working_mode, chart.det_sign)
+        # a plain aspect (collisions ignored) lives in the plain channels of the map
+        super().__init__(aspect_map.robot, chart.working_mode, chart.det_sign,
+                         collisions=aspect.free)
+        channel = aspect.chart + (0 if aspect.free else len(aspect_map.charts))
         self.map = aspect_map
         self.aspect = aspect
         tree = aspect_map.w_tree
-        components = aspect_map.components(aspect.chart)
-        cls = tree.leaf_class(aspect.chart)
+        components = aspect_map.components(channel)
+        cls = tree.leaf_class(channel)
         self._tree = tree
         self._inside = (cls == INSIDE) & (components.labels == aspect.component)
         self._boundary = (cls == BOUNDARY) & (components.boundary_owner == aspect.component)
