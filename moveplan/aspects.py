@@ -327,13 +327,20 @@ def _nan(value) -> float:
 
 
 # ------------------------------------------------------------------------------------ compute
+def default_depth(dof: int) -> int:
+    """The finest level that resolves the measures to about 0.5 % in a few seconds: 9 in 2-D
+    (512 x 512 cells at most), 6 in 3-D."""
+    return 9 if dof <= 2 else 6
+
+
 def default_min_depth(dof: int) -> int:
     """The coarsest level: about 4096 initial cells whatever the dimension (6 in 2-D, 4 in
     3-D), so that features of a few percent of the box side are not missed between corners."""
     return max(1, round(12 / dof))
 
 
-def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int | None = None,
+def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
+                 min_depth: int | None = None,
                  q_depth: int | None = None, joint_space: bool = True,
                  min_cells: int = MIN_CELLS, progress: bool = False) -> AspectMap:
     """Compute the free aspects (and the plain ones) of ``robot``.
@@ -358,7 +365,9 @@ def free_aspects(robot: ParallelManipulator, *, depth: int = 9, min_depth: int |
     -------
     AspectMap
     """
-    if min_depth is None:
+    if depth is None:
+        depth = default_depth(robot.dof)
+    if min_depth is None and isinstance(depth, (int, np.integer)):
         min_depth = min(default_min_depth(robot.dof), depth)
     for name, value in (("depth", depth), ("min_depth", min_depth)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):

@@ -416,7 +416,7 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
                        aspect=None, t=t, X=pose_at(s),
                        q=None if chosen is None else joints[chosen], path_length=length)
     if aspect_map is not None:
-        _name_aspect(cert, aspect_map, poses, charts)
+        _name_aspect(cert, aspect_map, poses, charts, plain=not collisions)
     return cert
 
 
@@ -462,16 +462,18 @@ def _describe(evaluate, charts: np.ndarray, s_event: np.ndarray, pose_at, length
     return out
 
 
-def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts) -> None:
-    ends = aspect_map.aspect_ids(poses[[0, -1]])
-    cert.aspects_at_start, cert.aspects_at_end = ends[0], ends[1]
+def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts, plain: bool) -> None:
+    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
+    ends = aspect_map.locate(poses[[0, -1]], plain=plain)
+    cert.aspects_at_start, cert.aspects_at_end = (
+        [aspects[k].id for k in np.flatnonzero(row)] for row in ends)
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits = aspect_map.locate(cert.X)
+    hits = aspect_map.locate(cert.X, plain=plain)
     votes = hits.sum(axis=0)
     for k in np.argsort(-votes):
-        aspect = aspect_map.aspects[k]
+        aspect = aspects[k]
         if votes[k] and aspect.working_mode == mode and aspect.det_sign == sign:
             cert.aspect = aspect.id
             return

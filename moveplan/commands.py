@@ -108,7 +108,7 @@ def _cmd_certify(args) -> None:
         from moveplan.aspects import AspectMap
 
         amap = AspectMap.load(args.aspects)
-    cert = certify_path(robot, path, aspect_map=amap)
+    cert = certify_path(robot, path, aspect_map=amap, collisions=not args.ignore_collisions)
     document = {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
                 **cert.to_json(samples=args.trajectory)}
     if args.json:
@@ -130,7 +130,8 @@ def register(commands, add_common) -> None:
     """Add the analysis, certification, planning, benchmark and demo subcommands."""
     aspects = commands.add_parser("aspects", help="free aspects, W/Q measures and figures")
     aspects.add_argument("robot", metavar="ROBOT")
-    aspects.add_argument("--depth", type=int, default=9, help="finest workspace level (9)")
+    aspects.add_argument("--depth", type=int, default=None,
+                         help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF)")
     aspects.add_argument("--min-depth", type=int, default=None,
                          help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
     aspects.add_argument("--q-depth", type=int, default=None,
@@ -146,6 +147,8 @@ def register(commands, add_common) -> None:
     certify.add_argument("--path-file", metavar="F.csv", help="CSV file, one point per line")
     certify.add_argument("--aspects", metavar="FILE.npz",
                          help="an aspect map saved by 'moveplan aspects --out' (names aspects)")
+    certify.add_argument("--ignore-collisions", action="store_true",
+                         help="watch singularities and reachability only")
     certify.add_argument("--trajectory", action="store_true",
                          help="include the sampled joint trajectory in the JSON")
     add_common(certify)

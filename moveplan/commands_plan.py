@@ -25,7 +25,8 @@ def _cmd_plan(args) -> None:
 
         amap = AspectMap.load(args.aspects)
     result = plan(robot, start, goal, via=via, aspect_map=amap, planner=args.planner,
-                  space=args.space, time=args.time or 2.0, seed=args.seed)
+                  space=args.space, time=args.time or 2.0, seed=args.seed,
+                  collisions=not args.ignore_collisions)
     document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
     if args.plot:
         from moveplan.figures import save_plan_figure
@@ -64,6 +65,8 @@ def register(commands, add_common) -> None:
     p.add_argument("--time", type=float, default=None, help="seconds per attempt (2)")
     p.add_argument("--seed", type=int, default=None, help="seed for OMPL's RNG")
     p.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
+    p.add_argument("--ignore-collisions", action="store_true",
+                   help="plan in the aspects with collisions ignored (singularities only)")
     p.add_argument("--plot", metavar="FILE.png", help="draw the path and the robot")
     add_common(p)
     p.set_defaults(run=_cmd_plan)

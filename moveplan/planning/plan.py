@@ -74,6 +74,7 @@ class PlanResult:
     verification: dict | None = None
     seed: int | None = None
     reproducible: bool = True
+    route_waypoints: int = 0
 
     @property
     def solved(self) -> bool:
@@ -93,6 +94,7 @@ class PlanResult:
                 "space": self.space, "time_s": self.time_s,
                 "planner_time_s": self.planner_time_s, "certificate": self.certificate,
                 "verification": self.verification, "seed": self.seed,
+                "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible}
 
 
@@ -166,7 +168,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
-        aspect_map = free_aspects(robot, depth=9, joint_space=False)
+        aspect_map = free_aspects(robot, joint_space=False)
     result = PlanResult(status="", reason="", planner=planner, space=space, seed=seed,
                         reproducible=reproducible)
     hits = aspect_map.locate(points, plain=not collisions)
@@ -226,35 +228,23 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
 
     chart = aspect_map.charts[aspect.chart]
     validity = AspectValidity(aspect_map, aspect)
+    periodic = np.asarray(robot.joint_periodic, dtype=bool)
     legs_X, legs_q = [], []
-    q_previous = None
+    end = None  # (X, q) where the previous leg ended: legs join exactly, angles continuous
     for leg in range(len(points) - 1):
-        a, b = points[leg], points[leg + 1]
+        a = points[leg] if end is None else end[0]
         qa, ok_a = robot.inverse(a[None], chart.working_mode)
-        qb, ok_b = robot.inverse(b[None], chart.working_mode)
+        qb, ok_b = robot.inverse(points[leg + 1][None], chart.working_mode)
         if not (ok_a[0] and ok_b[0]):
             return "a point is not reachable in the aspect's working mode"
-        periodic = np.asarray(robot.joint_periodic, dtype=bool)
-        if q_previous is not None:
-            qa = unwrap_near(qa[0], q_previous, periodic)[None]
-        qb = unwrap_near(qb[0], qa[0], periodic)[None]
-        path = None
-        for _ in range(attempts):
-            path, elapsed = _solve_leg(robot, chart, validity, a, qa[0], b, qb[0], planner,
-                                       space, time_limit, simplify)
-            result.planner_time_s += elapsed
-            if path is not None:
-                cert = certify_path(robot, path[:, : robot.dof], collisions=aspect.free,
-                                    charts=[(chart.working_mode, chart.det_sign)])
-                if cert.feasible:
-                    break
-                path = None
-                validity.exact_everywhere = True  # the map misjudged a leaf: stop trusting it
+        qa = qa[0] if end is None else unwrap_near(qa[0], end[1], periodic)
+        path = _leg(robot, aspect_map, aspect, chart, validity, a, qa, points[leg + 1], qb[0],
+                    planner, space, time_limit, attempts, simplify, result)
         if path is None:
             return f"no certified path found in aspect A{aspect.id} within {attempts} attempts"
         legs_X.append(path[:, : robot.dof] if leg == 0 else path[1:, : robot.dof])
         legs_q.append(path[:, robot.dof :] if leg == 0 else path[1:, robot.dof :])
-        q_previous = path[-1, robot.dof :]
+        end = (path[-1, : robot.dof], path[-1, robot.dof :])
     X = np.concatenate(legs_X)
     q = np.concatenate(legs_q)
     cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)],
@@ -270,6 +260,55 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
                            "exact_state_checks": validity.exact_calls,
                            "state_checks": validity.calls}
     return None
+
+
+def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, space, time_limit,
+         attempts, simplify, result: PlanResult) -> np.ndarray | None:
+    """A certified (M, 2n) path from (a, qa) to b: OMPL directly, then, if that fails, OMPL
+    along the coarse route the aspect map gives (short legs between route waypoints)."""
+    from moveplan.certify import certify_path
+    from moveplan.planning.route import aspect_route
+
+    periodic = np.asarray(robot.joint_periodic, dtype=bool)
+
+    def certified(path) -> bool:
+        cert = certify_path(robot, path[:, : robot.dof], collisions=aspect.free,
+                            charts=[(chart.working_mode, chart.det_sign)])
+        if not cert.feasible:
+            validity.exact_everywhere = True  # the map misjudged a leaf: stop trusting it
+        return cert.feasible
+
+    for _ in range(attempts):
+        path, elapsed = _solve_leg(robot, chart, validity, a, qa, b,
+                                   unwrap_near(qb, qa, periodic), planner, space, time_limit,
+                                   simplify)
+        result.planner_time_s += elapsed
+        if path is not None and certified(path):
+            return path
+        if path is None:
+            break  # out of time: a route will help more than another identical run
+    route = aspect_route(aspect_map, aspect, a, b)
+    if route is None:
+        return None
+    waypoints = route[np.unique(np.linspace(0, len(route) - 1, min(len(route), 16))
+                                .round().astype(int))]
+    pieces = [np.concatenate([a, qa])[None]]
+    for target in waypoints[1:]:
+        here = pieces[-1][-1]
+        q_target, ok = robot.inverse(target[None], chart.working_mode)
+        if not ok[0]:
+            return None
+        piece, elapsed = _solve_leg(robot, chart, validity, here[: robot.dof],
+                                    here[robot.dof :], target,
+                                    unwrap_near(q_target[0], here[robot.dof :], periodic),
+                                    planner, space, time_limit, simplify)
+        result.planner_time_s += elapsed
+        if piece is None:
+            return None
+        pieces.append(piece[1:])
+    path = np.concatenate(pieces)
+    result.route_waypoints = len(waypoints)
+    return path if certified(path) else None
 
 
 def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify):

@@ -1,0 +1,75 @@
+"""A non-singular change of assembly mode of the cuspidal 3-RPR, planned and certified.
+
+    python examples/rpr3_assembly_mode_change.py [OUT_DIR]
+
+For the joint values rho = (14.98, 15.38, 12.00) the classic 3-RPR (Innocenti & Parenti-Castelli)
+has six assembly modes; two of them, p = (14.674, -3.013), phi = 122.2 deg and
+p = (-5.496, -13.935), phi = -2.7 deg, both have det A > 0 and lie in the same aspect. The robot
+can therefore go from one to the other without crossing a parallel singularity: moveplan plans
+that motion with OMPL inside the aspect (collisions ignored, as in the classical analysis),
+certifies that det A keeps its sign along the whole path, and draws the motion and its joint
+trajectory, which starts and ends at the same rho.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+
+from moveplan.aspects import free_aspects
+from moveplan.certify import certify_path
+from moveplan.io import atomic_write
+from moveplan.planning import plan
+from moveplan.plot import plot_motion
+from moveplan.robots import load_robot
+
+matplotlib.use("Agg")
+
+START = (14.674, -3.013, np.radians(122.2))
+GOAL = (-5.496, -13.935, np.radians(-2.7))
+
+
+def main(out_dir: str = "rpr3-assembly-mode-change") -> None:
+    robot = load_robot("rpr3")
+    amap = free_aspects(robot, depth=7, joint_space=False)
+    rho = robot.inverse(np.array([START, GOAL]), robot.working_modes()[0])[0]
+    print(f"rho at the two poses: {np.round(rho, 3).tolist()}")
+    _, valid = robot.direct(rho[:1])
+    print(f"{int(valid.sum())} assembly modes for that rho")
+    result = plan(robot, START, GOAL, aspect_map=amap, seed=1, collisions=False)
+    print(f"plan: {result.status}: {result.reason} ({len(result.X)} states, "
+          f"{result.time_s:.1f} s)")
+    if not result.solved:
+        return
+    cert = certify_path(robot, result.X, charts=[(result.working_mode, result.det_sign)],
+                        collisions=False)
+    det = robot.det_A(result.X, result.q)
+    print(f"certified: {cert.feasible}; det A in [{det.min():.4g}, {det.max():.4g}] "
+          f"(sign {result.det_sign:+d} throughout); max |F| = "
+          f"{np.abs(robot.constraint(result.X, result.q)).max():.2e}")
+    figure = Figure(figsize=(12, 5))
+    left, right = figure.subplots(1, 2)
+    plot_motion(robot, result.X, result.q, ax=left, poses=8)
+    left.set_aspect("equal")
+    left.set_title("Non-singular assembly-mode change (det A > 0 throughout)")
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X[:, :2], axis=0),
+                                                        axis=1))])
+    for j, name in enumerate(robot.joint_names):
+        right.plot(s, result.q[:, j], label=name)
+    right.plot(s, np.degrees(result.X[:, 2]) / 10, "k--", label="phi / 10 (deg)")
+    right.set_xlabel("platform path length")
+    right.legend()
+    right.set_title("Joint trajectory: same rho at both ends")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out / "assembly_mode_change.png", "wb") as handle:
+        figure.savefig(handle, format="png", dpi=110, bbox_inches="tight")
+    print(f"wrote {out / 'assembly_mode_change.png'}")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:2])
