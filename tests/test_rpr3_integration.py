@@ -37,7 +37,7 @@ def test_octree_finds_one_aspect_per_det_sign(amap):
     assert signs == [-1, 1]
     assert amap.w_tree.n == 3 and amap.w_tree.periodic.tolist() == [False, False, True]
     total = sum(a.w_measure for a in amap.plain_aspects)
-    estimate, inner, outer = amap.workspace_measure
+    _, inner, outer = amap.workspace_measure
     assert inner <= total <= outer  # the two aspects make up W (singular set has measure 0)
 
 
