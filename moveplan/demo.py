@@ -30,7 +30,9 @@ TRAJECTORIES = {
     # aspects of (+,+) and (+,-): no chart holds the whole path, so it is infeasible.
     "EFG": {"points": [[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]], "labels": ["E", "F", "G"]},
 }
-PLANNED_MOTION = {"start": [3.0, 5.0], "goal": [6.0, 5.0]}  # both in one (+,-) det- aspect
+# in free aspect A1 ((+,-), det A > 0), a crescent around the base: the straight segment leaves
+# the aspect, so the planner has to go around.
+PLANNED_MOTION = {"start": [1.0, 6.0], "goal": [11.0, -2.0]}
 
 
 def _say(quiet: bool, text: str) -> None:

@@ -28,8 +28,8 @@ def save_path_figure(amap, path, certificate, filename, labels=None, title=None)
 
     from moveplan import plot
 
-    figure = Figure(figsize=(11, 5))
-    left, right = figure.subplots(1, 2)
+    figure = Figure(figsize=(12, 5))
+    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.5})
     plot.plot_path(amap, path, certificate, ax=left, labels=labels)
     plot.plot_path(amap.robot, path, None, ax=right, labels=labels)
     plot.plot_workspace(amap, free=True, ax=right)
@@ -50,8 +50,8 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
 
     from moveplan import plot
 
-    figure = Figure(figsize=(11, 5))
-    left, right = figure.subplots(1, 2)
+    figure = Figure(figsize=(12, 5))
+    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.55})
     if result.solved:
         if aspect_map is not None:
             plot.plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left)
