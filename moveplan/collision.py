@@ -36,6 +36,8 @@ def segment_distance(p1, q1, p2, q2) -> np.ndarray:
     exact 0 from orientation tests, so a crossing is never mistaken for a near miss.
     """
     p1, q1, p2, q2 = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (p1, q1, p2, q2)))
+    if p1.shape[-1] == 2:
+        return _segment_distance_2d(p1, q1, p2, q2)
     d1 = q1 - p1
     d2 = q2 - p2
     r = p1 - p2
@@ -82,6 +84,39 @@ def _point_segment_distance(p, a, b) -> np.ndarray:
     t = np.clip(((p - a) * d).sum(axis=-1) / (d * d).sum(axis=-1), 0, 1)
     gap = p - (a + t[..., None] * d)
     return np.sqrt((gap * gap).sum(axis=-1))
+
+
+def _point_segment_2d(px, py, ax, ay, dx, dy, inverse_length2) -> np.ndarray:
+    """Distance from points (px, py) to segments a + t (dx, dy), t in [0, 1]."""
+    t = ((px - ax) * dx + (py - ay) * dy) * inverse_length2
+    np.clip(t, 0.0, 1.0, out=t)
+    gx = px - ax - t * dx
+    gy = py - ay - t * dy
+    return np.sqrt(gx * gx + gy * gy)
+
+
+def _segment_distance_2d(p1, q1, p2, q2) -> np.ndarray:
+    """Planar segments: 0 when they meet, else the least of the four endpoint-to-segment
+    distances (exact in the plane: disjoint segments are closest at an endpoint)."""
+    ax, ay, bx, by, cx, cy, ex, ey = (np.ascontiguousarray(v[..., k]) for v in (p1, q1, p2, q2)
+                                      for k in (0, 1))
+    ux, uy, vx, vy = bx - ax, by - ay, ex - cx, ey - cy
+    with np.errstate(divide="ignore"):
+        # a point segment has t = 0 (0 * inf would be NaN, so inf is replaced by 0)
+        inv_u = np.where((lu := ux * ux + uy * uy) > 0, 1.0 / lu, 0.0)
+        inv_v = np.where((lv := vx * vx + vy * vy) > 0, 1.0 / lv, 0.0)
+    distance = np.minimum(
+        np.minimum(_point_segment_2d(ax, ay, cx, cy, vx, vy, inv_v),
+                   _point_segment_2d(bx, by, cx, cy, vx, vy, inv_v)),
+        np.minimum(_point_segment_2d(cx, cy, ax, ay, ux, uy, inv_u),
+                   _point_segment_2d(ex, ey, ax, ay, ux, uy, inv_u)))
+    # a proper crossing (each segment strictly straddles the other) is distance 0
+    o1 = ux * (cy - ay) - uy * (cx - ax)
+    o2 = ux * (ey - ay) - uy * (ex - ax)
+    o3 = vx * (ay - cy) - vy * (ax - cx)
+    o4 = vx * (by - cy) - vy * (bx - cx)
+    distance[(o1 * o2 < 0) & (o3 * o4 < 0)] = 0.0
+    return distance
 
 
 def _orient(a, b, c) -> np.ndarray:

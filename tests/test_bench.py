@@ -1,0 +1,170 @@
+"""Planner benchmarking: OMPL logs, the Planner Arena database, the summary, local and dask runs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("ompl")  # before moveplan.planning, which needs it
+
+from moveplan.errors import MoveplanError
+from moveplan.planning.bench import SUMMARY_COLUMNS, benchmark, load_problems
+
+PLANNERS = ("RRTConnect", "RRT")
+TINY = {"planners": PLANNERS, "spaces": ("projected",), "runs": 2, "time": 0.5}
+
+
+def _problems(tmp_path: Path, names=("lower_reach",)) -> Path:
+    """A user problem file holding some of the shipped problems."""
+    chosen = [p for p in load_problems() if p["name"] in names]
+    for p in chosen:
+        p.pop("aspect")
+    path = tmp_path / "problems.json"
+    path.write_text(json.dumps({"problems": chosen}), encoding="utf-8")
+    return path
+
+
+def _statistics_script() -> str:
+    script = shutil.which("ompl_benchmark_statistics") or str(
+        Path(sys.prefix) / "bin" / "ompl_benchmark_statistics")
+    if not Path(script).exists():
+        pytest.skip("ompl_benchmark_statistics is not installed")
+    return script
+
+
+def _tables(db: Path) -> set[str]:
+    with sqlite3.connect(db) as connection:
+        return {row[0] for row in connection.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("bench")
+    result = benchmark("fivebar", problems=_problems(tmp), out_dir=tmp / "out", jobs=1, **TINY)
+    return result
+
+
+def test_default_problem_set_is_solvable():
+    from moveplan.planning.bench import _choose_aspect, _problem_robot
+    from moveplan.robots import FiveBar
+
+    problems = load_problems(robot=FiveBar.preset())
+    assert 3 <= len(problems) <= 4
+    assert any(p["obstacles"] for p in problems)
+    aspects = set()
+    for problem in problems:
+        robot = _problem_robot(FiveBar.preset().to_json(), problem)
+        _, aspect = _choose_aspect(robot, problem)
+        aspects.add(aspect.id)
+    assert len(aspects) >= 2  # the problems lie in different free aspects
+
+
+def test_tiny_benchmark_files(tiny):
+    out = tiny.out_dir
+    log = out / "lower_reach_projected.log"
+    assert tiny.logs == [log] and log.exists()
+    assert {p.name for p in out.iterdir()} == {
+        "lower_reach_projected.log", "benchmark.db", "summary.md", "summary.csv",
+        "times_projected.png"}
+    assert {"experiments", "plannerConfigs", "runs"} <= _tables(tiny.database)
+    with sqlite3.connect(tiny.database) as connection:
+        assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
+        names = {row[0] for row in connection.execute("SELECT name FROM plannerConfigs")}
+    assert names == {"geometric_RRTConnect", "geometric_RRT"}
+    rows = list(csv.DictReader(tiny.summary_csv.open(encoding="utf-8")))
+    assert [r["planner"] for r in rows] == list(PLANNERS)
+    assert tuple(rows[0]) == SUMMARY_COLUMNS
+    assert all(r["runs"] == "2" and r["verify_runs"] == "2" for r in rows)
+    text = tiny.summary_md.read_text(encoding="utf-8")
+    assert "| lower_reach | projected | RRTConnect |" in text
+    assert tiny.cells[0]["fresh_seed"] is True
+
+
+def test_log_is_accepted_by_ompl_tools(tiny, tmp_path):
+    from ompl import tools as ot
+
+    db = tmp_path / "statistics.db"
+    done = subprocess.run([_statistics_script(), "-d", str(db), str(tiny.logs[0])],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert {"experiments", "plannerConfigs", "runs"} <= _tables(db)
+    again = tmp_path / "again.db"
+    ot.readBenchmarkLog(str(again), [str(tiny.logs[0])], False)
+    with sqlite3.connect(again) as connection:
+        assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
+
+
+def test_two_jobs_give_the_same_files(tiny, tmp_path):
+    two = benchmark("fivebar", problems=_problems(tmp_path), out_dir=tmp_path / "two", jobs=2,
+                    **TINY)
+    assert sorted(p.name for p in two.files) == sorted(p.name for p in tiny.files)
+    assert [(r["problem"], r["space"], r["planner"], r["runs"]) for r in two.rows] == [
+        (r["problem"], r["space"], r["planner"], r["runs"]) for r in tiny.rows]
+
+
+@pytest.mark.parametrize("option", [{"planners": ("RRT", "NoSuchPlanner")},
+                                    {"spaces": "projected,curved"}, {"runs": 0},
+                                    {"time": -1.0}, {"jobs": 0}])
+def test_bad_options_raise(option, tmp_path):
+    arguments = {**TINY, **option}
+    with pytest.raises(MoveplanError, match=r"allowed|positive"):
+        benchmark("fivebar", out_dir=tmp_path, **arguments)
+
+
+@pytest.mark.parametrize("content, match", [
+    ("not json", "not valid JSON"),
+    ('{"problems": []}', "non-empty list"),
+    ('[{"name": "a", "start": [1, 2]}]', "goal"),
+    ('[{"name": "a b", "start": [2, -7], "goal": [12, -6]}]', "name"),
+    ('[{"name": "a", "start": [2, -7], "goal": [12, -6], "colour": 1}]', "unknown key"),
+    ('[{"name": "a", "start": [2, -7, 0], "goal": [12, -6]}]', "2 finite numbers"),
+    ('[{"name": "a", "start": [2, -7], "goal": [12, 6]}]', "no free aspect"),
+])
+def test_bad_problem_file_raises(content, match, tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text(content, encoding="utf-8")
+    with pytest.raises(MoveplanError, match=match):
+        benchmark("fivebar", problems=path, out_dir=tmp_path / "out", **TINY)
+
+
+def test_cli_rejects_bad_names(capsys):
+    from moveplan.cli import main
+
+    assert main(["bench", "fivebar", "--planners", "RRT,Bogus"]) == 2
+    assert "Bogus" in capsys.readouterr().err
+    assert main(["bench", "fivebar", "--spaces", "flat"]) == 2
+    assert "allowed: projected, atlas, tangent" in capsys.readouterr().err
+
+
+def test_cli_bench_json(tmp_path, capsys):
+    from moveplan.cli import main
+
+    report = tmp_path / "bench.json"
+    # BITstar logs itself as "kBITstar": the summary must still find its runs
+    status = main(["bench", "fivebar", "--problems", str(_problems(tmp_path)), "--planners",
+                   "BITstar", "--spaces", "projected", "--runs", "1", "--time", "0.3",
+                   "--out", str(tmp_path / "out"), "--json", str(report)])
+    assert status == 0
+    assert "| lower_reach | projected | BITstar | 1 |" in capsys.readouterr().out
+    document = json.loads(report.read_text(encoding="utf-8"))
+    assert document["command"] == "bench"
+    assert [(r["planner"], r["runs"]) for r in document["summary"]] == [("BITstar", 1)]
+    assert all(Path(p).exists() for p in document["files"])
+
+
+def test_dask_scheduler(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        result = benchmark("fivebar", problems=_problems(tmp_path), out_dir=tmp_path / "dask",
+                           scheduler=cluster.scheduler_address, **TINY)
+    assert {"experiments", "plannerConfigs", "runs"} <= _tables(result.database)
+    assert [r["planner"] for r in result.rows] == list(PLANNERS)
