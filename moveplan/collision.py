@@ -186,6 +186,7 @@ class _Shape:
     joints: frozenset[str]
     layer: float | None
     thickness: float
+    fixed: bool = False
 
 
 def _body_shape(body: Body) -> _Shape:
@@ -202,7 +203,7 @@ def _body_shape(body: Body) -> _Shape:
     else:
         raise ValueError(f"unknown body kind {body.kind!r}")
     return _Shape(body.name, edges, float(body.radius), polygon, v[:, 0], body.joints,
-                  body.layer, body.thickness)
+                  body.layer, body.thickness, body.fixed)
 
 
 def _obstacle_shape(obstacle: Obstacle, name: str) -> _Shape:
@@ -326,8 +327,11 @@ class CollisionChecker:
             (i, j)
             for i, j in combinations(range(len(shapes)), 2)
             if not (shapes[i].joints & shapes[j].joints) and _layers_meet(shapes[i], shapes[j])
+            and not (shapes[i].fixed and shapes[j].fixed)
         ]
-        obstacle_pairs = [(i, k) for i in range(len(shapes)) for k in range(len(self._obstacles))]
+        # fixed bodies (the base) belong to the environment: obstacles may touch them
+        obstacle_pairs = [(i, k) for i in range(len(shapes)) if not shapes[i].fixed
+                          for k in range(len(self._obstacles))]
         self._pairs, self._obstacle_pairs = pairs, obstacle_pairs
         self._names = tuple((shapes[i].name, shapes[j].name) for i, j in pairs) + tuple(
             (shapes[i].name, self._obstacles[k].name) for i, k in obstacle_pairs

@@ -22,3 +22,15 @@ def test_no_colliding_pose_is_located_in_a_free_aspect():
     hits = amap.locate(grid)
     wrong = sum(int((hits[:, k] & ~free[:, a.chart]).sum()) for k, a in enumerate(amap.aspects))
     assert wrong == 0
+
+
+def test_an_obstacle_on_the_base_line_only_removes_what_it_touches():
+    # DESIGN's robot-file example: a circle across the base segment. The base is fixed (part
+    # of the environment), so it is not a collision by itself; only moving bodies count.
+    robot = FiveBar(obstacles=(Obstacle("circle", center=(4.5, 0.0), radius=1.0),))
+    plain = free_aspects(FiveBar(), depth=7, joint_space=False)
+    amap = free_aspects(robot, depth=7, joint_space=False)
+    assert all(pair[0] != "base" for pair in CollisionChecker(robot).pairs[8:])
+    ratio = amap.free_workspace_measure[0] / plain.free_workspace_measure[0]
+    assert 0.9 < ratio < 0.995  # it loses area, but not everything
+    assert len(amap.aspects) >= 10

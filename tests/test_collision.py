@@ -161,8 +161,10 @@ def test_the_preset_checks_exactly_the_pairs_that_share_no_joint():
     assert derived == NO_JOINT_PAIRS
     robot = FiveBar(obstacles=(PILLAR, WALL))
     pairs = CollisionChecker(robot).pairs
-    obstacle_pairs = {(body, o) for body in BODY_JOINTS for o in ("pillar", "wall")}
-    assert set(pairs) == NO_JOINT_PAIRS | obstacle_pairs and len(pairs) == 8 + 12
+    # the base is fixed: part of the environment, so it is not checked against obstacles
+    obstacle_pairs = {(body, o) for body in BODY_JOINTS if body != "base"
+                      for o in ("pillar", "wall")}
+    assert set(pairs) == NO_JOINT_PAIRS | obstacle_pairs and len(pairs) == 8 + 10
 
 
 def test_bodies_match_the_design_conventions():

@@ -43,6 +43,9 @@ class Body:
         (None: the common plane). Bodies whose layers do not overlap never meet.
     thickness:
         Extent of the body across its layer (used with ``layer`` and by the 3-D backend).
+    fixed:
+        The body never moves (the base). It is part of the environment: it is checked against
+        the moving bodies but not against the obstacles, which may be mounted on it.
     """
 
     name: str
@@ -52,6 +55,7 @@ class Body:
     joints: frozenset[str] = field(default_factory=frozenset)
     layer: float | None = None
     thickness: float = 0.0
+    fixed: bool = False
 
 
 @dataclass(frozen=True)

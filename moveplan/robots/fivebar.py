@@ -335,7 +335,7 @@ class FiveBar(ParallelManipulator):
 
         def body(name, kind, points, radius, joints):
             return Body(name, kind, np.stack(points, axis=1), radius, frozenset(joints),
-                        layer(name), thick)
+                        layer(name), thick, fixed=name == "base")
 
         return [
             body("base", "segment", (a1, a2), 0.0, ("A1", "A2")),

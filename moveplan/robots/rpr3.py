@@ -397,7 +397,8 @@ class RPR3(ParallelManipulator):
         platform = Body("platform", "polygon", joints[:, self._platform_order],
                         self.platform_radius, frozenset({"C1", "C2", "C3"}))  # fmt: skip
         bases = [
-            Body(f"base{i}", "point", anchors[:, i - 1 : i].copy(), 0.0, frozenset({f"A{i}"}))
+            Body(f"base{i}", "point", anchors[:, i - 1 : i].copy(), 0.0, frozenset({f"A{i}"}),
+                 fixed=True)
             for i in (1, 2, 3)
         ]
         return [*legs, platform, *bases]
