@@ -9,8 +9,9 @@ What is guaranteed
 Along the path, parametrised by arc length, each chart is watched through continuous functions
 that must stay positive: the reachability margin of every leg, min_j s_j B_jj (serial
 singularity), sigma det A (parallel singularity) and the clearance of every checked body pair and
-body-obstacle pair (collision). The path is first sampled with steps no longer than ``max_step``;
-an interval [a, b] is accepted for a function g when
+body-obstacle pair (collision). The path is first sampled with steps no longer than
+``max_step``, plus every vertex where it turns by more than ``turn``; an interval [a, b] is
+accepted for a function g when
 
     min(g(a), g(b)) > safety * M2 * (b - a)^2 / 8,
 
@@ -22,6 +23,10 @@ unresolved interval on which g falls below ``tolerance`` times its scale along t
 contact (a tangential touch) and is reported as a violation. The first violation of a chart is
 then located by bisection to the same tolerance. Touching counts as colliding (bodies are closed
 sets); crossing a singularity or merely touching it both end the chart.
+
+Vertices where a smooth, densely sampled path turns by less than ``turn`` are not evaluated one
+by one: the kink they put in g (a jump of its slope) shows in the second differences of the
+samples around it, and with ``safety`` >= 2 the bound above still covers the dip it can cause.
 """
 
 from __future__ import annotations
@@ -237,22 +242,21 @@ def _curvature(t: np.ndarray, g: np.ndarray) -> np.ndarray:
     return out
 
 
-def _initial_samples(arc: np.ndarray, max_step: float) -> np.ndarray:
-    """Arc lengths of every vertex plus even subdivisions of each segment (steps <= max_step)."""
-    if len(arc) == 1:
-        return arc.copy()
-    lengths = np.diff(arc)
-    counts = np.maximum(np.ceil(lengths / max_step).astype(np.int64), 1)
-    segment = np.repeat(np.arange(len(lengths)), counts)
-    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    s = arc[segment] + lengths[segment] * within / counts[segment]
-    return np.unique(np.concatenate([s, arc[-1:]]))
-
-
-def _alive_prefix(outside: np.ndarray) -> np.ndarray:
-    """(C, M) mask of the samples up to and including each chart's first violation."""
-    first = np.where(outside.any(axis=1), outside.argmax(axis=1), outside.shape[1])
-    return np.arange(outside.shape[1])[None] <= first[:, None]
+def _initial_samples(path: np.ndarray, arc: np.ndarray, max_step: float,
+                     turn: float) -> np.ndarray:
+    """Arc lengths to evaluate first: an even grid of steps <= max_step, the ends, and every
+    vertex where the path turns by more than ``turn`` radians (or repeats a point)."""
+    if len(arc) == 1 or arc[-1] <= 0:
+        return arc[:1].copy()
+    count = max(int(np.ceil(arc[-1] / max_step)), 1)
+    grid = np.linspace(0.0, arc[-1], count + 1)
+    steps = np.diff(path, axis=0)
+    lengths = np.linalg.norm(steps, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = steps / lengths[:, None]
+    cosine = np.einsum("ij,ij->i", unit[:-1], unit[1:])
+    corners = np.flatnonzero(~(cosine > np.cos(turn))) + 1  # NaN (repeated point) counts
+    return np.unique(np.concatenate([grid, arc[corners]]))
 
 
 def _polyline(path: np.ndarray):
@@ -274,7 +278,8 @@ def _polyline(path: np.ndarray):
 
 def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step: float | None
                  = None, tolerance: float = 1e-9, safety: float = 4.0,
-                 charts=None, collisions: bool = True, max_rounds: int = 60) -> Certificate:
+                 charts=None, collisions: bool = True, turn: float = 0.05,
+                 max_rounds: int = 60) -> Certificate:
     """Decide, for every chart, whether the whole polyline ``path`` stays in it.
 
     Parameters
@@ -294,6 +299,10 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
         Factor on the measured curvature bound (see the module docstring).
     charts:
         Restrict to these (working_mode, det_sign) pairs (default: every chart).
+    turn:
+        Vertices where the path turns by more than this angle (radians) are always sampled;
+        the others (a densely sampled smooth curve) are followed through the curvature bound
+        like any other point of the path.
     collisions:
         Watch collisions too (default). ``False`` certifies against singularities and
         reachability only, the classical aspects of a robot whose bodies never meet.
@@ -324,9 +333,11 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     evaluate = _Evaluator(robot, charts, collisions)
     arc, pose_at = _polyline(poses)
     length = float(arc[-1])
-    s = _initial_samples(arc, max_step)
+    s = _initial_samples(poses, arc, max_step, turn)
     X = pose_at(s)
-    values, joints = evaluate(X, alive=_alive_prefix(evaluate.quick(X)))
+    # charts that do not hold the start are decided there: only the others are followed
+    holds_start = ~evaluate.quick(X[:1])[:, 0]
+    values, joints = evaluate(X, alive=np.repeat(holds_start[:, None], len(X), axis=1))
     collision_tol = evaluate.checker.tolerance
     s_tol = tolerance * max(length, robot.length_scale * 1e-6)
     scale = np.max(np.nan_to_num(np.abs(values), nan=0.0, posinf=0.0), axis=2, keepdims=True)

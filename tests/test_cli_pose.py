@@ -150,10 +150,13 @@ def test_a_robot_file_works_as_robot(robot_file):
     assert len(document["robot"]["obstacles"]) == 2
     configurations = document["configurations"]
     assert {tuple(c["working_mode"]) for c in configurations} == ALL_MODES
-    # the circle obstacle at (4.5, 0) of radius 1 lies across the base: nothing is free
+    # the circle at (4.5, 0) of radius 1 lies across the base: the fixed base itself is not a
+    # collision, but proximal links that pass through the circle are; (+,-) stays clear of it
+    by_mode = {tuple(c["working_mode"]): c for c in configurations}
     for entry in configurations:
-        assert ["base", "obstacle1"] in entry["collisions"]
-        assert entry["collision_free"] is False
+        assert all("base" not in pair or "obstacle1" not in pair for pair in entry["collisions"])
+    assert ["leg2.proximal", "obstacle1"] in by_mode[(1, 1)]["collisions"]
+    assert by_mode[(1, -1)]["collision_free"] is True
 
 
 def test_negative_coordinates_are_points_not_options():
