@@ -278,16 +278,26 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
             validity.exact_everywhere = True  # the map misjudged a leaf: stop trusting it
         return cert.feasible
 
+    # The route through the map says how the motion winds around periodic coordinates, so
+    # the goal is given in the representative (b + 2 pi k) that the motion actually reaches.
+    route = aspect_route(aspect_map, aspect, a, b)
+    goal_X, goal_q = b, unwrap_near(qb, qa, periodic)
+    if route is not None:
+        along, ok = robot.inverse(route, chart.working_mode)
+        if ok.all():
+            along[:, periodic] = np.unwrap(along[:, periodic], axis=0)
+            along = unwrap_near(along, qa, periodic)
+            along += np.where(periodic, np.round((qa - along[0]) / (2 * np.pi)) * 2 * np.pi,
+                              0.0)
+            goal_X, goal_q = route[-1], along[-1]
     for _ in range(attempts):
-        path, elapsed = _solve_leg(robot, chart, validity, a, qa, b,
-                                   unwrap_near(qb, qa, periodic), planner, space, time_limit,
-                                   simplify)
+        path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, planner,
+                                   space, time_limit, simplify)
         result.planner_time_s += elapsed
         if path is not None and certified(path):
             return path
         if path is None:
-            break  # out of time: a route will help more than another identical run
-    route = aspect_route(aspect_map, aspect, a, b)
+            break  # out of time: the route will help more than another identical run
     if route is None:
         return None
     waypoints = route[np.unique(np.linspace(0, len(route) - 1, min(len(route), 16))
@@ -330,16 +340,12 @@ def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit,
     problem.si.setMotionValidator(_EdgeValidator(problem, validity, errors))
     setup = og.SimpleSetup(problem.si)
     start = problem.state(np.concatenate([a, qa]))
+    goal = problem.state(np.concatenate([b, qb]))
     problem.anchor(start)
-    setup.setStartState(start)
-    # the goal in every representative of its periodic coordinates: a motion may wind once
-    # around an angle, and then it reaches the goal shifted by 2 pi
-    goals = ob.GoalStates(problem.si)
-    for vector in problem.equivalents(np.concatenate([b, qb])):
-        state = problem.state(vector)
-        problem.anchor(state)
-        goals.addState(state)
-    setup.setGoal(goals)
+    problem.anchor(goal)
+    # one goal state: a goal region with several states makes PRM sample it from a second
+    # thread, which deadlocks on the GIL held by solve()
+    setup.setStartAndGoalStates(start, goal)
     setup.setPlanner(_planner(og, planner, problem.si))
     setup.setup()
     t0 = _time.perf_counter()

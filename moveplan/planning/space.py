@@ -134,10 +134,6 @@ class ConstrainedProblem:
             bounds.setHigh(n + i, high)
         ambient.setBounds(bounds)
         self.ambient = ambient
-        self.low = np.array([bounds.low[i] for i in range(2 * n)])
-        self.high = np.array([bounds.high[i] for i in range(2 * n)])
-        self.periodic = np.array(list(robot.pose_periodic) + list(robot.joint_periodic),
-                                 dtype=bool)
         self.constraint = LoopClosure(robot, working_mode, closed_form)
         if space == "projected":
             self.space = ob.ProjectedStateSpace(ambient, self.constraint)
@@ -160,23 +156,6 @@ class ConstrainedProblem:
         s = self.space.allocState()
         s.copy(vector.tolist())
         return s
-
-    def equivalents(self, vector: np.ndarray) -> np.ndarray:
-        """Every representative of one configuration within the ambient bounds: periodic
-        coordinates shifted by multiples of 2 pi, (K, 2n) with ``vector`` first."""
-        import itertools
-
-        vector = np.asarray(vector, dtype=float)
-        axes = np.flatnonzero(self.periodic)
-        out = [vector]
-        for shifts in itertools.product((-1, 0, 1), repeat=len(axes)):
-            if not any(shifts):
-                continue
-            moved = vector.copy()
-            moved[axes] += 2 * np.pi * np.asarray(shifts)
-            if np.all(moved >= self.low) and np.all(moved <= self.high):
-                out.append(moved)
-        return np.stack(out)
 
     def anchor(self, state) -> None:
         """Atlas and tangent-bundle spaces need charts at the start and goal."""
