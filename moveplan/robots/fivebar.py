@@ -21,61 +21,13 @@ import numpy as np
 
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.params import cross2 as _cross
+from moveplan.robots.params import joint_limits as parse_limits
+from moveplan.robots.params import length
 
 __all__ = ["FiveBar"]
 
 _PI = np.pi
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _positive_length(name: str, value) -> float:
-    if isinstance(value, (str, bytes, bool)):
-        raise RobotDefinitionError(f"{name} must be a number; got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise RobotDefinitionError(f"{name} must be a number; got {value!r}") from None
-    if not np.isfinite(number) or number <= 0:
-        raise RobotDefinitionError(f"{name} must be a finite positive length; got {value!r}")
-    return number
-
-
-def _radius(name: str, value) -> float:
-    if isinstance(value, (str, bytes, bool)):
-        raise RobotDefinitionError(f"{name} must be a number; got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise RobotDefinitionError(f"{name} must be a number; got {value!r}") from None
-    if not np.isfinite(number) or number < 0:
-        raise RobotDefinitionError(f"{name} must be a finite length >= 0; got {value!r}")
-    return number
-
-
-def parse_joint_limits(value, n: int, periodic: bool) -> np.ndarray | None:
-    """Validate joint limits given as n pairs [low, high]; None means unlimited."""
-    if value is None:
-        return None
-    try:
-        limits = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise RobotDefinitionError(
-            f"joint_limits must be {n} pairs [low, high] of numbers; got {value!r}"
-        ) from None
-    if limits.shape != (n, 2) or not np.all(np.isfinite(limits)):
-        raise RobotDefinitionError(
-            f"joint_limits must be {n} pairs [low, high] of finite numbers; got {value!r}"
-        )
-    if np.any(limits[:, 0] >= limits[:, 1]):
-        raise RobotDefinitionError(f"joint_limits need low < high for every joint; got {value!r}")
-    if periodic and (np.any(limits < -_PI - 1e-9) or np.any(limits > _PI + 1e-9)):
-        raise RobotDefinitionError(
-            f"angular joint_limits must lie in [-pi, pi] (radians); got {value!r}"
-        )
-    return limits
 
 
 class FiveBar(ParallelManipulator):
@@ -132,13 +84,13 @@ class FiveBar(ParallelManipulator):
     ) -> None:
         super().__init__(obstacles)
         self.L0, self.L1, self.L2, self.L3, self.L4 = (
-            _positive_length(name, value)
+            length(name, value)
             for name, value in zip(("L0", "L1", "L2", "L3", "L4"), (L0, L1, L2, L3, L4))
         )
-        self.link_radius = _radius("link_radius", link_radius)
-        self.platform_radius = _radius("platform_radius", platform_radius)
-        self.joint_limits = parse_joint_limits(joint_limits, 2, periodic=True)
-        self.thickness = _radius("thickness", thickness)
+        self.link_radius = length("link_radius", link_radius, allow_zero=True)
+        self.platform_radius = length("platform_radius", platform_radius, allow_zero=True)
+        self.joint_limits = parse_limits(joint_limits, 2, "angle")
+        self.thickness = length("thickness", thickness, allow_zero=True)
         self.layers = self._parse_layers(layers)
         self.base_points = np.array([[0.0, 0.0], [self.L0, 0.0]])
         self.proximal = np.array([self.L1, self.L3])

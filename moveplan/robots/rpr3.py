@@ -25,6 +25,9 @@ import numpy as np
 
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.params import cross2 as _cross
+from moveplan.robots.params import joint_limits as joint_limits_of
+from moveplan.robots.params import length
 
 __all__ = ["RPR3"]
 
@@ -42,10 +45,6 @@ def _preset_platform() -> np.ndarray:
     side12, side13, side23 = _PRESET_SIDES
     x3 = (side13**2 - side23**2 + side12**2) / (2.0 * side12)
     return np.array([[0.0, 0.0], [side12, 0.0], [x3, np.sqrt(side13**2 - x3**2)]])
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def _rotate(phi: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -85,34 +84,6 @@ def _triangle(name: str, value) -> np.ndarray:
             f"got {value!r}"
         )
     return points
-
-
-def _radius(name: str, value) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise RobotDefinitionError(f"{name} must be a number; got {value!r}") from None
-    if not np.isfinite(number) or number < 0:
-        raise RobotDefinitionError(f"{name} must be a finite length >= 0; got {value!r}")
-    return number
-
-
-def _leg_limits(value) -> np.ndarray:
-    try:
-        limits = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise RobotDefinitionError(
-            f"joint_limits must be 3 pairs [low, high] of leg lengths; got {value!r}"
-        ) from None
-    if limits.shape != (3, 2) or not np.all(np.isfinite(limits)):
-        raise RobotDefinitionError(
-            f"joint_limits must be 3 pairs [low, high] of finite leg lengths; got {value!r}"
-        )
-    if np.any(limits[:, 0] < 0) or np.any(limits[:, 0] >= limits[:, 1]):
-        raise RobotDefinitionError(
-            f"joint_limits need 0 <= low < high for every leg; got {value!r}"
-        )
-    return limits
 
 
 def _rows(values, what: str) -> np.ndarray:
@@ -174,9 +145,12 @@ class RPR3(ParallelManipulator):
         self.platform_points = (
             _preset_platform() if platform is None else _triangle("platform", platform)
         )
-        self.joint_limits = _leg_limits(joint_limits)
-        self.link_radius = _radius("link_radius", link_radius)
-        self.platform_radius = _radius("platform_radius", platform_radius)
+        self.joint_limits = joint_limits_of(joint_limits, 3, "length")
+        if self.joint_limits is None:
+            raise RobotDefinitionError("joint_limits must be 3 pairs [low, high] of leg lengths "
+                                       "(prismatic legs are always limited)")
+        self.link_radius = length("link_radius", link_radius, allow_zero=True)
+        self.platform_radius = length("platform_radius", platform_radius, allow_zero=True)
         b = self.platform_points
         ccw = _cross(b[1] - b[0], b[2] - b[0]) > 0
         self._platform_order = [0, 1, 2] if ccw else [0, 2, 1]
