@@ -357,22 +357,48 @@ def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit,
         raise PlanningError(f"the constraint callback failed: {problem.constraint.error!r}")
     if not (bool(status) and setup.haveExactSolutionPath()):
         return None, elapsed
-    path = og.PathGeometric(setup.getSolutionPath())
+    waypoints = problem.to_numpy(og.PathGeometric(setup.getSolutionPath()).getStates())[:, :n]
     if simplify:
-        setup.simplifySolution(0.2 * float(time_limit))
-        path = og.PathGeometric(setup.getSolutionPath())
-    path.interpolate()
-    array = problem.to_numpy(path.getStates())
+        # shortcut in X with whole-segment batch checks: OMPL's own simplifier interpolates
+        # through full constrained geodesics, thousands of projections per call
+        waypoints = _shortcut(waypoints, validity)
+    dense = _densify(waypoints, 0.01 * problem.robot.length_scale)
     # closed-form joints for every vertex, continuous on periodic joints
-    q, ok = robot.inverse(array[:, :n], chart.working_mode)
+    q, ok = robot.inverse(dense, chart.working_mode)
     if not ok.all():
         return None, elapsed
+    array = np.hstack([dense, q])
     periodic = np.asarray(robot.joint_periodic, dtype=bool)
     unwrapped = np.unwrap(q, axis=0) if periodic.any() else q
     unwrapped = np.where(periodic, unwrapped - np.round((unwrapped[0] - qa) / (2 * np.pi)) *
                          2 * np.pi, q)
     array[:, n:] = unwrapped
     return array, elapsed
+
+
+def _shortcut(waypoints: np.ndarray, validity) -> np.ndarray:
+    """Greedy shortcutting: from each kept waypoint, jump to the farthest one in straight sight."""
+    keep, i, last = [0], 0, len(waypoints) - 1
+    while i < last:
+        j = last
+        while j > i + 1 and not validity.segment(waypoints[i], waypoints[j]):
+            j -= 1
+        keep.append(j)
+        i = j
+    return waypoints[keep]
+
+
+def _densify(waypoints: np.ndarray, step: float) -> np.ndarray:
+    """The polyline through ``waypoints`` with vertices at most ``step`` apart, (M, n)."""
+    if len(waypoints) < 2:
+        return waypoints.copy()
+    lengths = np.linalg.norm(np.diff(waypoints, axis=0), axis=1)
+    counts = np.maximum(np.ceil(lengths / step).astype(np.int64), 1)
+    segment = np.repeat(np.arange(len(lengths)), counts)
+    fraction = (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)) / \
+        counts[segment]
+    points = waypoints[segment] + fraction[:, None] * (waypoints[segment + 1] - waypoints[segment])
+    return np.vstack([points, waypoints[-1:]])
 
 
 def _edge_validator_class():
@@ -386,18 +412,13 @@ def _edge_validator_class():
             self.problem = problem
             self.validity = validity
             self.errors = errors
-            bounds = problem.robot.workspace_bounds
-            self.step = float(np.max(bounds[:, 1] - bounds[:, 0])) / 2 ** (
-                validity.map.w_tree.max_depth + 1) if hasattr(validity, "map") else 0.01
 
         def checkMotion(self, s1, s2, *rest):
             try:
                 n = self.problem.n
                 a = np.array([s1[i] for i in range(n)])
                 b = np.array([s2[i] for i in range(n)])
-                count = int(np.ceil(np.linalg.norm(b - a) / self.step)) + 1
-                w = np.linspace(0.0, 1.0, max(count, 2))[:, None]
-                return bool(self.validity.valid(a + w * (b - a)).all())
+                return self.validity.segment(a, b)
             except BaseException as error:
                 self.errors.append(error)
                 return False

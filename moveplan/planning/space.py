@@ -144,9 +144,10 @@ class ConstrainedProblem:
         else:
             self.space = ob.TangentBundleStateSpace(ambient, self.constraint)
             self.si = ob.TangentBundleSpaceInformation(self.space)
-        # interpolation step: a fraction of the workspace size, so edges are checked finely
-        # (OMPL refuses a delta of about 1 or more: "fraction of the extent" in setup)
-        self.space.setDelta(float(min(0.02 * np.max(w[:, 1] - w[:, 0]), 0.5)))
+        # geodesic step: every step is one Python projection, and edges are checked by our own
+        # validator at the map's resolution, so take it large (OMPL refuses a delta of about 1
+        # or more: "fraction of the extent" in setup)
+        self.space.setDelta(float(min(0.04 * np.max(w[:, 1] - w[:, 0]), 0.8)))
 
     def state(self, vector: np.ndarray):
         """A new OMPL state holding the 2n-vector (checked length and finiteness)."""

@@ -27,6 +27,8 @@ class ExactValidity:
         self.det_sign = int(det_sign)
         self.checker = CollisionChecker(robot)
         self.collisions = collisions
+        #: spacing of the poses checked along a straight segment
+        self.step = 1e-3 * robot.length_scale
         self.calls = 0
 
     def valid(self, X: np.ndarray) -> np.ndarray:
@@ -40,6 +42,13 @@ class ExactValidity:
             if self.collisions:
                 ok[rows] &= self.checker.collision_free(X[rows], q[rows])
         return ok
+
+    def segment(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the straight segment from pose a to pose b is valid, checked as one batch
+        of poses ``step`` apart (the constrained motion keeps X on this segment)."""
+        count = max(int(np.ceil(np.linalg.norm(b - a) / self.step)) + 1, 2)
+        w = np.linspace(0.0, 1.0, count)[:, None]
+        return bool(self.valid(a + w * (b - a)).all())
 
     def valid_configuration(self, X: np.ndarray, q: np.ndarray) -> np.ndarray:
         """(N,) bool for full configurations: the joint vector must be in the chart's working
@@ -64,6 +73,8 @@ class AspectValidity(ExactValidity):
         components = aspect_map.components(channel)
         cls = tree.leaf_class(channel)
         self._tree = tree
+        # half a finest cell: no leaf of the map is stepped over
+        self.step = float(np.min(tree.box[:, 1] - tree.box[:, 0])) / 2 ** (tree.max_depth + 1)
         self._inside = (cls == INSIDE) & (components.labels == aspect.component)
         self._boundary = (cls == BOUNDARY) & (components.boundary_owner == aspect.component)
         self.exact_calls = 0
