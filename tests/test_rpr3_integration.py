@@ -86,7 +86,7 @@ def _cli(*args):
     return result
 
 
-def test_every_command_runs_on_rpr3():
+def test_every_command_runs_on_rpr3(tmp_path):
     pose = _cli("pose", "rpr3", "--X", "14.674,-3.013,122.2deg", "--json", "-")
     assert pose.returncode == 0, pose.stderr
     assert len(json.loads(pose.stdout)["configurations"]) == 1
@@ -101,5 +101,9 @@ def test_every_command_runs_on_rpr3():
                    "-4.5,-13,0", "--ignore-collisions", "--seed", "3", "--json", "-")
     assert planned.returncode == 0, planned.stderr
     assert json.loads(planned.stdout)["status"] == "solved"
+    bench = _cli("bench", "rpr3", "--planners", "RRT", "--spaces", "projected", "--runs", "1",
+                 "--time", "0.5", "--out", str(tmp_path / "bench"), "--json", "-")
+    assert bench.returncode == 0, bench.stderr
+    assert (tmp_path / "bench" / "benchmark.db").is_file()
     bad = _cli("pose", "rpr3", "--X", "1,2")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1

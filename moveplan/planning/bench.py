@@ -45,7 +45,6 @@ SUMMARY_COLUMNS = ("problem", "space", "planner", "runs", "success_rate", "media
                    "invalid_caught", "verify_median_length_X")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _PROBLEM_KEYS = {"name", "start", "goal", "obstacles", "aspect"}
-_MAP_DEPTH = 9
 
 
 @dataclass
@@ -89,8 +88,13 @@ def load_problems(source=None, robot=None) -> list[dict]:
     """
     where = "problem set"
     if source is None:
-        text = resources.files("moveplan.planning").joinpath("problems.json").read_text("utf-8")
-        data, where = json.loads(text), "default problem set"
+        kind = "fivebar" if robot is None else robot.type_name
+        name = "problems.json" if kind == "fivebar" else f"problems_{kind}.json"
+        shipped = resources.files("moveplan.planning").joinpath(name)
+        if not shipped.is_file():
+            raise InputError(f"no default problem set for robot type {kind!r}: give one with "
+                             "--problems FILE (a JSON list of {name, start, goal})")
+        data, where = json.loads(shipped.read_text("utf-8")), "default problem set"
     elif isinstance(source, (str, os.PathLike)):
         where = f"problem file {os.fspath(source)!r}"
         try:
@@ -167,7 +171,7 @@ def _choose_aspect(robot, problem: dict):
     """The aspect map of the problem's robot and the aspect to plan in (checked here, once)."""
     from moveplan.aspects import free_aspects
 
-    amap = free_aspects(robot, depth=_MAP_DEPTH, joint_space=False)
+    amap = free_aspects(robot, joint_space=False)  # the default depth for its dimension
     hits = amap.locate(np.array([problem["start"], problem["goal"]]))
     common = [amap.aspects[k] for k in np.flatnonzero(hits.all(axis=0))]
     if problem["aspect"] is not None:
