@@ -15,8 +15,43 @@ import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["atomic_write", "write_json", "to_jsonable", "parse_point", "parse_path",
-           "read_path_file"]
+__all__ = [
+    "atomic_path",
+    "atomic_write",
+    "read_json",
+    "write_json",
+    "to_jsonable",
+    "parse_point",
+    "parse_path",
+    "read_path_file",
+]
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike, suffix: str = ".tmp", exists: bool = True):
+    """Yield a temporary path beside ``path``; move it over ``path`` only on success.
+
+    For writers that want a file name rather than a handle (GIF writers, sqlite). With
+    ``exists=False`` the temporary file is removed before the writer runs, for writers that must
+    create it themselves. A failure part-way leaves any previous file untouched and no partial
+    file behind.
+    """
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    directory.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix,
+                                         dir=directory)
+    os.close(handle)
+    os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
+    if not exists:
+        os.unlink(temporary)
+    try:
+        yield temporary
+        os.replace(temporary, target)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
 
 
 @contextmanager
@@ -25,24 +60,22 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
 
     A failure part-way leaves any previous file untouched and no partial file behind.
     """
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    directory.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
-                                         dir=directory)
-    try:
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
-        with os.fdopen(handle, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as out:
+    with atomic_path(path) as temporary:
+        with open(temporary, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as out:
             yield out
             out.flush()
             os.fsync(out.fileno())
-        os.replace(temporary, target)
-    except BaseException:
-        try:
-            os.unlink(temporary)
-        except FileNotFoundError:
-            pass
-        raise
+
+
+def read_json(path: str | os.PathLike, what: str, error: type[Exception] = InputError):
+    """Parse a JSON file, raising ``error`` with a one-line reason when it cannot."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            return json.load(handle)
+    except (OSError, UnicodeDecodeError) as reason:
+        raise error(f"cannot read {what} {os.fspath(path)!r}: {reason}") from None
+    except json.JSONDecodeError as reason:
+        raise error(f"{what} {os.fspath(path)!r} is not valid JSON: {reason}") from None
 
 
 def _umask() -> int:

@@ -16,7 +16,6 @@ than ``axis`` (``value=None``) or the *slice* coordinate[axis] == ``value``.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -743,12 +742,10 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     ax = fig.add_subplot()
     plot_obstacles(robot, ax)
     ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1, zorder=6)
+    from moveplan.io import atomic_path
+
     target = Path(filename)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=".gif",
-                                         dir=target.parent)
-    os.close(handle)
-    try:
+    with atomic_path(target, suffix=".gif") as temporary:
         writer = PillowWriter(fps=fps)
         with writer.saving(fig, temporary, dpi=80):
             for k in picks:
@@ -759,12 +756,6 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
                 writer.grab_frame()
                 for artist in artists:
                     artist.remove()
-        os.chmod(temporary, 0o644)  # mkstemp made it private
-        os.replace(temporary, target)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
     return target
 
 

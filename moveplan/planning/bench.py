@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import FileFormatError, InputError, MoveplanError, PlanningError
-from moveplan.io import atomic_write
+from moveplan.io import atomic_path, atomic_write, read_json
 from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules, unwrap_near
 
 __all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
@@ -97,13 +97,7 @@ def load_problems(source=None, robot=None) -> list[dict]:
         data, where = json.loads(shipped.read_text("utf-8")), "default problem set"
     elif isinstance(source, (str, os.PathLike)):
         where = f"problem file {os.fspath(source)!r}"
-        try:
-            with open(source, encoding="utf-8") as handle:
-                data = json.load(handle)
-        except (OSError, UnicodeDecodeError) as error:
-            raise FileFormatError(f"cannot read {where}: {error}") from None
-        except json.JSONDecodeError as error:
-            raise FileFormatError(f"{where} is not valid JSON: {error}") from None
+        data = read_json(source, "problem file", FileFormatError)
     else:
         data = source
     if isinstance(data, dict):
@@ -345,17 +339,10 @@ def _build_database(path: Path, logs: list[Path]) -> Path:
     from ompl import tools as ot
 
     ompl_modules()
-    handle, temporary = tempfile.mkstemp(prefix=".benchmark.", suffix=".db", dir=path.parent)
-    os.close(handle)
-    os.unlink(temporary)  # readBenchmarkLog creates the database (and would append to one)
-    try:
+    # readBenchmarkLog creates the database itself (and would append to an existing one)
+    with atomic_path(path, suffix=".db", exists=False) as temporary:
         with contextlib.redirect_stdout(io.StringIO()):  # it prints one line per log
             ot.readBenchmarkLog(temporary, [str(p) for p in logs], False)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
     return path
 
 

@@ -11,12 +11,12 @@ Unknown keys, unknown types, malformed numbers and obstacles are errors
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from typing import Any
 
 from moveplan.errors import RobotDefinitionError
+from moveplan.io import read_json
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
 
@@ -147,11 +147,5 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
         raise RobotDefinitionError(
             f"no robot {text!r}: give a preset ({', '.join(PRESETS)}) or a robot file path"
         )
-    try:
-        with open(text, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except (OSError, UnicodeDecodeError) as error:
-        raise RobotDefinitionError(f"cannot read robot file {text!r}: {error}") from None
-    except json.JSONDecodeError as error:
-        raise RobotDefinitionError(f"robot file {text!r} is not valid JSON: {error}") from None
+    data = read_json(text, "robot file", RobotDefinitionError)
     return robot_from_dict(data)
