@@ -22,7 +22,7 @@ matplotlib.use("Agg")
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
 from moveplan.demo import TRAJECTORIES
-from moveplan.figures import save_path_figure
+from moveplan.plot import save_path_figure
 from moveplan.robots import load_robot
 
 

@@ -29,7 +29,7 @@ def _cmd_plan(args) -> None:
                   collisions=not args.ignore_collisions)
     document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
     if args.plot:
-        from moveplan.figures import save_plan_figure
+        from moveplan.plot import save_plan_figure
 
         save_plan_figure(robot, result, args.plot)
         document["plot"] = args.plot

@@ -50,8 +50,8 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
     from moveplan.commands import print_aspect_table
-    from moveplan.figures import save_path_figure, save_plan_figure
     from moveplan.planning import plan
+    from moveplan.plot import save_path_figure, save_plan_figure
     from moveplan.robots import load_robot
 
     started = time.perf_counter()

@@ -1,0 +1,173 @@
+"""Figure files: the paper's figure set, a certified path and a planned motion, as PNGs
+(Figure objects only, never pyplot state; every file written atomically)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from moveplan.io import atomic_write
+from moveplan.plot._style import _DPI
+from moveplan.plot.aspects import (
+    plot_joint_space,
+    plot_path,
+    plot_q_aspects,
+    plot_w_aspects,
+    plot_workspace,
+)
+from moveplan.plot.robot import plot_motion, plot_working_modes
+from moveplan.robots.base import ParallelManipulator
+
+
+def _pose_in_every_mode(robot: ParallelManipulator) -> np.ndarray:
+    """A pose reached by as many working modes as possible, as far from the singularities as
+    possible: largest smallest margin over the modes, where the parallel margin is the Hadamard
+    ratio |det A| / prod_i |A_i| (scale-free, 1 for orthogonal rows) and the serial one |B_jj|
+    over its largest value on the search grid. Collisions are ignored: with them hardly any
+    pose of the five-bar is free in all four modes; the figure says which ones collide."""
+    bounds = robot.workspace_bounds
+    count = 41 if robot.dof == 2 else 15
+    axes = [np.linspace(lo, hi, count + 2)[1:-1] for lo, hi in bounds]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, robot.dof)
+    modes = robot.working_modes()
+    parallel = np.zeros((len(modes), len(grid)))
+    serial = np.zeros((len(modes), len(grid), robot.dof))
+    for m, mode in enumerate(modes):
+        q, valid = robot.inverse(grid, mode)
+        rows = np.flatnonzero(valid)
+        if len(rows):
+            A, B = robot.jacobians(grid[rows], q[rows])
+            row_norms = np.prod(np.linalg.norm(A, axis=2), axis=1)
+            parallel[m, rows] = np.abs(np.linalg.det(A)) / np.maximum(row_norms, 1e-300)
+            serial[m, rows] = np.abs(B)
+    serial /= np.maximum(serial.max(axis=(0, 1)), 1e-300)
+    margin = np.minimum(parallel, serial.min(axis=2))
+    reached = (margin > 0).sum(axis=0)
+    best = np.lexsort((margin.min(axis=0), reached))[-1]
+    return grid[best]
+
+
+def _mode_tag(mode) -> str:
+    return "".join("p" if m > 0 else "m" for m in mode)
+
+
+def _save(fig, path: Path, dpi: int) -> Path:
+    from moveplan.io import atomic_write
+
+    with atomic_write(path, "wb") as out:
+        fig.savefig(out, format="png", dpi=dpi)
+    os.chmod(path, 0o644)  # the temporary file was private
+    return path
+
+
+def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
+    """Write the paper's figure set as PNG files in ``out_dir`` and return their paths.
+
+    ``joint_space.png`` (Q, Q_F), ``workspace.png`` (W, W_F), ``working_modes.png`` (the robot
+    in every working mode at one pose) and, per working mode, ``w_aspects_<mode>.png`` and
+    ``q_aspects_<mode>.png`` for det A > 0 (mode ``pm`` is (+,-)). 3-D maps get a projection
+    along the last coordinate and a slice at its middle (phi = 0 for the 3-RPR) for every
+    panel. Joint-space figures are skipped when the map has no joint-space trees. Uses
+    :class:`matplotlib.figure.Figure` directly: no pyplot state, works headless.
+    """
+    from matplotlib.figure import Figure
+
+    robot = amap.robot
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    three_d = robot.dof == 3
+    views = [(2, None), (2, float(np.mean(amap.w_tree.box[2])))] if three_d else [(2, None)]
+    q_views = views
+    if three_d and amap.q_trees:
+        q_views = [(2, None), (2, float(np.mean(amap.q_trees[0].box[2])))]
+    written = []
+
+    def figure(columns: int, rows: int, legend: bool = False):
+        width = 7.4 if legend else 5.6 * columns  # a legend sits right of its axes
+        fig = Figure(figsize=(width, 5.0 * rows), layout="constrained")
+        return fig, np.array(fig.subplots(rows, columns, squeeze=False))
+
+    def panels(name, draw, view_list, columns):
+        fig, axes = figure(columns, len(view_list), legend=columns == 1)
+        for row, (axis, value) in enumerate(view_list):
+            for column in range(columns):
+                draw(axes[row, column], column, axis, value)
+        written.append(_save(fig, out / name, dpi))
+
+    if amap.q_trees:
+        panels("joint_space.png", lambda ax, c, axis, value: plot_joint_space(
+            amap, free=bool(c), ax=ax, axis=axis, value=value), q_views, 2)
+    panels("workspace.png", lambda ax, c, axis, value: plot_workspace(
+        amap, free=bool(c), ax=ax, axis=axis, value=value), views, 2)
+    modes = robot.working_modes()
+    columns = int(np.ceil(np.sqrt(len(modes))))
+    fig, axes = figure(columns, int(np.ceil(len(modes) / columns)))
+    pose = _pose_in_every_mode(robot)
+    plot_working_modes(robot, pose, axes=axes)
+    fig.suptitle(f"Working modes at X = ({', '.join(f'{v:.3g}' for v in pose)})")
+    written.append(_save(fig, out / "working_modes.png", dpi))
+    for mode in modes:
+        tag = _mode_tag(mode)
+        panels(f"w_aspects_{tag}.png", lambda ax, c, axis, value, mode=mode: plot_w_aspects(
+            amap, mode, 1, ax=ax, axis=axis, value=value), views, 1)
+        if amap.q_trees:
+            panels(f"q_aspects_{tag}.png", lambda ax, c, axis, value, mode=mode: plot_q_aspects(
+                amap, mode, 1, ax=ax, axis=axis, value=value), q_views, 1)
+    return written
+
+
+def _save_figure(figure, filename) -> Path:
+    target = Path(filename)
+    suffix = target.suffix.lstrip(".") or "png"
+    with atomic_write(target, "wb") as out:
+        figure.savefig(out, format=suffix, dpi=110, bbox_inches="tight")
+    return target
+
+
+def save_path_figure(amap, path, certificate, filename, labels=None, title=None) -> Path:
+    """A Cartesian path over the free W-aspects, with its verdict: left, the chart that holds
+    its start (or the one it follows furthest); right, W_F with the aspects of each end."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(12, 5))
+    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.5})
+    plot_path(amap, path, certificate, ax=left, labels=labels)
+    plot_path(amap.robot, path, None, ax=right, labels=labels)
+    plot_workspace(amap, free=True, ax=right)
+    if certificate is not None:
+        start = ", ".join(f"A{i}" for i in certificate.aspects_at_start) or "none"
+        end = ", ".join(f"A{i}" for i in certificate.aspects_at_end) or "none"
+        right.set_title(f"W_F; free aspects at start: {start}; at end: {end}",
+                        fontsize="small")
+    if title:
+        figure.suptitle(title)
+    return _save_figure(figure, filename)
+
+
+def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
+    """A planned motion: the robot at a few poses over the aspect, and the joint trajectory."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(12, 5))
+    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.55})
+    if result.solved:
+        if aspect_map is not None:
+            plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left)
+        plot_motion(robot, result.X, result.q, ax=left)
+        left.set_title(f"Planned motion in free aspect A{result.aspect}")
+        left.set_aspect("equal")
+        steps = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X, axis=0),
+                                                                axis=1))])
+        for j, name in enumerate(robot.joint_names):
+            right.plot(steps, result.q[:, j], label=name)
+        right.set_xlabel("path length")
+        right.set_ylabel("joint value")
+        right.legend()
+        right.set_title("Joint trajectory q(s) (certified)")
+    else:
+        left.text(0.5, 0.5, f"{result.status}: {result.reason}", ha="center", va="center",
+                  wrap=True, transform=left.transAxes)
+        right.axis("off")
+    return _save_figure(figure, filename)
