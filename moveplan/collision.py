@@ -355,21 +355,7 @@ class CollisionChecker:
             self._plan_pairs(shapes)
         everything = [(shapes[i], shapes[j]) for i, j in self._pairs] + [
             (shapes[i], self._obstacles[k]) for i, k in self._obstacle_pairs]
-        clearance = np.zeros((len(X), len(everything)))
-        simple = [p for p, (a, b) in enumerate(everything)
-                  if a.polygon is None and b.polygon is None and a.edges.shape[1] == 1
-                  and b.edges.shape[1] == 1]
-        if simple:  # segments and points against each other: one batched kernel call
-            ea = np.stack([np.broadcast_to(everything[p][0].edges[:, 0], (len(X), 2,
-                           everything[p][0].edges.shape[-1])) for p in simple], axis=1)
-            eb = np.stack([np.broadcast_to(everything[p][1].edges[:, 0], ea[:, 0].shape)
-                           for p in simple], axis=1)
-            radii = np.array([everything[p][0].radius + everything[p][1].radius
-                              for p in simple])
-            clearance[:, simple] = segment_distance(ea[..., 0, :], ea[..., 1, :],
-                                                    eb[..., 0, :], eb[..., 1, :]) - radii
-        for p in sorted(set(range(len(everything))) - set(simple)):
-            clearance[:, p] = _shape_clearance(*everything[p])
+        clearance = _clearances(everything, len(X))
         valid = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
         clearance[~valid] = np.nan
         return CollisionReport(self._names, clearance, self.tolerance, valid)
@@ -386,11 +372,37 @@ class CollisionChecker:
         if self._pairs is None:
             self._plan_pairs(shapes)
         free = np.isfinite(X).all(axis=1) & np.isfinite(q).all(axis=1)
-        for i, j in self._pairs:
-            free &= ~_shapes_meet(shapes[i], shapes[j], self.tolerance)
-        for i, k in self._obstacle_pairs:
-            free &= ~_shapes_meet(shapes[i], self._obstacles[k], self.tolerance)
+        everything = [(shapes[i], shapes[j]) for i, j in self._pairs] + [
+            (shapes[i], self._obstacles[k]) for i, k in self._obstacle_pairs]
+        thick = []
+        for a, b in everything:
+            if a.radius + b.radius > 0 or a.edges.shape[-1] != 2:
+                thick.append((a, b))
+            else:
+                free &= ~_shapes_meet(a, b, self.tolerance)
+        if thick:  # bodies with a radius need distances: one batched call for all of them
+            free &= np.all(_clearances(thick, len(X)) > self.tolerance, axis=1)
         return free
+
+
+def _clearances(pairs: list[tuple[_Shape, _Shape]], count: int) -> np.ndarray:
+    """(count, P) clearances of the shape pairs; segment and point pairs in one kernel call."""
+    clearance = np.zeros((count, len(pairs)))
+    simple = [p for p, (a, b) in enumerate(pairs)
+              if a.polygon is None and b.polygon is None and a.edges.shape[1] == 1
+              and b.edges.shape[1] == 1]
+    if simple:
+        width = pairs[simple[0]][0].edges.shape[-1]
+        ea = np.stack([np.broadcast_to(pairs[p][0].edges[:, 0], (count, 2, width))
+                       for p in simple], axis=1)
+        eb = np.stack([np.broadcast_to(pairs[p][1].edges[:, 0], (count, 2, width))
+                       for p in simple], axis=1)
+        radii = np.array([pairs[p][0].radius + pairs[p][1].radius for p in simple])
+        clearance[:, simple] = segment_distance(ea[..., 0, :], ea[..., 1, :], eb[..., 0, :],
+                                                eb[..., 1, :]) - radii
+    for p in sorted(set(range(len(pairs))) - set(simple)):
+        clearance[:, p] = _shape_clearance(*pairs[p])
+    return clearance
 
 
 # --------------------------------------------------------------------------------- fcl backend
