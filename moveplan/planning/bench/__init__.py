@@ -1,0 +1,178 @@
+"""Benchmark OMPL planners on free-aspect problems: OMPL logs, a Planner Arena database, a table.
+
+Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in its own fresh process
+(``solve()`` holds the GIL, and OMPL's RNG takes one seed per process, before any setup). The
+cell's log is OMPL's benchmark log format; all logs are then loaded into the sqlite database
+that Planner Arena reads, with ``ompl.tools.readBenchmarkLog``. The summary table is read back
+from that database: there is no second format.
+
+OMPL's benchmark does not keep the paths it finds, so each cell also re-runs every planner
+``runs`` more times in the same process and certifies each returned path with
+:func:`moveplan.certify.certify_path` in the problem's chart. A path the planner reports as an
+exact solution but which fails certification is counted as an "invalid path caught". These
+re-verification runs are separate runs with the same settings, not the benchmarked runs
+themselves; they estimate how often a planner/space pair returns a path that would be wrong.
+
+The work is split along its seams: :mod:`.problems` (problem sets), :mod:`.worker` (one cell in
+a worker process) and :mod:`.report` (database, summary, plots); this module validates the
+options, runs the cells and assembles the :class:`BenchResult`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from moveplan.errors import InputError
+from moveplan.io import atomic_write
+from moveplan.planning.bench.problems import (
+    _NAME,  # noqa: F401 (re-exported)
+    _PROBLEM_KEYS,  # noqa: F401 (re-exported)
+    _check_problem,  # noqa: F401 (re-exported)
+    _choose_aspect,
+    _problem_robot,
+    load_problems,
+)
+from moveplan.planning.bench.report import (
+    SUMMARY_COLUMNS,  # noqa: F401 (re-exported)
+    _build_database,
+    _cell_text,  # noqa: F401 (re-exported)
+    _plot_times,
+    _runs_from_database,
+    _summary,
+    _write_summary,
+    markdown_table,
+)
+from moveplan.planning.bench.worker import (
+    _init_worker,  # noqa: F401 (re-exported)
+    _quiet_exit,  # noqa: F401 (re-exported)
+    _run_cell,  # noqa: F401 (re-exported)
+    _run_dask,
+    _run_local,
+    _setup,  # noqa: F401 (re-exported)
+    _verify,  # noqa: F401 (re-exported)
+)
+from moveplan.planning.space import SPACES
+
+__all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
+
+PLANNERS = ("RRT", "RRTConnect", "PRM", "KPIECE1", "BKPIECE1", "BITstar", "RRTstar")
+
+
+@dataclass
+class BenchResult:
+    """The answer of :func:`benchmark`.
+
+    ``rows`` holds one dict per (problem, space, planner) with the keys of ``SUMMARY_COLUMNS``;
+    ``cells`` one dict per (problem, space) with the aspect planned in, ``fresh_seed`` (the cell
+    ran in a process seeded just for it) and the re-verification records.
+    """
+
+    out_dir: Path
+    logs: list[Path]
+    database: Path
+    summary_md: Path
+    summary_csv: Path
+    plots: list[Path]
+    rows: list[dict]
+    cells: list[dict] = field(default_factory=list)
+
+    @property
+    def files(self) -> list[Path]:
+        return [*self.logs, self.database, self.summary_md, self.summary_csv, *self.plots]
+
+    def table(self) -> str:
+        """The summary as a Markdown table."""
+        return markdown_table(self.rows)
+
+    def to_json(self) -> dict:
+        return {"out_dir": str(self.out_dir), "files": [str(p) for p in self.files],
+                "summary": self.rows, "cells": self.cells}
+
+
+# ----------------------------------------------------------------------------------- benchmark
+def _names(values, allowed, what: str) -> list[str]:
+    if isinstance(values, str):
+        values = [v.strip() for v in values.split(",") if v.strip()]
+    values = list(values)
+    bad = [v for v in values if v not in allowed]
+    if bad or not values:
+        raise InputError(f"unknown {what}(s) {', '.join(map(repr, bad)) or '(none given)'}; "
+                         f"allowed: {', '.join(allowed)}")
+    return list(dict.fromkeys(values))
+
+
+def _positive(value, what: str, whole: bool):
+    kinds = (int, np.integer) if whole else (int, float, np.integer, np.floating)
+    if isinstance(value, bool) or not isinstance(value, kinds) or not np.isfinite(value) \
+            or value <= 0:
+        kind = "whole number" if whole else "number"
+        raise InputError(f"{what} must be a positive {kind}; got {value!r}")
+    return int(value) if whole else float(value)
+
+
+def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int = 5,
+              time: float = 1.0, out_dir="bench", jobs: int = 1, scheduler=None,
+              seed: int = 1, max_mem: float = 4096.0) -> BenchResult:
+    """Benchmark ``planners`` in every state space on every problem; returns a BenchResult.
+
+    Parameters
+    ----------
+    robot:
+        A robot, preset name or robot file; a problem's obstacles are added to it.
+    problems:
+        None (the shipped five-bar set), a JSON file path, or a list of problem dicts.
+    planners, spaces:
+        Names (a sequence or a comma-separated string).
+    runs, time:
+        OMPL benchmark runs per planner and cell, and the time limit of one run (seconds);
+        as many re-verification runs again.
+    out_dir:
+        Receives ``<problem>_<space>.log``, ``benchmark.db``, ``summary.md``, ``summary.csv``
+        and ``times_<space>.png``.
+    jobs:
+        Local worker processes (one fresh process per cell).
+    scheduler:
+        Address of a dask.distributed scheduler (or a Client's cluster): run the cells there.
+    seed:
+        OMPL seed, applied once in each cell's process before any setup (a local run gives every
+        cell a fresh process; see ``cells[i]['fresh_seed']``). Runs end on a time limit, so
+        results are seeded, not bit-reproducible.
+    """
+    from moveplan.planning.plan import planner_names
+    from moveplan.robots import load_robot
+
+    robot = load_robot(robot)
+    planners = _names(planners, planner_names(), "planner")
+    spaces = _names(spaces, SPACES, "space")
+    runs = _positive(runs, "runs", True)
+    time = _positive(time, "time", False)
+    jobs = _positive(jobs, "jobs", True)
+    seed = _positive(seed, "seed", True)
+    max_mem = _positive(max_mem, "max_mem", False)
+    problems = load_problems(problems, robot)
+    robot_json = robot.to_json()
+    for problem in problems:  # fail early, in the caller, on an unsolvable problem
+        _choose_aspect(_problem_robot(robot_json, problem), problem)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
+              "space": space, "planners": planners, "runs": runs, "time": time,
+              "max_mem": max_mem, "seed": seed}
+             for problem in problems for space in spaces]
+    cells = _run_local(tasks, jobs) if scheduler is None else _run_dask(tasks, scheduler)
+    logs = []
+    for cell in cells:
+        path = out / f"{cell['cell']}.log"
+        with atomic_write(path) as handle:
+            handle.write(cell.pop("log_text"))
+        logs.append(path)
+    database = _build_database(out / "benchmark.db", logs)
+    runs_db = _runs_from_database(database)
+    rows = _summary(cells, planners, runs_db)
+    md, table = _write_summary(out, rows)
+    plots = _plot_times(out, spaces, cells, planners, runs_db)
+    return BenchResult(out_dir=out, logs=logs, database=database, summary_md=md,
+                       summary_csv=table, plots=plots, rows=rows, cells=cells)

@@ -1,0 +1,136 @@
+"""Benchmark results: the Planner Arena database, the summary table (csv, md) and the plots."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+from pathlib import Path
+
+import numpy as np
+
+from moveplan.io import atomic_path, atomic_write
+from moveplan.planning.space import ompl_modules
+
+SUMMARY_COLUMNS = ("problem", "space", "planner", "runs", "success_rate", "median_time_s",
+                   "p90_time_s", "median_length", "verify_runs", "verify_solved",
+                   "invalid_caught", "verify_median_length_X")
+
+
+def _build_database(path: Path, logs: list[Path]) -> Path:
+    from ompl import tools as ot
+
+    ompl_modules()
+    # readBenchmarkLog creates the database itself (and would append to an existing one)
+    with atomic_path(path, suffix=".db", exists=False) as temporary:
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints one line per log
+            ot.readBenchmarkLog(temporary, [str(p) for p in logs], False)
+    return path
+
+
+def _runs_from_database(path: Path) -> dict:
+    """{(experiment name, planner name): [(solved, time, length)]} from the Planner Arena db."""
+    import sqlite3
+
+    with sqlite3.connect(path) as db:
+        columns = {row[1] for row in db.execute("PRAGMA table_info(runs)")}
+        # the log's "simplified solution length" (Request simplifies), else the raw length
+        length = next((c for c in ("simplified_solution_length", "solution_length")
+                       if c in columns), "NULL")
+        query = (f"SELECT e.name, p.name, r.solved, r.time, {length} FROM runs r "
+                 "JOIN experiments e ON r.experimentid = e.id "
+                 "JOIN plannerConfigs p ON r.plannerid = p.id")
+        out: dict = {}
+        for experiment, planner, solved, seconds, path_length in db.execute(query):
+            planner = planner.split("_", 1)[1] if planner.startswith("geometric_") else planner
+            out.setdefault((experiment, planner), []).append((solved, seconds, path_length))
+    return out
+
+
+def _summary(cells: list[dict], planners, runs_db: dict) -> list[dict]:
+    rows = []
+    for cell in cells:
+        for planner in planners:
+            runs = runs_db.get((cell["cell"], cell["ompl_names"][planner]), [])
+            solved = np.array([bool(r[0]) for r in runs], dtype=bool)
+            times = np.array([r[1] for r in runs if r[1] is not None], dtype=float)
+            lengths = np.array([r[2] for r, ok in zip(runs, solved) if ok and r[2] is not None],
+                               dtype=float)
+            checks = [v for v in cell["verification"] if v["planner"] == planner]
+            solved_lengths = [v["length"] for v in checks if v["solved"]]
+            rows.append({
+                "problem": cell["problem"], "space": cell["space"], "planner": planner,
+                "runs": len(runs),
+                "success_rate": float(solved.mean()) if len(runs) else None,
+                "median_time_s": float(np.median(times)) if len(times) else None,
+                "p90_time_s": float(np.percentile(times, 90)) if len(times) else None,
+                "median_length": float(np.median(lengths)) if len(lengths) else None,
+                "verify_runs": len(checks),
+                "verify_solved": sum(v["solved"] for v in checks),
+                "invalid_caught": sum(v["solved"] and not v["certified"] for v in checks),
+                "verify_median_length_X": float(np.median(solved_lengths))
+                if len(solved_lengths) else None,
+            })
+    return rows
+
+
+def _cell_text(value) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+    return str(value)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The summary rows as a Markdown table (times in seconds)."""
+    lines = ["| " + " | ".join(SUMMARY_COLUMNS) + " |",
+             "|" + "|".join("---" for _ in SUMMARY_COLUMNS) + "|"]
+    lines += ["| " + " | ".join(_cell_text(row[c]) for c in SUMMARY_COLUMNS) + " |"
+              for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
+    md, table = out / "summary.md", out / "summary.csv"
+    with atomic_write(md) as handle:
+        handle.write("# Planner benchmark\n\nTimes in seconds over all runs (median, 90th "
+                     "percentile), read from benchmark.db; median_length is OMPL's simplified "
+                     "solution length in the (X, q) state space over solved runs. The verify_* "
+                     "columns come from separate re-verification runs (same settings): "
+                     "invalid_caught counts exact solutions that failed certify_path, and "
+                     "verify_median_length_X is the median Cartesian length of the solved paths "
+                     "(certified or not).\n\n")
+        handle.write(markdown_table(rows))
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows({k: ("" if v is None else v) for k, v in row.items()} for row in rows)
+    with atomic_write(table) as handle:
+        handle.write(buffer.getvalue())
+    return md, table
+
+
+def _plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) -> list[Path]:
+    from matplotlib.figure import Figure
+
+    paths = []
+    for space in spaces:
+        row = [cell for cell in cells if cell["space"] == space]
+        fig = Figure(figsize=(3.2 * len(row) + 1, 3.6), layout="constrained")
+        axes = fig.subplots(1, len(row), squeeze=False)[0]
+        for ax, cell in zip(axes, row):
+            data = [[r[1] for r in runs_db.get((cell["cell"], cell["ompl_names"][p]), [])]
+                    for p in planners]
+            ax.boxplot([d if d else [np.nan] for d in data])
+            ax.set_xticks(range(1, len(planners) + 1), list(planners))
+            ax.set_title(cell["problem"], fontsize=9)
+            ax.tick_params(axis="x", labelrotation=60, labelsize=7)
+            ax.set_yscale("log")
+        axes[0].set_ylabel("solve time (s)")
+        fig.suptitle(f"solve time per planner, {space} space", fontsize=10)
+        path = out / f"times_{space}.png"
+        with atomic_write(path, "wb") as handle:
+            fig.savefig(handle, format="png", dpi=110)
+        paths.append(path)
+    return paths
