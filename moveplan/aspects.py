@@ -218,6 +218,7 @@ class AspectMap:
         return self.w_tree.components(channel, self.settings.get("min_cells", MIN_CELLS))
 
     def chart_of(self, aspect: Aspect) -> Chart:
+        """The chart (working mode, det sign) an aspect belongs to."""
         return self.charts[aspect.chart]
 
     # ------------------------------------------------------------------------------ output
