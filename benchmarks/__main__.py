@@ -24,22 +24,21 @@ SCRIPTS = ("collision", "regions", "aspects", "certify", "planning")
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 
 
-def _best(call, repeat: int = 3) -> float:
+def _times(call, repeat: int) -> list[float]:
     times = []
     for _ in range(repeat):
         began = time.perf_counter()
         call()
         times.append(time.perf_counter() - began)
-    return min(times)
+    return times
+
+
+def _best(call, repeat: int = 3) -> float:
+    return min(_times(call, repeat))
 
 
 def _median(call, repeat: int = 5) -> float:
-    times = []
-    for _ in range(repeat):
-        began = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - began)
-    return statistics.median(times)
+    return statistics.median(_times(call, repeat))
 
 
 def headline() -> list[tuple[str, str, str]]:

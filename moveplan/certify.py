@@ -39,9 +39,10 @@ from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError
 from moveplan.robots.base import ParallelManipulator, as_batch, format_mode
 
-__all__ = ["Certificate", "ChartVerdict", "Violation", "certify_path"]
+__all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path"]
 
 _SPLIT = 32  # brackets are split in this many parts per round when locating an event
+#: the reasons a Violation can give, in the order they are checked
 REASONS = ("unreachable", "serial_singularity", "parallel_singularity", "collision")
 
 
@@ -165,8 +166,8 @@ class _Evaluator:
             rows = np.flatnonzero(valid)
             if not len(rows):
                 continue
-            _, B = self.robot.jacobians(X[rows], q[rows])
-            det = self.robot.det_A(X[rows], q[rows])
+            A, B = self.robot.jacobians(X[rows], q[rows])
+            det = np.linalg.det(A)  # the same determinant as the full evaluation
             ok = (B * mode_array).min(axis=1) > 0
             if self.collisions:
                 ok &= self.checker.collision_free(X[rows], q[rows])

@@ -8,7 +8,6 @@ __all__ = ["register"]
 
 
 def _cmd_plan(args) -> None:
-    from moveplan.errors import InputError
     from moveplan.io import parse_point
     from moveplan.planning import plan
     from moveplan.robots import load_robot
@@ -17,15 +16,13 @@ def _cmd_plan(args) -> None:
     start = parse_point(args.start, robot.dof, "--start")
     goal = parse_point(args.goal, robot.dof, "--goal")
     via = [parse_point(v, robot.dof, "--via") for v in args.via]
-    if args.time is not None and not args.time > 0:
-        raise InputError(f"--time must be a positive number of seconds; got {args.time}")
     amap = None
     if args.aspects:
         from moveplan.aspects import AspectMap
 
         amap = AspectMap.load(args.aspects)
     result = plan(robot, start, goal, via=via, aspect_map=amap, planner=args.planner,
-                  space=args.space, time=args.time or 2.0, seed=args.seed,
+                  space=args.space, time=args.time, seed=args.seed,
                   collisions=not args.ignore_collisions)
     document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
     if args.plot:
@@ -62,7 +59,7 @@ def register(commands, add_common) -> None:
                    help="a via point (repeat for several, in order)")
     p.add_argument("--planner", default="RRTConnect", help="any ompl.geometric planner")
     p.add_argument("--space", default="projected", choices=("projected", "atlas", "tangent"))
-    p.add_argument("--time", type=float, default=None, help="seconds per attempt (2)")
+    p.add_argument("--time", type=float, default=2.0, help="seconds per attempt (2)")
     p.add_argument("--seed", type=int, default=None, help="seed for OMPL's RNG")
     p.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
     p.add_argument("--ignore-collisions", action="store_true",

@@ -205,17 +205,7 @@ def charts_of_cert(cert):
     return [(v.working_mode, v.det_sign) for v in cert.candidates]
 
 
-# ---------------------------------------------------------------------------------- fixtures
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot("fivebar")
-
-
-@pytest.fixture(scope="module")
-def amap(robot):
-    return free_aspects(robot, depth=9, joint_space=False)
-
-
+# ------------------------------------------- tests (robot and amap fixtures: tests/conftest.py)
 def test_reference_geometry_matches_the_collision_checker(robot):
     """The reference's own signed clearance says "free" exactly where CollisionChecker does,
     and equals its distance where the bodies are apart."""

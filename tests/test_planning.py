@@ -18,7 +18,6 @@ from moveplan.certify import certify_path
 from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError, MoveplanError, PlanningError
 from moveplan.planning import plan, planner_names
-from moveplan.robots import load_robot
 from moveplan.robots.base import Obstacle
 from moveplan.robots.fivebar import FiveBar
 
@@ -34,16 +33,6 @@ def _noise(line: str) -> bool:
     """nanobind's reference-leak report at interpreter exit."""
     return (line.startswith("nanobind") or line.startswith(" - ")
             or line.startswith("See https://nanobind"))
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot("fivebar")
-
-
-@pytest.fixture(scope="module")
-def amap(robot):
-    return free_aspects(robot, depth=9, joint_space=False)
 
 
 @pytest.fixture(scope="module")

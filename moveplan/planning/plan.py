@@ -98,12 +98,16 @@ class PlanResult:
                 "reproducible": self.reproducible}
 
 
+def _planner_class(name: str):
+    """The ompl.geometric planner class called ``name``; PlanningError for any other name."""
+    _, og, _ = ompl_modules()
+    if isinstance(name, str) and name in planner_names():
+        return getattr(og, name)
+    raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
+
+
 def _planner(og, name: str, si):
-    cls = getattr(og, name, None) if isinstance(name, str) else None
-    base = __import__("ompl").base.Planner
-    if not (isinstance(cls, type) and issubclass(cls, base)) or name == "Planner":
-        raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
-    return cls(si)
+    return _planner_class(name)(si)
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -163,8 +167,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
-    if planner not in planner_names():
-        raise PlanningError(f"unknown planner {planner!r}; allowed: {', '.join(planner_names())}")
+    _planner_class(planner)  # fail on a bad name before any map is computed
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 

@@ -199,13 +199,13 @@ class ParallelManipulator(ABC):
         return np.sign(B).astype(int)
 
     def within_joint_limits(self, q: np.ndarray) -> np.ndarray:
-        """(N,) True where every joint is inside ``joint_bounds`` (periodic joints: always)."""
+        """(N,) True where every joint is inside ``joint_bounds``; periodic joints are first
+        wrapped into their period (so an unlimited angle is always inside); NaN is outside."""
         bounds = self.joint_bounds
-        ok = np.ones(len(q), dtype=bool)
-        for j, periodic in enumerate(self.joint_periodic):
-            if not periodic:
-                ok &= (q[:, j] >= bounds[j, 0]) & (q[:, j] <= bounds[j, 1])
-        return ok
+        with np.errstate(invalid="ignore"):
+            wrapped = self.wrap_joints(q)
+            inside = (wrapped >= bounds[:, 0]) & (wrapped <= bounds[:, 1])
+        return inside.all(axis=1)
 
     def wrap_joints(self, q: np.ndarray) -> np.ndarray:
         """Map periodic joints into their ``joint_bounds`` period."""

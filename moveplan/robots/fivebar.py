@@ -208,7 +208,7 @@ class FiveBar(ParallelManipulator):
         q = self.wrap_joints(np.arctan2(rel[..., 1], rel[..., 0]) + mode[None] * alpha)
         valid = reachable.all(axis=1)
         if self.joint_limits is not None:
-            valid &= self.within_limits(q)
+            valid &= self.within_joint_limits(q)
         q[~valid] = np.nan
         return q, valid
 
@@ -227,19 +227,9 @@ class FiveBar(ParallelManipulator):
                 return None
             theta = math.atan2(y, dx) + working_mode[leg] * math.acos(c)
             q.append((theta + math.pi) % (2 * math.pi) - math.pi)
-        if self.joint_limits is not None and not self.within_limits(np.array([q]))[0]:
+        if self.joint_limits is not None and not self.within_joint_limits(np.array([q]))[0]:
             return None
         return tuple(q)
-
-    def within_limits(self, q: np.ndarray) -> np.ndarray:
-        if self.joint_limits is None:
-            return np.ones(len(q), dtype=bool)
-        with np.errstate(invalid="ignore"):
-            inside = (q >= self.joint_limits[:, 0]) & (q <= self.joint_limits[:, 1])
-        return inside.all(axis=1)
-
-    def within_joint_limits(self, q: np.ndarray) -> np.ndarray:
-        return self.within_limits(self.wrap_joints(q))
 
     def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:
         mode = self.check_working_mode(working_mode)
