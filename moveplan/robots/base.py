@@ -17,7 +17,7 @@ import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch"]
+__all__ = ["Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch"]
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,10 @@ class Body:
         ``"segment"`` (vertices (N, 2, d)), ``"point"`` (vertices (N, 1, d)) or ``"polygon"``
         (vertices (N, k, d), a convex polygon in order).
     vertices:
-        Vertex coordinates, (N, k, d) with d = 2 (planar) or 3 (spatial).
+        Vertex coordinates: an (N, k, d) float array with d = 2 (planar) or 3 (spatial), or, in
+        the coordinate form that :meth:`ParallelManipulator.chart_terms` returns, a tuple of k
+        points, each a tuple of d arrays of the arithmetic protocol (floats, intervals or
+        duals; see :mod:`moveplan.arith`).
     radius:
         Inflation radius: a segment with radius r > 0 is a capsule, a point a disk/sphere.
     joints:
@@ -50,12 +53,54 @@ class Body:
 
     name: str
     kind: str
-    vertices: np.ndarray
+    vertices: object
     radius: float = 0.0
     joints: frozenset[str] = field(default_factory=frozenset)
     layer: float | None = None
     thickness: float = 0.0
     fixed: bool = False
+
+    def coordinates(self) -> tuple:
+        """The vertices in coordinate form: k points, each a tuple of d coordinate arrays."""
+        if isinstance(self.vertices, tuple):
+            return self.vertices
+        v = np.asarray(self.vertices, dtype=float)
+        return tuple(tuple(v[:, i, k] for k in range(v.shape[2])) for i in range(v.shape[1]))
+
+    def array(self) -> np.ndarray:
+        """The vertices as an (N, k, d) float array (coordinate form must hold floats)."""
+        if not isinstance(self.vertices, tuple):
+            return np.asarray(self.vertices, dtype=float)
+        n = max(np.size(c) for p in self.vertices for c in p)
+        return np.stack([np.stack([np.broadcast_to(np.asarray(c, dtype=float), (n,))
+                                   for c in p], axis=-1) for p in self.vertices], axis=1)
+
+
+@dataclass(frozen=True)
+class ChartTerms:
+    """The functions that decide whether poses lie in a chart of one working mode.
+
+    Every entry is an array of the arithmetic protocol (:mod:`moveplan.arith`), of the kind the
+    pose coordinates were given in: floats for an exact (floating-point) evaluation, intervals for
+    guaranteed enclosures over boxes, duals for enclosures with gradients.
+
+    Attributes
+    ----------
+    reach:
+        Functions that are all > 0 exactly where the inverse kinematics of the working mode
+        exists (every leg reaches X, within the joint limits).
+    serial:
+        s_j B_jj for every leg j: > 0 away from serial singularities.
+    det:
+        det A at (X, q_s(X)); the chart of sign sigma watches sigma det A > 0.
+    bodies:
+        The robot's bodies at (X, q_s(X)), vertices in coordinate form.
+    """
+
+    reach: tuple
+    serial: tuple
+    det: object
+    bodies: tuple
 
 
 @dataclass(frozen=True)
@@ -172,6 +217,17 @@ class ParallelManipulator(ABC):
         q, valid = self.inverse(np.asarray(X, dtype=float)[None], working_mode)
         return tuple(q[0].tolist()) if valid[0] else None
 
+    def chart_terms(self, X: tuple, working_mode) -> ChartTerms:
+        """The watched functions of working mode ``working_mode`` at poses ``X``, given as a
+        tuple of n coordinate arrays of the arithmetic protocol (floats, intervals, duals).
+
+        Written over :mod:`moveplan.arith` only (no branches on values, no atan2), so that the
+        same code gives the exact evaluation and the enclosures that certify the verdicts.
+        Robots that do not implement it cannot produce certified maps.
+        """
+        raise NotImplementedError(f"{type(self).__name__} gives no chart terms: its maps and "
+                                  "certificates cannot be proven")
+
     @abstractmethod
     def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:
         """Signed reachability margin per leg, (N, n): > 0 where leg i reaches X in that working
@@ -256,3 +312,8 @@ class ParallelManipulator(ABC):
 def format_mode(mode) -> str:
     """A working mode as text: ``(+,-)``."""
     return "(" + ",".join("+" if m > 0 else "-" for m in mode) + ")"
+
+
+def chart_label(mode, det_sign: int) -> str:
+    """A chart as text: ``(+,-) det+``."""
+    return f"{format_mode(mode)} det{'+' if det_sign > 0 else '-'}"

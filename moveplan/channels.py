@@ -1,0 +1,238 @@
+"""The channels of an aspect map, and the classifier that proves them on cells.
+
+An aspect map classifies the workspace box in one tree whose channels are, for C charts
+(working mode x det sign, in :attr:`ChannelLayout.charts` order):
+
+    channel c          free chart c (singularity- and collision-free)
+    channel C + c      plain chart c (collisions ignored)
+    channel 2C         W: some working mode reaches X
+    channel 2C + 1     W_F: some working mode reaches X without collision
+
+:class:`ChannelLayout` owns that arithmetic. :class:`ChartClassifier` is the
+:class:`~moveplan.regions.tree.BoxClassifier` of the workspace tree: each channel is a
+three-valued formula (an OR over working modes of ANDs of watched functions) over the proven
+signs of :class:`~moveplan.charts.ChartFunctions`. A cell's state row keeps the status of every
+watched function of every mode; children inherit it and only the functions whose sign is still
+open, in a channel still open, are evaluated again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.charts import ChartFunctions
+from moveplan.robots.base import ParallelManipulator, chart_label
+
+__all__ = ["Chart", "ChannelLayout", "ChartClassifier"]
+
+
+@dataclass(frozen=True)
+class Chart:
+    """One chart R_{s,sigma}: a working mode and a sign of det A."""
+
+    working_mode: tuple[int, ...]
+    det_sign: int
+
+    def label(self) -> str:
+        return chart_label(self.working_mode, self.det_sign)
+
+
+@dataclass(frozen=True)
+class ChannelLayout:
+    """Where each chart, W and W_F live in the bits of a workspace tree."""
+
+    charts: tuple[Chart, ...]
+
+    @classmethod
+    def of(cls, robot: ParallelManipulator) -> ChannelLayout:
+        """Every chart of a robot: det A > 0 first, then det A < 0, modes in robot order."""
+        return cls(tuple(Chart(tuple(int(m) for m in mode), sign)
+                         for sign in (1, -1) for mode in robot.working_modes()))
+
+    @property
+    def n_charts(self) -> int:
+        return len(self.charts)
+
+    def chart_channel(self, chart: int, free: bool = True) -> int:
+        """The channel of chart ``chart``: its free version, or its plain one."""
+        return chart if free else self.n_charts + chart
+
+    @property
+    def workspace(self) -> int:
+        """The channel of W."""
+        return 2 * self.n_charts
+
+    @property
+    def free_workspace(self) -> int:
+        """The channel of W_F."""
+        return 2 * self.n_charts + 1
+
+    @property
+    def channels(self) -> int:
+        return 2 * self.n_charts + 2
+
+    def chart_of_channel(self, channel: int) -> tuple[int, bool] | None:
+        """(chart index, free) of a chart channel; None for W and W_F."""
+        if channel < self.n_charts:
+            return channel, True
+        if channel < 2 * self.n_charts:
+            return channel - self.n_charts, False
+        return None
+
+
+class ChartClassifier:
+    """Proves the channels of a :class:`ChannelLayout` on workspace cells.
+
+    Parameters
+    ----------
+    robot:
+        The manipulator (it must implement ``chart_terms``).
+    layout:
+        The channel layout (default: every chart of the robot).
+    """
+
+    def __init__(self, robot: ParallelManipulator, layout: ChannelLayout | None = None) -> None:
+        self.robot = robot
+        self.layout = layout or ChannelLayout.of(robot)
+        self.functions = ChartFunctions(robot)
+        self.channels = self.layout.channels
+        f = self.functions
+        self.modes = f.modes
+        self.M, self.F = len(f.modes), f.n_functions
+        reach = np.arange(f.n_reach)
+        collision = np.arange(f.first_collision, f.n_functions)
+        # terms: (channel, mode, function indices); a channel is the OR of its terms
+        terms = []
+        for c, chart in enumerate(self.layout.charts):
+            m = self.modes.index(tuple(chart.working_mode))
+            terms.append((self.layout.chart_channel(c, True), m,
+                          f.chart_functions(chart.det_sign, True)))
+            terms.append((self.layout.chart_channel(c, False), m,
+                          f.chart_functions(chart.det_sign, False)))
+        for m in range(self.M):
+            terms.append((self.layout.workspace, m, reach))
+            terms.append((self.layout.free_workspace, m, np.concatenate([reach, collision])))
+        self._terms = terms
+        self._collision = collision
+
+    # ---------------------------------------------------------------------------- logic
+    def _term_status(self, state: np.ndarray) -> list[np.ndarray]:
+        return [state[:, m, idx].min(axis=1) for _, m, idx in self._terms]
+
+    def _channel_status(self, term_status: list[np.ndarray], size: int) -> np.ndarray:
+        out = np.full((size, self.channels), NEGATIVE, dtype=np.int8)
+        for (c, _, _), status in zip(self._terms, term_status):
+            out[:, c] = np.maximum(out[:, c], status)
+        return out
+
+    def _needed(self, state: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
+        """(N, M, F) bool: functions whose sign is open in a term still open of a channel
+        still open (restricted to the functions flagged in ``only``)."""
+        term_status = self._term_status(state)
+        channel = self._channel_status(term_status, len(state))
+        needed = np.zeros(state.shape, dtype=bool)
+        open_entry = state == UNKNOWN
+        for (c, m, idx), status in zip(self._terms, term_status):
+            rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
+            if rows.any():
+                needed[:, m, idx] |= open_entry[:, m, idx] & rows[:, None]
+        if only is not None:
+            needed &= only
+        return needed
+
+    def _bits(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        channel = self._channel_status(self._term_status(state), len(state))
+        weights = np.left_shift(np.int64(1), np.arange(self.channels, dtype=np.int64))
+        inside = ((channel == POSITIVE) * weights).sum(axis=1)
+        outside = ((channel == NEGATIVE) * weights).sum(axis=1)
+        return inside.astype(np.int64), outside.astype(np.int64)
+
+    # ------------------------------------------------------------------------ classifier
+    def initial_state(self, count: int) -> np.ndarray:
+        return np.full((count, self.M, self.F), UNKNOWN, dtype=np.int8)
+
+    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None):
+        """Proven inside / outside bitmasks of the cells [lower, upper]; the new state rows."""
+        state = self.initial_state(len(lower)) if state is None else state.copy()
+        kinematic = np.zeros((self.M, self.F), dtype=bool)
+        kinematic[:, : self.functions.first_collision] = True
+        # kinematic conditions first: where they already decide a chart, no collision term
+        # needs evaluating
+        for only in (kinematic, ~kinematic):
+            needed = self._needed(state, only)
+            cells, modes = np.nonzero(needed.any(axis=2))
+            if not cells.size:
+                continue
+            mask = needed[cells, modes]
+            status, _ = self.functions.box_statuses(lower[cells], upper[cells], modes, mask)
+            block = state[cells, modes]
+            block[mask] = status[mask]
+            state[cells, modes] = block
+        inside, outside = self._bits(state)
+        return inside, outside, state
+
+    def sample(self, points: np.ndarray) -> np.ndarray:
+        """Floating-point channel bitmasks at points (N, n): estimates only."""
+        points = np.asarray(points, dtype=float)
+        state = np.empty((len(points), self.M, self.F), dtype=np.int8)
+        for m in range(self.M):
+            values = self.functions.point_values(points, m)
+            state[:, m] = np.where(values > 0, POSITIVE, NEGATIVE).T
+        inside, _ = self._bits(state)
+        return inside
+
+    def directions(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray,
+                   undecided: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+        """(N, C) bitmasks of the slide directions proven on the undecided leaves: along
+        ``vectors[d]`` every function still open in an open term of the channel increases."""
+        N = len(lower)
+        out = np.zeros((N, self.channels), dtype=np.int64)
+        if state is None or not N:
+            return out
+        for start in range(0, N, 4096):  # bounded memory: (rows, functions, directions)
+            chunk = slice(start, min(start + 4096, N))
+            out[chunk] = self._directions(lower[chunk], upper[chunk], state[chunk],
+                                          undecided[chunk], np.asarray(vectors, dtype=float))
+        return out
+
+    def _directions(self, lower, upper, state, undecided, vectors) -> np.ndarray:
+        N, D = len(lower), len(vectors)
+        out = np.zeros((N, self.channels), dtype=np.int64)
+        term_status = self._term_status(state)
+        needed = self._needed(state)
+        cells, modes = np.nonzero(needed.any(axis=2))
+        if not cells.size:
+            return out
+        mask = needed[cells, modes]
+        _, (g_lo, g_hi) = self.functions.box_statuses(lower[cells], upper[cells], modes, mask,
+                                                      gradient=True)
+        # lower bound of grad . v, for every (row, function, direction): (R, F, D)
+        positive = np.where(vectors > 0, vectors, 0.0).T  # (n, D)
+        negative = np.where(vectors < 0, vectors, 0.0).T
+        with np.errstate(invalid="ignore"):
+            slope = np.nan_to_num(g_lo, nan=-np.inf) @ positive + \
+                np.nan_to_num(g_hi, nan=np.inf) @ negative
+        slope = np.nan_to_num(slope, nan=-np.inf)
+        increasing = np.zeros((N, self.M, self.F, D), dtype=bool)
+        increasing[cells, modes] = slope > 0
+        weights = np.left_shift(np.int64(1), np.arange(D, dtype=np.int64))
+        for c in range(self.channels):
+            rows = ((undecided >> c) & 1).astype(bool)
+            if not rows.any():
+                continue
+            every = np.ones((N, D), dtype=bool)
+            any_open = np.zeros(N, dtype=bool)
+            for (channel, m, idx), status in zip(self._terms, term_status):
+                if channel != c:
+                    continue
+                open_functions = (state[:, m, idx] == UNKNOWN) & (status == UNKNOWN)[:, None]
+                any_open |= open_functions.any(axis=1)
+                every &= np.where(open_functions[..., None], increasing[:, m, idx], True).all(
+                    axis=1)
+            bits = (every * weights).sum(axis=1)
+            keep = rows & any_open
+            out[keep, c] = bits[keep]
+        return out

@@ -1,0 +1,356 @@
+"""The charts of a robot and the functions they watch, decided on points and proven on boxes.
+
+A chart R_{s,sigma} (working mode s, sign sigma of det A) holds a pose X exactly when every one of
+its *watched functions* is > 0 at X:
+
+- ``reach``: the robot's functions that are > 0 where q_s(X) exists within the joint limits;
+- ``serial``: s_j B_jj for every leg (no serial singularity);
+- ``det``: sigma det A (no parallel singularity, the chart's sign);
+- ``collision``: for every checked pair of bodies (body-body and body-obstacle), the functions
+  of :func:`moveplan.separation.pair_terms` (the plain chart, collisions ignored, skips them).
+
+The functions come from :meth:`ParallelManipulator.chart_terms`, written once over
+:mod:`moveplan.arith`. :class:`ChartFunctions` evaluates them on floats (the floating-point
+verdict at a pose) and on boxes, where each function is enclosed by the better of its natural
+interval extension and its mean-value form f(m) + grad f(box) . (box - m), both rounded outward:
+a sign read off such an enclosure is proven for every pose of the box. Three-valued logic then
+decides the conditions: a chart holds a whole box when every function is proven > 0 there, and
+misses it when one is proven <= 0 there; otherwise the box is undecided.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from moveplan import arith
+from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.separation import pair_terms
+
+__all__ = ["ChartFunctions", "ModeStatus", "obstacle_bodies", "plan_pairs"]
+
+
+def _ccw(points):
+    (ax, ay), (bx, by), (cx, cy) = points[:3]
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0
+
+
+def obstacle_bodies(obstacles: tuple[Obstacle, ...], names: list[str]) -> list[list[Body]]:
+    """Each obstacle as fixed convex bodies: a circle is a disk, a polygon its triangles (one
+    piece when it is convex), all counter-clockwise."""
+    import shapely
+
+    out = []
+    for obstacle, name in zip(obstacles, names):
+        if obstacle.kind == "circle":
+            out.append([Body(name, "point", (tuple(float(c) for c in obstacle.center),),
+                             float(obstacle.radius), frozenset(), fixed=True)])
+            continue
+        shape = shapely.Polygon(obstacle.points)
+        if shape.equals(shape.convex_hull):
+            hull = list(shape.exterior.coords)[:-1]
+            pieces = [hull]
+        else:
+            pieces = [list(t.exterior.coords)[:3] for t in
+                      shapely.get_parts(shapely.constrained_delaunay_triangles(shape))]
+        bodies = []
+        for piece in pieces:
+            piece = [tuple(float(c) for c in p) for p in piece]
+            if not _ccw(piece):
+                piece = piece[::-1]
+            bodies.append(Body(name, "polygon", tuple(piece), 0.0, frozenset(), fixed=True))
+        out.append(bodies)
+    return out
+
+
+def _layers_meet(a: Body, b: Body) -> bool:
+    if a.layer is None or b.layer is None:
+        return True
+    return abs(a.layer - b.layer) <= 0.5 * (a.thickness + b.thickness)  # closed slabs
+
+
+def plan_pairs(bodies: list[Body], n_obstacles: int
+               ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
+    """The checked pairs: body pairs that share no joint, whose layers overlap and that are not
+    both fixed; and every moving body against every obstacle (fixed bodies are part of the
+    environment, which obstacles may touch)."""
+    pairs = [(i, j) for i, j in combinations(range(len(bodies)), 2)
+             if not (bodies[i].joints & bodies[j].joints) and _layers_meet(bodies[i], bodies[j])
+             and not (bodies[i].fixed and bodies[j].fixed)]
+    obstacle_pairs = [(i, k) for i in range(len(bodies)) if not bodies[i].fixed
+                      for k in range(n_obstacles)]
+    return pairs, obstacle_pairs
+
+
+@dataclass
+class ModeStatus:
+    """Three-valued verdicts of one working mode's conditions on a batch of N boxes (or points).
+
+    Every array is (N,) int8 of POSITIVE (proven to hold on the whole box), NEGATIVE (proven to
+    fail on the whole box) or UNKNOWN (neither proven).
+    """
+
+    exists: np.ndarray
+    regular: np.ndarray
+    det_positive: np.ndarray
+    det_negative: np.ndarray
+    free: np.ndarray
+
+    def chart(self, det_sign: int, collisions: bool) -> np.ndarray:
+        """The chart of this mode with sign ``det_sign``, with or without collisions."""
+        det = self.det_positive if det_sign > 0 else self.det_negative
+        out = np.minimum(np.minimum(self.exists, self.regular), det)
+        return np.minimum(out, self.free) if collisions else out
+
+
+def _and(statuses: np.ndarray) -> np.ndarray:
+    """Three-valued AND over axis 1 of (N, k) statuses: NEGATIVE < UNKNOWN < POSITIVE."""
+    if statuses.shape[1] == 0:
+        return np.full(statuses.shape[0], POSITIVE, dtype=np.int8)
+    return statuses.min(axis=1)
+
+
+class ChartFunctions:
+    """Every chart of one robot, and the functions it watches.
+
+    The F watched functions of a working mode are, in order: the robot's reach functions, its
+    serial functions s_j B_jj, det A, -det A, then the separation terms of every checked pair
+    (:attr:`pair_of_term` gives the pair of each). :attr:`names` names them.
+
+    Parameters
+    ----------
+    robot:
+        A manipulator that implements :meth:`~ParallelManipulator.chart_terms`.
+    collisions:
+        Watch collisions too (the free charts); ``False`` gives the plain charts only.
+    """
+
+    def __init__(self, robot: ParallelManipulator, collisions: bool = True) -> None:
+        from moveplan.collision import obstacle_names
+
+        self.robot = robot
+        self.n = robot.dof
+        self.modes = [tuple(int(s) for s in m) for m in robot.working_modes()]
+        self.collisions = collisions
+        names = obstacle_names(robot)
+        self._obstacles = obstacle_bodies(robot.obstacles, names) if collisions else []
+        center = tuple(np.array([c]) for c in robot.workspace_bounds.mean(axis=1))
+        terms = robot.chart_terms(center, self.modes[0])
+        reference = list(terms.bodies)
+        if collisions:
+            self._pairs, self._obstacle_pairs = plan_pairs(reference, len(self._obstacles))
+        else:
+            self._pairs, self._obstacle_pairs = [], []
+        #: the checked pairs of names (body-body, then body-obstacle)
+        self.pairs = tuple((reference[i].name, reference[j].name) for i, j in self._pairs) + tuple(
+            (reference[i].name, names[k]) for i, k in self._obstacle_pairs)
+        self.n_reach, self.n_serial = len(terms.reach), len(terms.serial)
+        self.first_collision = self.n_reach + self.n_serial + 2
+        self._slices = []  # per pair: (first, stop) in the function list
+        position = self.first_collision
+        for p in range(len(self.pairs)):
+            count = len(self._pair_values(reference, p))
+            self._slices.append((position, position + count))
+            position += count
+        self.n_functions = position
+        self.pair_of_term = np.concatenate(
+            [np.full(b - a, p, dtype=np.int64) for p, (a, b) in enumerate(self._slices)]
+            or [np.zeros(0, dtype=np.int64)])
+        self.names = (tuple(f"reach{i}" for i in range(self.n_reach))
+                      + tuple(f"serial{j}" for j in range(self.n_serial)) + ("det", "-det")
+                      + tuple(f"{self.pairs[p][0]}/{self.pairs[p][1]}"
+                              for p in self.pair_of_term))
+
+    # ----------------------------------------------------------------------------- structure
+    def _pair_values(self, bodies, p: int) -> list:
+        if p < len(self._pairs):
+            i, j = self._pairs[p]
+            return pair_terms(bodies[i], bodies[j])
+        i, k = self._obstacle_pairs[p - len(self._pairs)]
+        out = []
+        for piece in self._obstacles[k]:
+            out.extend(pair_terms(bodies[i], piece))
+        return out
+
+    def _pair_bodies(self, p: int) -> tuple[int, ...]:
+        return self._pairs[p] if p < len(self._pairs) else (
+            self._obstacle_pairs[p - len(self._pairs)][0],)
+
+    def chart_functions(self, det_sign: int, collisions: bool) -> np.ndarray:
+        """Indices of the functions one chart of a mode watches."""
+        r = self.n_reach + self.n_serial
+        idx = list(range(r)) + [r if det_sign > 0 else r + 1]
+        if collisions and self.collisions:
+            idx += list(range(self.first_collision, self.n_functions))
+        return np.array(idx, dtype=np.int64)
+
+    # ------------------------------------------------------------------------------- points
+    def point_values(self, X: np.ndarray, mode_index: int, collisions: bool = True
+                     ) -> np.ndarray:
+        """Floating-point values (F, N) of the watched functions at poses X (N, n); collision
+        terms are NaN without ``collisions``."""
+        X = np.asarray(X, dtype=float)
+        N = len(X)
+        out = np.full((self.n_functions, N), np.nan)
+        coords = tuple(X[:, k] for k in range(self.n))
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            terms = self.robot.chart_terms(coords, self.modes[mode_index])
+            r = self.n_reach + self.n_serial
+            for f, v in enumerate((*terms.reach, *terms.serial, terms.det)):
+                out[f] = v
+            out[r + 1] = -out[r]
+            if collisions and self.collisions:
+                for p, (a, b) in enumerate(self._slices):
+                    for f, v in zip(range(a, b), self._pair_values(terms.bodies, p)):
+                        out[f] = v
+        return out
+
+    def point_status(self, X: np.ndarray, mode_index: int, collisions: bool = True
+                     ) -> ModeStatus:
+        """Floating-point verdicts at poses X (N, n): every entry POSITIVE or NEGATIVE."""
+        values = self.point_values(X, mode_index, collisions)
+        status = np.where(values > 0, POSITIVE, NEGATIVE).astype(np.int8).T
+        if not (collisions and self.collisions):
+            status[:, self.first_collision:] = POSITIVE
+        return self.combine(status)
+
+    # -------------------------------------------------------------------------------- boxes
+    def signs(self, mode_rows: np.ndarray) -> tuple:
+        """The working-mode signs of each row, as n arrays (or constants for one mode)."""
+        modes = np.asarray(self.modes, dtype=float)
+        if len(modes) == 1:
+            return tuple(float(s) for s in modes[0])
+        return tuple(np.ascontiguousarray(modes[mode_rows, j]) for j in range(self.n))
+
+    def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
+                     needed: np.ndarray | None = None, gradient: bool = False):
+        """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
+
+        Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
+        call covers any mix of boxes and modes. Only the entries marked in ``needed`` ((R, F)
+        bool, default all) are evaluated; the others stay UNKNOWN. Each function is first
+        enclosed by its natural interval extension; where that leaves its sign open, by the
+        mean-value form f(m) + grad f(box) . (box - m), intersected with the natural one. With
+        ``gradient`` the gradient enclosures of those mean-value entries are returned too, as
+        (lower, upper) arrays (R, F, n), NaN where not computed.
+        """
+        lower = np.ascontiguousarray(lower, dtype=float)
+        upper = np.ascontiguousarray(upper, dtype=float)
+        mode_rows = np.broadcast_to(np.asarray(mode_rows, dtype=np.int64), (len(lower),))
+        R, F = len(lower), self.n_functions
+        if needed is None:
+            needed = np.ones((R, F), dtype=bool)
+        status = np.full((R, F), UNKNOWN, dtype=np.int8)
+        grads = (np.full((R, F, self.n), np.nan), np.full((R, F, self.n), np.nan)) \
+            if gradient else None
+        signs = self.signs(mode_rows)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            self._natural(lower, upper, signs, needed, status)
+            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status, grads)
+        return status, grads
+
+    def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
+        """Evaluate the needed functions on ``rows``; ``store(f, rows, mask, value)`` gets each
+        function's values on ``rows`` and the mask of the rows that need it."""
+        rows = rows[needed[rows].any(axis=1)]
+        if not rows.size:
+            return
+        local = needed[rows]
+        terms = self.robot.chart_terms(tuple(arith.take(c, rows) for c in coords),
+                                       tuple(arith.take(s, rows) for s in signs))
+        r = self.n_reach + self.n_serial
+        for f, value in enumerate((*terms.reach, *terms.serial)):
+            if local[:, f].any():
+                store(f, rows, local[:, f], value)
+        if local[:, r].any():
+            store(r, rows, local[:, r], terms.det)
+        if local[:, r + 1].any():
+            store(r + 1, rows, local[:, r + 1], -terms.det)
+        wanted = local[:, self.first_collision:]
+        if not wanted.any():
+            return
+        pick = np.flatnonzero(wanted.any(axis=1))
+        bodies = list(terms.bodies)
+        if pick.size < rows.size:
+            bodies = [_take_body(b, pick) for b in bodies]
+        for p, (a, b) in enumerate(self._slices):
+            own = np.flatnonzero(local[pick, a:b].any(axis=1))
+            if not own.size:
+                continue
+            pair_bodies = bodies
+            if 2 * own.size < pick.size:  # a small share: evaluate on its own rows only
+                pair_bodies = list(bodies)
+                for i in self._pair_bodies(p):
+                    pair_bodies[i] = _take_body(bodies[i], own)
+                these = pick[own]
+            else:
+                these = pick
+            for f, value in zip(range(a, b), self._pair_values(pair_bodies, p)):
+                store(f, rows[these], local[these, f], value)
+
+    def _natural(self, lower, upper, signs, needed, status) -> None:
+        def store(f, rows, mask, value):
+            signs3 = np.broadcast_to(arith.sign3(value), rows.shape)
+            status[rows[mask], f] = signs3[mask]
+
+        self._evaluate(arith.box(lower, upper), signs, np.arange(len(lower)), needed, store)
+
+    def _mean_value(self, lower, upper, signs, needed, status, grads) -> None:
+        rows = np.flatnonzero(needed.any(axis=1))
+        if not rows.size:
+            return
+        middle = 0.5 * (lower + upper)
+        radius = arith.box(lower - middle, upper - middle)  # half widths, rounded outward
+        mids: dict[int, tuple] = {}
+
+        def store_mid(f, rows_f, mask, value):
+            mids[f] = _rows_of(value, mask, len(rows_f))
+
+        self._evaluate(arith.point(middle), signs, rows, needed, store_mid)
+
+        def store_dual(f, rows_f, mask, value):
+            rows_f = rows_f[mask]
+            dual = value if isinstance(value, arith.Dual) else arith.Dual(value, (0.0,) * self.n)
+            natural = _rows_of(dual.value, mask, len(mask))
+            enclosure = mids[f]
+            for k in range(self.n):
+                g = _rows_of(dual.grad[k], mask, len(mask))
+                enclosure = enclosure + g * arith.take(radius[k], rows_f)
+                if grads is not None:
+                    grads[0][rows_f, f, k], grads[1][rows_f, f, k] = g.lo, g.hi
+            lo = np.fmax(natural.lo, enclosure.lo)
+            hi = np.fmin(natural.hi, enclosure.hi)
+            empty = np.isnan(natural.lo)
+            lo[empty], hi[empty] = np.nan, np.nan
+            status[rows_f, f] = arith.sign3(arith.Interval(lo, hi))
+
+        self._evaluate(arith.Dual.variables(arith.box(lower, upper)), signs, rows, needed,
+                       store_dual)
+
+    # -------------------------------------------------------------------------------- logic
+    def combine(self, status: np.ndarray) -> ModeStatus:
+        """Group the statuses (N, F) of one mode into its conditions."""
+        r, s = self.n_reach, self.n_serial
+        return ModeStatus(exists=_and(status[:, :r]), regular=_and(status[:, r:r + s]),
+                          det_positive=status[:, r + s].copy(),
+                          det_negative=status[:, r + s + 1].copy(),
+                          free=_and(status[:, self.first_collision:]))
+
+
+def _take_body(body: Body, rows: np.ndarray) -> Body:
+    return Body(body.name, body.kind, arith.take_points(body.vertices, rows), body.radius,
+                body.joints, body.layer, body.thickness, body.fixed)
+
+
+def _rows_of(value, mask: np.ndarray, size: int) -> arith.Interval:
+    """The masked rows of an interval (or float) value of ``size`` rows, as an Interval."""
+    if arith.is_interval(value):
+        lo, hi = np.asarray(value.lo, dtype=float), np.asarray(value.hi, dtype=float)
+    else:
+        lo = hi = np.asarray(value, dtype=float)
+    lo = np.broadcast_to(lo, (size,))[mask]
+    hi = np.broadcast_to(hi, (size,))[mask]
+    return arith.Interval(np.ascontiguousarray(lo), np.ascontiguousarray(hi))

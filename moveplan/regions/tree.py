@@ -1,0 +1,645 @@
+"""Adaptive 2^n-trees (quadtree, octree, ...) over a box in R^n, with three labels per channel.
+
+A :class:`RegionTree` covers the box with the leaves of a 2^n-tree. For every channel (a region,
+numbered 0..62) each leaf is INSIDE, OUTSIDE or UNDECIDED, stored as two int64 bitmasks per leaf.
+Two ways to build one:
+
+- :meth:`RegionTree.certify` asks a :class:`BoxClassifier` about whole cells. A cell is INSIDE
+  a channel only when the classifier *proves* the whole closed cell lies in the region, OUTSIDE
+  only when it proves the cell misses it, UNDECIDED otherwise; undecided cells are refined down
+  to ``max_depth``. This is the default of every map moveplan computes.
+- :meth:`RegionTree.build` labels cell corners with a point classifier and calls a cell INSIDE
+  when its 2^n corners are all in, OUTSIDE when none is (the corner-sampled fast mode: a region
+  thinner than a cell can hide between corners, so nothing it says is proven).
+
+Undecided leaves also carry ``counts``: how many of ``samples`` points of the leaf the classifier
+put in each channel (floating-point verdicts, for measure estimates only), and, for certified
+trees, ``directions``: per channel a bitmask over :func:`direction_vectors` of the directions
+along which the classifier proved that the region, inside that leaf, only grows (see
+:mod:`moveplan.regions.components`).
+
+Cell coordinates are integers at the cell's own level; corner ``k`` of a cell is offset by
+bit ``i`` of ``k`` along axis ``i``. Leaves are stored sorted by the key
+``offset(level) + sum_i coords[i] * 2^(level * i)``. Volumes are in the box's own units.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+import scipy.sparse as sp
+
+from moveplan.errors import FileFormatError, InputError
+
+__all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "RegionTree",
+           "direction_vectors"]
+
+INSIDE, OUTSIDE, UNDECIDED = 1, 0, 2
+#: the corner-sampled name of UNDECIDED (the corners of the leaf disagree)
+BOUNDARY = UNDECIDED
+
+_ARRAY_FIELDS = tuple(
+    "box min_depth max_depth periodic evaluations certified level coords inside outside "
+    "counts samples".split()
+)
+
+
+class BoxClassifier(Protocol):
+    """What :meth:`RegionTree.certify` asks about cells (the regions layer knows no robot).
+
+    ``channels`` is the number C of channels. ``classify(lower, upper, state)`` gets (N, n)
+    cell corners and the per-cell ``state`` rows it returned for the parent cell (None at the
+    coarsest level) and returns ``(inside, outside, state)``: int64 bitmasks of the channels
+    proven to hold on the whole closed cell, and of those proven to miss it, and the new state
+    rows (children inherit their parent's). ``sample(points)`` returns the floating-point
+    bitmask (N,) at points, used only for estimates. ``directions(lower, upper, state,
+    undecided, vectors)`` returns, for the final undecided leaves, an (N, C) int64 bitmask: bit
+    d of channel c set when, on the whole leaf, moving along ``vectors[d]`` never leaves the
+    channel's region (every condition still open on the leaf is proven to increase along it).
+    """
+
+    channels: int
+
+    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]: ...
+
+    def sample(self, points: np.ndarray) -> np.ndarray: ...
+
+    def directions(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None,
+                   undecided: np.ndarray, vectors: np.ndarray) -> np.ndarray: ...
+
+
+def direction_vectors(n: int) -> np.ndarray:
+    """The candidate slide directions of an n-D tree: every nonzero vector of {-1, 0, 1}^n,
+    (3^n - 1, n) int64 (8 in 2-D, 26 in 3-D)."""
+    vectors = [v for v in itertools.product((-1, 0, 1), repeat=n) if any(v)]
+    return np.array(vectors, dtype=np.int64).reshape(-1, n)
+
+
+def _level_offset(level: int, n: int) -> int:
+    """Number of cells of all levels coarser than ``level``: sum_{k<level} 2^(k n)."""
+    return ((1 << (level * n)) - 1) // ((1 << n) - 1)
+
+
+def _is_int(v: object) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+
+def _check_depths(min_depth: object, max_depth: object, n: int) -> tuple[int, int]:
+    for name, v in (("min_depth", min_depth), ("max_depth", max_depth)):
+        if not _is_int(v):
+            raise InputError(f"{name} must be an integer, got {v!r}")
+    min_depth, max_depth = int(min_depth), int(max_depth)
+    if not 0 <= min_depth <= max_depth:
+        raise InputError(
+            f"depths must satisfy 0 <= min_depth <= max_depth, got min_depth="
+            f"{min_depth}, max_depth={max_depth}"
+        )
+    if (2**max_depth + 1) ** n >= 2**62 or _level_offset(max_depth + 1, n) >= 2**62:
+        raise InputError(
+            f"max_depth={max_depth} is too deep for n={n} dimensions: lattice keys "
+            f"must fit in int64, which needs (2^max_depth + 1)^n < 2^62"
+        )
+    return min_depth, max_depth
+
+
+def _check_box(box: object) -> np.ndarray:
+    try:
+        b = np.array(box, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"box must be an (n, 2) array of [lower, upper] numbers: {exc}") from None
+    if b.ndim != 2 or b.shape[1] != 2 or b.shape[0] < 1:
+        raise InputError(
+            f"box must have shape (n, 2) with n >= 1 rows [lower, upper], got shape {b.shape}"
+        )
+    if not np.all(np.isfinite(b)) or not np.all(b[:, 0] < b[:, 1]):
+        raise InputError(f"box rows must be finite with lower < upper, got {b.tolist()}")
+    return b
+
+
+def _check_periodic(periodic: object, n: int) -> np.ndarray:
+    if periodic is None:
+        return np.zeros(n, dtype=bool)
+    p = np.asarray(periodic)
+    if p.shape != (n,) or p.dtype.kind not in "bi" or not np.all((p == 0) | (p == 1)):
+        raise InputError(
+            f"periodic must be None or {n} booleans (one per box axis), got {periodic!r}"
+        )
+    return p.astype(bool)
+
+
+def _check_labels(out: object, n_points: int, what: str = "classify") -> np.ndarray:
+    lab = np.asarray(out)
+    if lab.shape != (n_points,):
+        raise InputError(
+            f"{what} must return an ({n_points},) array of int64 bitmasks for "
+            f"{n_points} points, got shape {lab.shape}"
+        )
+    if lab.dtype.kind not in "biu":
+        raise InputError(f"{what} must return integer bitmasks (int64), got dtype {lab.dtype}")
+    if lab.dtype.kind == "u" and lab.size and lab.max() >= 2**63:
+        raise InputError(f"{what} bitmasks must use bits 0..62 only (at most 63 channels)")
+    lab = lab.astype(np.int64)
+    if lab.size and lab.min() < 0:
+        raise InputError(f"{what} bitmasks must be non-negative (bits 0..62, at most 63 "
+                         "channels)")
+    return lab
+
+
+def _bit_counts(labels: np.ndarray, channels: int) -> np.ndarray:
+    """(L, k) bitmasks -> (L, C) uint8: how many of the k labels hold each channel."""
+    bits = (labels[:, :, None] >> np.arange(channels, dtype=np.int64)) & 1
+    return bits.sum(axis=1).astype(np.uint8)
+
+
+class RegionTree:
+    """Adaptive 2^n-tree over a box; every leaf is INSIDE, OUTSIDE or UNDECIDED per channel.
+
+    Attributes
+    ----------
+    n, box ((n, 2) float), min_depth, max_depth, periodic ((n,) bool), channels (C),
+    certified (whether INSIDE and OUTSIDE are proven), evaluations (cells or points passed to
+    the classifier), level ((L,) int8), coords ((L, n) int64), inside and outside ((L,) int64
+    bitmasks), counts ((L, C) uint8: sample points of the leaf in each channel, out of
+    ``samples``), directions ((L, C) int64 bitmasks over :func:`direction_vectors`, or None).
+    """
+
+    def __init__(
+        self,
+        box: np.ndarray,
+        min_depth: int,
+        max_depth: int,
+        periodic: np.ndarray,
+        level: np.ndarray,
+        coords: np.ndarray,
+        inside: np.ndarray,
+        outside: np.ndarray,
+        counts: np.ndarray,
+        samples: int,
+        *,
+        directions: np.ndarray | None = None,
+        evaluations: int = 0,
+        certified: bool = False,
+    ) -> None:
+        """Low-level constructor from leaf arrays (any order); use :meth:`certify`."""
+        self.box = np.asarray(box, dtype=np.float64)
+        self.n = int(self.box.shape[0])
+        self.min_depth, self.max_depth = int(min_depth), int(max_depth)
+        self.periodic = np.asarray(periodic, dtype=bool)
+        self.evaluations = int(evaluations)
+        self.certified = bool(certified)
+        self.samples = int(samples)
+        n, lev = self.n, np.asarray(level, dtype=np.int64)
+        coords = np.asarray(coords, dtype=np.int64).reshape(-1, n)
+        offs = np.array([_level_offset(k, n) for k in range(self.max_depth + 1)], dtype=np.int64)
+        keys = offs[lev] + (coords << (lev[:, None] * np.arange(n))).sum(axis=1)
+        order = np.argsort(keys, kind="stable")
+        self._offsets = offs
+        self._keys = keys[order]
+        self.level = lev[order].astype(np.int8)
+        self.coords = coords[order]
+        self.inside = np.asarray(inside, dtype=np.int64)[order]
+        self.outside = np.asarray(outside, dtype=np.int64)[order]
+        counts = np.asarray(counts, dtype=np.uint8)
+        self.counts = counts[order]
+        self.channels = int(self.counts.shape[1]) if self.counts.ndim == 2 else 0
+        self.directions = None if directions is None else np.asarray(
+            directions, dtype=np.int64)[order]
+        self._levels_present = np.unique(self.level).astype(np.int64)
+        self._edges: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._adjacency: sp.csr_matrix | None = None
+        self._classes: dict[int, np.ndarray] = {}
+        self._components: dict = {}
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def certify(
+        cls,
+        box: object,
+        classifier: BoxClassifier,
+        *,
+        min_depth: int = 4,
+        max_depth: int = 8,
+        periodic: object = None,
+        progress: Callable[[int], object] | None = None,
+    ) -> RegionTree:
+        """Build the certified tree of ``box`` ((n, 2) [lower, upper]) from ``classifier``.
+
+        Every cell is asked about as a whole: its labels are proofs as good as the
+        classifier's. ``progress``, if given, is called with the number of cells classified
+        after each level.
+        """
+        b = _check_box(box)
+        n = b.shape[0]
+        min_depth, max_depth = _check_depths(min_depth, max_depth, n)
+        per = _check_periodic(periodic, n)
+        if not hasattr(classifier, "classify"):
+            raise InputError("classifier must provide classify(lower, upper, state), "
+                             "sample(points) and directions(...) (see BoxClassifier)")
+        channels = int(classifier.channels)
+        if not 1 <= channels <= 63:
+            raise InputError(f"classifier.channels must be in 1..63, got {channels}")
+        every = np.int64((1 << channels) - 1)
+        corners = (np.arange(1 << n)[:, None] >> np.arange(n)) & 1  # (2^n, n)
+        m = 1 << min_depth
+        cells = np.indices((m,) * n).reshape(n, -1).T.astype(np.int64)
+        state = None
+        evaluations = 0
+        kept: list[tuple] = []
+        open_state = []
+        for lev in range(min_depth, max_depth + 1):
+            lower, upper = _cell_bounds(b, cells, lev)
+            inside, outside, state = classifier.classify(lower, upper, state)
+            inside = _check_labels(inside, len(cells), "classify (inside)") & every
+            outside = _check_labels(outside, len(cells), "classify (outside)") & every
+            if np.any(inside & outside):
+                raise InputError("classify proved a cell both inside and outside a channel")
+            evaluations += len(cells)
+            if progress is not None:
+                progress(len(cells))
+            undecided = every & ~(inside | outside)
+            split = (undecided != 0) & (lev < max_depth)
+            keep = ~split
+            kept.append((np.full(int(keep.sum()), lev, dtype=np.int8), cells[keep],
+                         inside[keep], outside[keep]))
+            if lev == max_depth and state is not None:
+                open_state.append(state[keep])
+            cells = ((cells[split] << 1)[:, None, :] + corners).reshape(-1, n)
+            if state is not None:
+                state = np.repeat(state[split], 1 << n, axis=0)
+            if cells.size == 0:
+                break
+        level, coords, inside, outside = (np.concatenate(x) for x in zip(*kept))
+        final_state = np.concatenate(open_state) if open_state else None
+        # the leaves of the last level come last, in the order of final_state
+        last = len(level) - (len(final_state) if final_state is not None else 0)
+        counts = np.where(((inside[:, None] >> np.arange(channels)) & 1).astype(bool),
+                          1 << n, 0).astype(np.uint8)
+        directions = np.zeros((len(level), channels), dtype=np.int64)
+        undecided = every & ~(inside | outside)
+        open_rows = np.flatnonzero(undecided != 0)
+        if open_rows.size:
+            lower, upper = _cell_bounds(b, coords[open_rows], level[open_rows].astype(np.int64))
+            # sample points: the centres of the 2^n children (the midpoint rule one level down)
+            offsets = (corners + 0.5) / 2.0
+            points = lower[:, None, :] + (upper - lower)[:, None, :] * offsets[None]
+            labels = _check_labels(classifier.sample(points.reshape(-1, n)),
+                                   len(open_rows) << n, "sample").reshape(-1, 1 << n)
+            counts[open_rows] = _bit_counts(labels & every, channels)
+            if final_state is not None:
+                local = open_rows - last
+                if np.any(local < 0):
+                    raise RuntimeError("undecided leaves above max_depth")
+                rows_state = final_state[local]
+            else:
+                rows_state = None
+            directions[open_rows] = classifier.directions(
+                lower, upper, rows_state, undecided[open_rows], direction_vectors(n))
+        return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts,
+                   1 << n, directions=directions, evaluations=evaluations, certified=True)
+
+    @classmethod
+    def build(
+        cls,
+        box: object,
+        classify: Callable[[np.ndarray], np.ndarray],
+        *,
+        min_depth: int = 4,
+        max_depth: int = 8,
+        periodic: object = None,
+        progress: Callable[[int], object] | None = None,
+    ) -> RegionTree:
+        """Build the corner-sampled tree of ``box`` labelled by a point classifier (fast mode:
+        nothing it says is proven).
+
+        ``classify`` maps (N, n) float64 points to (N,) int64 bitmasks (bit c: in channel c).
+        Every cell is refined to ``min_depth``; then cells whose corner labels differ are
+        refined level by level down to ``max_depth``. Each lattice point of the finest level is
+        evaluated once. ``periodic`` is None or n booleans (the axis' faces at lower and upper
+        are glued). ``progress``, if given, is called with the number of new evaluations after
+        each batch.
+        """
+        b = _check_box(box)
+        n = b.shape[0]
+        min_depth, max_depth = _check_depths(min_depth, max_depth, n)
+        per = _check_periodic(periodic, n)
+        if not callable(classify):
+            raise InputError(f"classify must be callable, got {type(classify).__name__}")
+        if progress is not None and not callable(progress):
+            raise InputError(f"progress must be None or callable, got {type(progress).__name__}")
+        side = 1 << max_depth
+        radix = np.int64(side + 1) ** np.arange(n, dtype=np.int64)
+        corners = (np.arange(1 << n)[:, None] >> np.arange(n)) & 1  # (2^n, n)
+        cache_keys = np.empty(0, dtype=np.int64)
+        cache_labels = np.empty(0, dtype=np.int64)
+        evaluations, seen = 0, 0
+        m = 1 << min_depth
+        cells = np.indices((m,) * n).reshape(n, -1).T.astype(np.int64)
+        out_level, out_coords, out_labels = [], [], []
+        for lev in range(min_depth, max_depth + 1):
+            lattice = (cells[:, None, :] + corners) << (max_depth - lev)  # (M, 2^n, n)
+            lattice[..., per] %= side
+            ckeys = lattice @ radix  # (M, 2^n)
+            uniq, first = np.unique(ckeys, return_index=True)
+            if cache_keys.size:
+                pos = np.minimum(np.searchsorted(cache_keys, uniq), cache_keys.size - 1)
+                new = cache_keys[pos] != uniq
+            else:
+                new = np.ones(uniq.size, dtype=bool)
+            if new.any():
+                pts_lat = lattice.reshape(-1, n)[first[new]]
+                pts = b[:, 0] + (b[:, 1] - b[:, 0]) * (pts_lat / side)
+                pts = np.where(pts_lat == side, b[:, 1], pts)
+                labels = _check_labels(classify(np.ascontiguousarray(pts)), pts.shape[0])
+                evaluations += labels.size
+                seen |= int(np.bitwise_or.reduce(labels)) if labels.size else 0
+                ins = np.searchsorted(cache_keys, uniq[new])
+                cache_keys = np.insert(cache_keys, ins, uniq[new])
+                cache_labels = np.insert(cache_labels, ins, labels)
+                if progress is not None:
+                    progress(int(labels.size))
+            lab = cache_labels[np.searchsorted(cache_keys, ckeys)]  # (M, 2^n)
+            split = (lab != lab[:, :1]).any(axis=1) & (lev < max_depth)
+            keep = ~split
+            out_level.append(np.full(int(keep.sum()), lev, dtype=np.int8))
+            out_coords.append(cells[keep])
+            out_labels.append(lab[keep])
+            cells = ((cells[split] << 1)[:, None, :] + corners).reshape(-1, n)
+            if cells.size == 0:
+                break
+        level, coords, labels = (np.concatenate(x) for x in (out_level, out_coords, out_labels))
+        channels = max(int(seen).bit_length(), 1)
+        inside = np.bitwise_and.reduce(labels, axis=1)
+        outside = ~np.bitwise_or.reduce(labels, axis=1) & np.int64((1 << channels) - 1)
+        return cls(b, min_depth, max_depth, per, level, coords, inside, outside,
+                   _bit_counts(labels, channels), 1 << n, evaluations=evaluations,
+                   certified=False)
+
+    # ------------------------------------------------------------------ geometry
+    @property
+    def n_leaves(self) -> int:
+        """Number of leaves L."""
+        return int(self._keys.size)
+
+    @property
+    def channels_seen(self) -> int:
+        """Bitmask of the channels some leaf (or sample) lies in."""
+        bits = np.bitwise_or.reduce(self.inside) if self.n_leaves else 0
+        held = np.flatnonzero(self.counts.any(axis=0)) if self.channels else []
+        for c in held:
+            bits |= 1 << int(c)
+        return int(bits)
+
+    def leaf_boxes(self) -> np.ndarray:
+        """Return (L, n, 2) lower/upper bounds of every leaf, in box units."""
+        lower, upper = _cell_bounds(self.box, self.coords, self.level.astype(np.int64))
+        return np.stack([lower, upper], axis=-1)
+
+    def leaf_volume(self) -> np.ndarray:
+        """Return (L,) volume of every leaf: prod of its side lengths in box units."""
+        total = float(np.prod(self.box[:, 1] - self.box[:, 0]))
+        return total * np.ldexp(1.0, -self.n * self.level.astype(np.int64))
+
+    def _check_channel(self, channel: int) -> int:
+        if not (_is_int(channel) and 0 <= channel <= 62):
+            raise InputError(f"channel must be an integer in 0..62, got {channel!r}")
+        return int(channel)
+
+    def leaf_class(self, channel: int) -> np.ndarray:
+        """Return (L,) int8: INSIDE, OUTSIDE or UNDECIDED for one channel (cached, read-only)."""
+        channel = self._check_channel(channel)
+        cached = self._classes.get(channel)
+        if cached is not None:
+            return cached
+        bit = np.int64(1) << np.int64(channel)
+        out = np.full(self.n_leaves, UNDECIDED, dtype=np.int8)
+        out[(self.inside & bit) != 0] = INSIDE
+        out[(self.outside & bit) != 0] = OUTSIDE
+        out.setflags(write=False)
+        self._classes[channel] = out
+        return out
+
+    def leaf_fraction(self, channel: int) -> np.ndarray:
+        """Return (L,) float: the estimated fraction of each leaf in ``channel`` (1 for INSIDE,
+        0 for OUTSIDE, the share of its sample points for UNDECIDED leaves)."""
+        channel = self._check_channel(channel)
+        if channel >= self.channels:
+            return np.zeros(self.n_leaves)
+        return self.counts[:, channel] / float(self.samples)
+
+    def measure(self, channel: int) -> tuple[float, float, float]:
+        """Return (estimate, inner, outer) measure of the ``channel`` region.
+
+        For a certified tree inner <= measure <= outer is proven: inner is the volume of the
+        INSIDE leaves, outer adds the UNDECIDED ones."""
+        cls, vol = self.leaf_class(channel), self.leaf_volume()
+        inner = float(vol[cls == INSIDE].sum())
+        undecided = cls == UNDECIDED
+        outer = inner + float(vol[undecided].sum())
+        estimate = inner + float((self.leaf_fraction(channel)[undecided] * vol[undecided]).sum())
+        return estimate, inner, outer
+
+    # ------------------------------------------------------------------ point location
+    def _locate_cells(self, u: np.ndarray) -> np.ndarray:
+        """Leaf index (N,) of the finest-lattice cells ``u`` ((N, n) int64 in [0, 2^max))."""
+        result = np.full(u.shape[0], -1, dtype=np.int64)
+        todo = np.arange(u.shape[0])
+        dims = np.arange(self.n)
+        for lev in self._levels_present:
+            if todo.size == 0:
+                break
+            cell = u[todo] >> (self.max_depth - lev)
+            key = self._offsets[lev] + (cell << (lev * dims)).sum(axis=1)
+            pos = np.minimum(np.searchsorted(self._keys, key), self._keys.size - 1)
+            hit = self._keys[pos] == key
+            result[todo[hit]] = pos[hit]
+            todo = todo[~hit]
+        return result
+
+    def locate(self, points: object) -> np.ndarray:
+        """Return (N,) int64 leaf index of each (N, n) point, -1 outside the box.
+
+        Points on a face shared by two leaves go to the upper-side leaf; points on the box's
+        upper face go to the last leaf; periodic axes wrap points into the box first.
+        """
+        p = np.asarray(points, dtype=np.float64)
+        if p.ndim != 2 or p.shape[1] != self.n:
+            raise InputError(f"points must have shape (N, {self.n}), got {p.shape}")
+        side = 1 << self.max_depth
+        lo, hi = self.box[:, 0], self.box[:, 1]
+        with np.errstate(invalid="ignore"):
+            t = (p - lo) / (hi - lo) * side
+            t = np.where(self.periodic, np.mod(t, side), t)
+        ok = np.all(np.where(self.periodic, np.isfinite(p), (p >= lo) & (p <= hi)), axis=1)
+        u = np.clip(np.floor(np.where(ok[:, None], t, 0.0)), 0, side - 1).astype(np.int64)
+        result = self._locate_cells(u)
+        result[~ok] = -1
+        return result
+
+    # ------------------------------------------------------------------ adjacency
+    def _face_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Unique face-adjacent pairs (i < j) and the measure of their shared face."""
+        if self._edges is None:
+            src_all, dst_all, dim_all = [], [], []
+            leaves = np.arange(self.n_leaves)
+            for axis in range(self.n):
+                for sign in (1, -1):
+                    dst = self._probe(axis, sign)
+                    src_all.append(leaves[dst >= 0])
+                    dst_all.append(dst[dst >= 0])
+                    dim_all.append(np.full(int((dst >= 0).sum()), axis, dtype=np.int64))
+            src, dst, dim = (np.concatenate(x) for x in (src_all, dst_all, dim_all))
+            lo, hi = np.minimum(src, dst), np.maximum(src, dst)
+            _, first = np.unique(lo * self.n_leaves + hi, return_index=True)
+            lo, hi, dim = lo[first], hi[first], dim[first]
+            width = self.box[:, 1] - self.box[:, 0]
+            face = np.prod(width) / width[dim]
+            lev = self.level.astype(np.int64)
+            finest = np.maximum(lev[lo], lev[hi])
+            self._edges = (lo, hi, face * np.ldexp(1.0, -(self.n - 1) * finest))
+        return self._edges
+
+    def _probe(self, axis: int, sign: int) -> np.ndarray:
+        """(L,) the leaf holding the point just across the centre of each leaf's face on side
+        ``sign`` of ``axis``; -1 on the box's own (unglued) faces."""
+        side = 1 << self.max_depth
+        h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
+        a = self.coords * h[:, None]
+        u = a + (h // 2)[:, None]
+        u[:, axis] = a[:, axis] + h if sign > 0 else a[:, axis] - 1
+        if self.periodic[axis]:
+            u[:, axis] %= side
+            valid = np.ones(len(u), dtype=bool)
+        else:
+            valid = (u[:, axis] >= 0) & (u[:, axis] < side)
+        dst = np.full(len(u), -1, dtype=np.int64)
+        dst[valid] = self._locate_cells(u[valid])
+        dst[dst == np.arange(len(u))] = -1  # a leaf spanning a periodic axis meets itself
+        return dst
+
+    def face_neighbours(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray]:
+        """Every (leaf, neighbour) pair across the face of the leaf on side ``sign`` (+1: upper,
+        -1: lower) of ``axis``, as two (P,) arrays: all the neighbours of every leaf (a large
+        leaf borders several small ones). Periodic axes are glued; the box's own faces have
+        none. A neighbour as large as the leaf or larger holds the point just across the
+        centre of the leaf's face; a smaller one holds that point of its own opposite face."""
+        forward = self._probe(axis, sign)
+        backward = self._probe(axis, -sign)
+        leaves = np.arange(self.n_leaves)
+        src = np.concatenate([leaves[forward >= 0], backward[backward >= 0]])
+        dst = np.concatenate([forward[forward >= 0], leaves[backward >= 0]])
+        pair = np.unique(src * max(self.n_leaves, 1) + dst)
+        return pair // max(self.n_leaves, 1), pair % max(self.n_leaves, 1)
+
+    def adjacency(self) -> sp.csr_matrix:
+        """Return (L, L) symmetric boolean csr_matrix of face adjacency between leaves."""
+        if self._adjacency is None:
+            lo, hi, _ = self._face_edges()
+            rows, cols = np.concatenate([lo, hi]), np.concatenate([hi, lo])
+            L = self.n_leaves
+            self._adjacency = sp.csr_matrix(
+                (np.ones(rows.size, dtype=bool), (rows, cols)), shape=(L, L), dtype=bool
+            )
+        return self._adjacency
+
+    # ------------------------------------------------------------------ components
+    def components(self, channel: int, min_cells: int = 0):
+        """The :class:`~moveplan.regions.components.Components` of one channel (cached)."""
+        from moveplan.regions.components import components
+
+        key = (self._check_channel(channel), int(min_cells))
+        if key not in self._components:
+            self._components[key] = components(self, key[0], key[1])
+        return self._components[key]
+
+    # ------------------------------------------------------------------ persistence
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Return a dict of numpy arrays from which :meth:`from_arrays` rebuilds the tree."""
+        out = {
+            "box": self.box.copy(),
+            "min_depth": np.array(self.min_depth, dtype=np.int64),
+            "max_depth": np.array(self.max_depth, dtype=np.int64),
+            "periodic": self.periodic.copy(),
+            "evaluations": np.array(self.evaluations, dtype=np.int64),
+            "certified": np.array(self.certified),
+            "level": self.level.copy(),
+            "coords": self.coords.copy(),
+            "inside": self.inside.copy(),
+            "outside": self.outside.copy(),
+            "counts": self.counts.copy(),
+            "samples": np.array(self.samples, dtype=np.int64),
+        }
+        if self.directions is not None:
+            out["directions"] = self.directions.copy()
+        return out
+
+    @classmethod
+    def from_arrays(cls, d: dict[str, np.ndarray]) -> RegionTree:
+        """Rebuild a tree from the output of :meth:`to_arrays` (e.g. a loaded npz file)."""
+        missing = [k for k in _ARRAY_FIELDS if k not in d]
+        if missing:
+            raise FileFormatError(f"region tree arrays lack {missing}; expected {_ARRAY_FIELDS}")
+        try:
+            b = _check_box(d["box"])
+            n = b.shape[0]
+            min_depth, max_depth = _check_depths(int(d["min_depth"]), int(d["max_depth"]), n)
+            per = _check_periodic(np.asarray(d["periodic"]), n)
+            evaluations, samples = int(d["evaluations"]), int(d["samples"])
+            certified = bool(np.asarray(d["certified"]))
+        except (InputError, TypeError, ValueError) as exc:
+            raise FileFormatError(f"invalid region tree arrays: {exc}") from None
+        level, coords = np.asarray(d["level"]), np.asarray(d["coords"])
+        inside, outside = np.asarray(d["inside"]), np.asarray(d["outside"])
+        counts = np.asarray(d["counts"])
+        directions = d.get("directions")
+        L = level.shape[0] if level.ndim == 1 else -1
+        shapes_ok = (L >= 1 and coords.shape == (L, n) and inside.shape == (L,)
+                     and outside.shape == (L,) and counts.ndim == 2 and counts.shape[0] == L
+                     and samples == 1 << n
+                     and (directions is None or np.shape(directions) == counts.shape))
+        arrays = [level, coords, inside, outside, counts] + (
+            [] if directions is None else [np.asarray(directions)])
+        if not shapes_ok or any(a.dtype.kind not in "iu" for a in arrays):
+            raise FileFormatError(
+                f"region tree arrays need level (L,), coords (L, {n}), inside and outside "
+                f"(L,), counts (L, C) integer arrays and samples = {1 << n}; got shapes "
+                f"{level.shape}, {coords.shape}, {inside.shape}, {outside.shape}, "
+                f"{counts.shape}"
+            )
+        lev = level.astype(np.int64)
+        bad_coords = coords.min() < 0 or np.any(coords >= np.left_shift(1, lev)[:, None])
+        if lev.min() < min_depth or lev.max() > max_depth or bad_coords:
+            raise FileFormatError(
+                "region tree arrays have levels outside [min_depth, max_depth] or coords "
+                "outside 0..2^level - 1"
+            )
+        if np.any(inside & outside) or counts.max() > samples:
+            raise FileFormatError("region tree arrays are inconsistent (a leaf both inside and "
+                                  "outside a channel, or more samples than taken)")
+        return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts,
+                   samples, directions=directions, evaluations=evaluations,
+                   certified=certified)
+
+    def __repr__(self) -> str:
+        kind = "certified" if self.certified else "corner-sampled"
+        return (
+            f"RegionTree(n={self.n}, {kind}, leaves={self.n_leaves}, depth={self.min_depth}.."
+            f"{self.max_depth}, evaluations={self.evaluations})"
+        )
+
+
+def _cell_bounds(box: np.ndarray, coords: np.ndarray, level) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (N, n) of cells at integer ``coords`` of ``level`` (scalar or
+    (N,)). Exact in binary: the box corners plus dyadic fractions of its width."""
+    lo, width = box[:, 0], box[:, 1] - box[:, 0]
+    scale = np.ldexp(1.0, -np.asarray(level, dtype=np.int64))
+    scale = scale[:, None] if np.ndim(scale) else scale
+    lower = lo + width * (coords * scale)
+    upper = lo + width * ((coords + 1) * scale)
+    # the last cell along an axis ends exactly on the box
+    last = (coords + 1) * scale >= 1.0
+    upper = np.where(last, box[:, 1], upper)
+    return lower, upper
