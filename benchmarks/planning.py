@@ -26,10 +26,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from moveplan.angles import unwrap_near
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
 from moveplan.planning import plan, seed_ompl
-from moveplan.planning.space import ConstrainedProblem, ompl_modules, unwrap_near
+from moveplan.planning.space import ConstrainedProblem, ompl_modules
 from moveplan.planning.validity import ExactValidity
 from moveplan.robots import load_robot
 

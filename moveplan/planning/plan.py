@@ -15,8 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.errors import InputError, PlanningError
-from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules, unwrap_near
+from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
 
@@ -290,8 +291,7 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
         if ok.all():
             along[:, periodic] = np.unwrap(along[:, periodic], axis=0)
             along = unwrap_near(along, qa, periodic)
-            along += np.where(periodic, np.round((qa - along[0]) / (2 * np.pi)) * 2 * np.pi,
-                              0.0)
+            along += turn_shift(along[0], qa, periodic)
             goal_X, goal_q = route[-1], along[-1]
     for _ in range(attempts):
         path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, planner,
@@ -371,11 +371,7 @@ def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit,
     if not ok.all():
         return None, elapsed
     array = np.hstack([dense, q])
-    periodic = np.asarray(robot.joint_periodic, dtype=bool)
-    unwrapped = np.unwrap(q, axis=0) if periodic.any() else q
-    unwrapped = np.where(periodic, unwrapped - np.round((unwrapped[0] - qa) / (2 * np.pi)) *
-                         2 * np.pi, q)
-    array[:, n:] = unwrapped
+    array[:, n:] = unwrap_path(q, qa, robot.joint_periodic)
     return array, elapsed
 
 

@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from moveplan.angles import wrap_to_pi
 from moveplan.regions import INSIDE
 
 __all__ = ["aspect_route"]
@@ -20,7 +21,7 @@ __all__ = ["aspect_route"]
 
 def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
     out = delta.copy()
-    out[..., periodic] = (out[..., periodic] + np.pi) % (2 * np.pi) - np.pi
+    out[..., periodic] = wrap_to_pi(out[..., periodic])
     return out
 
 

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan.angles import nearest_turn
 from moveplan.errors import PlanningError
 from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["SPACES", "LoopClosure", "ConstrainedProblem", "ompl_modules"]
 
 SPACES = ("projected", "atlas", "tangent")
-_TWO_PI = 2 * np.pi
 _JOINT_MARGIN = 3.0  # periodic joints may wander over +-3 pi around their period
 
 
@@ -77,22 +77,14 @@ def _constraint_class():
                 if q is None:
                     return False
                 for j in range(n):  # scalar on purpose: one state per call from C++
-                    value = q[j]
-                    if self._periodic[j]:
-                        value += round((values[n + j] - value) / _TWO_PI) * _TWO_PI
-                    x[n + j] = value
+                    # the representative nearest the state: interpolation never jumps a turn
+                    x[n + j] = nearest_turn(q[j], values[n + j]) if self._periodic[j] else q[j]
                 return True
             except BaseException as error:
                 self.error = error
                 return False
 
     return _LoopClosure
-
-
-def unwrap_near(q: np.ndarray, reference: np.ndarray, periodic: np.ndarray) -> np.ndarray:
-    """Shift the periodic entries of q by multiples of 2 pi to be nearest to ``reference``."""
-    shift = np.round((reference - q) / (2 * np.pi)) * 2 * np.pi
-    return np.where(periodic, q + shift, q)
 
 
 def LoopClosure(robot, working_mode, closed_form=True, tolerance=1e-9):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 from moveplan.plot._style import (
     _PALETTE,
@@ -39,7 +40,7 @@ def _footprint_grid(tree: RegionTree, mask: np.ndarray, axis: int,
     if tree.n == 3 and value is not None:
         low, high = tree.box[axis]
         if tree.periodic[axis]:
-            value = low + np.mod(value - low, high - low)
+            value = wrap_into(value, low, high - low)
         boxes = tree.leaf_boxes()[keep, axis]
         cut = (boxes[:, 0] <= value) & ((value < boxes[:, 1]) | (boxes[:, 1] >= high))
         keep = keep[cut]

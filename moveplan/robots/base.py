@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
 __all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch"]
@@ -214,7 +215,7 @@ class ParallelManipulator(ABC):
         for j, periodic in enumerate(self.joint_periodic):
             if periodic:
                 low = bounds[j, 0]
-                q[..., j] = low + np.mod(q[..., j] - low, 2 * np.pi)
+                q[..., j] = wrap_into(q[..., j], low)
         return q
 
     def wrap_poses(self, X: np.ndarray) -> np.ndarray:
@@ -224,7 +225,7 @@ class ParallelManipulator(ABC):
         for j, periodic in enumerate(self.pose_periodic):
             if periodic:
                 low = bounds[j, 0]
-                X[..., j] = low + np.mod(X[..., j] - low, 2 * np.pi)
+                X[..., j] = wrap_into(X[..., j], low)
         return X
 
     def check_poses(self, X, what: str = "X") -> tuple[np.ndarray, bool]:

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from moveplan.angles import wrap_to_pi
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.params import cross2 as _cross
@@ -226,7 +227,7 @@ class FiveBar(ParallelManipulator):
             if not -1.0 < c < 1.0:
                 return None
             theta = math.atan2(y, dx) + working_mode[leg] * math.acos(c)
-            q.append((theta + math.pi) % (2 * math.pi) - math.pi)
+            q.append(wrap_to_pi(theta))
         if self.joint_limits is not None and not self.within_joint_limits(np.array([q]))[0]:
             return None
         return tuple(q)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan.angles import wrap_to_pi
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.params import cross2 as _cross
@@ -345,7 +346,7 @@ class RPR3(ParallelManipulator):
             for i in range(j):
                 rows = np.flatnonzero(valid[:, i] & valid[:, j])
                 delta = X[rows, j] - X[rows, i]
-                delta[:, 2] = np.angle(np.exp(1j * delta[:, 2]))  # phi modulo 2 pi
+                delta[:, 2] = wrap_to_pi(delta[:, 2])  # phi modulo 2 pi
                 valid[rows[np.max(np.abs(delta) / scale, axis=1) < _DUPLICATE_TOL], j] = False
         X[~valid] = np.nan
         return X, valid

@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.angles import unwrap_near
 from moveplan.errors import MoveplanError, PlanningError
 from moveplan.planning.bench.problems import _choose_aspect, _problem_robot
-from moveplan.planning.space import ConstrainedProblem, ompl_modules, unwrap_near
+from moveplan.planning.space import ConstrainedProblem, ompl_modules
 
 
 def _setup(robot, amap, aspect, problem: dict, space: str):
