@@ -37,7 +37,7 @@ import numpy as np
 
 from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError
-from moveplan.robots.base import ParallelManipulator, as_batch, format_mode
+from moveplan.robots.base import ParallelManipulator, as_batch, chart_label
 
 __all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path"]
 
@@ -84,7 +84,7 @@ class ChartVerdict:
                 "min_abs_det_A": self.min_det, "min_clearance": self.min_clearance}
 
     def describe(self) -> str:
-        head = f"{format_mode(self.working_mode)} det{'+' if self.det_sign > 0 else '-'}"
+        head = chart_label(self.working_mode, self.det_sign)
         if self.feasible:
             return f"{head}: feasible (min |det A| {self.min_det:.4g}, " \
                    f"min clearance {self.min_clearance:.4g})"

@@ -12,17 +12,13 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.io import write_json
-from moveplan.robots.base import format_mode
+from moveplan.robots.base import chart_label
 
 __all__ = ["register", "print_aspect_table"]
 
 
 def _human(args) -> bool:
     return args.json != "-"
-
-
-def _chart_label(mode, sign) -> str:
-    return f"{format_mode(mode)} det{'+' if sign > 0 else '-'}"
 
 
 def print_aspect_table(amap, out=sys.stdout) -> None:
@@ -49,7 +45,7 @@ def print_aspect_table(amap, out=sys.stdout) -> None:
         plain = [a for a in amap.plain_aspects if a.chart == index]
         first = True
         for a in free or [None]:
-            head = (f"  {_chart_label(chart.working_mode, chart.det_sign):<16}{len(free):>5}"
+            head = (f"  {chart_label(chart.working_mode, chart.det_sign):<16}{len(free):>5}"
                     f"{len(plain):>6}   " if first else " " * 30)
             first = False
             if a is None:
@@ -117,7 +113,7 @@ def _cmd_certify(args) -> None:
         verdict = "FEASIBLE" if cert.feasible else "INFEASIBLE"
         where = ""
         if cert.feasible:
-            where = f" in {_chart_label(cert.working_mode, cert.det_sign)}"
+            where = f" in {chart_label(cert.working_mode, cert.det_sign)}"
             if cert.aspect is not None:
                 where += f", aspect A{cert.aspect}"
         print(f"{verdict}{where}: {len(path)} vertices, length {cert.path_length:.4f}")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.io import atomic_write, write_json
+from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
 
@@ -127,7 +128,7 @@ def _caption(name: str) -> str:
     if stem in _CAPTIONS:
         return _CAPTIONS[stem]
     kind, _, mode = stem.partition("_aspects_")
-    signs = "(" + ",".join("+" if c == "p" else "-" for c in mode) + ")"
+    signs = format_mode([1 if c == "p" else -1 for c in mode])
     space = "W" if kind == "w" else "Q"
     return f"Free {space}-aspects of working mode {signs}, det A > 0, one colour per aspect."
 

@@ -18,7 +18,7 @@ import numpy as np
 from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
-__all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch"]
+__all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch", "chart_label", "format_mode"]
 
 
 @dataclass(frozen=True)
@@ -257,3 +257,8 @@ class ParallelManipulator(ABC):
 def format_mode(mode) -> str:
     """A working mode as text: ``(+,-)``."""
     return "(" + ",".join("+" if m > 0 else "-" for m in mode) + ")"
+
+
+def chart_label(working_mode, det_sign) -> str:
+    """A chart (working mode, sign of det A) as text: ``(+,-) det+``."""
+    return f"{format_mode(working_mode)} det{'+' if det_sign > 0 else '-'}"
