@@ -21,7 +21,7 @@ import numpy as np
 from moveplan.collision import CollisionChecker
 from moveplan.errors import FileFormatError, InputError
 from moveplan.regions import BOUNDARY, INSIDE, RegionTree
-from moveplan.robots.base import ParallelManipulator, format_mode
+from moveplan.robots.base import ParallelManipulator, chart_label, format_mode
 
 __all__ = ["Aspect", "AspectMap", "Chart", "free_aspects", "FORMAT_VERSION"]
 
@@ -304,6 +304,43 @@ class AspectMap:
                    plain_aspects=[_aspect_from(r) for r in meta["plain_aspects"]],
                    w_tree=w_tree, q_trees=q_trees, q_channels=meta["q_channels"],
                    settings=meta.get("settings", {}))
+
+    # ------------------------------------------------------------------------------ summary
+    def summary(self) -> str:
+        """The map in words: W, W_F, Q, Q_F measures, then the free and plain aspects of every
+        chart with their W and Q measures."""
+        unit = "area" if self.robot.dof == 2 else "volume"
+        w, wf = self.workspace_measure, self.free_workspace_measure
+        lines = [f"{self.robot.describe()}",
+                 f"W   {unit} {w[0]:10.4f}  [{w[1]:.4f}, {w[2]:.4f}]",
+                 f"W_F {unit} {wf[0]:10.4f}  [{wf[1]:.4f}, {wf[2]:.4f}]  "
+                 f"({100 * wf[0] / w[0]:.2f} % of W)"]
+        if self.q_trees:
+            q, qf = self.joint_space_measure, self.free_joint_space_measure
+            box = self.joint_box_measure
+            lines.append(f"Q   {unit} {q[0]:10.4f}  [{q[1]:.4f}, {q[2]:.4f}]  "
+                         f"({100 * q[0] / box:.1f} % of the joint box)")
+            lines.append(f"Q_F {unit} {qf[0]:10.4f}  [{qf[1]:.4f}, {qf[2]:.4f}]  "
+                         f"({100 * qf[0] / q[0]:.1f} % of Q)")
+        lines.append(f"{len(self.robot.working_modes())} working mode(s); {len(self.aspects)} "
+                     f"free aspect(s), {len(self.plain_aspects)} without collisions")
+        lines.append(f"  {'chart':<16}{'free':>5}{'plain':>6}   free aspects: id  W {unit} "
+                     f"[bounds]  Q {unit}")
+        for index, chart in enumerate(self.charts):
+            free = [a for a in self.aspects if a.chart == index]
+            plain = [a for a in self.plain_aspects if a.chart == index]
+            head = (f"  {chart_label(chart.working_mode, chart.det_sign):<16}{len(free):>5}"
+                    f"{len(plain):>6}   ")
+            if not free:
+                lines.append(head + "-")
+            for a in free:
+                lines.append(f"{head}A{a.id:<3} {a.w_measure:9.4f} [{a.w_measure_bounds[0]:.3f}"
+                             f", {a.w_measure_bounds[1]:.3f}]  {a.q_measure:8.4f}")
+                head = " " * 30
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
 
 
 def _aspect_record(aspect: Aspect) -> dict:

@@ -109,6 +109,8 @@ class Certificate:
     t, X, q:
         Samples along the path: normalised arc length (M,), poses (M, n) and, for the chosen
         chart, the joint trajectory (M, n) (None when infeasible).
+    vertices:
+        Number of vertices of the polyline that was certified.
     """
 
     feasible: bool
@@ -121,6 +123,7 @@ class Certificate:
     path_length: float
     aspects_at_start: list[int] = field(default_factory=list)
     aspects_at_end: list[int] = field(default_factory=list)
+    vertices: int = 0
 
     @property
     def working_mode(self) -> tuple[int, ...] | None:
@@ -129,6 +132,21 @@ class Certificate:
     @property
     def det_sign(self) -> int | None:
         return None if self.chart_index is None else self.candidates[self.chart_index].det_sign
+
+    def summary(self) -> str:
+        """The verdict in words: the chosen chart (and aspect), then one line per chart."""
+        verdict = "FEASIBLE" if self.feasible else "INFEASIBLE"
+        where = ""
+        if self.feasible:
+            where = f" in {chart_label(self.working_mode, self.det_sign)}"
+            if self.aspect is not None:
+                where += f", aspect A{self.aspect}"
+        lines = [f"{verdict}{where}: {self.vertices} vertices, length {self.path_length:.4f}"]
+        lines += ["  " + verdict_line.describe() for verdict_line in self.candidates]
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
 
     def to_json(self, samples: bool = True) -> dict:
         chosen = None if self.chart_index is None else self.candidates[self.chart_index]
@@ -426,7 +444,8 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     t = s / length if length > 0 else np.zeros_like(s)
     cert = Certificate(feasible=chosen is not None, candidates=verdicts, chart_index=chosen,
                        aspect=None, t=t, X=pose_at(s),
-                       q=None if chosen is None else joints[chosen], path_length=length)
+                       q=None if chosen is None else joints[chosen], path_length=length,
+                       vertices=len(poses))
     if aspect_map is not None:
         _name_aspect(cert, aspect_map, poses, charts, plain=not collisions)
     return cert

@@ -86,6 +86,22 @@ class PlanResult:
             return 0.0
         return float(np.linalg.norm(np.diff(self.X, axis=0), axis=1).sum())
 
+    def summary(self) -> str:
+        """The answer in words: status and reason, the aspects of every given point and, when
+        solved, the path's size, length and timings."""
+        lines = [f"{self.status}: {self.reason}"]
+        for entry in self.certificate:
+            ids = ", ".join(f"A{i}" for i in entry["aspects"]) or "none"
+            lines.append(f"  {entry['point']:<8} X = {entry['X']}  free aspects: {ids}")
+        if self.solved:
+            lines.append(f"  {len(self.X)} states, length {self.path_length():.4f}, planner "
+                         f"{self.planner} ({self.space}), {1000 * self.planner_time_s:.1f} ms "
+                         f"planning, {1000 * self.time_s:.1f} ms total")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
     def to_json(self) -> dict:
         return {"status": self.status, "reason": self.reason, "aspect": self.aspect,
                 "working_mode": None if self.working_mode is None else list(self.working_mode),

@@ -87,6 +87,14 @@ class BenchResult:
         """The summary as a Markdown table."""
         return markdown_table(self.rows)
 
+    def summary(self) -> str:
+        """The summary table, then where the files went."""
+        return (f"{self.table()}wrote {len(self.files)} files to {self.out_dir} (Planner Arena "
+                f"database: {self.database})")
+
+    def __str__(self) -> str:
+        return self.summary()
+
     def to_json(self) -> dict:
         return {"out_dir": str(self.out_dir), "files": [str(p) for p in self.files],
                 "summary": self.rows, "cells": self.cells}
