@@ -50,7 +50,6 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     from moveplan import plot
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
-    from moveplan.commands import print_aspect_table
     from moveplan.planning import plan
     from moveplan.plot import save_path_figure, save_plan_figure
     from moveplan.robots import load_robot
@@ -99,7 +98,7 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     if json_path:
         write_json(json_path, report)
     if json_path != "-":
-        print_aspect_table(amap)
+        print(amap.summary())
         for name, verdict in trajectories.items():
             chosen = f"in aspect A{verdict['aspect']}" if verdict["feasible"] else ""
             reasons = sorted({c["violation"]["reason"] for c in verdict["candidates"]

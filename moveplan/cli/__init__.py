@@ -1,0 +1,80 @@
+"""The ``moveplan`` command line: argparse subcommands over the public API.
+
+One module per subcommand (pose, aspects, certify, plan, demo, bench), each with ``NAME``,
+``HELP``, ``add_arguments(parser)`` and ``run(args)``: it parses its arguments, calls the public
+API, writes one JSON document with ``--json`` and prints the result's summary (unless the JSON
+goes to stdout). The commands hold no logic of their own.
+
+Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one line on stderr),
+1 for an internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from moveplan.cli import aspects, bench, certify, demo, plan, pose
+from moveplan.cli.common import Parser, UsageError, add_json_option
+from moveplan.errors import MoveplanError
+
+__all__ = ["COMMANDS", "build_parser", "entry", "main"]
+
+#: the subcommands, in the order ``moveplan --help`` lists them
+COMMANDS = (pose, aspects, certify, plan, demo, bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``moveplan`` parser with every subcommand of :data:`COMMANDS`."""
+    from moveplan import __version__
+
+    parser = Parser(prog="moveplan", description=(
+        "Moveability, free aspects and motion planning for fully-parallel manipulators."))
+    parser.add_argument("--version", action="version", version=f"moveplan {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    commands.required = True
+    for command in COMMANDS:
+        sub = commands.add_parser(command.NAME, help=command.HELP)
+        command.add_arguments(sub)
+        add_json_option(sub)
+        sub.set_defaults(run=command.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        args.run(args)
+    except UsageError as error:
+        print(str(error), file=sys.stderr)
+        return 2
+    except MoveplanError as error:
+        print(f"moveplan: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("moveplan: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    except Exception as error:  # an internal error: say so in one line, keep the exit status
+        print(f"moveplan: internal error: {type(error).__name__}: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def entry() -> None:
+    """Console-script entry point: run, then exit with the status.
+
+    OMPL's nanobind bindings print "leaked instances" reports when the interpreter shuts down
+    (noise, not a result); once OMPL is loaded the process exits without that shutdown, after
+    flushing its output, so stderr stays the one-line contract.
+    """
+    status = main()
+    if "ompl" in sys.modules:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    sys.exit(status)

@@ -1,0 +1,49 @@
+"""``moveplan certify ROBOT --path ...``: is a Cartesian path feasible, and in which chart?"""
+
+from __future__ import annotations
+
+from moveplan.cli.common import human, write_answer
+
+NAME = "certify"
+HELP = "is a Cartesian path feasible?"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("robot", metavar="ROBOT")
+    parser.add_argument("--path", help="points \"x,y x,y ...\"")
+    parser.add_argument("--path-file", metavar="F.csv", help="CSV file, one point per line")
+    parser.add_argument("--aspects", metavar="FILE.npz",
+                        help="an aspect map saved by 'moveplan aspects --out' (names aspects)")
+    parser.add_argument("--ignore-collisions", action="store_true",
+                        help="watch singularities and reachability only")
+    parser.add_argument("--trajectory", action="store_true",
+                        help="include the sampled joint trajectory in the JSON")
+
+
+def _load_path(args, robot):
+    from moveplan.errors import InputError
+    from moveplan.io import parse_path, read_path_file
+
+    if (args.path is None) == (args.path_file is None):
+        raise InputError("give exactly one of --path \"x,y x,y ...\" and --path-file F.csv")
+    if args.path is not None:
+        return parse_path(args.path, robot.dof)
+    return read_path_file(args.path_file, robot.dof)
+
+
+def run(args) -> None:
+    from moveplan.certify import certify_path
+    from moveplan.robots import load_robot
+
+    robot = load_robot(args.robot)
+    path = _load_path(args, robot)
+    amap = None
+    if args.aspects:
+        from moveplan.aspects import AspectMap
+
+        amap = AspectMap.load(args.aspects)
+    cert = certify_path(robot, path, aspect_map=amap, collisions=not args.ignore_collisions)
+    write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
+                        **cert.to_json(samples=args.trajectory)})
+    if human(args):
+        print(cert.summary())

@@ -1,0 +1,19 @@
+"""``moveplan demo``: the paper's analysis of the five-bar, end to end (see moveplan.demo)."""
+
+from __future__ import annotations
+
+NAME = "demo"
+HELP = "the paper's whole analysis, end to end"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--out", default="moveplan-demo", metavar="DIR",
+                        help="output folder (default ./moveplan-demo)")
+    parser.add_argument("--quick", action="store_true", help="coarser and faster (for tests)")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+
+def run(args) -> None:
+    from moveplan.demo import run_demo
+
+    run_demo(args.out, quick=args.quick, quiet=args.quiet, json_path=args.json)

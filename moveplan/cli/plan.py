@@ -1,0 +1,53 @@
+"""``moveplan plan ROBOT --start x,y --goal x,y``: a motion inside one free aspect, with OMPL."""
+
+from __future__ import annotations
+
+from moveplan.cli.common import human, write_answer
+
+NAME = "plan"
+HELP = "plan a motion inside one free aspect (OMPL)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("robot", metavar="ROBOT")
+    parser.add_argument("--start", required=True, metavar="x,y")
+    parser.add_argument("--goal", required=True, metavar="x,y")
+    parser.add_argument("--via", action="append", default=[], metavar="x,y",
+                        help="a via point (repeat for several, in order)")
+    parser.add_argument("--planner", default="RRTConnect", help="any ompl.geometric planner")
+    parser.add_argument("--space", default="projected",
+                        choices=("projected", "atlas", "tangent"))
+    parser.add_argument("--time", type=float, default=2.0, help="seconds per attempt (2)")
+    parser.add_argument("--seed", type=int, default=None, help="seed for OMPL's RNG")
+    parser.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
+    parser.add_argument("--ignore-collisions", action="store_true",
+                        help="plan in the aspects with collisions ignored (singularities only)")
+    parser.add_argument("--plot", metavar="FILE.png", help="draw the path and the robot")
+
+
+def run(args) -> None:
+    from moveplan.io import parse_point
+    from moveplan.planning import plan
+    from moveplan.robots import load_robot
+
+    robot = load_robot(args.robot)
+    start = parse_point(args.start, robot.dof, "--start")
+    goal = parse_point(args.goal, robot.dof, "--goal")
+    via = [parse_point(v, robot.dof, "--via") for v in args.via]
+    amap = None
+    if args.aspects:
+        from moveplan.aspects import AspectMap
+
+        amap = AspectMap.load(args.aspects)
+    result = plan(robot, start, goal, via=via, aspect_map=amap, planner=args.planner,
+                  space=args.space, time=args.time, seed=args.seed,
+                  collisions=not args.ignore_collisions)
+    document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
+    if args.plot:
+        from moveplan.plot import save_plan_figure
+
+        save_plan_figure(robot, result, args.plot)
+        document["plot"] = args.plot
+    write_answer(args, document)
+    if human(args):
+        print(result.summary())

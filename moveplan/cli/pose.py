@@ -1,0 +1,40 @@
+"""``moveplan pose ROBOT --X x,y``: every configuration of the robot at one pose."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moveplan.cli.common import human, write_answer
+
+NAME = "pose"
+HELP = "all configurations at a pose"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("robot", metavar="ROBOT", help="preset name (fivebar, rpr3) or robot file")
+    parser.add_argument("--X", required=True, metavar="x,y", help="the pose (angles: 30deg)")
+
+
+def _fmt(values, digits: int = 4) -> str:
+    return "(" + ", ".join(f"{v:.{digits}f}" for v in np.atleast_1d(values)) + ")"
+
+
+def run(args) -> None:
+    from moveplan.io import parse_point
+    from moveplan.pose import configurations_at
+    from moveplan.robots import load_robot
+    from moveplan.robots.base import format_mode
+
+    robot = load_robot(args.robot)
+    X = parse_point(args.X, robot.dof, "--X")
+    configs = configurations_at(robot, X)
+    write_answer(args, {"command": "pose", "robot": robot.to_json(), "X": X.tolist(),
+                        "configurations": [c.to_json() for c in configs]})
+    if human(args):
+        print(f"{robot.describe()}\npose X = {_fmt(X)}: {len(configs)} configuration(s)")
+        if configs:
+            names = ", ".join(robot.joint_names)
+            print(f"  {'working mode':<13}{'q = (' + names + ')':<30}{'det A':>11}  collisions")
+        for c in configs:
+            hits = "; ".join(f"{a}/{b}" for a, b in c.collisions) or "none"
+            print(f"  {format_mode(c.working_mode):<13}{_fmt(c.q):<30}{c.det_A:>11.4g}  {hits}")
