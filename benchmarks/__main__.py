@@ -119,7 +119,7 @@ def _table(rows) -> str:
 
 
 def main(argv=None) -> int:
-    from moveplan.io import atomic_write
+    from moveplan.files import atomic_write
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--headline-only", action="store_true")

@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.io import atomic_write
+from moveplan.files import atomic_write
 from moveplan.planning import plan
 from moveplan.plot import plot_motion
 from moveplan.robots import load_robot

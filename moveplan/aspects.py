@@ -257,7 +257,7 @@ class AspectMap:
 
     def save(self, path) -> None:
         """Save to one ``.npz`` file (tree arrays + JSON metadata with a format version)."""
-        from moveplan.io import atomic_write
+        from moveplan.files import atomic_write
 
         arrays = {f"w_{k}": v for k, v in self.w_tree.to_arrays().items()}
         for i, tree in enumerate(self.q_trees):

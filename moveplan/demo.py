@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.io import atomic_write, write_json
+from moveplan.files import atomic_write, write_json
 from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]

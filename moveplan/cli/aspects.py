@@ -32,7 +32,7 @@ def run(args) -> None:
     document = {"command": "aspects", **amap.to_json()}
     if args.out:
         from moveplan import plot
-        from moveplan.io import write_geojson
+        from moveplan.geojson import write_geojson
 
         out = Path(args.out)
         amap.save(out / "aspects.npz")

@@ -21,8 +21,8 @@ def add_arguments(parser) -> None:
 
 
 def _load_path(args, robot):
+    from moveplan.cli.parsing import parse_path, read_path_file
     from moveplan.errors import InputError
-    from moveplan.io import parse_path, read_path_file
 
     if (args.path is None) == (args.path_file is None):
         raise InputError("give exactly one of --path \"x,y x,y ...\" and --path-file F.csv")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import re
 
-from moveplan.io import write_json
+from moveplan.files import write_json
 
 __all__ = ["Parser", "UsageError", "add_json_option", "human", "write_answer"]
 

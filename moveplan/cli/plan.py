@@ -26,7 +26,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> None:
-    from moveplan.io import parse_point
+    from moveplan.cli.parsing import parse_point
     from moveplan.planning import plan
     from moveplan.robots import load_robot
 

@@ -20,7 +20,7 @@ def _fmt(values, digits: int = 4) -> str:
 
 
 def run(args) -> None:
-    from moveplan.io import parse_point
+    from moveplan.cli.parsing import parse_point
     from moveplan.pose import configurations_at
     from moveplan.robots import load_robot
     from moveplan.robots.base import format_mode

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.io import atomic_write
+from moveplan.files import atomic_write
 from moveplan.plot._style import _DPI
 from moveplan.plot.aspects import (
     plot_joint_space,
@@ -54,7 +54,7 @@ def _mode_tag(mode) -> str:
 
 
 def _save(fig, path: Path, dpi: int) -> Path:
-    from moveplan.io import atomic_write
+    from moveplan.files import atomic_write
 
     with atomic_write(path, "wb") as out:
         fig.savefig(out, format="png", dpi=dpi)

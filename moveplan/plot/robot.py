@@ -246,7 +246,7 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     ax = fig.add_subplot()
     plot_obstacles(robot, ax)
     ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1, zorder=6)
-    from moveplan.io import atomic_path
+    from moveplan.files import atomic_path
 
     target = Path(filename)
     with atomic_path(target, suffix=".gif") as temporary:

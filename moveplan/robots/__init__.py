@@ -16,7 +16,7 @@ import os
 from typing import Any
 
 from moveplan.errors import RobotDefinitionError
-from moveplan.io import read_json
+from moveplan.files import read_json
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
 

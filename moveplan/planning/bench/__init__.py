@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.io import atomic_write
+from moveplan.files import atomic_write
 from moveplan.planning.bench.problems import (
     _NAME,  # noqa: F401 (re-exported)
     _PROBLEM_KEYS,  # noqa: F401 (re-exported)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.io import atomic_path, atomic_write
+from moveplan.files import atomic_path, atomic_write
 from moveplan.planning.space import ompl_modules
 
 SUMMARY_COLUMNS = ("problem", "space", "planner", "runs", "success_rate", "median_time_s",
