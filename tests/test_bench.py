@@ -15,7 +15,8 @@ import pytest
 pytest.importorskip("ompl")  # before moveplan.planning, which needs it
 
 from moveplan.errors import MoveplanError
-from moveplan.planning.bench import SUMMARY_COLUMNS, benchmark, load_problems
+from moveplan.planning.bench import benchmark, load_problems
+from moveplan.planning.bench.report import SUMMARY_COLUMNS
 
 PLANNERS = ("RRTConnect", "RRT")
 TINY = {"planners": PLANNERS, "spaces": ("projected",), "runs": 2, "time": 0.5}
@@ -53,7 +54,7 @@ def tiny(tmp_path_factory):
 
 
 def test_default_problem_set_is_solvable():
-    from moveplan.planning.bench import _choose_aspect, _problem_robot
+    from moveplan.planning.bench.problems import choose_aspect, problem_robot
     from moveplan.robots import FiveBar
 
     problems = load_problems(robot=FiveBar.preset())
@@ -61,8 +62,8 @@ def test_default_problem_set_is_solvable():
     assert any(p["obstacles"] for p in problems)
     aspects = set()
     for problem in problems:
-        robot = _problem_robot(FiveBar.preset().to_json(), problem)
-        _, aspect = _choose_aspect(robot, problem)
+        robot = problem_robot(FiveBar.preset().to_json(), problem)
+        _, aspect = choose_aspect(robot, problem)
         aspects.add(aspect.id)
     assert len(aspects) >= 2  # the problems lie in different free aspects
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.planning.plan import PlanResult, plan, planner_names, seed_ompl
+from moveplan.planning.motion import PlanResult, plan
+from moveplan.planning.problem import PlanningProblem, planner_names, seed_ompl
 
-__all__ = ["PlanResult", "plan", "planner_names", "seed_ompl"]
+__all__ = ["PlanResult", "PlanningProblem", "plan", "planner_names", "seed_ompl"]

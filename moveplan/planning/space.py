@@ -10,6 +10,8 @@ the representative nearest to the state being projected, so interpolation never 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from moveplan.angles import nearest_turn
@@ -32,7 +34,9 @@ def ompl_modules():
     return ob, og, ou
 
 
+@functools.cache
 def _constraint_class():
+    """The loop-closure constraint class, defined once (OMPL is imported on first use only)."""
     ob, _, _ = ompl_modules()
 
     class _LoopClosure(ob.Constraint):

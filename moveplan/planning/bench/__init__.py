@@ -27,33 +27,16 @@ import numpy as np
 
 from moveplan.errors import InputError
 from moveplan.files import atomic_write
-from moveplan.planning.bench.problems import (
-    _NAME,  # noqa: F401 (re-exported)
-    _PROBLEM_KEYS,  # noqa: F401 (re-exported)
-    _check_problem,  # noqa: F401 (re-exported)
-    _choose_aspect,
-    _problem_robot,
-    load_problems,
-)
+from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
 from moveplan.planning.bench.report import (
-    SUMMARY_COLUMNS,  # noqa: F401 (re-exported)
-    _build_database,
-    _cell_text,  # noqa: F401 (re-exported)
-    _plot_times,
-    _runs_from_database,
-    _summary,
-    _write_summary,
+    build_database,
     markdown_table,
+    plot_times,
+    runs_from_database,
+    summary_rows,
+    write_summary,
 )
-from moveplan.planning.bench.worker import (
-    _init_worker,  # noqa: F401 (re-exported)
-    _quiet_exit,  # noqa: F401 (re-exported)
-    _run_cell,  # noqa: F401 (re-exported)
-    _run_dask,
-    _run_local,
-    _setup,  # noqa: F401 (re-exported)
-    _verify,  # noqa: F401 (re-exported)
-)
+from moveplan.planning.bench.worker import run_dask, run_local
 from moveplan.planning.space import SPACES
 
 __all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
@@ -149,7 +132,7 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         cell a fresh process; see ``cells[i]['fresh_seed']``). Runs end on a time limit, so
         results are seeded, not bit-reproducible.
     """
-    from moveplan.planning.plan import planner_names
+    from moveplan.planning.problem import planner_names
     from moveplan.robots import load_robot
 
     robot = load_robot(robot)
@@ -163,24 +146,24 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     problems = load_problems(problems, robot)
     robot_json = robot.to_json()
     for problem in problems:  # fail early, in the caller, on an unsolvable problem
-        _choose_aspect(_problem_robot(robot_json, problem), problem)
+        choose_aspect(problem_robot(robot_json, problem), problem)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
               "space": space, "planners": planners, "runs": runs, "time": time,
               "max_mem": max_mem, "seed": seed}
              for problem in problems for space in spaces]
-    cells = _run_local(tasks, jobs) if scheduler is None else _run_dask(tasks, scheduler)
+    cells = run_local(tasks, jobs) if scheduler is None else run_dask(tasks, scheduler)
     logs = []
     for cell in cells:
         path = out / f"{cell['cell']}.log"
         with atomic_write(path) as handle:
             handle.write(cell.pop("log_text"))
         logs.append(path)
-    database = _build_database(out / "benchmark.db", logs)
-    runs_db = _runs_from_database(database)
-    rows = _summary(cells, planners, runs_db)
-    md, table = _write_summary(out, rows)
-    plots = _plot_times(out, spaces, cells, planners, runs_db)
+    database = build_database(out / "benchmark.db", logs)
+    runs_db = runs_from_database(database)
+    rows = summary_rows(cells, planners, runs_db)
+    md, table = write_summary(out, rows)
+    plots = plot_times(out, spaces, cells, planners, runs_db)
     return BenchResult(out_dir=out, logs=logs, database=database, summary_md=md,
                        summary_csv=table, plots=plots, rows=rows, cells=cells)

@@ -94,7 +94,7 @@ def _check_problem(item, where: str, dof: int | None) -> dict:
     return problem
 
 
-def _problem_robot(robot_json: dict, problem: dict):
+def problem_robot(robot_json: dict, problem: dict):
     from moveplan.robots import robot_from_dict
 
     data = dict(robot_json)
@@ -102,7 +102,7 @@ def _problem_robot(robot_json: dict, problem: dict):
     return robot_from_dict(data)
 
 
-def _choose_aspect(robot, problem: dict):
+def choose_aspect(robot, problem: dict):
     """The aspect map of the problem's robot and the aspect to plan in (checked here, once)."""
     from moveplan.aspects import free_aspects
 

@@ -17,7 +17,7 @@ SUMMARY_COLUMNS = ("problem", "space", "planner", "runs", "success_rate", "media
                    "invalid_caught", "verify_median_length_X")
 
 
-def _build_database(path: Path, logs: list[Path]) -> Path:
+def build_database(path: Path, logs: list[Path]) -> Path:
     from ompl import tools as ot
 
     ompl_modules()
@@ -28,7 +28,7 @@ def _build_database(path: Path, logs: list[Path]) -> Path:
     return path
 
 
-def _runs_from_database(path: Path) -> dict:
+def runs_from_database(path: Path) -> dict:
     """{(experiment name, planner name): [(solved, time, length)]} from the Planner Arena db."""
     import sqlite3
 
@@ -47,7 +47,7 @@ def _runs_from_database(path: Path) -> dict:
     return out
 
 
-def _summary(cells: list[dict], planners, runs_db: dict) -> list[dict]:
+def summary_rows(cells: list[dict], planners, runs_db: dict) -> list[dict]:
     rows = []
     for cell in cells:
         for planner in planners:
@@ -91,7 +91,7 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
+def write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
     md, table = out / "summary.md", out / "summary.csv"
     with atomic_write(md) as handle:
         handle.write("# Planner benchmark\n\nTimes in seconds over all runs (median, 90th "
@@ -111,7 +111,7 @@ def _write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
     return md, table
 
 
-def _plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) -> list[Path]:
+def plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) -> list[Path]:
     from matplotlib.figure import Figure
 
     paths = []

@@ -2,14 +2,13 @@
 
 Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in its own fresh process
 (``solve()`` holds the GIL, and OMPL's RNG takes one seed per process, before any setup).
-:func:`_run_cell` is submitted by reference to spawned processes and dask workers, so it and
+:func:`run_cell` is submitted by reference to spawned processes and dask workers, so it and
 the pool initializer stay module-level here.
 """
 
 from __future__ import annotations
 
 import atexit
-import importlib
 import os
 import sys
 import tempfile
@@ -20,19 +19,16 @@ import numpy as np
 
 from moveplan.angles import unwrap_near
 from moveplan.errors import MoveplanError, PlanningError
-from moveplan.planning.bench.problems import _choose_aspect, _problem_robot
-from moveplan.planning.space import ConstrainedProblem, ompl_modules
+from moveplan.planning.bench.problems import choose_aspect, problem_robot
+from moveplan.planning.problem import PlanningProblem, ompl_seed, seed_ompl
 
 
-def _setup(robot, amap, aspect, problem: dict, space: str):
-    """A SimpleSetup for the problem inside ``aspect``, built as in ``plan._solve_leg``."""
-    from moveplan.planning.plan import _EdgeValidator
+def cell_problem(robot, amap, aspect, problem: dict, space: str,
+                 name: str = "") -> PlanningProblem:
+    """The OMPL problem of one benchmark problem inside ``aspect``, without a planner."""
     from moveplan.planning.validity import AspectValidity
 
-    _, og, _ = ompl_modules()
     chart = amap.charts[aspect.chart]
-    validity = AspectValidity(amap, aspect)
-    constrained = ConstrainedProblem(robot, chart.working_mode, space)
     start, goal = np.array(problem["start"]), np.array(problem["goal"])
     qa, ok_a = robot.inverse(start[None], chart.working_mode)
     qb, ok_b = robot.inverse(goal[None], chart.working_mode)
@@ -40,52 +36,31 @@ def _setup(robot, amap, aspect, problem: dict, space: str):
         raise PlanningError(f"problem {problem['name']!r}: start or goal unreachable in the "
                             "aspect's working mode")
     qb = unwrap_near(qb[0], qa[0], np.asarray(robot.joint_periodic, dtype=bool))
-    n = robot.dof
-    errors: list[BaseException] = []
-
-    def is_valid(state) -> bool:
-        try:
-            return bool(validity.valid(np.array([[state[i] for i in range(n)]]))[0])
-        except BaseException as error:  # an exception must not cross into C++
-            errors.append(error)
-            return False
-
-    motion = _EdgeValidator(constrained, validity, errors)
-    constrained.si.setStateValidityChecker(is_valid)
-    constrained.si.setMotionValidator(motion)
-    setup = og.SimpleSetup(constrained.si)
-    s = constrained.state(np.concatenate([start, qa[0]]))
-    g = constrained.state(np.concatenate([goal, qb]))
-    constrained.anchor(s)
-    constrained.anchor(g)
-    setup.setStartAndGoalStates(s, g)
-    # the callbacks must outlive every solve: keep them with the setup
-    return setup, constrained, chart, errors, (is_valid, motion, validity, s, g)
+    return PlanningProblem(robot, chart.working_mode, AspectValidity(amap, aspect),
+                           np.concatenate([start, qa[0]]), np.concatenate([goal, qb]),
+                           space=space, name=name)
 
 
-def _verify(setup, constrained, chart, robot, planners, runs: int, time_limit: float) -> list:
+def verify(problem: PlanningProblem, chart, planners, runs: int, time_limit: float) -> list:
     """``runs`` extra solves per planner; each exact path is certified independently."""
     from moveplan.certify import certify_path
-    from moveplan.planning.plan import _planner
 
-    ob, og, _ = ompl_modules()
+    robot = problem.robot
+    setup = problem.setup
     records = []
     for name in planners:
         for _ in range(runs):
             setup.clear()
-            setup.setPlanner(_planner(og, name, constrained.si))
-            setup.setup()
-            t0 = _time.perf_counter()
-            status = setup.solve(ob.timedPlannerTerminationCondition(float(time_limit)))
-            elapsed = _time.perf_counter() - t0
+            problem.set_planner(name)
+            solved, elapsed = problem.solve(time_limit)
             record = {"planner": name, "solved": False, "certified": False, "ompl_check": False,
                       "length": None, "time_s": elapsed}
-            if bool(status) and setup.haveExactSolutionPath():
+            if solved:
                 setup.simplifySolution(0.2 * float(time_limit))
-                path = og.PathGeometric(setup.getSolutionPath())
+                path = problem.solution_path()
                 path.interpolate()
                 record["ompl_check"] = bool(path.check())
-                X = constrained.to_numpy(path.getStates())[:, : robot.dof]
+                X = problem.path_array(path)[:, : robot.dof]
                 cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)])
                 record.update(solved=True, certified=bool(cert.feasible),
                               length=float(np.linalg.norm(np.diff(X, axis=0), axis=1).sum()))
@@ -93,43 +68,36 @@ def _verify(setup, constrained, chart, robot, planners, runs: int, time_limit: f
     return records
 
 
-def _run_cell(task: dict) -> dict:
+def run_cell(task: dict) -> dict:
     """Worker: one (problem, space) cell in a fresh process. Returns the log text and the
     re-verification records (OMPL objects never leave the process)."""
     from ompl import tools as ot
 
-    # the module, not the ``plan`` function that moveplan.planning exports under that name
-    plan_module = importlib.import_module("moveplan.planning.plan")
-
     # OMPL's RNG is seeded only in a process that has not seeded (or planned) yet: local cells
     # always get such a process; a dask worker running several cells continues its RNG stream
-    fresh_seed = plan_module._SEED[0] is None
-    plan_module.seed_ompl(task["seed"])
-    _planner = plan_module._planner
-    _, og, _ = ompl_modules()
+    fresh_seed = ompl_seed() is None
+    seed_ompl(task["seed"])
     problem, space = task["problem"], task["space"]
-    robot = _problem_robot(task["robot"], problem)
-    amap, aspect = _choose_aspect(robot, problem)
-    setup, constrained, chart, errors, keep = _setup(robot, amap, aspect, problem, space)
-    bench = ot.Benchmark(setup, task["cell"])
+    robot = problem_robot(task["robot"], problem)
+    amap, aspect = choose_aspect(robot, problem)
+    chart = amap.charts[aspect.chart]
+    ompl_problem = cell_problem(robot, amap, aspect, problem, space, name=task["cell"])
+    bench = ot.Benchmark(ompl_problem.setup, task["cell"])
     ompl_names = {}  # the log names a planner by getName(), e.g. BITstar is "kBITstar"
     for name in task["planners"]:
-        planner = _planner(og, name, constrained.si)
+        planner = ompl_problem.new_planner(name)
         ompl_names[name] = planner.getName()
         bench.addPlanner(planner)
     request = ot.Request(maxTime=float(task["time"]), maxMem=float(task["max_mem"]),
                          runCount=int(task["runs"]), displayProgress=False,
                          saveConsoleOutput=False)
     bench.benchmark(request)
+    ompl_problem.check_callbacks()
     with tempfile.TemporaryDirectory() as scratch:
         log = Path(scratch) / f"{task['cell']}.log"
         bench.saveResultsToFile(str(log))
         text = log.read_text(encoding="utf-8")
-    records = _verify(setup, constrained, chart, robot, task["planners"], task["runs"],
-                      task["time"])
-    if errors:
-        raise PlanningError(f"a validity callback failed in {task['cell']}: {errors[0]!r}")
-    del keep
+    records = verify(ompl_problem, chart, task["planners"], task["runs"], task["time"])
     return {"cell": task["cell"], "problem": problem["name"], "space": space,
             "aspect": aspect.id, "working_mode": list(chart.working_mode),
             "det_sign": chart.det_sign, "fresh_seed": fresh_seed, "ompl_names": ompl_names,
@@ -148,7 +116,7 @@ def _init_worker() -> None:
     atexit.register(_quiet_exit)
 
 
-def _run_local(tasks: list[dict], jobs: int) -> list[dict]:
+def run_local(tasks: list[dict], jobs: int) -> list[dict]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -158,19 +126,19 @@ def _run_local(tasks: list[dict], jobs: int) -> list[dict]:
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                              max_tasks_per_child=1, initializer=_init_worker) as pool:
         try:
-            return list(pool.map(_run_cell, tasks))
+            return list(pool.map(run_cell, tasks))
         except BrokenProcessPool as error:  # a crash inside OMPL kills the worker outright
             raise PlanningError(f"a benchmark worker process died ({error}); rerun one cell "
                                 "with jobs=1 to find the planner/space pair") from None
 
 
-def _run_dask(tasks: list[dict], address) -> list[dict]:
+def run_dask(tasks: list[dict], address) -> list[dict]:
     try:
         from dask.distributed import Client
     except ImportError:
         raise MoveplanError("scheduler= needs dask.distributed, which is not installed: "
                             "pip install 'moveplan[distributed]'") from None
     with Client(address) as client:
-        futures = [client.submit(_run_cell, task, pure=False, key=f"moveplan-bench-{task['cell']}"
+        futures = [client.submit(run_cell, task, pure=False, key=f"moveplan-bench-{task['cell']}"
                                  f"-{os.getpid()}-{_time.time_ns()}") for task in tasks]
         return client.gather(futures)

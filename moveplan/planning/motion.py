@@ -17,38 +17,14 @@ import numpy as np
 
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.errors import InputError, PlanningError
-from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules
+from moveplan.planning.problem import PlanningProblem, planner_class, seed_ompl
+from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["PlanResult", "plan", "planner_names", "seed_ompl"]
+__all__ = ["STATUSES", "PlanResult", "plan"]
 
 STATUSES = ("solved", "infeasible", "timeout", "invalid_start", "invalid_goal")
-_SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
-
-
-def planner_names() -> list[str]:
-    """Names of the geometric planners this OMPL offers."""
-    import ompl
-
-    _, og, _ = ompl_modules()
-    base = ompl.base.Planner
-    return sorted(name for name, cls in vars(og).items()
-                  if isinstance(cls, type) and issubclass(cls, base) and name != "Planner"
-                  and not name.startswith("_"))
-
-
-def seed_ompl(seed: int | None) -> bool:
-    """Seed OMPL's RNG once per process; returns whether ``seed`` is the seed in force."""
-    if seed is None:
-        return _SEED[0] is None
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed <= 0:
-        raise InputError(f"seed must be a positive whole number; got {seed!r}")
-    if _SEED[0] is None:
-        _, _, ou = ompl_modules()
-        ou.RNG.setSeed(int(seed))
-        _SEED[0] = int(seed)
-    return _SEED[0] == int(seed)
 
 
 @dataclass
@@ -115,18 +91,6 @@ class PlanResult:
                 "reproducible": self.reproducible}
 
 
-def _planner_class(name: str):
-    """The ompl.geometric planner class called ``name``; PlanningError for any other name."""
-    _, og, _ = ompl_modules()
-    if isinstance(name, str) and name in planner_names():
-        return getattr(og, name)
-    raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
-
-
-def _planner(og, name: str, si):
-    return _planner_class(name)(si)
-
-
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
     poses, single = robot.check_poses(value, what)
     if not single:  # an (N, n) batch is not one pose: never keep just its first row
@@ -184,7 +148,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
-    _planner_class(planner)  # fail on a bad name before any map is computed
+    planner_class(planner)  # fail on a bad name before any map is computed
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
@@ -342,53 +306,23 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
 
 def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify):
     """One planner run between configurations (a, qa) and (b, qb); returns ((M, 2n), secs)."""
-    ob, og, _ = ompl_modules()
-    problem = ConstrainedProblem(robot, chart.working_mode, space)
+    problem = PlanningProblem(robot, chart.working_mode, validity, np.concatenate([a, qa]),
+                              np.concatenate([b, qb]), space=space, planner=planner)
     n = robot.dof
-    errors: list[BaseException] = []
-
-    def is_valid(state) -> bool:
-        try:
-            X = np.array([[state[i] for i in range(n)]])
-            return bool(validity.valid(X)[0])
-        except BaseException as error:  # an exception must not cross into C++
-            errors.append(error)
-            return False
-
-    problem.si.setStateValidityChecker(is_valid)
-    problem.si.setMotionValidator(_EdgeValidator(problem, validity, errors))
-    setup = og.SimpleSetup(problem.si)
-    start = problem.state(np.concatenate([a, qa]))
-    goal = problem.state(np.concatenate([b, qb]))
-    problem.anchor(start)
-    problem.anchor(goal)
-    # one goal state: a goal region with several states makes PRM sample it from a second
-    # thread, which deadlocks on the GIL held by solve()
-    setup.setStartAndGoalStates(start, goal)
-    setup.setPlanner(_planner(og, planner, problem.si))
-    setup.setup()
-    t0 = _time.perf_counter()
-    status = setup.solve(ob.timedPlannerTerminationCondition(float(time_limit)))
-    elapsed = _time.perf_counter() - t0
-    if errors:
-        raise PlanningError(f"a validity callback failed: {errors[0]!r}")
-    if problem.constraint.error is not None:
-        raise PlanningError(f"the constraint callback failed: {problem.constraint.error!r}")
-    if not (bool(status) and setup.haveExactSolutionPath()):
+    exact, elapsed = problem.solve(time_limit)
+    if not exact:
         return None, elapsed
-    waypoints = problem.to_numpy(og.PathGeometric(setup.getSolutionPath()).getStates())[:, :n]
+    waypoints = problem.path_array()[:, :n]
     if simplify:
         # shortcut in X with whole-segment batch checks: OMPL's own simplifier interpolates
         # through full constrained geodesics, thousands of projections per call
         waypoints = _shortcut(waypoints, validity)
-    dense = _densify(waypoints, 0.01 * problem.robot.length_scale)
+    dense = _densify(waypoints, 0.01 * robot.length_scale)
     # closed-form joints for every vertex, continuous on periodic joints
     q, ok = robot.inverse(dense, chart.working_mode)
     if not ok.all():
         return None, elapsed
-    array = np.hstack([dense, q])
-    array[:, n:] = unwrap_path(q, qa, robot.joint_periodic)
-    return array, elapsed
+    return np.hstack([dense, unwrap_path(q, qa, robot.joint_periodic)]), elapsed
 
 
 def _shortcut(waypoints: np.ndarray, validity) -> np.ndarray:
@@ -414,33 +348,3 @@ def _densify(waypoints: np.ndarray, step: float) -> np.ndarray:
         counts[segment]
     points = waypoints[segment] + fraction[:, None] * (waypoints[segment + 1] - waypoints[segment])
     return np.vstack([points, waypoints[-1:]])
-
-
-def _edge_validator_class():
-    ob, _, _ = ompl_modules()
-
-    class EdgeValidator(ob.MotionValidator):
-        """Checks a whole edge as one batch: the straight segment in X (projection keeps X)."""
-
-        def __init__(self, problem, validity, errors) -> None:
-            super().__init__(problem.si)
-            self.problem = problem
-            self.validity = validity
-            self.errors = errors
-
-        def checkMotion(self, s1, s2, *rest):
-            try:
-                n = self.problem.n
-                a = np.array([s1[i] for i in range(n)])
-                b = np.array([s2[i] for i in range(n)])
-                return self.validity.segment(a, b)
-            except BaseException as error:
-                self.errors.append(error)
-                return False
-
-    return EdgeValidator
-
-
-def _EdgeValidator(problem, validity, errors):
-    return _edge_validator_class()(problem, validity, errors)
-

@@ -1,0 +1,197 @@
+"""One configured OMPL problem: the (X, q) space of a chart, its checks, start, goal, planner.
+
+:func:`moveplan.planning.plan` and the planner benchmark both build their OMPL problems with
+:class:`PlanningProblem`, so the wiring is written once: the validity of a state is the validity
+of its pose X (q follows from X in the chart's working mode), an edge is checked as the straight
+segment in X in one batch (the closed-form projection keeps X), start and goal are single
+states (anchored for atlas and tangent-bundle spaces), and exceptions raised in a callback are
+kept and re-raised in Python instead of crossing into C++. This module also names OMPL's
+planners and seeds its random number generator.
+"""
+
+from __future__ import annotations
+
+import functools
+import time as _time
+
+import numpy as np
+
+from moveplan.errors import InputError, PlanningError
+from moveplan.planning.space import ConstrainedProblem, ompl_modules
+
+__all__ = ["PlanningProblem", "ompl_seed", "planner_class", "planner_names", "seed_ompl"]
+
+_SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
+
+
+def planner_names() -> list[str]:
+    """Names of the geometric planners this OMPL offers."""
+    import ompl
+
+    _, og, _ = ompl_modules()
+    base = ompl.base.Planner
+    return sorted(name for name, cls in vars(og).items()
+                  if isinstance(cls, type) and issubclass(cls, base) and name != "Planner"
+                  and not name.startswith("_"))
+
+
+def planner_class(name: str):
+    """The ompl.geometric planner class called ``name``; PlanningError for any other name."""
+    _, og, _ = ompl_modules()
+    if isinstance(name, str) and name in planner_names():
+        return getattr(og, name)
+    raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
+
+
+def seed_ompl(seed: int | None) -> bool:
+    """Seed OMPL's RNG once per process; returns whether ``seed`` is the seed in force."""
+    if seed is None:
+        return _SEED[0] is None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed <= 0:
+        raise InputError(f"seed must be a positive whole number; got {seed!r}")
+    if _SEED[0] is None:
+        _, _, ou = ompl_modules()
+        ou.RNG.setSeed(int(seed))
+        _SEED[0] = int(seed)
+    return _SEED[0] == int(seed)
+
+
+def ompl_seed() -> int | None:
+    """The seed :func:`seed_ompl` gave OMPL's RNG in this process (None: not seeded yet)."""
+    return _SEED[0]
+
+
+@functools.cache
+def _edge_validator_class():
+    """The motion validator class, defined once (OMPL is imported on first use only)."""
+    ob, _, _ = ompl_modules()
+
+    class EdgeValidator(ob.MotionValidator):
+        """Checks a whole edge as one batch: the straight segment in X (projection keeps X)."""
+
+        def __init__(self, si, n: int, validity, errors: list) -> None:
+            super().__init__(si)
+            self.n = n
+            self.validity = validity
+            self.errors = errors
+
+        def checkMotion(self, s1, s2, *rest):
+            try:
+                n = self.n
+                a = np.array([s1[i] for i in range(n)])
+                b = np.array([s2[i] for i in range(n)])
+                return self.validity.segment(a, b)
+            except BaseException as error:  # an exception must not cross into C++
+                self.errors.append(error)
+                return False
+
+    return EdgeValidator
+
+
+class PlanningProblem:
+    """A configured OMPL problem inside one chart, ready to solve or to benchmark.
+
+    Parameters
+    ----------
+    robot:
+        The manipulator.
+    working_mode:
+        The chart's working mode (sign vector).
+    validity:
+        The chart's (or aspect's) validity: ``valid(X)`` -> (N,) bool for poses (N, n) and
+        ``segment(a, b)`` -> bool for a straight segment of poses, e.g. an
+        :class:`~moveplan.planning.validity.AspectValidity`.
+    start, goal:
+        Configurations (X, q) as 2n-vectors; q in ``working_mode``.
+    space:
+        ``projected`` (default), ``atlas`` or ``tangent``.
+    planner:
+        Name of an ``ompl.geometric`` planner, or None to set one later.
+    name:
+        Names the problem in error messages (and a benchmark experiment).
+
+    Attributes: ``setup`` (the ``og.SimpleSetup``), ``constrained`` (the
+    :class:`~moveplan.planning.space.ConstrainedProblem`), ``si``. Every callback lives as long
+    as this object: keep it while OMPL runs.
+    """
+
+    def __init__(self, robot, working_mode, validity, start, goal, space: str = "projected",
+                 planner: str | None = None, name: str = "") -> None:
+        _, og, _ = ompl_modules()
+        self.robot = robot
+        self.n = n = robot.dof
+        self.name = name
+        self.validity = validity
+        self.constrained = ConstrainedProblem(robot, working_mode, space)
+        self.errors: list[BaseException] = []
+        errors = self.errors
+
+        def is_valid(state) -> bool:
+            try:
+                X = np.array([[state[i] for i in range(n)]])
+                return bool(validity.valid(X)[0])
+            except BaseException as error:  # an exception must not cross into C++
+                errors.append(error)
+                return False
+
+        si = self.constrained.si
+        self._is_valid = is_valid
+        self._motion = _edge_validator_class()(si, n, validity, errors)
+        si.setStateValidityChecker(is_valid)
+        si.setMotionValidator(self._motion)
+        self.setup = og.SimpleSetup(si)
+        self._start = self.constrained.state(start)
+        self._goal = self.constrained.state(goal)
+        self.constrained.anchor(self._start)
+        self.constrained.anchor(self._goal)
+        # one goal state: a goal region with several states makes PRM sample it from a second
+        # thread, which deadlocks on the GIL held by solve()
+        self.setup.setStartAndGoalStates(self._start, self._goal)
+        if planner is not None:
+            self.set_planner(planner)
+
+    @property
+    def si(self):
+        """The constrained space information."""
+        return self.constrained.si
+
+    def new_planner(self, name: str):
+        """A new ``ompl.geometric`` planner called ``name`` on this problem's space."""
+        return planner_class(name)(self.si)
+
+    def set_planner(self, name: str) -> None:
+        """Plan with a new planner called ``name`` from the next :meth:`solve` on."""
+        self.setup.setPlanner(self.new_planner(name))
+
+    def solve(self, time_limit: float) -> tuple[bool, float]:
+        """Set up and run the planner for at most ``time_limit`` seconds.
+
+        Returns (whether an exact solution was found, seconds spent in OMPL's solve). A failed
+        callback raises PlanningError.
+        """
+        ob, _, _ = ompl_modules()
+        self.setup.setup()
+        t0 = _time.perf_counter()
+        status = self.setup.solve(ob.timedPlannerTerminationCondition(float(time_limit)))
+        elapsed = _time.perf_counter() - t0
+        self.check_callbacks()
+        return bool(status) and self.setup.haveExactSolutionPath(), elapsed
+
+    def check_callbacks(self) -> None:
+        """Raise PlanningError when a validity or constraint callback failed during a solve."""
+        where = f" in {self.name}" if self.name else ""
+        if self.errors:
+            raise PlanningError(f"a validity callback failed{where}: {self.errors[0]!r}")
+        if self.constrained.constraint.error is not None:
+            raise PlanningError(f"the constraint callback failed{where}: "
+                                f"{self.constrained.constraint.error!r}")
+
+    def solution_path(self):
+        """A copy of the solution path (``og.PathGeometric``), safe from the next solve."""
+        _, og, _ = ompl_modules()
+        return og.PathGeometric(self.setup.getSolutionPath())
+
+    def path_array(self, path=None) -> np.ndarray:
+        """(M, 2n) array of ``path`` (default: the solution path), copied out of OMPL."""
+        path = self.solution_path() if path is None else path
+        return self.constrained.to_numpy(path.getStates())
