@@ -13,7 +13,7 @@ min(d, 10)) it prints
   against a depth-12 workspace-only reference;
 
 then the first depth at which every one of those errors is under 0.5 %, with its time and
-evaluation ratio (DESIGN target: under 2 s and at least 5x fewer evaluations than the grid).
+evaluation ratio (docs/design.md target: under 2 s and at least 5x fewer evaluations than the grid).
 Last, the 3-RPR octree at depth 5..7 (workspace only), if ``load_robot("rpr3")`` works.
 """
 

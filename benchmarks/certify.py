@@ -9,8 +9,8 @@ Run as ``python benchmarks/certify.py`` (``--no-profile`` skips the profile). It
   number of vertices (steps of 0.8 / sqrt(n)); with the verdict and the number of samples;
 - the throughput of ``AspectMap.locate`` (depth-9 map) on 10^5 uniform points of the
   workspace box, best of 3, and on 10^5 points inside the free workspace;
-- when certification at 10^4 vertices misses the DESIGN target (50 ms), a cProfile summary of
-  one run on the closed curve: where the time goes.
+- when certification at 10^4 vertices misses the docs/design.md target (50 ms), a cProfile
+  summary of one run on the closed curve: where the time goes.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from moveplan.robots import load_robot
 
 SIZES = (10, 100, 1000, 10_000)
 RUNS = 5
-TARGET_S = 0.050  # DESIGN: a 10,000-vertex path on all charts in under 50 ms
+TARGET_S = 0.050  # docs/design.md: a 10,000-vertex path on all charts in under 50 ms
 LOCATE_POINTS = 100_000
 ELLIPSE = ((4.0, 3.2), (2.2, 0.9))  # centre, semi-axes: inside the large aspect of (+,-) det-
 

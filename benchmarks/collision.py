@@ -13,7 +13,7 @@ it times
 
 and prints configurations per second with the ratio numpy / fcl side by side. At N = 10^3 it
 also counts the pair verdicts on which the two backends agree (pairs within 1e-6 of contact are
-left out). DESIGN.md section 4 target: 10^6 configurations in a few seconds.
+left out). docs/design.md section 6 target: 10^6 configurations in a few seconds.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Internal and external collisions of a manipulator's bodies, vectorized over configurations.
 
 Bodies are closed sets: touching counts as colliding. Two bodies that share a joint meet there by
-construction and are not checked against each other (DESIGN.md, zero-thickness rule); bodies in
+construction and are not checked against each other (docs/design.md, zero-thickness rule); bodies in
 layers that do not overlap never meet. Every body is checked against every obstacle.
 
 The numpy backend (:class:`CollisionChecker`) handles planar bodies (segments/capsules,

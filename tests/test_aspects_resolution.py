@@ -25,8 +25,9 @@ def test_no_colliding_pose_is_located_in_a_free_aspect():
 
 
 def test_an_obstacle_on_the_base_line_only_removes_what_it_touches():
-    # DESIGN's robot-file example: a circle across the base segment. The base is fixed (part
-    # of the environment), so it is not a collision by itself; only moving bodies count.
+    # The robot-file example of docs/design.md: a circle across the base segment. The base is
+    # fixed (part of the environment), so it is not a collision by itself; only moving bodies
+    # count.
     robot = FiveBar(obstacles=(Obstacle("circle", center=(4.5, 0.0), radius=1.0),))
     plain = free_aspects(FiveBar(), depth=7, joint_space=False)
     amap = free_aspects(robot, depth=7, joint_space=False)

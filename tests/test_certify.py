@@ -97,9 +97,10 @@ def signed_segment_clearance(p1, q1, p2, q2) -> np.ndarray:
 
 
 def signed_clearance(robot, X: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """(N,) smallest signed clearance over every pair of bodies that share no joint (DESIGN's
-    zero-thickness rule), computed here from the bodies' end points, independently of
-    moveplan.collision. Collision-free exactly when > 0 (touching is a collision)."""
+    """(N,) smallest signed clearance over every pair of bodies that share no joint (the
+    zero-thickness rule of docs/design.md), computed here from the bodies' end points,
+    independently of moveplan.collision. Collision-free exactly when > 0 (touching is a
+    collision)."""
     assert not robot.obstacles and robot.link_radius == 0 and robot.platform_radius == 0
     bodies = robot.bodies(X, q)
     pairs = [(a, b) for i, a in enumerate(bodies) for b in bodies[i + 1:]

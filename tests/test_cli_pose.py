@@ -1,4 +1,4 @@
-"""``moveplan pose`` (DESIGN.md section 3): the JSON contract, the human table, bad input, and
+"""``moveplan pose`` (docs/design.md section 4): the JSON contract, the human table, bad input, and
 ``python -m moveplan`` against the ``moveplan`` console script.
 
 Tolerance: ``CLOSE = 1e-9`` for values read back from the JSON document (written with full

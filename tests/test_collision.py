@@ -89,7 +89,8 @@ def random_configurations(robot: FiveBar, n: int, seed: int) -> tuple[np.ndarray
 
 
 def shapely_bodies(robot: FiveBar, X: np.ndarray, q: np.ndarray) -> dict:
-    """name -> (geometries (N,), radius), built from the DESIGN conventions (not robot.bodies)."""
+    """name -> (geometries (N,), radius), built from the docs/design.md conventions (not
+    robot.bodies)."""
     n = len(X)
     a1 = np.zeros((n, 2))
     a2 = np.tile([robot.L0, 0.0], (n, 1))

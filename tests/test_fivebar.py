@@ -1,4 +1,4 @@
-"""Tests of the five-bar RR-RRR model (moveplan.robots.fivebar) against DESIGN.md section 1.
+"""Tests of the five-bar RR-RRR model (moveplan.robots.fivebar) against docs/design.md section 1.
 
 Tolerances (all absolute, in the robot's length unit or radians; the robots have lengths ~10):
 
@@ -57,7 +57,7 @@ def angle_gap(a, b) -> np.ndarray:
 
 
 def elbows(robot: FiveBar, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """B1, B2 from the DESIGN formulas (independent of FiveBar.elbows)."""
+    """B1, B2 from the docs/design.md formulas (independent of FiveBar.elbows)."""
     b1 = np.stack([robot.L1 * np.cos(q[:, 0]), robot.L1 * np.sin(q[:, 0])], axis=1)
     b2 = np.stack([robot.L0 + robot.L3 * np.cos(q[:, 1]), robot.L3 * np.sin(q[:, 1])], axis=1)
     return b1, b2
@@ -97,7 +97,7 @@ def test_inverse_closes_the_loop_in_every_working_mode(name, u, v):
         assert np.all(np.isfinite(q))
         residual = robot.constraint(X, q)
         assert np.max(np.abs(residual)) < CLOSE, (mode, residual)
-        # independent residual from the DESIGN formula F_i = |P - B_i|^2 - d_i^2
+        # independent residual from the docs/design.md formula F_i = |P - B_i|^2 - d_i^2
         b1, b2 = elbows(robot, q)
         assert abs(np.sum((X - b1) ** 2) - robot.L2**2) < CLOSE
         assert abs(np.sum((X - b2) ** 2) - robot.L4**2) < CLOSE
@@ -114,7 +114,7 @@ def test_sign_of_B_is_the_working_mode_label(name, u, v):
         _, B = robot.jacobians(X, q)
         assert np.array_equal(np.sign(B[0]), mode)
         assert np.array_equal(robot.working_mode_of(X, q)[0], mode)
-        # DESIGN: B_ii = -2 l_i u_i x (P - A_i), computed independently
+        # docs/design.md: B_ii = -2 l_i u_i x (P - A_i), computed independently
         a = np.array([[0.0, 0.0], [robot.L0, 0.0]])
         u_vec = np.stack([np.cos(q[0]), np.sin(q[0])], axis=1)
         b_design = -2 * np.array([robot.L1, robot.L3]) * cross(u_vec, X[0] - a)

@@ -1,4 +1,4 @@
-"""Robot files (DESIGN.md section 3): good files load, every bad one is a RobotDefinitionError
+"""Robot files (docs/design.md section 5): good files load, every bad one is a RobotDefinitionError
 on the API and exit status 2 with one line on stderr on the command line."""
 
 from __future__ import annotations
