@@ -402,6 +402,21 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     Returns
     -------
     AspectMap
+
+    Examples
+    --------
+    The paper's five-bar, the workspace only, at a coarse resolution: ten free aspects, two of
+    them in working mode (-,+) with det A > 0, and the pose (4, 6) in two of them:
+
+    >>> from moveplan.aspects import free_aspects
+    >>> from moveplan.robots import load_robot
+    >>> amap = free_aspects(load_robot("fivebar"), depth=7, joint_space=False)
+    >>> len(amap.aspects), amap.counts()[((-1, 1), 1)]
+    (10, 2)
+    >>> amap.aspect_ids([[4.0, 6.0]])
+    [[0, 1]]
+    >>> round(amap.workspace_measure[0])
+    250
     """
     if depth is None:
         depth = default_depth(robot.dof)

@@ -329,6 +329,21 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     Returns
     -------
     Certificate
+
+    Examples
+    --------
+    The paper's trajectories CD (feasible) and EFG (every point in W_F, yet no chart holds it):
+
+    >>> import numpy as np
+    >>> from moveplan.certify import certify_path
+    >>> from moveplan.robots import load_robot
+    >>> robot = load_robot("fivebar")
+    >>> cd = certify_path(robot, np.array([[4.0, 6.0], [10.0, 4.0]]))
+    >>> cd.feasible, cd.working_mode, cd.det_sign
+    (True, (1, 1), 1)
+    >>> efg = certify_path(robot, np.array([[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]]))
+    >>> efg.feasible, sorted({c.violation.reason for c in efg.candidates})
+    (False, ['collision', 'parallel_singularity'])
     """
     poses, _ = as_batch(path, robot.dof, "path")
     if len(poses) == 0:

@@ -185,6 +185,19 @@ class RegionTree:
         ``classify`` maps (N, n) float64 points to (N,) int64 bitmasks (bit c: in channel c).
         ``periodic`` is None or n booleans (the axis' faces at lower and upper are glued).
         ``progress``, if given, is called with the number of new evaluations after each batch.
+
+        Examples
+        --------
+        The unit disk in the box [-2, 2]^2 as channel 0; its measure comes with bounds:
+
+        >>> import numpy as np
+        >>> from moveplan.regions import RegionTree
+        >>> def disk(X):
+        ...     return (np.sum(X ** 2, axis=1) <= 1).astype(np.int64)
+        >>> tree = RegionTree.build([[-2, 2], [-2, 2]], disk, min_depth=3, max_depth=7)
+        >>> estimate, inner, outer = tree.measure(0)
+        >>> bool(inner <= np.pi <= outer), round(estimate, 1)
+        (True, 3.1)
         """
         b = _check_box(box)
         n = b.shape[0]

@@ -138,6 +138,22 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     Returns
     -------
     PlanResult
+
+    Examples
+    --------
+    A certified motion inside a free aspect of the five-bar, and an answer without any planner
+    run when no free aspect holds both ends:
+
+    >>> from moveplan.aspects import free_aspects
+    >>> from moveplan.planning import plan
+    >>> from moveplan.robots import load_robot
+    >>> robot = load_robot("fivebar")
+    >>> amap = free_aspects(robot, depth=7, joint_space=False)
+    >>> result = plan(robot, (4, 6), (10, 4), aspect_map=amap, seed=1)
+    >>> result.status, result.verification["certified"]
+    ('solved', True)
+    >>> plan(robot, (4, 6), (4, -6), aspect_map=amap).status
+    'infeasible'
     """
     started = _time.perf_counter()
     if space not in SPACES:

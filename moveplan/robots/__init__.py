@@ -135,6 +135,22 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
     ------
     RobotDefinitionError
         Unknown preset, unreadable or malformed file, invalid parameters.
+
+    Examples
+    --------
+    >>> from moveplan.robots import load_robot
+    >>> load_robot("fivebar").describe()
+    'five-bar RR-RRR L0=8 L1=7 L2=7 L3=5 L4=5, 0 obstacle(s)'
+    >>> robot = load_robot({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+    ...                     "obstacles": [{"type": "circle", "center": [4.5, 0], "radius": 1}]})
+    >>> robot.dof, len(robot.obstacles)
+    (2, 1)
+    >>> load_robot("rpr3").pose_names
+    ('x', 'y', 'phi')
+    >>> load_robot("sixbar")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    moveplan.errors.RobotDefinitionError: no robot 'sixbar': give a preset (fivebar, rpr3) or ...
     """
     if isinstance(spec, ParallelManipulator):
         return spec
