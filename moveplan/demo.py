@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.io import atomic_write, write_json
+from moveplan.files import atomic_write, write_json
+from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
 
@@ -49,7 +50,6 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     from moveplan import plot
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
-    from moveplan.commands import print_aspect_table
     from moveplan.planning import plan
     from moveplan.plot import save_path_figure, save_plan_figure
     from moveplan.robots import load_robot
@@ -98,7 +98,7 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     if json_path:
         write_json(json_path, report)
     if json_path != "-":
-        print_aspect_table(amap)
+        print(amap.summary())
         for name, verdict in trajectories.items():
             chosen = f"in aspect A{verdict['aspect']}" if verdict["feasible"] else ""
             reasons = sorted({c["violation"]["reason"] for c in verdict["candidates"]
@@ -127,7 +127,7 @@ def _caption(name: str) -> str:
     if stem in _CAPTIONS:
         return _CAPTIONS[stem]
     kind, _, mode = stem.partition("_aspects_")
-    signs = "(" + ",".join("+" if c == "p" else "-" for c in mode) + ")"
+    signs = format_mode([1 if c == "p" else -1 for c in mode])
     space = "W" if kind == "w" else "Q"
     return f"Free {space}-aspects of working mode {signs}, det A > 0, one colour per aspect."
 

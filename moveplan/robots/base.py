@@ -15,9 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
-__all__ = ["Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch"]
+__all__ = ["Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch", "chart_label",
+           "format_mode"]
 
 
 @dataclass(frozen=True)
@@ -270,7 +272,7 @@ class ParallelManipulator(ABC):
         for j, periodic in enumerate(self.joint_periodic):
             if periodic:
                 low = bounds[j, 0]
-                q[..., j] = low + np.mod(q[..., j] - low, 2 * np.pi)
+                q[..., j] = wrap_into(q[..., j], low)
         return q
 
     def wrap_poses(self, X: np.ndarray) -> np.ndarray:
@@ -280,7 +282,7 @@ class ParallelManipulator(ABC):
         for j, periodic in enumerate(self.pose_periodic):
             if periodic:
                 low = bounds[j, 0]
-                X[..., j] = low + np.mod(X[..., j] - low, 2 * np.pi)
+                X[..., j] = wrap_into(X[..., j], low)
         return X
 
     def check_poses(self, X, what: str = "X") -> tuple[np.ndarray, bool]:
@@ -314,6 +316,6 @@ def format_mode(mode) -> str:
     return "(" + ",".join("+" if m > 0 else "-" for m in mode) + ")"
 
 
-def chart_label(mode, det_sign: int) -> str:
-    """A chart as text: ``(+,-) det+``."""
-    return f"{format_mode(mode)} det{'+' if det_sign > 0 else '-'}"
+def chart_label(working_mode, det_sign) -> str:
+    """A chart (working mode, sign of det A) as text: ``(+,-) det+``."""
+    return f"{format_mode(working_mode)} det{'+' if det_sign > 0 else '-'}"

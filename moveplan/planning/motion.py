@@ -15,39 +15,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.errors import InputError, PlanningError
-from moveplan.planning.space import SPACES, ConstrainedProblem, ompl_modules, unwrap_near
+from moveplan.planning.problem import PlanningProblem, planner_class, seed_ompl
+from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["PlanResult", "plan", "planner_names", "seed_ompl"]
+__all__ = ["STATUSES", "PlanResult", "plan"]
 
 STATUSES = ("solved", "infeasible", "timeout", "invalid_start", "invalid_goal")
-_SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
-
-
-def planner_names() -> list[str]:
-    """Names of the geometric planners this OMPL offers."""
-    import ompl
-
-    _, og, _ = ompl_modules()
-    base = ompl.base.Planner
-    return sorted(name for name, cls in vars(og).items()
-                  if isinstance(cls, type) and issubclass(cls, base) and name != "Planner"
-                  and not name.startswith("_"))
-
-
-def seed_ompl(seed: int | None) -> bool:
-    """Seed OMPL's RNG once per process; returns whether ``seed`` is the seed in force."""
-    if seed is None:
-        return _SEED[0] is None
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed <= 0:
-        raise InputError(f"seed must be a positive whole number; got {seed!r}")
-    if _SEED[0] is None:
-        _, _, ou = ompl_modules()
-        ou.RNG.setSeed(int(seed))
-        _SEED[0] = int(seed)
-    return _SEED[0] == int(seed)
 
 
 @dataclass
@@ -85,6 +62,22 @@ class PlanResult:
             return 0.0
         return float(np.linalg.norm(np.diff(self.X, axis=0), axis=1).sum())
 
+    def summary(self) -> str:
+        """The answer in words: status and reason, the aspects of every given point and, when
+        solved, the path's size, length and timings."""
+        lines = [f"{self.status}: {self.reason}"]
+        for entry in self.certificate:
+            ids = ", ".join(f"A{i}" for i in entry["aspects"]) or "none"
+            lines.append(f"  {entry['point']:<8} X = {entry['X']}  free aspects: {ids}")
+        if self.solved:
+            lines.append(f"  {len(self.X)} states, length {self.path_length():.4f}, planner "
+                         f"{self.planner} ({self.space}), {1000 * self.planner_time_s:.1f} ms "
+                         f"planning, {1000 * self.time_s:.1f} ms total")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
     def to_json(self) -> dict:
         return {"status": self.status, "reason": self.reason, "aspect": self.aspect,
                 "working_mode": None if self.working_mode is None else list(self.working_mode),
@@ -96,18 +89,6 @@ class PlanResult:
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible}
-
-
-def _planner_class(name: str):
-    """The ompl.geometric planner class called ``name``; PlanningError for any other name."""
-    _, og, _ = ompl_modules()
-    if isinstance(name, str) and name in planner_names():
-        return getattr(og, name)
-    raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
-
-
-def _planner(og, name: str, si):
-    return _planner_class(name)(si)
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -157,6 +138,22 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     Returns
     -------
     PlanResult
+
+    Examples
+    --------
+    A certified motion inside a free aspect of the five-bar, and an answer without any planner
+    run when no free aspect holds both ends:
+
+    >>> from moveplan.aspects import free_aspects
+    >>> from moveplan.planning import plan
+    >>> from moveplan.robots import load_robot
+    >>> robot = load_robot("fivebar")
+    >>> amap = free_aspects(robot, depth=7, joint_space=False)
+    >>> result = plan(robot, (4, 6), (10, 4), aspect_map=amap, seed=1)
+    >>> result.status, result.verification["certified"]
+    ('solved', True)
+    >>> plan(robot, (4, 6), (4, -6), aspect_map=amap).status
+    'infeasible'
     """
     started = _time.perf_counter()
     if space not in SPACES:
@@ -167,7 +164,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
-    _planner_class(planner)  # fail on a bad name before any map is computed
+    planner_class(planner)  # fail on a bad name before any map is computed
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
@@ -290,8 +287,7 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
         if ok.all():
             along[:, periodic] = np.unwrap(along[:, periodic], axis=0)
             along = unwrap_near(along, qa, periodic)
-            along += np.where(periodic, np.round((qa - along[0]) / (2 * np.pi)) * 2 * np.pi,
-                              0.0)
+            along += turn_shift(along[0], qa, periodic)
             goal_X, goal_q = route[-1], along[-1]
     for _ in range(attempts):
         path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, planner,
@@ -326,57 +322,23 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
 
 def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify):
     """One planner run between configurations (a, qa) and (b, qb); returns ((M, 2n), secs)."""
-    ob, og, _ = ompl_modules()
-    problem = ConstrainedProblem(robot, chart.working_mode, space)
+    problem = PlanningProblem(robot, chart.working_mode, validity, np.concatenate([a, qa]),
+                              np.concatenate([b, qb]), space=space, planner=planner)
     n = robot.dof
-    errors: list[BaseException] = []
-
-    def is_valid(state) -> bool:
-        try:
-            X = np.array([[state[i] for i in range(n)]])
-            return bool(validity.valid(X)[0])
-        except BaseException as error:  # an exception must not cross into C++
-            errors.append(error)
-            return False
-
-    problem.si.setStateValidityChecker(is_valid)
-    problem.si.setMotionValidator(_EdgeValidator(problem, validity, errors))
-    setup = og.SimpleSetup(problem.si)
-    start = problem.state(np.concatenate([a, qa]))
-    goal = problem.state(np.concatenate([b, qb]))
-    problem.anchor(start)
-    problem.anchor(goal)
-    # one goal state: a goal region with several states makes PRM sample it from a second
-    # thread, which deadlocks on the GIL held by solve()
-    setup.setStartAndGoalStates(start, goal)
-    setup.setPlanner(_planner(og, planner, problem.si))
-    setup.setup()
-    t0 = _time.perf_counter()
-    status = setup.solve(ob.timedPlannerTerminationCondition(float(time_limit)))
-    elapsed = _time.perf_counter() - t0
-    if errors:
-        raise PlanningError(f"a validity callback failed: {errors[0]!r}")
-    if problem.constraint.error is not None:
-        raise PlanningError(f"the constraint callback failed: {problem.constraint.error!r}")
-    if not (bool(status) and setup.haveExactSolutionPath()):
+    exact, elapsed = problem.solve(time_limit)
+    if not exact:
         return None, elapsed
-    waypoints = problem.to_numpy(og.PathGeometric(setup.getSolutionPath()).getStates())[:, :n]
+    waypoints = problem.path_array()[:, :n]
     if simplify:
         # shortcut in X with whole-segment batch checks: OMPL's own simplifier interpolates
         # through full constrained geodesics, thousands of projections per call
         waypoints = _shortcut(waypoints, validity)
-    dense = _densify(waypoints, 0.01 * problem.robot.length_scale)
+    dense = _densify(waypoints, 0.01 * robot.length_scale)
     # closed-form joints for every vertex, continuous on periodic joints
     q, ok = robot.inverse(dense, chart.working_mode)
     if not ok.all():
         return None, elapsed
-    array = np.hstack([dense, q])
-    periodic = np.asarray(robot.joint_periodic, dtype=bool)
-    unwrapped = np.unwrap(q, axis=0) if periodic.any() else q
-    unwrapped = np.where(periodic, unwrapped - np.round((unwrapped[0] - qa) / (2 * np.pi)) *
-                         2 * np.pi, q)
-    array[:, n:] = unwrapped
-    return array, elapsed
+    return np.hstack([dense, unwrap_path(q, qa, robot.joint_periodic)]), elapsed
 
 
 def _shortcut(waypoints: np.ndarray, validity) -> np.ndarray:
@@ -402,33 +364,3 @@ def _densify(waypoints: np.ndarray, step: float) -> np.ndarray:
         counts[segment]
     points = waypoints[segment] + fraction[:, None] * (waypoints[segment + 1] - waypoints[segment])
     return np.vstack([points, waypoints[-1:]])
-
-
-def _edge_validator_class():
-    ob, _, _ = ompl_modules()
-
-    class EdgeValidator(ob.MotionValidator):
-        """Checks a whole edge as one batch: the straight segment in X (projection keeps X)."""
-
-        def __init__(self, problem, validity, errors) -> None:
-            super().__init__(problem.si)
-            self.problem = problem
-            self.validity = validity
-            self.errors = errors
-
-        def checkMotion(self, s1, s2, *rest):
-            try:
-                n = self.problem.n
-                a = np.array([s1[i] for i in range(n)])
-                b = np.array([s2[i] for i in range(n)])
-                return self.validity.segment(a, b)
-            except BaseException as error:
-                self.errors.append(error)
-                return False
-
-    return EdgeValidator
-
-
-def _EdgeValidator(problem, validity, errors):
-    return _edge_validator_class()(problem, validity, errors)
-
