@@ -18,8 +18,6 @@ its other conditions exclude the rest. Why crival and not another package is mea
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import ival
 import numpy as np
 
@@ -166,7 +164,8 @@ def _max2(a, b):
 def take(x, rows):
     """Rows ``rows`` (an index array) of a protocol value; constants (Python floats) pass."""
     if isinstance(x, Dual):
-        return Dual(take(x.value, rows), tuple(take(g, rows) for g in x.grad))
+        return Dual(take(x.value, rows), take(x.center, rows),
+                    tuple(take(g, rows) for g in x.grad), tuple(take(r, rows) for r in x.radius))
     if is_interval(x):
         lo, hi = np.asarray(x.lo), np.asarray(x.hi)
         if lo.ndim == 0:
@@ -193,46 +192,74 @@ def where_known(condition: np.ndarray, a, b):
 
 
 # -------------------------------------------------------------------------------- dual numbers
-@dataclass(frozen=True, eq=False)
 class Dual:
-    """A value with its gradient with respect to the n box coordinates: forward-mode automatic
-    differentiation over intervals (or floats).
+    """A centred form: a function's enclosure on a box, its enclosure at the box's centre and
+    the enclosure of its gradient on the box (forward-mode differentiation over intervals).
 
-    ``value`` is an interval (or float) array; ``grad`` a tuple of n arrays of the same kind. On
-    a box, ``grad`` encloses the gradient at every point of the box, which proves monotonicity.
-    Where a function is not differentiable (min, max of two branches that the box does not
-    separate), the gradient is the hull of the branches' gradients: a direction along which
-    every branch increases is one along which the min or max increases too.
+    ``value`` encloses f on the box, ``center`` encloses f at the box's centre (both intervals),
+    ``grad`` is a tuple of n intervals enclosing the gradient on the whole box, which proves
+    monotonicity. After the nonlinear operations (products, quotients, roots, min, max) the
+    value is intersected with the mean-value form center + grad . (box - centre), so that
+    dependency does not pile up from one operation to the next. Where a function is not
+    differentiable (min, max of two branches that the box does not separate), the gradient is
+    the hull of the branches' gradients: a direction along which every branch increases is one
+    along which the min or max increases too. Constants enter as floats or numpy arrays.
     """
 
-    value: object
-    grad: tuple
+    __slots__ = ("value", "center", "grad", "radius")
     __array_ufunc__ = None  # ndarray (op) Dual defers to Dual's reflected operator
+
+    def __init__(self, value, center, grad: tuple, radius: tuple) -> None:
+        self.value, self.center, self.grad, self.radius = value, center, grad, radius
 
     @classmethod
     def variables(cls, coordinates) -> tuple[Dual, ...]:
-        """The box coordinates as dual numbers with unit gradients."""
+        """The coordinates of boxes (n intervals) as centred forms with unit gradients."""
         coordinates = tuple(coordinates)
         n = len(coordinates)
-        out = []
-        for k, c in enumerate(coordinates):
-            out.append(cls(c, tuple(1.0 if j == k else 0.0 for j in range(n))))
-        return tuple(out)
+        mids = []
+        for c in coordinates:
+            lo, hi = np.asarray(c.lo, dtype=float), np.asarray(c.hi, dtype=float)
+            mids.append(0.5 * lo + 0.5 * hi)  # exact for finite floats (halving is exact)
+        radius = tuple(Interval(lo_c - m, hi_c - m) for lo_c, hi_c, m in
+                       ((np.asarray(c.lo, dtype=float), np.asarray(c.hi, dtype=float), m)
+                        for c, m in zip(coordinates, mids)))
+        return tuple(cls(c, Interval(m, m), tuple(1.0 if j == k else 0.0 for j in range(n)),
+                         radius) for k, (c, m) in enumerate(zip(coordinates, mids)))
 
-    # arithmetic -----------------------------------------------------------------------------
+    # helpers --------------------------------------------------------------------------------
     def _lift(self, other) -> Dual:
         if isinstance(other, Dual):
             return other
-        return Dual(other, tuple(0.0 for _ in self.grad))
+        return Dual(other, other, tuple(0.0 for _ in self.grad), self.radius)
 
+    def _tight(self, value, center, grad) -> Dual:
+        """value intersected with the mean-value form (NaN ends, unbounded slopes, ignored)."""
+        mean = center
+        for g, r in zip(grad, self.radius):
+            if not (type(g) is float and g == 0.0):
+                mean = mean + g * r
+        if not is_interval(value):
+            return Dual(value, center, grad, self.radius)
+        lo = np.fmax(np.asarray(value.lo, dtype=float), np.asarray(lower(mean), dtype=float))
+        hi = np.fmin(np.asarray(value.hi, dtype=float), np.asarray(upper(mean), dtype=float))
+        empty = np.isnan(value.lo)
+        if np.ndim(lo):
+            lo[empty], hi[empty] = np.nan, np.nan
+        elif empty:
+            lo = hi = np.nan
+        return Dual(Interval(lo, hi), center, grad, self.radius)
+
+    # arithmetic -----------------------------------------------------------------------------
     def __add__(self, other):
         o = self._lift(other)
-        return Dual(self.value + o.value, tuple(a + b for a, b in zip(self.grad, o.grad)))
+        return Dual(self.value + o.value, self.center + o.center,
+                    tuple(_add(a, b) for a, b in zip(self.grad, o.grad)), self.radius)
 
     __radd__ = __add__
 
     def __neg__(self):
-        return Dual(-self.value, tuple(-g for g in self.grad))
+        return Dual(-self.value, -self.center, tuple(_neg(g) for g in self.grad), self.radius)
 
     def __sub__(self, other):
         return self + (-self._lift(other))
@@ -241,38 +268,46 @@ class Dual:
         return self._lift(other) - self
 
     def __mul__(self, other):
-        o = self._lift(other)
-        grad = tuple(_mul(ga, o.value) + _mul(self.value, gb) for ga, gb in zip(self.grad,
-                                                                               o.grad))
-        return Dual(self.value * o.value, grad)
+        if not isinstance(other, Dual):  # a constant: no dependency to tighten
+            return Dual(self.value * other, self.center * other,
+                        tuple(_mul(g, other) for g in self.grad), self.radius)
+        grad = tuple(_add(_mul(ga, other.value), _mul(self.value, gb))
+                     for ga, gb in zip(self.grad, other.grad))
+        return self._tight(self.value * other.value, self.center * other.center, grad)
 
     __rmul__ = __mul__
 
     def __truediv__(self, other):
-        o = self._lift(other)
-        value = self.value / o.value
-        grad = tuple((ga - _mul(value, gb)) / o.value for ga, gb in zip(self.grad, o.grad))
-        return Dual(value, grad)
+        if not isinstance(other, Dual):
+            return Dual(self.value / other, self.center / other,
+                        tuple(_div(g, other) for g in self.grad), self.radius)
+        value = self.value / other.value
+        grad = tuple(_div(_add(ga, _neg(_mul(value, gb))), other.value)
+                     for ga, gb in zip(self.grad, other.grad))
+        return self._tight(value, self.center / other.center, grad)
 
     def __rtruediv__(self, other):
         return self._lift(other) / self
 
     def _square(self):
-        return Dual(sqr(self.value), tuple(2.0 * _mul(self.value, g) for g in self.grad))
+        grad = tuple(_mul(2.0 * self.value, g) for g in self.grad)
+        return self._tight(sqr(self.value), sqr(self.center), grad)
 
     def _sqrt(self):
         value = sqrt(self.value)
-        return Dual(value, tuple(g / (2.0 * value) for g in self.grad))
+        grad = tuple(_div(g, 2.0 * value) for g in self.grad)
+        return self._tight(value, sqrt(self.center), grad)
 
     def _trig(self, f, derivative):
         slope = derivative(self.value)
-        return Dual(f(self.value), tuple(_mul(slope, g) for g in self.grad))
+        return self._tight(f(self.value), f(self.center),
+                           tuple(_mul(slope, g) for g in self.grad))
 
     @staticmethod
     def _extreme(a, b, smaller: bool):
         base = a if isinstance(a, Dual) else b
         a, b = base._lift(a), base._lift(b)
-        value = _min2(a.value, b.value) if smaller else _max2(a.value, b.value)
+        pick = _min2 if smaller else _max2
         # which branch is proven to be the extreme one, entry by entry
         if smaller:
             a_wins = upper(a.value) < lower(b.value)
@@ -281,25 +316,38 @@ class Dual:
             a_wins = lower(a.value) > upper(b.value)
             b_wins = lower(b.value) > upper(a.value)
         grad = tuple(_select(a_wins, b_wins, ga, gb) for ga, gb in zip(a.grad, b.grad))
-        return Dual(value, grad)
+        return base._tight(pick(a.value, b.value), pick(a.center, b.center), grad)
+
+
+def _add(a, b):
+    if type(a) is float and a == 0.0:
+        return b
+    if type(b) is float and b == 0.0:
+        return a
+    return a + b
+
+
+def _neg(a):
+    return -a
 
 
 def _mul(a, b):
-    # 0.0 * anything is kept cheap: constant operands have float zero gradients
+    # constant operands have float zero gradients: keep them cheap
     if type(a) is float and a == 0.0 or type(b) is float and b == 0.0:
         return 0.0
     return a * b
 
 
+def _div(a, b):
+    if type(a) is float and a == 0.0:
+        return 0.0
+    return a / b
+
+
 def _select(a_wins, b_wins, ga, gb):
     """ga where branch a is proven extreme, gb where b is, their hull elsewhere."""
-    if not (is_interval(ga) or is_interval(gb)):
-        ga = np.asarray(ga, dtype=float)
-        gb = np.asarray(gb, dtype=float)
-        both = hull(ga, gb)
-        lo = np.where(a_wins, ga, np.where(b_wins, gb, both.lo))
-        hi = np.where(a_wins, ga, np.where(b_wins, gb, both.hi))
-        return Interval(lo, hi) if not np.array_equal(lo, hi) else lo
+    if type(ga) is float and type(gb) is float and ga == gb:
+        return ga
     both = hull(ga, gb)
     ga, gb = _as_interval(ga), _as_interval(gb)
     lo = np.where(a_wins, ga.lo, np.where(b_wins, gb.lo, both.lo))

@@ -154,11 +154,16 @@ class ChartClassifier:
     def initial_state(self, count: int) -> np.ndarray:
         return np.full((count, self.M, self.F), UNKNOWN, dtype=np.int8)
 
-    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None):
-        """Proven inside / outside bitmasks of the cells [lower, upper]; the new state rows."""
+    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None,
+                 directions: np.ndarray | None = None):
+        """Proven inside / outside bitmasks of the cells [lower, upper]; the new state rows;
+        with ``directions`` (the candidate slide vectors, for the last level), also the (N, C)
+        bitmasks of the directions along which each open channel only grows."""
         state = self.initial_state(len(lower)) if state is None else state.copy()
         kinematic = np.zeros((self.M, self.F), dtype=bool)
         kinematic[:, : self.functions.first_collision] = True
+        growing = None if directions is None else np.zeros((len(lower), self.M, self.F),
+                                                            dtype=np.int64)
         # kinematic conditions first: where they already decide a chart, no collision term
         # needs evaluating
         for only in (kinematic, ~kinematic):
@@ -167,12 +172,19 @@ class ChartClassifier:
             if not cells.size:
                 continue
             mask = needed[cells, modes]
-            status, _ = self.functions.box_statuses(lower[cells], upper[cells], modes, mask)
+            status, bits = self.functions.box_statuses(lower[cells], upper[cells], modes, mask,
+                                                       directions)
             block = state[cells, modes]
             block[mask] = status[mask]
             state[cells, modes] = block
+            if growing is not None:
+                block = growing[cells, modes]
+                block[mask] = bits[mask]
+                growing[cells, modes] = block
         inside, outside = self._bits(state)
-        return inside, outside, state
+        if directions is None:
+            return inside, outside, state
+        return inside, outside, state, self._directions(state, growing, len(directions))
 
     def sample(self, points: np.ndarray) -> np.ndarray:
         """Floating-point channel bitmasks at points (N, n): estimates only."""
@@ -184,55 +196,21 @@ class ChartClassifier:
         inside, _ = self._bits(state)
         return inside
 
-    def directions(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray,
-                   undecided: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-        """(N, C) bitmasks of the slide directions proven on the undecided leaves: along
-        ``vectors[d]`` every function still open in an open term of the channel increases."""
-        N = len(lower)
-        out = np.zeros((N, self.channels), dtype=np.int64)
-        if state is None or not N:
-            return out
-        for start in range(0, N, 4096):  # bounded memory: (rows, functions, directions)
-            chunk = slice(start, min(start + 4096, N))
-            out[chunk] = self._directions(lower[chunk], upper[chunk], state[chunk],
-                                          undecided[chunk], np.asarray(vectors, dtype=float))
-        return out
-
-    def _directions(self, lower, upper, state, undecided, vectors) -> np.ndarray:
-        N, D = len(lower), len(vectors)
+    def _directions(self, state: np.ndarray, growing: np.ndarray, count: int) -> np.ndarray:
+        """(N, C) bitmasks: the directions along which every function still open in an open
+        term of an open channel is proven to increase (``growing``: (N, M, F) bitmasks)."""
+        N = len(state)
         out = np.zeros((N, self.channels), dtype=np.int64)
         term_status = self._term_status(state)
-        needed = self._needed(state)
-        cells, modes = np.nonzero(needed.any(axis=2))
-        if not cells.size:
-            return out
-        mask = needed[cells, modes]
-        _, (g_lo, g_hi) = self.functions.box_statuses(lower[cells], upper[cells], modes, mask,
-                                                      gradient=True)
-        # lower bound of grad . v, for every (row, function, direction): (R, F, D)
-        positive = np.where(vectors > 0, vectors, 0.0).T  # (n, D)
-        negative = np.where(vectors < 0, vectors, 0.0).T
-        with np.errstate(invalid="ignore"):
-            slope = np.nan_to_num(g_lo, nan=-np.inf) @ positive + \
-                np.nan_to_num(g_hi, nan=np.inf) @ negative
-        slope = np.nan_to_num(slope, nan=-np.inf)
-        increasing = np.zeros((N, self.M, self.F, D), dtype=bool)
-        increasing[cells, modes] = slope > 0
-        weights = np.left_shift(np.int64(1), np.arange(D, dtype=np.int64))
-        for c in range(self.channels):
-            rows = ((undecided >> c) & 1).astype(bool)
-            if not rows.any():
-                continue
-            every = np.ones((N, D), dtype=bool)
-            any_open = np.zeros(N, dtype=bool)
-            for (channel, m, idx), status in zip(self._terms, term_status):
-                if channel != c:
-                    continue
-                open_functions = (state[:, m, idx] == UNKNOWN) & (status == UNKNOWN)[:, None]
-                any_open |= open_functions.any(axis=1)
-                every &= np.where(open_functions[..., None], increasing[:, m, idx], True).all(
-                    axis=1)
-            bits = (every * weights).sum(axis=1)
-            keep = rows & any_open
-            out[keep, c] = bits[keep]
+        channel = self._channel_status(term_status, N)
+        every = np.int64((1 << count) - 1)
+        acc = np.full((N, self.channels), every, dtype=np.int64)
+        any_open = np.zeros((N, self.channels), dtype=bool)
+        for (c, m, idx), status in zip(self._terms, term_status):
+            open_functions = (state[:, m, idx] == UNKNOWN) & (status == UNKNOWN)[:, None]
+            bits = np.where(open_functions, growing[:, m, idx], every)
+            acc[:, c] &= np.bitwise_and.reduce(bits, axis=1)
+            any_open[:, c] |= open_functions.any(axis=1)
+        keep = any_open & (channel == UNKNOWN)
+        out[keep] = acc[keep]
         return out

@@ -226,16 +226,19 @@ class ChartFunctions:
         return tuple(np.ascontiguousarray(modes[mode_rows, j]) for j in range(self.n))
 
     def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
-                     needed: np.ndarray | None = None, gradient: bool = False):
+                     needed: np.ndarray | None = None, directions: np.ndarray | None = None):
         """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
 
         Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
         call covers any mix of boxes and modes. Only the entries marked in ``needed`` ((R, F)
         bool, default all) are evaluated; the others stay UNKNOWN. Each function is first
         enclosed by its natural interval extension; where that leaves its sign open, by the
-        mean-value form f(m) + grad f(box) . (box - m), intersected with the natural one. With
-        ``gradient`` the gradient enclosures of those mean-value entries are returned too, as
-        (lower, upper) arrays (R, F, n), NaN where not computed.
+        mean-value form f(m) + grad f(box) . (box - m), intersected with the natural one.
+
+        With ``directions`` ((D, n) vectors), also returns an (R, F) int64 bitmask per entry:
+        bit d set when the function is proven to increase along ``directions[d]`` on the whole
+        box (from its gradient enclosure; only entries that needed the mean-value form, i.e.
+        whose sign is still open, get bits).
         """
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
@@ -244,13 +247,13 @@ class ChartFunctions:
         if needed is None:
             needed = np.ones((R, F), dtype=bool)
         status = np.full((R, F), UNKNOWN, dtype=np.int8)
-        grads = (np.full((R, F, self.n), np.nan), np.full((R, F, self.n), np.nan)) \
-            if gradient else None
+        bits = None if directions is None else np.zeros((R, F), dtype=np.int64)
         signs = self.signs(mode_rows)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._natural(lower, upper, signs, needed, status)
-            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status, grads)
-        return status, grads
+            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status,
+                             directions, bits)
+        return status, bits
 
     def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
         """Evaluate the needed functions on ``rows``; ``store(f, rows, mask, value)`` gets each
@@ -298,37 +301,37 @@ class ChartFunctions:
 
         self._evaluate(arith.box(lower, upper), signs, np.arange(len(lower)), needed, store)
 
-    def _mean_value(self, lower, upper, signs, needed, status, grads) -> None:
+    def _mean_value(self, lower, upper, signs, needed, status, directions, bits) -> None:
         rows = np.flatnonzero(needed.any(axis=1))
         if not rows.size:
             return
-        middle = 0.5 * (lower + upper)
-        radius = arith.box(lower - middle, upper - middle)  # half widths, rounded outward
-        mids: dict[int, tuple] = {}
+        if directions is not None:
+            vectors = np.asarray(directions, dtype=float)
+            weights = np.left_shift(np.int64(1), np.arange(len(vectors), dtype=np.int64))
 
-        def store_mid(f, rows_f, mask, value):
-            mids[f] = _rows_of(value, mask, len(rows_f))
-
-        self._evaluate(arith.point(middle), signs, rows, needed, store_mid)
-
-        def store_dual(f, rows_f, mask, value):
+        def store(f, rows_f, mask, value):
             rows_f = rows_f[mask]
-            dual = value if isinstance(value, arith.Dual) else arith.Dual(value, (0.0,) * self.n)
-            natural = _rows_of(dual.value, mask, len(mask))
-            enclosure = mids[f]
-            for k in range(self.n):
-                g = _rows_of(dual.grad[k], mask, len(mask))
-                enclosure = enclosure + g * arith.take(radius[k], rows_f)
-                if grads is not None:
-                    grads[0][rows_f, f, k], grads[1][rows_f, f, k] = g.lo, g.hi
-            lo = np.fmax(natural.lo, enclosure.lo)
-            hi = np.fmin(natural.hi, enclosure.hi)
-            empty = np.isnan(natural.lo)
-            lo[empty], hi[empty] = np.nan, np.nan
-            status[rows_f, f] = arith.sign3(arith.Interval(lo, hi))
+            if isinstance(value, arith.Dual):
+                value = value._tight(value.value, value.center, value.grad)
+                enclosure = _rows_of(value.value, mask, len(mask))
+                if bits is not None:
+                    # lower bound of grad . v for every direction v
+                    slope = np.zeros((rows_f.size, len(vectors)))
+                    for k in range(self.n):
+                        g = _rows_of(value.grad[k], mask, len(mask))
+                        v = vectors[:, k]
+                        slope += np.where(v > 0, v, 0.0) * np.nan_to_num(g.lo, nan=-np.inf)[
+                            :, None]
+                        slope += np.where(v < 0, v, 0.0) * np.nan_to_num(g.hi, nan=np.inf)[
+                            :, None]
+                    bits[rows_f, f] = ((np.nan_to_num(slope, nan=-1.0) > 0) * weights).sum(
+                        axis=1)
+            else:  # a constant function never changes sign: no direction needed
+                enclosure = _rows_of(value, mask, len(mask))
+            status[rows_f, f] = arith.sign3(enclosure)
 
         self._evaluate(arith.Dual.variables(arith.box(lower, upper)), signs, rows, needed,
-                       store_dual)
+                       store)
 
     # -------------------------------------------------------------------------------- logic
     def combine(self, status: np.ndarray) -> ModeStatus:

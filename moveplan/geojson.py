@@ -8,7 +8,7 @@ import numpy as np
 
 from moveplan.errors import InputError
 from moveplan.files import write_json
-from moveplan.regions import BOUNDARY, INSIDE
+from moveplan.regions import INSIDE, UNDECIDED
 
 __all__ = ["aspect_polygons", "write_geojson"]
 
@@ -26,14 +26,13 @@ def aspect_polygons(aspect_map, plain: bool = False) -> list[tuple[object, objec
     boxes = tree.leaf_boxes()
     # snapping to half the finest cell nodes the T-junctions of the quadtree exactly
     grid = 0.5 * float(np.min(boxes[:, :, 1] - boxes[:, :, 0]))
-    offset = len(aspect_map.charts) if plain else 0
     out = []
     for aspect in aspect_map.plain_aspects if plain else aspect_map.aspects:
-        channel = offset + aspect.chart
+        channel = aspect_map.chart_channel(aspect)
         comps = aspect_map.components(channel)
         cls = tree.leaf_class(channel)
         members = np.flatnonzero(((cls == INSIDE) & (comps.labels == aspect.component)) |
-                                 ((cls == BOUNDARY) & (comps.boundary_owner == aspect.component)))
+                                 ((cls == UNDECIDED) & (comps.owner == aspect.component)))
         cells = shapely.box(boxes[members, 0, 0], boxes[members, 1, 0], boxes[members, 0, 1],
                             boxes[members, 1, 1])
         out.append((aspect, shapely.union_all(cells, grid_size=grid)))

@@ -33,7 +33,7 @@ def aspect_route(aspect_map, aspect, start, goal) -> np.ndarray | None:
     """
     robot = aspect_map.robot
     tree = aspect_map.w_tree
-    channel = aspect.chart + (0 if aspect.free else len(aspect_map.charts))
+    channel = aspect_map.chart_channel(aspect)
     components = aspect_map.components(channel)
     inside = np.flatnonzero((tree.leaf_class(channel) == INSIDE)
                             & (components.labels == aspect.component))

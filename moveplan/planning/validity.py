@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from moveplan.collision import CollisionChecker
-from moveplan.regions import BOUNDARY, INSIDE
+from moveplan.regions import INSIDE, UNDECIDED
 
 __all__ = ["AspectValidity", "ExactValidity"]
 
@@ -66,7 +66,7 @@ class AspectValidity(ExactValidity):
         # a plain aspect (collisions ignored) lives in the plain channels of the map
         super().__init__(aspect_map.robot, chart.working_mode, chart.det_sign,
                          collisions=aspect.free)
-        channel = aspect.chart + (0 if aspect.free else len(aspect_map.charts))
+        channel = aspect_map.chart_channel(aspect)
         self.map = aspect_map
         self.aspect = aspect
         tree = aspect_map.w_tree
@@ -76,7 +76,7 @@ class AspectValidity(ExactValidity):
         # half a finest cell: no leaf of the map is stepped over
         self.step = float(np.min(tree.box[:, 1] - tree.box[:, 0])) / 2 ** (tree.max_depth + 1)
         self._inside = (cls == INSIDE) & (components.labels == aspect.component)
-        self._boundary = (cls == BOUNDARY) & (components.boundary_owner == aspect.component)
+        self._boundary = (cls == UNDECIDED) & (components.owner == aspect.component)
         self.exact_calls = 0
         #: evaluate poses in "inside" leaves exactly too (set once a path built on the map's
         #: word failed certification: a leaf judged from samples can hide a small collision)

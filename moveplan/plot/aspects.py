@@ -27,7 +27,7 @@ def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
     """
     ax = _axes(ax)
     tree, robot = amap.w_tree, amap.robot
-    channel = 2 * len(amap.charts) + int(bool(free))
+    channel = amap.layout.free_workspace if free else amap.layout.workspace
     color = "C2" if free else "C0"
     artists = _draw_region(tree, channel, ax, color, True, 0.8, None, axis, value)
     measure = (amap.free_workspace_measure if free else amap.workspace_measure)[0]
@@ -100,17 +100,18 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     ax = _axes(ax)
     chart = _chart_index(amap, working_mode, det_sign)
     tree, robot = amap.w_tree, amap.robot
-    artists = _draw_region(tree, 2 * len(amap.charts), ax, _BACKGROUND, False, 1.0, None, axis,
+    artists = _draw_region(tree, amap.layout.workspace, ax, _BACKGROUND, False, 1.0, None, axis,
                            value)
     aspects = sorted((a for a in amap.aspects if a.chart == chart), key=lambda a: a.component)
-    components = amap.components(chart)
+    components = amap.components(amap.layout.chart_channel(chart))
     colors = [_PALETTE[0]] * components.count
     for aspect in aspects:
         colors[aspect.component] = aspect_color(aspect.id)
     tags = [""] * components.count
     for aspect in aspects:
         tags[aspect.component] = f"A{aspect.id}"
-    artists += plot_components(tree, chart, components, ax, colors, labels=tags, axis=axis,
+    artists += plot_components(tree, amap.layout.chart_channel(chart), components, ax, colors,
+                               labels=tags, axis=axis,
                                value=value, tags=tags)
     artists += _base_hint(robot, ax)
     word = _measure_word(tree.n)

@@ -13,7 +13,7 @@ from moveplan.plot._style import (
     _darker,
     _lighter,
 )
-from moveplan.regions import BOUNDARY, INSIDE, RegionTree
+from moveplan.regions import INSIDE, UNDECIDED, RegionTree
 
 
 def _rectangles(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -138,7 +138,7 @@ def _view_text(tree: RegionTree, names, axis: int, value: float | None) -> str:
 # ----------------------------------------------------------------------------------- regions
 def plot_region(tree: RegionTree, channel: int, ax=None, color="C0", boundary: bool = True,
                 alpha: float = 0.8, label: str | None = None) -> list:
-    """Draw the INSIDE leaves of one channel of a 2-D tree (BOUNDARY leaves lighter).
+    """Draw the INSIDE leaves of one channel of a 2-D tree (UNDECIDED leaves lighter).
 
     Returns
     -------
@@ -174,7 +174,7 @@ def plot_region_projection(tree: RegionTree, channel: int, axis: int = 2, ax=Non
 def _draw_region(tree, channel, ax, color, boundary, alpha, label, axis, value,
                  tag: str | None = None) -> list:
     classes = tree.leaf_class(channel)
-    inside, edge = classes == INSIDE, classes == BOUNDARY
+    inside, edge = classes == INSIDE, classes == UNDECIDED
     polygons = _region_polygons(tree, inside, axis, value)
     artists = [_add_polygons(ax, polygons, color, alpha=alpha, label=label)]
     if tag is not None:
@@ -193,7 +193,7 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
     """Draw the connected components of one channel, one colour each.
 
     Component k is its INSIDE leaves (``components.labels == k``) plus, lighter, the BOUNDARY
-    leaves it owns (``components.boundary_owner == k``). 3-D trees are drawn as the projection
+    leaves it owns (``components.owner == k``). 3-D trees are drawn as the projection
     along ``axis`` (``value=None``) or the slice coordinate[axis] == ``value``.
 
     Parameters
@@ -218,7 +218,7 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
     artists, written = [], []
     for k in range(components.count):  # a handful of components, each drawn in one collection
         inside = components.labels == k
-        owned = (classes == BOUNDARY) & (components.boundary_owner == k)
+        owned = (classes == UNDECIDED) & (components.owner == k)
         polygons = [_region_polygons(tree, inside, axis, value),
                     _region_polygons(tree, owned, axis, value, minus=inside)]
         if not (len(polygons[0]) or len(polygons[1])):

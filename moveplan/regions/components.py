@@ -55,6 +55,8 @@ class Components:
     outer_of : (count,) the outer component of each inner component.
     attached : (L,) bool, UNDECIDED leaves whose region points are proven to connect to an
         INSIDE leaf (always False in a corner-sampled tree).
+    destination : (L,) for attached leaves, the one inner component all their region points
+        are proven to connect to (-1 when not proven unique); the label of INSIDE leaves.
     """
 
     labels: np.ndarray
@@ -67,26 +69,22 @@ class Components:
     outer_count: int
     outer_of: np.ndarray
     attached: np.ndarray
+    destination: np.ndarray
 
     @property
     def boundary_owner(self) -> np.ndarray:
         """Alias of :attr:`owner` (the corner-sampled name)."""
         return self.owner
 
-    def count_range(self, proven: bool) -> tuple[int, int | None]:
+    def count_range(self) -> tuple[int, int]:
         """Bounds [lo, hi] on the number of region components.
 
-        lo: outer components that hold an inner one. hi: the inner components, or None when
-        some undecided leaf of such an outer component is not attached (``proven`` trees), since
-        a component thinner than a leaf could then hide in it."""
+        lo: outer components that hold an inner one (each holds a region component of its
+        own, proven). hi: the inner components (groups not proven to be one region component):
+        it bounds the region components that hold an INSIDE leaf, which is all of them when
+        :meth:`unattached` is empty."""
         holding = np.unique(self.outer_of) if self.count else np.zeros(0, dtype=np.int64)
-        lo = int(holding.size)
-        if not proven:
-            return lo, self.count
-        open_leaves = (self.outer_labels >= 0) & (self.labels < 0) & ~self.attached
-        if np.any(np.isin(self.outer_labels[open_leaves], holding)):
-            return lo, None
-        return lo, self.count
+        return int(holding.size), int(self.count)
 
     def unattached(self) -> np.ndarray:
         """Indices of the undecided leaves whose region points are not proven to connect to an
@@ -106,12 +104,14 @@ def _order_by_volume(raw: np.ndarray, count: int, nodes: np.ndarray, vol: np.nda
     return rank[raw]
 
 
-def components(tree: RegionTree, channel: int, min_cells: int = 0) -> Components:
+def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> Components:
     """The :class:`Components` of ``channel`` (use :meth:`RegionTree.components`, cached).
 
     ``min_cells`` (corner-sampled trees only): inner components of fewer finest cells are below
     the tree's resolution; they are merged into the largest inner component of their outer
-    component, or dropped when it has none large enough.
+    component, or dropped when it has none large enough. ``links``: pairs of INSIDE leaves
+    proven (elsewhere, e.g. by a certified path) to lie in one region component; their inner
+    components are merged.
     """
     cls = tree.leaf_class(channel)
     vol = tree.leaf_volume()
@@ -126,13 +126,26 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0) -> Components
     if region.size:
         outer_count, raw = connected_components(adjacency[region][:, region], directed=False)
         outer_labels[region] = raw
+    attached = np.zeros(L, dtype=bool)
+    destination = np.full(L, -1, dtype=np.int64)
     if inside.size:
         count, raw = connected_components(adjacency[inside][:, inside], directed=False)
         if min_cells > 0 and not tree.certified and count > 1:
             raw, count, keep = _merge_small(tree, inside, raw, count, outer_labels, vol,
                                             min_cells)
             inside, raw = inside[keep], raw[keep]
+        if tree.certified:
+            slides = _slides(tree, channel, cls)
+            attached = slides[0]
+            raw, count, destination = _connect(adjacency, cls, inside, raw, count, *slides)
+        if links:
+            raw, count, destination = _apply_links(inside, raw, count, destination, links, L)
         labels[inside] = _order_by_volume(raw, count, inside, vol)
+        if tree.certified:  # destinations in the final numbering
+            final = np.full(count, -1, dtype=np.int64)
+            final[raw] = labels[inside]
+            known = destination >= 0
+            destination[known] = final[destination[known]]
     outer_of = np.full(count, -1, dtype=np.int64)
     if count:
         outer_of[labels[inside]] = outer_labels[inside]
@@ -142,14 +155,30 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0) -> Components
     outer = outer_volume[outer_of] if count else np.zeros(0)
     owner = _nearest_inner(adjacency, region, inside, labels, L)
     undecided = cls == UNDECIDED
+    # an attached leaf's region volume goes where its points are proven to go
+    owner = np.where(undecided & (destination >= 0), destination, owner)
     owned = undecided & (owner >= 0)
     estimate = inner + np.bincount(owner[owned], weights=frac[owned] * vol[owned],
                                    minlength=count)
-    attached = _attached(tree, channel, cls) if tree.certified else np.zeros(L, dtype=bool)
-    for array in (labels, inner, outer, estimate, owner, outer_labels, outer_of, attached):
+    for array in (labels, inner, outer, estimate, owner, outer_labels, outer_of, attached,
+                  destination):
         array.setflags(write=False)
     return Components(labels, int(count), inner, outer, estimate, owner, outer_labels,
-                      int(outer_count), outer_of, attached)
+                      int(outer_count), outer_of, attached, destination)
+
+
+def _apply_links(inside, raw, count, destination, links, L):
+    """Merge the inner components of every linked pair of INSIDE leaves."""
+    comp = np.full(L, -1, dtype=np.int64)
+    comp[inside] = raw
+    pairs = np.asarray(links, dtype=np.int64).reshape(-1, 2)
+    a, b = comp[pairs[:, 0]], comp[pairs[:, 1]]
+    if np.any(a < 0) or np.any(b < 0):
+        raise ValueError("links must join INSIDE leaves of the channel")
+    graph = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(count, count))
+    groups, group_of = connected_components(graph, directed=False)
+    destination = np.where(destination >= 0, group_of[np.maximum(destination, 0)], -1)
+    return group_of[raw], int(groups), destination
 
 
 def _nearest_inner(adjacency: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
@@ -197,8 +226,8 @@ def _merge_small(tree: RegionTree, inside: np.ndarray, raw: np.ndarray, count: i
     return final[raw][keep], int(keep_component.sum()), keep
 
 
-def _attached(tree: RegionTree, channel: int, cls: np.ndarray) -> np.ndarray:
-    """(L,) bool: UNDECIDED leaves whose region points are proven to reach an INSIDE leaf.
+def _slides(tree: RegionTree, channel: int, cls: np.ndarray):
+    """UNDECIDED leaves whose region points are proven to reach an INSIDE leaf.
 
     A leaf qualifies through a direction v of its ``directions`` bitmask (the region only grows
     along v inside the leaf): sliding along v, a region point stays in the region until it
@@ -206,52 +235,151 @@ def _attached(tree: RegionTree, channel: int, cls: np.ndarray) -> np.ndarray:
     those faces is INSIDE, OUTSIDE (whose closed cells no region point can reach) or attached,
     and no such face is the box's own unglued face, the point reaches an INSIDE leaf. Computed
     as a fixed point, starting from no attached leaf, so the chains that prove it are finite.
+
+    Returns (attached (L,) bool, round (L,) int: the round a leaf was attached in, -1 if not,
+    pair_leaf (P,): the leaf of every (leaf, direction) pair that attaches it, and the CSR of
+    the leaves across each pair's exit faces: pair_index (E,) sorted, neighbour (E,)).
     """
     L = tree.n_leaves
     attached = np.zeros(L, dtype=bool)
+    round_of = np.full(L, -1, dtype=np.int64)
+    nothing = (attached, round_of, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+               np.zeros(0, dtype=np.int64))
     undecided = cls == UNDECIDED
     if tree.directions is None or not undecided.any():
-        return attached
+        return nothing
     vectors = direction_vectors(tree.n)
     masks = tree.directions[:, channel]
     candidates = np.flatnonzero(undecided & (masks != 0))
     if not candidates.size:
-        return attached
-    # per (axis, side): neighbours of the candidate leaves, and whether that face is the box's
-    neighbours = {}
-    box_face = {}
-    h = np.left_shift(1, tree.max_depth - tree.level.astype(np.int64))
-    a = tree.coords * h[:, None]
-    side = 1 << tree.max_depth
+        return nothing
+    # every (leaf, direction) to try, and the leaves across its exit faces (CSR layout)
+    pair_leaf, pair_dir = np.nonzero(((masks[candidates, None] >> np.arange(len(vectors)))
+                                      & 1).astype(bool))
+    pair_leaf = candidates[pair_leaf]
+    blocked = np.zeros(pair_leaf.size, dtype=bool)
+    pieces_pair, pieces_leaf = [], []
     for axis in range(tree.n):
         for sign in (1, -1):
-            src, dst = tree.face_neighbours(axis, sign)
-            neighbours[axis, sign] = sp.csr_matrix(
-                (np.ones(src.size, dtype=np.int64), (src, dst)), shape=(L, L))
-            if tree.periodic[axis]:
-                box_face[axis, sign] = np.zeros(L, dtype=bool)
-            else:
-                box_face[axis, sign] = (a[:, axis] + h == side) if sign > 0 else (
-                    a[:, axis] == 0)
-    settled = cls != UNDECIDED  # INSIDE or OUTSIDE
-    for _ in range(L):  # each round attaches at least one leaf or stops
-        good = settled | attached
-        newly = np.zeros(L, dtype=bool)
-        for d, v in enumerate(vectors):
-            use = candidates[((masks[candidates] >> d) & 1).astype(bool) & ~attached[candidates]]
-            if not use.size:
+            uses = vectors[pair_dir, axis] == sign
+            if not uses.any():
                 continue
-            ok = np.ones(use.size, dtype=bool)
-            for axis in np.flatnonzero(v):
-                sign = int(v[axis])
-                ok &= ~box_face[axis, sign][use]
-                matrix = neighbours[axis, sign][use]
-                # a face is good when every neighbour across it is settled or attached
-                counts = np.asarray(matrix.sum(axis=1)).ravel()
-                good_counts = matrix @ good.astype(np.int64)
-                ok &= (good_counts == counts) & (counts > 0)
-            newly[use[ok]] = True
-        if not newly.any():
+            indptr, indices, box_face = tree.exit_faces(axis, sign)
+            rows = np.flatnonzero(uses)
+            leaves = pair_leaf[rows]
+            blocked[rows] |= box_face[leaves]
+            counts = indptr[leaves + 1] - indptr[leaves]
+            blocked[rows[counts == 0]] = True
+            starts = np.repeat(indptr[leaves], counts)
+            offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+            pieces_pair.append(np.repeat(rows, counts))
+            pieces_leaf.append(indices[starts + offsets])
+    keep = ~blocked
+    if not keep.any():
+        return nothing
+    pair_index = np.concatenate(pieces_pair)
+    neighbour = np.concatenate(pieces_leaf)
+    alive = keep[pair_index]
+    new_id = np.cumsum(keep) - 1
+    pair_index, neighbour = new_id[pair_index[alive]], neighbour[alive]
+    pair_leaf = pair_leaf[keep]
+    order = np.argsort(pair_index, kind="stable")
+    pair_index, neighbour = pair_index[order], neighbour[order]
+    P = pair_leaf.size
+    settled = cls != UNDECIDED  # INSIDE or OUTSIDE
+    for step in range(L):  # each round attaches at least one leaf or stops
+        good = settled | attached
+        bad = np.bincount(pair_index, weights=~good[neighbour], minlength=P)
+        ok = (bad == 0) & ~attached[pair_leaf]
+        if not ok.any():
             break
-        attached |= newly
-    return attached
+        newly = np.unique(pair_leaf[ok])
+        attached[newly] = True
+        round_of[newly] = step
+    return attached, round_of, pair_leaf, pair_index, neighbour
+
+
+def _connect(adjacency, cls, inside, raw, count, attached, round_of, pair_leaf, pair_index,
+             neighbour):
+    """Merge inner components proven to lie in one region component, and give every attached
+    leaf the component its region points reach when that is proven unique.
+
+    A (leaf, direction) pair leads to the components of the leaves across its exit faces
+    (INSIDE leaves: theirs; attached leaves: their destination; OUTSIDE leaves: none); when
+    they are one component k, every region point of the leaf reaches k. A leaf that touches an
+    INSIDE leaf across a face holds region points (that face's, which belong to the INSIDE
+    leaf's closed cell), so all the components its pairs lead to, and those of the INSIDE
+    leaves it touches, are one region component. Repeated until nothing merges.
+    Returns (raw labels of the INSIDE leaves after merging, count, destination (L,)).
+    """
+    L = len(cls)
+    destination = np.full(L, -1, dtype=np.int64)
+    if count < 1 or not pair_leaf.size:
+        return raw, count, destination
+    group = np.arange(count)
+    comp = np.full(L, -1, dtype=np.int64)
+    comp[inside] = raw
+    P = pair_leaf.size
+    pair_round = round_of[pair_leaf]
+    # a pair counts only with exit neighbours that were settled before its leaf's round
+    neighbour_round = round_of[neighbour]
+    valid_entry = (cls[neighbour] != UNDECIDED) | (
+        (neighbour_round >= 0) & (neighbour_round < pair_round[pair_index]))
+    valid_pair = np.bincount(pair_index, weights=~valid_entry, minlength=P) == 0
+    # INSIDE neighbours of every attached leaf (any face)
+    touching = adjacency[np.flatnonzero(attached)].tocoo()
+    touch_leaf = np.flatnonzero(attached)[touching.row]
+    touch_comp = comp[touching.col]
+    has_inside = touch_comp >= 0
+    touch_leaf, touch_comp = touch_leaf[has_inside], touch_comp[has_inside]
+    rounds = np.unique(pair_round[valid_pair])
+    big = np.int64(np.iinfo(np.int64).max // 4)
+    for _ in range(8):  # merging can make more destinations unique; a few passes suffice
+        code = np.where(cls == INSIDE, np.where(comp >= 0, group[np.maximum(comp, 0)], -1), -1)
+        destination[:] = -1
+        for r in rounds:
+            sel = valid_pair & (pair_round == r)
+            entries = sel[pair_index]
+            values = np.where(attached[neighbour[entries]],
+                              np.where(destination[neighbour[entries]] >= 0,
+                                       destination[neighbour[entries]], -2),
+                              code[neighbour[entries]])
+            index = pair_index[entries]
+            many = np.bincount(index, weights=values == -2, minlength=P) > 0
+            low = np.full(P, big)
+            high = np.full(P, -1, dtype=np.int64)
+            real = values >= 0
+            np.minimum.at(low, index[real], values[real])
+            np.maximum.at(high, index[real], values[real])
+            unique = sel & ~many & (low == high)
+            destination[pair_leaf[unique]] = high[unique]
+        # merges: every unique pair destination of a leaf, with the INSIDE leaves it touches
+        links_a, links_b = [], []
+        leaf_dest = destination[pair_leaf]
+        pairs_known = valid_pair & (leaf_dest >= 0)
+        # (1) all unique destinations of one leaf agree (with its recorded destination) when
+        # the leaf holds region points, i.e. touches an INSIDE leaf
+        holds = np.zeros(L, dtype=bool)
+        holds[touch_leaf] = True
+        links_a.append(destination[touch_leaf])
+        links_b.append(group[touch_comp])
+        keep = destination[touch_leaf] >= 0
+        links_a[-1], links_b[-1] = links_a[-1][keep], links_b[-1][keep]
+        del pairs_known, holds
+        a = np.concatenate(links_a)
+        b = np.concatenate(links_b)
+        differ = a != b
+        if not differ.any():
+            break
+        graph = sp.coo_matrix((np.ones(int(differ.sum())), (a[differ], b[differ])),
+                              shape=(count, count))
+        merged, label = connected_components(graph, directed=False)
+        # relabel groups (keep ids in 0..count-1 space through the composition)
+        group = label[group]
+        if merged == np.unique(group).size and not differ.any():
+            break
+    # compact the group ids
+    _, compact = np.unique(group, return_inverse=True)
+    new_raw = compact[raw]
+    destination = np.where(destination >= 0, compact[np.maximum(destination, 0)], -1)
+    return new_raw, int(compact.max()) + 1, destination

@@ -50,26 +50,24 @@ _ARRAY_FIELDS = tuple(
 class BoxClassifier(Protocol):
     """What :meth:`RegionTree.certify` asks about cells (the regions layer knows no robot).
 
-    ``channels`` is the number C of channels. ``classify(lower, upper, state)`` gets (N, n)
-    cell corners and the per-cell ``state`` rows it returned for the parent cell (None at the
-    coarsest level) and returns ``(inside, outside, state)``: int64 bitmasks of the channels
-    proven to hold on the whole closed cell, and of those proven to miss it, and the new state
-    rows (children inherit their parent's). ``sample(points)`` returns the floating-point
-    bitmask (N,) at points, used only for estimates. ``directions(lower, upper, state,
-    undecided, vectors)`` returns, for the final undecided leaves, an (N, C) int64 bitmask: bit
-    d of channel c set when, on the whole leaf, moving along ``vectors[d]`` never leaves the
-    channel's region (every condition still open on the leaf is proven to increase along it).
+    ``channels`` is the number C of channels. ``classify(lower, upper, state, directions=None)``
+    gets (N, n) cell corners and the per-cell ``state`` rows it returned for the parent cell
+    (None at the coarsest level) and returns ``(inside, outside, state)``: int64 bitmasks of
+    the channels proven to hold on the whole closed cell, and of those proven to miss it, and
+    the new state rows (children inherit their parent's). At the last level it gets the
+    candidate slide ``directions`` ((D, n) vectors) and returns a fourth array, (N, C) int64:
+    bit d of channel c set when, on the whole cell, moving along ``directions[d]`` never leaves
+    the channel's region (every condition still open on the cell is proven to increase along
+    it). ``sample(points)`` returns the floating-point bitmask (N,) at points, used only for
+    estimates.
     """
 
     channels: int
 
-    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]: ...
+    def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None,
+                 directions: np.ndarray | None = None) -> tuple: ...
 
     def sample(self, points: np.ndarray) -> np.ndarray: ...
-
-    def directions(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None,
-                   undecided: np.ndarray, vectors: np.ndarray) -> np.ndarray: ...
 
 
 def direction_vectors(n: int) -> np.ndarray:
@@ -237,8 +235,8 @@ class RegionTree:
         min_depth, max_depth = _check_depths(min_depth, max_depth, n)
         per = _check_periodic(periodic, n)
         if not hasattr(classifier, "classify"):
-            raise InputError("classifier must provide classify(lower, upper, state), "
-                             "sample(points) and directions(...) (see BoxClassifier)")
+            raise InputError("classifier must provide classify(lower, upper, state, "
+                             "directions) and sample(points) (see BoxClassifier)")
         channels = int(classifier.channels)
         if not 1 <= channels <= 63:
             raise InputError(f"classifier.channels must be in 1..63, got {channels}")
@@ -249,10 +247,13 @@ class RegionTree:
         state = None
         evaluations = 0
         kept: list[tuple] = []
-        open_state = []
+        vectors = direction_vectors(n)
         for lev in range(min_depth, max_depth + 1):
             lower, upper = _cell_bounds(b, cells, lev)
-            inside, outside, state = classifier.classify(lower, upper, state)
+            last = lev == max_depth
+            answer = classifier.classify(lower, upper, state, vectors if last else None)
+            inside, outside, state = answer[:3]
+            slides = answer[3] if last else np.zeros((len(cells), channels), dtype=np.int64)
             inside = _check_labels(inside, len(cells), "classify (inside)") & every
             outside = _check_labels(outside, len(cells), "classify (outside)") & every
             if np.any(inside & outside):
@@ -263,22 +264,17 @@ class RegionTree:
             undecided = every & ~(inside | outside)
             split = (undecided != 0) & (lev < max_depth)
             keep = ~split
+            slides = np.asarray(slides, dtype=np.int64).reshape(len(cells), channels)
             kept.append((np.full(int(keep.sum()), lev, dtype=np.int8), cells[keep],
-                         inside[keep], outside[keep]))
-            if lev == max_depth and state is not None:
-                open_state.append(state[keep])
+                         inside[keep], outside[keep], slides[keep]))
             cells = ((cells[split] << 1)[:, None, :] + corners).reshape(-1, n)
             if state is not None:
                 state = np.repeat(state[split], 1 << n, axis=0)
             if cells.size == 0:
                 break
-        level, coords, inside, outside = (np.concatenate(x) for x in zip(*kept))
-        final_state = np.concatenate(open_state) if open_state else None
-        # the leaves of the last level come last, in the order of final_state
-        last = len(level) - (len(final_state) if final_state is not None else 0)
+        level, coords, inside, outside, directions = (np.concatenate(x) for x in zip(*kept))
         counts = np.where(((inside[:, None] >> np.arange(channels)) & 1).astype(bool),
                           1 << n, 0).astype(np.uint8)
-        directions = np.zeros((len(level), channels), dtype=np.int64)
         undecided = every & ~(inside | outside)
         open_rows = np.flatnonzero(undecided != 0)
         if open_rows.size:
@@ -289,15 +285,7 @@ class RegionTree:
             labels = _check_labels(classifier.sample(points.reshape(-1, n)),
                                    len(open_rows) << n, "sample").reshape(-1, 1 << n)
             counts[open_rows] = _bit_counts(labels & every, channels)
-            if final_state is not None:
-                local = open_rows - last
-                if np.any(local < 0):
-                    raise RuntimeError("undecided leaves above max_depth")
-                rows_state = final_state[local]
-            else:
-                rows_state = None
-            directions[open_rows] = classifier.directions(
-                lower, upper, rows_state, undecided[open_rows], direction_vectors(n))
+        directions &= np.where((undecided[:, None] >> np.arange(channels)) & 1, -1, 0)
         return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts,
                    1 << n, directions=directions, evaluations=evaluations, certified=True)
 
@@ -548,6 +536,25 @@ class RegionTree:
         pair = np.unique(src * max(self.n_leaves, 1) + dst)
         return pair // max(self.n_leaves, 1), pair % max(self.n_leaves, 1)
 
+    def exit_faces(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The neighbours across every leaf's face on side ``sign`` of ``axis`` in CSR form
+        (indptr (L + 1,), indices), and whether that face is the box's own (unglued) face
+        ((L,) bool). Cached."""
+        key = ("exit", axis, sign)
+        if key not in self._components:
+            src, dst = self.face_neighbours(axis, sign)
+            indptr = np.zeros(self.n_leaves + 1, dtype=np.int64)
+            np.add.at(indptr, src + 1, 1)
+            indptr = np.cumsum(indptr)
+            h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
+            a = self.coords[:, axis] * h
+            if self.periodic[axis]:
+                box_face = np.zeros(self.n_leaves, dtype=bool)
+            else:
+                box_face = (a + h == 1 << self.max_depth) if sign > 0 else (a == 0)
+            self._components[key] = (indptr, dst, box_face)  # src is sorted
+        return self._components[key]
+
     def adjacency(self) -> sp.csr_matrix:
         """Return (L, L) symmetric boolean csr_matrix of face adjacency between leaves."""
         if self._adjacency is None:
@@ -560,13 +567,16 @@ class RegionTree:
         return self._adjacency
 
     # ------------------------------------------------------------------ components
-    def components(self, channel: int, min_cells: int = 0):
-        """The :class:`~moveplan.regions.components.Components` of one channel (cached)."""
+    def components(self, channel: int, min_cells: int = 0, links=()):
+        """The :class:`~moveplan.regions.components.Components` of one channel (cached).
+
+        ``links``: pairs of INSIDE leaves known to lie in one region component (merged)."""
         from moveplan.regions.components import components
 
-        key = (self._check_channel(channel), int(min_cells))
+        links = tuple(tuple(int(i) for i in pair) for pair in links)
+        key = (self._check_channel(channel), int(min_cells), links)
         if key not in self._components:
-            self._components[key] = components(self, key[0], key[1])
+            self._components[key] = components(self, key[0], key[1], links)
         return self._components[key]
 
     # ------------------------------------------------------------------ persistence

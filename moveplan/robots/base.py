@@ -69,13 +69,19 @@ class Body:
         v = np.asarray(self.vertices, dtype=float)
         return tuple(tuple(v[:, i, k] for k in range(v.shape[2])) for i in range(v.shape[1]))
 
-    def array(self) -> np.ndarray:
-        """The vertices as an (N, k, d) float array (coordinate form must hold floats)."""
+    def array(self, count: int | None = None) -> np.ndarray:
+        """The vertices as an (N, k, d) float array (coordinate form must hold floats);
+        constant coordinates are repeated ``count`` times (default: the longest array)."""
         if not isinstance(self.vertices, tuple):
             return np.asarray(self.vertices, dtype=float)
-        n = max(np.size(c) for p in self.vertices for c in p)
+        n = max(np.size(c) for p in self.vertices for c in p) if count is None else count
         return np.stack([np.stack([np.broadcast_to(np.asarray(c, dtype=float), (n,))
                                    for c in p], axis=-1) for p in self.vertices], axis=1)
+
+    def as_arrays(self, count: int) -> Body:
+        """The same body with its vertices as an (count, k, d) float array."""
+        return Body(self.name, self.kind, self.array(count), self.radius, self.joints,
+                    self.layer, self.thickness, self.fixed)
 
 
 @dataclass(frozen=True)

@@ -358,8 +358,7 @@ class FiveBar(ParallelManipulator):
         P = (X[:, 0], X[:, 1])
         points = self._body_list(P, [(elbows[:, 0, 0], elbows[:, 0, 1]),
                                      (elbows[:, 1, 0], elbows[:, 1, 1])])
-        return [Body(b.name, b.kind, b.array() if len(X) else np.zeros((0, len(b.vertices), 2)),
-                     b.radius, b.joints, b.layer, b.thickness, b.fixed) for b in points]
+        return [b.as_arrays(len(X)) for b in points]
 
     def _body_list(self, P, elbows) -> list[Body]:
         """The bodies in coordinate form, from P and the elbows B1, B2 (coordinate pairs)."""

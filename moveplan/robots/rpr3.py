@@ -23,9 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan import arith
 from moveplan.angles import wrap_to_pi
 from moveplan.errors import InputError, RobotDefinitionError
-from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
 from moveplan.robots.params import cross2 as _cross
 from moveplan.robots.params import joint_limits as joint_limits_of
 from moveplan.robots.params import length
@@ -221,6 +222,47 @@ class RPR3(ParallelManipulator):
         A = 2.0 * np.concatenate([legs, np.einsum("nij,nij->ni", legs, turned)[..., None]], axis=2)
         return A, -2.0 * _rows(q, "q")
 
+    # ----------------------------------------------------------- chart terms (arith protocol)
+    def _joint_terms(self, x, y, phi):
+        """C_i and rel_i = C_i - A_i in arithmetic-protocol form, with cos and sin of phi."""
+        c, s = arith.cos(phi), arith.sin(phi)
+        joints, rel = [], []
+        for (bx, by), (ax, ay) in zip(self.platform_points, self.base_points):
+            cx = x + (c * float(bx) - s * float(by))
+            cy = y + (s * float(bx) + c * float(by))
+            joints.append((cx, cy))
+            rel.append((cx - float(ax), cy - float(ay)))
+        return c, s, joints, rel
+
+    def chart_terms(self, X: tuple, working_mode) -> ChartTerms:
+        """Reach: low_i^2 < rho_i^2 < high_i^2; serial: rho_i^2 (s_i B_ii = 2 rho_i); det A =
+        8 det [rel_i, (p - a_i) . J R b_i] after subtracting row 1, which leaves rows that
+        depend on phi alone or linearly on p (less dependency in the enclosures)."""
+        x, y, phi = X
+        c, s, joints, rel = self._joint_terms(x, y, phi)
+        rho2 = [arith.sqr(rx) + arith.sqr(ry) for rx, ry in rel]
+        reach = []
+        for (low, high), r2 in zip(self.joint_limits, rho2):
+            reach += [r2 - float(low) ** 2, float(high) ** 2 - r2]
+        # t_i = J R b_i and m_i = (p - a_i) . t_i
+        t = [(-(s * float(bx) + c * float(by)), c * float(bx) - s * float(by))
+             for bx, by in self.platform_points]
+        m = [(x - float(ax)) * tx + (y - float(ay)) * ty
+             for (ax, ay), (tx, ty) in zip(self.base_points, t)]
+        a, b = self.base_points, self.platform_points
+        rows = []
+        for i in (1, 2):
+            dbx, dby = float(b[i, 0] - b[0, 0]), float(b[i, 1] - b[0, 1])
+            dx = (c * dbx - s * dby) - float(a[i, 0] - a[0, 0])
+            dy = (s * dbx + c * dby) - float(a[i, 1] - a[0, 1])
+            rows.append((dx, dy, m[i] - m[0]))
+        (d2x, d2y, e2), (d3x, d3y, e3) = rows
+        rx1, ry1 = rel[0]
+        det = 8.0 * (rx1 * (d2y * e3 - e2 * d3y) - ry1 * (d2x * e3 - e2 * d3x)
+                     + m[0] * (d2x * d3y - d2y * d3x))
+        return ChartTerms(reach=tuple(reach), serial=tuple(rho2), det=det,
+                          bodies=tuple(self._body_list(joints)))
+
     def inverse(self, X: np.ndarray, working_mode) -> tuple[np.ndarray, np.ndarray]:
         """Leg lengths q (N, 3) and validity (N,): all legs within limits and rho > 0."""
         self.check_working_mode(working_mode)
@@ -362,18 +404,17 @@ class RPR3(ParallelManipulator):
     def bodies(self, X: np.ndarray, q: np.ndarray) -> list[Body]:
         """Legs ``leg1..3`` (segments A_i C_i), ``platform`` (triangle C1 C2 C3 counter-
         clockwise) and ``base1..3`` (points A_i), for poses X (N, 3); q is not needed."""
-        joints = self.platform_joints(X)
-        anchors = np.broadcast_to(self.base_points, joints.shape)
-        legs = [
-            Body(f"leg{i}", "segment", np.stack([anchors[:, i - 1], joints[:, i - 1]], axis=1),
-                 self.link_radius, frozenset({f"A{i}", f"C{i}"}))
-            for i in (1, 2, 3)
-        ]  # fmt: skip
-        platform = Body("platform", "polygon", joints[:, self._platform_order],
-                        self.platform_radius, frozenset({"C1", "C2", "C3"}))  # fmt: skip
-        bases = [
-            Body(f"base{i}", "point", anchors[:, i - 1 : i].copy(), 0.0, frozenset({f"A{i}"}),
-                 fixed=True)
-            for i in (1, 2, 3)
-        ]
+        C = self.platform_joints(X)
+        bodies = self._body_list([(C[:, i, 0], C[:, i, 1]) for i in range(3)])
+        return [b.as_arrays(len(X)) for b in bodies]
+
+    def _body_list(self, joints) -> list[Body]:
+        """The bodies in coordinate form from the platform joints C_i (coordinate pairs)."""
+        anchors = [(float(ax), float(ay)) for ax, ay in self.base_points]
+        legs = [Body(f"leg{i + 1}", "segment", (anchors[i], joints[i]), self.link_radius,
+                     frozenset({f"A{i + 1}", f"C{i + 1}"})) for i in range(3)]
+        platform = Body("platform", "polygon", tuple(joints[k] for k in self._platform_order),
+                        self.platform_radius, frozenset({"C1", "C2", "C3"}))
+        bases = [Body(f"base{i + 1}", "point", (anchors[i],), 0.0, frozenset({f"A{i + 1}"}),
+                      fixed=True) for i in range(3)]
         return [*legs, platform, *bases]

@@ -1,0 +1,300 @@
+"""Compute the free aspects of a robot: the workspace tree, proven connections, the joint space.
+
+Because the inverse kinematics is unique inside a working mode s, the free aspects of s are the
+connected components, in the workspace W, of the charts
+
+    R_{s,sigma} = { X : q_s(X) exists, sign det A(X, q_s(X)) = sigma, no collision }.
+
+:func:`free_aspects` classifies W with one adaptive 2^n-tree whose channels are every chart
+(with and without collisions), W and W_F (:mod:`moveplan.channels`). By default every label is
+proven with interval enclosures (:class:`~moveplan.channels.ChartClassifier`); undecided cells
+are refined to the finest level. Where a chart's proven-inside cells fall into several pieces
+inside one outer component (a thin tail cut by undecided cells, say), a certified path between
+the pieces proves them one aspect. The joint space Q is then covered by a corner-sampled tree
+(:mod:`moveplan.aspects.joint_space`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+
+from moveplan.arith import NEGATIVE, POSITIVE
+from moveplan.aspects.map import Aspect, AspectMap
+from moveplan.channels import ChannelLayout, ChartClassifier
+from moveplan.errors import InputError
+from moveplan.regions import INSIDE, RegionTree
+from moveplan.robots.base import ParallelManipulator
+
+__all__ = ["METHODS", "MIN_CELLS", "default_depth", "default_min_depth", "free_aspects"]
+
+METHODS = ("certified", "sampled")
+MIN_CELLS = 16  # corner-sampled maps: components of fewer finest cells are below resolution
+_PATH_DEPTH = 14  # bisections of one path segment before a connection proof gives up
+
+
+def default_depth(dof: int) -> int:
+    """The finest level that resolves the measures to about 0.5 % in a few seconds: 9 in 2-D
+    (512 x 512 cells at most), 6 in 3-D."""
+    return 9 if dof <= 2 else 6
+
+
+def default_min_depth(dof: int) -> int:
+    """The coarsest level: about 4096 initial cells whatever the dimension (6 in 2-D, 4 in
+    3-D)."""
+    return max(1, round(12 / dof))
+
+
+def _check_depths(robot, depth, min_depth, q_depth):
+    if depth is None:
+        depth = default_depth(robot.dof)
+    if min_depth is None and isinstance(depth, (int, np.integer)):
+        min_depth = min(default_min_depth(robot.dof), depth)
+    for name, value in (("depth", depth), ("min_depth", min_depth)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise InputError(f"{name} must be a whole number; got {value!r}")
+    if not 1 <= min_depth <= depth <= 14:
+        raise InputError(f"need 1 <= min_depth <= depth <= 14; got min_depth={min_depth}, "
+                         f"depth={depth}")
+    q_depth = depth if q_depth is None else q_depth
+    if isinstance(q_depth, bool) or not isinstance(q_depth, (int, np.integer)) or not (
+            min_depth <= q_depth <= 14):
+        raise InputError(f"q_depth must be a whole number in [min_depth, 14]; got {q_depth!r}")
+    return int(depth), int(min_depth), int(q_depth)
+
+
+def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
+                 min_depth: int | None = None, q_depth: int | None = None,
+                 joint_space: bool = True, method: str = "certified",
+                 min_cells: int = MIN_CELLS, progress: bool = False) -> AspectMap:
+    """Compute the free aspects (and the plain ones) of ``robot``.
+
+    Parameters
+    ----------
+    depth, min_depth:
+        Finest and coarsest refinement levels of the workspace tree (a cell side is the box
+        side / 2^depth); every cell is refined to ``min_depth`` (default
+        :func:`default_min_depth`).
+    q_depth:
+        Finest level of the joint-space trees (default: ``depth``).
+    joint_space:
+        Also cover Q to get Q, Q_F and the Q-aspects (corner-sampled estimates).
+    method:
+        ``"certified"`` (default): every cell label is proven with interval enclosures, and
+        the map says which counts are proven (:attr:`AspectMap.certified`). ``"sampled"``:
+        the corner-sampled fast mode, which proves nothing (a region thinner than a cell can
+        hide between corners).
+    min_cells:
+        Sampled maps only: components smaller than this many finest cells are below the
+        resolution; they are merged into the component they touch, or dropped.
+    progress:
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    AspectMap
+
+    Examples
+    --------
+    The paper's five-bar, the workspace only, at a coarse resolution: ten free aspects, two of
+    them in working mode (-,+) with det A > 0, and the pose (4, 6) in two of them:
+
+    >>> from moveplan.aspects import free_aspects
+    >>> from moveplan.robots import load_robot
+    >>> amap = free_aspects(load_robot("fivebar"), depth=7, joint_space=False)
+    >>> len(amap.aspects), amap.counts()[((-1, 1), 1)]
+    (10, 2)
+    >>> amap.aspect_ids([[4.0, 6.0]])
+    [[0, 1]]
+    >>> estimate, inner, outer = amap.workspace_measure
+    >>> bool(inner <= estimate <= outer), round(estimate)
+    (True, 251)
+    """
+    depth, min_depth, q_depth = _check_depths(robot, depth, min_depth, q_depth)
+    if method not in METHODS:
+        raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    classifier = ChartClassifier(robot)
+    layout: ChannelLayout = classifier.layout
+    bar = _progress_bar(progress, "workspace", "cells" if method == "certified" else "evals")
+    update = bar.update if bar is not None else None
+    if method == "certified":
+        tree = RegionTree.certify(robot.workspace_bounds, classifier, min_depth=min_depth,
+                                  max_depth=depth, periodic=robot.pose_periodic,
+                                  progress=update)
+    else:
+        tree = RegionTree.build(robot.workspace_bounds, classifier.sample,
+                                min_depth=min_depth, max_depth=depth,
+                                periodic=robot.pose_periodic, progress=update)
+    if bar is not None:
+        bar.close()
+    settings = {"method": method, "depth": depth, "min_depth": min_depth, "q_depth": q_depth}
+    if method == "sampled":
+        settings["min_cells"] = int(min_cells)
+    amap = AspectMap(robot, layout, [], [], tree, settings=settings)
+    if method == "certified":
+        amap.links = _prove_links(amap, classifier)
+    amap.aspects = _aspects_of(amap, free=True)
+    amap.plain_aspects = _aspects_of(amap, free=False, first_id=len(amap.aspects))
+    if joint_space:
+        from moveplan.aspects.joint_space import cover_joint_space
+
+        cover_joint_space(amap, min_depth, q_depth, progress)
+    return amap
+
+
+def _aspects_of(amap: AspectMap, free: bool, first_id: int = 0) -> list[Aspect]:
+    out = []
+    for c, chart in enumerate(amap.charts):
+        comps = amap.components(amap.layout.chart_channel(c, free))
+        for k in range(comps.count):
+            out.append(Aspect(id=first_id + len(out), chart=c, component=k,
+                              working_mode=chart.working_mode, det_sign=chart.det_sign,
+                              free=free, w_measure=float(comps.estimate[k]),
+                              w_measure_bounds=(float(comps.inner[k]), float(comps.outer[k]))))
+    return out
+
+
+# ------------------------------------------------------------------------- connection proofs
+def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list]:
+    """For every chart channel whose outer component holds several inner components, try to
+    join each smaller one to the largest by a path proven to lie in the chart."""
+    tree = amap.w_tree
+    links: dict[int, list] = {}
+    for c in range(len(amap.charts)):
+        for free in (True, False):
+            channel = amap.layout.chart_channel(c, free)
+            found = []
+            for _ in range(4):  # a link can make the next one possible
+                comps = tree.components(channel, 0, tuple(found))
+                new = _links_for(amap, classifier, channel, c, free, comps)
+                if not new:
+                    break
+                found += new
+            if found:
+                links[channel] = found
+    return links
+
+
+def _links_for(amap, classifier, channel, chart, free, comps) -> list[tuple[int, int]]:
+    if comps.count < 2:
+        return []
+    outer = comps.outer_of
+    crowded = [o for o in np.unique(outer) if np.count_nonzero(outer == o) > 1]
+    if not crowded:
+        return []
+    tree = amap.w_tree
+    robot = amap.robot
+    boxes = tree.leaf_boxes()
+    centers = boxes.mean(axis=2)
+    side = tree.box[:, 1] - tree.box[:, 0]
+    periodic = np.asarray(robot.pose_periodic, dtype=bool)
+    adjacency = tree.adjacency()
+    out = []
+    for o in crowded:
+        members = np.flatnonzero(comps.outer_labels == o)
+        position = np.full(tree.n_leaves, -1, dtype=np.int64)
+        position[members] = np.arange(members.size)
+        graph = adjacency[members][:, members].tocoo()
+        step = _wrapped(centers[members[graph.row]] - centers[members[graph.col]], periodic)
+        weights = np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12
+        matrix = sp.csr_matrix((weights, (graph.row, graph.col)), shape=(members.size,) * 2)
+        groups = [k for k in range(comps.count) if outer[k] == o]
+        main = groups[0]  # ids run by decreasing volume
+        targets = position[np.flatnonzero(comps.labels == main)]
+        distance, predecessor = dijkstra(matrix, indices=targets, min_only=True,
+                                         return_predecessors=True)[:2]
+        for k in groups[1:]:
+            sources = position[np.flatnonzero(comps.labels == k)]
+            if not sources.size:
+                continue
+            start = sources[np.argmin(distance[sources])]
+            if not np.isfinite(distance[start]):
+                continue
+            chain = [start]
+            while predecessor[chain[-1]] >= 0:
+                chain.append(predecessor[chain[-1]])
+            leaves = members[np.array(chain)]
+            path = _waypoints(classifier, boxes[leaves], chart, free, amap, tree, channel,
+                              leaves)
+            if path is not None and _prove_path(classifier, path, chart, free, amap):
+                out.append((int(leaves[0]), int(leaves[-1])))
+    return out
+
+
+def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    out = np.array(delta, dtype=float, copy=True)
+    out[..., periodic] = (out[..., periodic] + np.pi) % (2 * np.pi) - np.pi
+    return out
+
+
+def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
+    """The path through a chain of leaves: the centre of INSIDE leaves, and in undecided
+    leaves the point of a 5^n grid that lies deepest in the chart (floating point)."""
+    functions = classifier.functions
+    n = amap.robot.dof
+    ticks = (np.arange(5) + 0.5) / 5
+    grid = np.stack(np.meshgrid(*[ticks] * n, indexing="ij"), axis=-1).reshape(-1, n)
+    cls = tree.leaf_class(channel)[leaves]
+    m = functions.modes.index(tuple(amap.charts[chart].working_mode))
+    idx = functions.chart_functions(amap.charts[chart].det_sign, free)
+    points = []
+    for box, kind in zip(boxes, cls):
+        if kind == INSIDE:
+            points.append(box.mean(axis=1))
+            continue
+        candidates = box[:, 0] + (box[:, 1] - box[:, 0]) * grid
+        values = functions.point_values(candidates, m, collisions=free)[idx]
+        scale = np.maximum(np.nanmax(np.abs(values), axis=1, keepdims=True), 1e-300)
+        depth = np.nanmin(values / scale, axis=0)
+        if not np.any(depth > 0):
+            return None
+        points.append(candidates[int(np.nanargmax(depth))])
+    path = np.array(points)
+    periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
+    if periodic.any():  # the short way across glued faces
+        steps = _wrapped(np.diff(path, axis=0), periodic)
+        path = np.vstack([path[:1], path[:1] + np.cumsum(steps, axis=0)])
+    return path
+
+
+def _prove_path(classifier, path, chart, free, amap) -> bool:
+    """Whether every point of the polyline is proven to lie in the chart: each segment is
+    bisected until every piece's bounding box has every watched function proven > 0."""
+    functions = classifier.functions
+    m = functions.modes.index(tuple(amap.charts[chart].working_mode))
+    idx = functions.chart_functions(amap.charts[chart].det_sign, free)
+    needed_row = np.zeros(functions.n_functions, dtype=bool)
+    needed_row[idx] = True
+    a, b = path[:-1], path[1:]
+    t0, t1 = np.zeros(len(a)), np.ones(len(a))
+    segment = np.arange(len(a))
+    for _ in range(_PATH_DEPTH + 1):
+        if not segment.size:
+            return True
+        p = a[segment] + t0[:, None] * (b[segment] - a[segment])
+        q = a[segment] + t1[:, None] * (b[segment] - a[segment])
+        lower, upper = np.minimum(p, q), np.maximum(p, q)
+        status, _ = functions.box_statuses(lower, upper, np.full(len(segment), m),
+                                           np.broadcast_to(needed_row,
+                                                           (len(segment), needed_row.size)))
+        chart_status = status[:, idx].min(axis=1)
+        if np.any(chart_status == NEGATIVE):
+            return False
+        open_ = chart_status != POSITIVE
+        mid = 0.5 * (t0[open_] + t1[open_])
+        segment = np.repeat(segment[open_], 2)
+        t0, t1 = (np.column_stack([t0[open_], mid]).ravel(),
+                  np.column_stack([mid, t1[open_]]).ravel())
+    return not segment.size
+
+
+def _progress_bar(enabled: bool, what: str, unit: str):
+    if not enabled:
+        return None
+    import sys
+
+    from tqdm import tqdm
+
+    return tqdm(desc=f"aspects: {what}", unit=f" {unit}", file=sys.stderr, leave=False,
+                disable=not sys.stderr.isatty())

@@ -1,0 +1,531 @@
+"""The :class:`AspectMap`: free aspects with their trees, measures, counts, location and files.
+
+What a certified map proves (``amap.method == "certified"``, the default):
+
+- every W-measure comes as (estimate, inner, outer) with inner <= measure <= outer proven: inner
+  is the volume of cells proven inside, outer adds the undecided ones;
+- every reported aspect holds a connected set of cells proven inside its chart, and aspects of
+  one chart in different outer components (cells proven inside or undecided, face-connected)
+  are proven distinct: ``count_range[0]`` of a chart is a proven lower bound on its number of
+  aspects;
+- ``count_range[1]`` counts the groups of inner components not proven to be one aspect: it is an
+  upper bound on the aspects that hold a cell proven inside. Every aspect does when no
+  undecided cell is left unattached (``resolved``); otherwise an aspect thinner than the finest
+  cell everywhere could hide in the ``unresolved`` cells, which the JSON lists;
+- a chart's count is *exact* when both ends agree, and the map is ``certified`` when every
+  chart's (free and plain) count is exact.
+
+Joint-space (Q) trees are corner-sampled: their measures are estimates, marked unproven.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import zipfile
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from moveplan.arith import NEGATIVE, POSITIVE
+from moveplan.channels import Chart, ChannelLayout
+from moveplan.errors import FileFormatError
+from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
+from moveplan.robots.base import ParallelManipulator, chart_label
+
+__all__ = ["Aspect", "AspectMap", "FORMAT_VERSION", "robot_digest"]
+
+FORMAT_VERSION = 2
+
+
+def robot_digest(robot: ParallelManipulator) -> str:
+    """SHA-256 of the robot's canonical description (its robot file, keys sorted)."""
+    text = json.dumps(robot.to_json(), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class Aspect:
+    """A (free or plain) aspect: one connected component of one chart.
+
+    Measures are areas for 2-DOF robots, volumes for 3-DOF ones; bounds are [inner, outer].
+    ``component`` is its label among the chart channel's components.
+    """
+
+    id: int
+    chart: int
+    component: int
+    working_mode: tuple[int, ...]
+    det_sign: int
+    free: bool
+    w_measure: float
+    w_measure_bounds: tuple[float, float]
+    q_measure: float = float("nan")
+    q_measure_bounds: tuple[float, float] = (float("nan"), float("nan"))
+
+    def to_json(self) -> dict:
+        """The aspect as JSON (the record saved in map files, too)."""
+        return {"id": self.id, "chart": self.chart, "component": self.component,
+                "working_mode": list(self.working_mode), "det_sign": self.det_sign,
+                "free": self.free, "w_measure": self.w_measure,
+                "w_measure_bounds": list(self.w_measure_bounds), "q_measure": self.q_measure,
+                "q_measure_bounds": list(self.q_measure_bounds)}
+
+    @classmethod
+    def from_json(cls, record: dict) -> Aspect:
+        return cls(id=int(record["id"]), chart=int(record["chart"]),
+                   component=int(record["component"]),
+                   working_mode=tuple(int(m) for m in record["working_mode"]),
+                   det_sign=int(record["det_sign"]), free=bool(record["free"]),
+                   w_measure=float(record["w_measure"]),
+                   w_measure_bounds=tuple(float(v) for v in record["w_measure_bounds"]),
+                   q_measure=_nan(record["q_measure"]),
+                   q_measure_bounds=tuple(_nan(v) for v in record["q_measure_bounds"]))
+
+
+def _nan(value) -> float:
+    return float("nan") if value is None else float(value)
+
+
+@dataclass(frozen=True)
+class ChartCount:
+    """How many aspects one chart has, and how well that is known."""
+
+    count: int
+    count_range: tuple[int, int]
+    resolved: bool
+    unresolved: np.ndarray  # (k, n) centres of the unattached undecided cells
+
+    @property
+    def exact(self) -> bool:
+        return self.count_range[0] == self.count_range[1]
+
+    def to_json(self, limit: int = 8) -> dict:
+        return {"count": self.count, "count_range": list(self.count_range), "exact": self.exact,
+                "resolved": self.resolved, "unresolved_cells": int(len(self.unresolved)),
+                "unresolved_at": self.unresolved[:limit].tolist()}
+
+
+@dataclass
+class AspectMap:
+    """The free aspects of a robot, with the trees that represent them.
+
+    Attributes
+    ----------
+    robot:
+        The manipulator.
+    layout:
+        The channel layout of the workspace tree (:class:`~moveplan.channels.ChannelLayout`):
+        which chart each channel is, and where W and W_F are.
+    aspects, plain_aspects:
+        The free aspects, and the aspects with collisions ignored.
+    w_tree:
+        The workspace tree (certified, or corner-sampled with ``method="sampled"``).
+    q_trees, q_channels:
+        Corner-sampled trees over the joint box, each covering a slice of the aspects (free
+        first, then plain); the first also carries Q and Q_F as its last two channels.
+    links:
+        Per channel, pairs of INSIDE leaves proven to lie in one aspect by a certified path
+        (they merge inner components that the tree alone does not connect).
+    settings:
+        How the map was computed (depths, method).
+    """
+
+    robot: ParallelManipulator
+    layout: ChannelLayout
+    aspects: list[Aspect]
+    plain_aspects: list[Aspect]
+    w_tree: RegionTree
+    q_trees: list[RegionTree] = field(default_factory=list)
+    q_channels: list[list[int]] = field(default_factory=list)
+    links: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------------------------ structure
+    @property
+    def charts(self) -> list[Chart]:
+        """Every chart (working mode, det sign), in channel order."""
+        return list(self.layout.charts)
+
+    @property
+    def method(self) -> str:
+        """``"certified"`` (proven labels) or ``"sampled"`` (corner samples, fast mode)."""
+        return "certified" if self.w_tree.certified else "sampled"
+
+    def components(self, channel: int):
+        """Components of one workspace-tree channel, with the map's proven links."""
+        links = tuple(self.links.get(int(channel), ()))
+        return self.w_tree.components(channel, self.settings.get("min_cells", 0), links)
+
+    def chart_channel(self, aspect: Aspect) -> int:
+        """The workspace-tree channel of an aspect's chart (free or plain)."""
+        return self.layout.chart_channel(aspect.chart, aspect.free)
+
+    def chart_of(self, aspect: Aspect) -> Chart:
+        """The chart (working mode, det sign) an aspect belongs to."""
+        return self.charts[aspect.chart]
+
+    # ------------------------------------------------------------------------------ measures
+    @property
+    def workspace_measure(self) -> tuple[float, float, float]:
+        """(estimate, inner, outer) measure of W."""
+        return self.w_tree.measure(self.layout.workspace)
+
+    @property
+    def free_workspace_measure(self) -> tuple[float, float, float]:
+        """(estimate, inner, outer) measure of W_F."""
+        return self.w_tree.measure(self.layout.free_workspace)
+
+    def _q(self, offset: int) -> tuple[float, float, float]:
+        tree = self.q_trees[0]
+        return tree.measure(len(self.q_channels[0]) + offset)
+
+    @property
+    def joint_space_measure(self) -> tuple[float, float, float]:
+        """(estimate, inner, outer) measure of Q (joints with at least one assembly mode)."""
+        return self._q(0)
+
+    @property
+    def free_joint_space_measure(self) -> tuple[float, float, float]:
+        return self._q(1)
+
+    @property
+    def joint_box_measure(self) -> float:
+        bounds = self.robot.joint_bounds
+        return float(np.prod(bounds[:, 1] - bounds[:, 0]))
+
+    # -------------------------------------------------------------------------------- counts
+    def counts(self, plain: bool = False) -> dict[tuple[tuple[int, ...], int], int]:
+        """Number of free (or plain) aspects per (working mode, det sign)."""
+        aspects = self.plain_aspects if plain else self.aspects
+        return {(c.working_mode, c.det_sign): sum(1 for a in aspects if a.chart == i)
+                for i, c in enumerate(self.charts)}
+
+    def chart_count(self, chart: int, plain: bool = False) -> ChartCount:
+        """The aspect count of one chart with its proven range."""
+        channel = self.layout.chart_channel(chart, not plain)
+        comps = self.components(channel)
+        lo, hi = comps.count_range()
+        unattached = comps.unattached() if self.w_tree.certified else np.zeros(0, dtype=int)
+        centers = self.w_tree.leaf_boxes()[unattached].mean(axis=2) if unattached.size else \
+            np.zeros((0, self.robot.dof))
+        if not self.w_tree.certified:  # nothing is proven: the range is the count itself
+            lo = hi = comps.count
+        return ChartCount(count=comps.count, count_range=(lo, hi),
+                          resolved=self.w_tree.certified and not unattached.size,
+                          unresolved=centers)
+
+    @property
+    def certified(self) -> bool:
+        """Whether every chart's count (free and plain) is proven exact."""
+        if not self.w_tree.certified:
+            return False
+        return all(self.chart_count(c, plain).exact
+                   for c in range(len(self.charts)) for plain in (False, True))
+
+    # ------------------------------------------------------------------------------ location
+    def chart_status(self, X, plain: bool = False) -> np.ndarray:
+        """(N, C) int8: per chart, POSITIVE when the pose is proven in it, NEGATIVE when proven
+        out, UNKNOWN when its enclosure cannot tell (the pose is within rounding of the
+        chart's boundary). A pose in a cell proven inside or outside is decided by the cell;
+        any other pose is evaluated itself, as a zero-width box."""
+        poses, _ = self.robot.check_poses(X, "X")
+        poses = self.robot.wrap_poses(poses)
+        leaves = self.w_tree.locate(poses)
+        contained = self._contained(poses, leaves)
+        status = np.zeros((len(poses), len(self.charts)), dtype=np.int8)
+        channels = [self.layout.chart_channel(c, not plain) for c in range(len(self.charts))]
+        safe = np.where(leaves >= 0, leaves, 0)
+        todo = np.zeros((len(poses), len(self.charts)), dtype=bool)
+        for c, channel in enumerate(channels):
+            cls = self.w_tree.leaf_class(channel)[safe]
+            certain = contained & self.w_tree.certified
+            status[:, c] = np.where(leaves < 0, NEGATIVE, 0)
+            status[certain & (cls == INSIDE), c] = POSITIVE
+            status[certain & (cls == OUTSIDE) & (leaves >= 0), c] = NEGATIVE
+            todo[:, c] = (leaves >= 0) & ~(certain & (cls != UNDECIDED))
+        rows = np.flatnonzero(todo.any(axis=1))
+        if rows.size:
+            exact = self._point_status(poses[rows], plain)
+            status[rows] = np.where(todo[rows], exact, status[rows])
+        return status
+
+    def _contained(self, poses: np.ndarray, leaves: np.ndarray) -> np.ndarray:
+        """Whether each pose lies in the floating-point box of its leaf (locate rounds)."""
+        ok = leaves >= 0
+        boxes = self.w_tree.leaf_boxes()[np.where(ok, leaves, 0)]
+        periodic = np.asarray(self.robot.pose_periodic, dtype=bool)
+        inside = (poses >= boxes[:, :, 0]) & (poses <= boxes[:, :, 1])
+        return ok & np.all(inside | periodic[None] & ~ok[:, None], axis=1)
+
+    def _point_status(self, poses: np.ndarray, plain: bool) -> np.ndarray:
+        """(N, C) proven chart statuses of poses as zero-width boxes."""
+        functions = self._chart_functions()
+        modes = functions.modes
+        N = len(poses)
+        out = np.zeros((N, len(self.charts)), dtype=np.int8)
+        rows = np.repeat(np.arange(N), len(modes))
+        mode_rows = np.tile(np.arange(len(modes)), N)
+        status, _ = functions.box_statuses(poses[rows], poses[rows], mode_rows)
+        status = status.reshape(N, len(modes), -1)
+        for c, chart in enumerate(self.charts):
+            m = modes.index(tuple(chart.working_mode))
+            idx = functions.chart_functions(chart.det_sign, not plain)
+            out[:, c] = status[:, m, idx].min(axis=1)
+        return out
+
+    def _chart_functions(self):
+        from moveplan.charts import ChartFunctions
+
+        cached = getattr(self, "_functions", None)
+        if cached is None:
+            cached = ChartFunctions(self.robot)
+            self._functions = cached
+        return cached
+
+    def locate(self, X, plain: bool = False, proven: bool = False):
+        """Which aspects hold each pose: (N, K) bool, column k for ``aspects[k]`` (or
+        ``plain_aspects``). With ``proven=True`` also returns an (N, K) bool that says where
+        the answer is proven (membership and non-membership alike).
+
+        A pose in a cell proven inside belongs to that cell's aspect. Any other pose is
+        evaluated itself: proven out of a chart, it is in none of its aspects; in the chart, it
+        is in the aspect its undecided cell is proven to connect to, or, when no such proof
+        exists, in the aspect nearest through the map (unproven), so that a pose inside a
+        chart is never reported in no aspect of it.
+        """
+        poses, _ = self.robot.check_poses(X, "X")
+        poses = self.robot.wrap_poses(poses)
+        aspects = self.plain_aspects if plain else self.aspects
+        status = self.chart_status(poses, plain)
+        leaves = self.w_tree.locate(poses)
+        safe = np.where(leaves >= 0, leaves, 0)
+        hits = np.zeros((len(poses), len(aspects)), dtype=bool)
+        sure = np.zeros_like(hits)
+        for c in range(len(self.charts)):
+            channel = self.layout.chart_channel(c, not plain)
+            comps = self.components(channel)
+            cls = self.w_tree.leaf_class(channel)[safe]
+            label = np.where(cls == INSIDE, comps.labels[safe], -1)
+            destination = np.where(cls == UNDECIDED, comps.destination[safe], -1)
+            owner = np.where(cls == UNDECIDED, comps.owner[safe], -1)
+            in_chart = status[:, c] == POSITIVE
+            out_chart = status[:, c] == NEGATIVE
+            component = np.where(label >= 0, label, np.where(destination >= 0, destination,
+                                                             owner))
+            proof = (label >= 0) | (destination >= 0)
+            # poses within rounding of the boundary: the floating-point verdict decides
+            unknown = status[:, c] == 0
+            if unknown.any():
+                values = self._chart_functions().point_values(
+                    poses[unknown], self._mode_index(c), collisions=not plain)
+                idx = self._chart_functions().chart_functions(self.charts[c].det_sign,
+                                                              not plain)
+                in_chart[unknown] = np.all(values[idx] > 0, axis=0)
+            separated = self._separated(comps)
+            for k, aspect in enumerate(aspects):
+                if aspect.chart != c:
+                    continue
+                mine = in_chart & (component == aspect.component)
+                hits[:, k] = mine
+                # proven: in (a proven component), or out of the chart, or in a component
+                # proven to be another aspect than this one
+                other = in_chart & proof & (component >= 0) & (component != aspect.component)
+                other_proven = other & separated[np.maximum(component, 0), aspect.component]
+                sure[:, k] = (mine & proof & (status[:, c] == POSITIVE)) | out_chart | \
+                    other_proven
+        return (hits, sure) if proven else hits
+
+    def _mode_index(self, chart: int) -> int:
+        return self._chart_functions().modes.index(tuple(self.charts[chart].working_mode))
+
+    @staticmethod
+    def _separated(comps) -> np.ndarray:
+        """(count, count) bool: components proven to be different aspects (different outer
+        components)."""
+        outer = comps.outer_of
+        return outer[:, None] != outer[None, :]
+
+    def aspect_ids(self, X) -> list[list[int]]:
+        """For each pose, the ids of the free aspects that contain it."""
+        hits = self.locate(X)
+        return [[self.aspects[k].id for k in np.flatnonzero(row)] for row in hits]
+
+    def outer_component(self, X, chart: int, plain: bool = False) -> np.ndarray:
+        """(N,) the outer component (of the chart's channel) each pose's cell lies in, -1 for a
+        cell proven outside the chart or a pose outside the box."""
+        poses, _ = self.robot.check_poses(X, "X")
+        leaves = self.w_tree.locate(self.robot.wrap_poses(poses))
+        comps = self.components(self.layout.chart_channel(chart, not plain))
+        return np.where(leaves >= 0, comps.outer_labels[np.maximum(leaves, 0)], -1)
+
+    # ------------------------------------------------------------------------------ output
+    def to_json(self) -> dict:
+        """The map as a JSON document (see docs/design.md, the aspects contract)."""
+        proven = self.w_tree.certified
+
+        def triple(value, is_proven):
+            return {"estimate": value[0], "bounds": [value[1], value[2]], "proven": is_proven}
+
+        counts = []
+        for c, chart in enumerate(self.charts):
+            free, plain = self.chart_count(c), self.chart_count(c, plain=True)
+            counts.append({"working_mode": list(chart.working_mode),
+                           "det_sign": chart.det_sign, "free_aspects": free.count,
+                           "count_range": list(free.count_range), "exact": free.exact,
+                           "resolved": free.resolved,
+                           "unresolved_cells": int(len(free.unresolved)),
+                           "unresolved_at": free.unresolved[:8].tolist(),
+                           "plain_aspects": plain.count,
+                           "plain_count_range": list(plain.count_range),
+                           "plain_exact": plain.exact})
+        return {
+            "format_version": FORMAT_VERSION,
+            "robot": self.robot.to_json(),
+            "method": self.method,
+            "certified": self.certified,
+            "workspace_measure": self.workspace_measure[0],
+            "free_workspace_measure": self.free_workspace_measure[0],
+            "joint_space_measure": self.joint_space_measure[0] if self.q_trees else None,
+            "free_joint_space_measure": (self.free_joint_space_measure[0]
+                                         if self.q_trees else None),
+            "joint_box_measure": self.joint_box_measure,
+            "measure_bounds": {
+                "workspace": triple(self.workspace_measure, proven),
+                "free_workspace": triple(self.free_workspace_measure, proven),
+                **({"joint_space": triple(self.joint_space_measure, False),
+                    "free_joint_space": triple(self.free_joint_space_measure, False)}
+                   if self.q_trees else {}),
+            },
+            "working_modes": [[int(s) for s in m] for m in self.robot.working_modes()],
+            "aspect_counts": counts,
+            "aspects": [a.to_json() for a in self.aspects],
+            "plain_aspects": [a.to_json() for a in self.plain_aspects],
+            "tree": {"w_leaves": self.w_tree.n_leaves, "w_evaluations": self.w_tree.evaluations,
+                     "q_leaves": sum(t.n_leaves for t in self.q_trees),
+                     "q_evaluations": sum(t.evaluations for t in self.q_trees),
+                     **self.settings},
+        }
+
+    def save(self, path) -> None:
+        """Save to one ``.npz`` file: tree arrays and JSON metadata (format version, the robot
+        and its digest)."""
+        from moveplan.files import atomic_write
+
+        arrays = {f"w_{k}": v for k, v in self.w_tree.to_arrays().items()}
+        for i, tree in enumerate(self.q_trees):
+            arrays.update({f"q{i}_{k}": v for k, v in tree.to_arrays().items()})
+        meta = {"format_version": FORMAT_VERSION, "robot": self.robot.to_json(),
+                "robot_sha256": robot_digest(self.robot),
+                "charts": [[list(c.working_mode), c.det_sign] for c in self.charts],
+                "aspects": [a.to_json() for a in self.aspects],
+                "plain_aspects": [a.to_json() for a in self.plain_aspects],
+                "q_channels": self.q_channels, "settings": self.settings,
+                "links": {str(k): [list(map(int, p)) for p in v] for k, v in self.links.items()}}
+        arrays["metadata"] = np.array(json.dumps(meta))
+        with atomic_write(path, "wb") as out:
+            np.savez_compressed(out, **arrays)
+
+    @classmethod
+    def load(cls, path) -> AspectMap:
+        """Load a file written by :meth:`save`; refuses files of another format version and
+        files that are not whole (FileFormatError, with what was wrong)."""
+        from moveplan.errors import MoveplanError
+        from moveplan.robots import robot_from_dict
+
+        where = repr(str(path))
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {k: data[k] for k in data.files}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
+            raise FileFormatError(f"cannot read aspect map {where}: {error}") from None
+        if "metadata" not in arrays:
+            raise FileFormatError(f"{where} is not a moveplan aspect map (no metadata)")
+        try:
+            meta = json.loads(str(arrays.pop("metadata")))
+        except (json.JSONDecodeError, UnicodeDecodeError) as error:
+            raise FileFormatError(f"aspect map {where} has unreadable metadata: {error}") from None
+        if not isinstance(meta, dict):
+            raise FileFormatError(f"aspect map {where} has malformed metadata")
+        version = meta.get("format_version")
+        if version != FORMAT_VERSION:
+            raise FileFormatError(
+                f"aspect map {where} has format version {version!r}; this moveplan reads "
+                f"version {FORMAT_VERSION} only: recompute it with 'moveplan aspects'")
+        try:
+            robot = robot_from_dict(meta["robot"])
+            digest = meta.get("robot_sha256")
+            if digest is not None and digest != robot_digest(robot):
+                raise FileFormatError(f"aspect map {where} was edited: its robot does not "
+                                      "match the digest stored with it")
+            w_tree = RegionTree.from_arrays({k[2:]: v for k, v in arrays.items()
+                                             if k.startswith("w_")})
+            q_trees = [RegionTree.from_arrays({k[len(f"q{i}_"):]: v for k, v in arrays.items()
+                                               if k.startswith(f"q{i}_")})
+                       for i in range(len(meta["q_channels"]))]
+            layout = ChannelLayout(tuple(Chart(tuple(int(s) for s in m), int(sign))
+                                         for m, sign in meta["charts"]))
+            amap = cls(robot=robot, layout=layout,
+                       aspects=[Aspect.from_json(r) for r in meta["aspects"]],
+                       plain_aspects=[Aspect.from_json(r) for r in meta["plain_aspects"]],
+                       w_tree=w_tree, q_trees=q_trees, q_channels=meta["q_channels"],
+                       links={int(k): [tuple(p) for p in v]
+                              for k, v in meta.get("links", {}).items()},
+                       settings=meta.get("settings", {}))
+        except MoveplanError as error:
+            raise FileFormatError(f"aspect map {where} is not valid: {error}") from None
+        except (KeyError, TypeError, ValueError, IndexError) as error:
+            raise FileFormatError(f"aspect map {where} is malformed: {error!r}") from None
+        if w_tree.channels < layout.channels:
+            raise FileFormatError(f"aspect map {where} has {w_tree.channels} channels, its "
+                                  f"charts need {layout.channels}")
+        return amap
+
+    def with_aspects(self, aspects: list[Aspect], plain_aspects: list[Aspect]) -> AspectMap:
+        """A copy with other aspect lists (the trees are shared)."""
+        return replace(self, aspects=aspects, plain_aspects=plain_aspects)
+
+    # ------------------------------------------------------------------------------ summary
+    def summary(self) -> str:
+        """The map in words: W, W_F, Q, Q_F measures, then the free and plain aspects of every
+        chart with their W and Q measures and, for certified maps, the proven count range."""
+        unit = "area" if self.robot.dof == 2 else "volume"
+        w, wf = self.workspace_measure, self.free_workspace_measure
+        share = f"({100 * wf[0] / w[0]:.2f} % of W)" if w[0] > 0 else "(W is empty)"
+        lines = [f"{self.robot.describe()}",
+                 f"W   {unit} {w[0]:10.4f}  [{w[1]:.4f}, {w[2]:.4f}]",
+                 f"W_F {unit} {wf[0]:10.4f}  [{wf[1]:.4f}, {wf[2]:.4f}]  {share}"]
+        if self.q_trees:
+            q, qf = self.joint_space_measure, self.free_joint_space_measure
+            box = self.joint_box_measure
+            lines.append(f"Q   {unit} {q[0]:10.4f}  [{q[1]:.4f}, {q[2]:.4f}]  "
+                         f"({100 * q[0] / box:.1f} % of the joint box; sampled)")
+            share = f"({100 * qf[0] / q[0]:.1f} % of Q)" if q[0] > 0 else "(Q is empty)"
+            lines.append(f"Q_F {unit} {qf[0]:10.4f}  [{qf[1]:.4f}, {qf[2]:.4f}]  {share}")
+        verdict = ("certified: every count proven exact" if self.certified else
+                   "certified labels; some counts are ranges" if self.w_tree.certified else
+                   "corner-sampled (fast mode): nothing proven")
+        lines.append(f"{len(self.robot.working_modes())} working mode(s); {len(self.aspects)} "
+                     f"free aspect(s), {len(self.plain_aspects)} without collisions; {verdict}")
+        lines.append(f"  {'chart':<16}{'free':>7}{'plain':>7}   free aspects: id  W {unit} "
+                     f"[bounds]  Q {unit}")
+        for index, chart in enumerate(self.charts):
+            free = [a for a in self.aspects if a.chart == index]
+            count, plain = self.chart_count(index), self.chart_count(index, plain=True)
+            head = (f"  {chart_label(chart.working_mode, chart.det_sign):<16}"
+                    f"{_range_text(count):>7}{_range_text(plain):>7}   ")
+            if not free:
+                lines.append(head + "-")
+            for a in free:
+                lines.append(f"{head}A{a.id:<3} {a.w_measure:9.4f} [{a.w_measure_bounds[0]:.3f}"
+                             f", {a.w_measure_bounds[1]:.3f}]  {a.q_measure:8.4f}")
+                head = " " * 33
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+
+def _range_text(count: ChartCount) -> str:
+    lo, hi = count.count_range
+    return str(lo) if lo == hi else f"{lo}-{hi}"
