@@ -23,7 +23,8 @@ import numpy as np
 
 __all__ = [
     "Dual", "Interval", "box", "cos", "hull", "is_interval", "lower", "maximum", "minimum",
-    "point", "sign3", "sin", "sqr", "sqrt", "take", "take_points", "upper", "where_known",
+    "concat", "lift", "point", "sign3", "sin", "sqr", "sqrt", "take", "take_points", "upper",
+    "where_known",
     "NEGATIVE", "POSITIVE", "UNKNOWN",
 ]
 
@@ -174,6 +175,40 @@ def take(x, rows):
     if np.ndim(x) == 0:
         return x
     return np.asarray(x)[rows]
+
+
+def concat(values: list, lengths: list[int]):
+    """Join protocol values of ``lengths`` rows each into one (constants are repeated)."""
+    if any(isinstance(v, Dual) for v in values):
+        if not all(isinstance(v, Dual) for v in values):
+            raise TypeError("concat of centred forms needs every part as a Dual (lift "
+                            "constants with the radius of their own rows)")
+        lifted = values
+        base = values[0]
+        return Dual(concat([d.value for d in lifted], lengths),
+                    concat([d.center for d in lifted], lengths),
+                    tuple(concat([d.grad[k] for d in lifted], lengths)
+                          for k in range(len(base.grad))),
+                    tuple(concat([d.radius[k] for d in lifted], lengths)
+                          for k in range(len(base.radius))))
+    if any(is_interval(v) for v in values):
+        los, his = [], []
+        for v, n in zip(values, lengths):
+            lo, hi = (v.lo, v.hi) if is_interval(v) else (v, v)
+            los.append(np.broadcast_to(np.asarray(lo, dtype=float), (n,)))
+            his.append(np.broadcast_to(np.asarray(hi, dtype=float), (n,)))
+        return Interval(np.concatenate(los), np.concatenate(his))
+    if all(type(v) is float for v in values) and len(set(values)) == 1:
+        return values[0]
+    return np.concatenate([np.broadcast_to(np.asarray(v, dtype=float), (n,))
+                           for v, n in zip(values, lengths)])
+
+
+def lift(value, radius: tuple) -> Dual:
+    """A constant as a centred form over boxes of half-widths ``radius`` (n intervals)."""
+    if isinstance(value, Dual):
+        return value
+    return Dual(value, value, tuple(0.0 for _ in radius), radius)
 
 
 def take_points(points, rows):

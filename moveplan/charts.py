@@ -156,6 +156,7 @@ class ChartFunctions:
             self._slices.append((position, position + count))
             position += count
         self.n_functions = position
+        self._entries = self._plan_entries(reference)
         self.pair_of_term = np.concatenate(
             [np.full(b - a, p, dtype=np.int64) for p, (a, b) in enumerate(self._slices)]
             or [np.zeros(0, dtype=np.int64)])
@@ -174,6 +175,33 @@ class ChartFunctions:
         for piece in self._obstacles[k]:
             out.extend(pair_terms(bodies[i], piece))
         return out
+
+    def _plan_entries(self, reference: list[Body]) -> list[tuple]:
+        """Group the (body, body or obstacle piece) entries whose separation terms share one
+        shape, so that each group is evaluated in one vectorized call: a list of
+        (entries, terms per entry), each entry (first function, body i, other) with other a
+        body index or an obstacle piece."""
+        groups: dict[tuple, list] = {}
+        for p, (a, _) in enumerate(self._slices):
+            position = a
+            if p < len(self._pairs):
+                i, j = self._pairs[p]
+                others = [(j, reference[j])]
+            else:
+                i, k = self._obstacle_pairs[p - len(self._pairs)]
+                others = [(piece, piece) for piece in self._obstacles[k]]
+            for other, body in others:
+                count = len(pair_terms(reference[i], body))
+                key = (reference[i].kind, len(reference[i].vertices), body.kind,
+                       len(body.vertices), reference[i].radius + body.radius,
+                       isinstance(other, Body))
+                groups.setdefault(key, []).append((position, i, other))
+                position += count
+        return [(entries, len(pair_terms(reference[entries[0][1]],
+                                         reference[entries[0][2]]
+                                         if not isinstance(entries[0][2], Body)
+                                         else entries[0][2])))
+                for entries in groups.values()]
 
     def _pair_bodies(self, p: int) -> tuple[int, ...]:
         return self._pairs[p] if p < len(self._pairs) else (
@@ -272,27 +300,32 @@ class ChartFunctions:
             store(r, rows, local[:, r], terms.det)
         if local[:, r + 1].any():
             store(r + 1, rows, local[:, r + 1], -terms.det)
-        wanted = local[:, self.first_collision:]
-        if not wanted.any():
+        if not local[:, self.first_collision:].any():
             return
-        pick = np.flatnonzero(wanted.any(axis=1))
-        bodies = list(terms.bodies)
-        if pick.size < rows.size:
-            bodies = [_take_body(b, pick) for b in bodies]
-        for p, (a, b) in enumerate(self._slices):
-            own = np.flatnonzero(local[pick, a:b].any(axis=1))
-            if not own.size:
+        bodies = terms.bodies
+        for entries, count in self._entries:
+            picks, used = [], []
+            for first, i, other in entries:
+                pick = np.flatnonzero(local[:, first:first + count].any(axis=1))
+                if pick.size:
+                    picks.append(pick)
+                    used.append((first, i, other))
+            if not used:
                 continue
-            pair_bodies = bodies
-            if 2 * own.size < pick.size:  # a small share: evaluate on its own rows only
-                pair_bodies = list(bodies)
-                for i in self._pair_bodies(p):
-                    pair_bodies[i] = _take_body(bodies[i], own)
-                these = pick[own]
-            else:
-                these = pick
-            for f, value in zip(range(a, b), self._pair_values(pair_bodies, p)):
-                store(f, rows[these], local[these, f], value)
+            lengths = [len(pick) for pick in picks]
+            radius = coords[0].radius if isinstance(coords[0], arith.Dual) else None
+            if radius is not None:
+                radius = tuple(arith.take(r, rows) for r in radius)
+            side_a = _joined([bodies[i] for _, i, _ in used], picks, lengths, radius)
+            side_b = _joined([o if isinstance(o, Body) else bodies[o] for _, _, o in used],
+                             picks, lengths, radius)
+            values = pair_terms(side_a, side_b)
+            offsets = np.concatenate([[0], np.cumsum(lengths)])
+            for (first, _, _), pick, start, stop in zip(used, picks, offsets[:-1], offsets[1:]):
+                part = np.arange(start, stop)
+                for t, value in enumerate(values):
+                    f = first + t
+                    store(f, rows[pick], local[pick, f], arith.take(value, part))
 
     def _natural(self, lower, upper, signs, needed, status) -> None:
         def store(f, rows, mask, value):
@@ -341,6 +374,28 @@ class ChartFunctions:
                           det_positive=status[:, r + s].copy(),
                           det_negative=status[:, r + s + 1].copy(),
                           free=_and(status[:, self.first_collision:]))
+
+
+def _joined(bodies: list[Body], picks: list[np.ndarray], lengths: list[int],
+            radius: tuple | None) -> Body:
+    """One body whose vertex coordinates are those of ``bodies[e]`` at rows ``picks[e]``, one
+    after the other (the bodies share a kind and a vertex count). With ``radius`` (the box
+    half-widths of the rows, for centred forms) constant coordinates become centred forms
+    over their own rows' boxes, so that every part keeps its true box."""
+    first = bodies[0]
+
+    def part(value, pick):
+        value = arith.take(value, pick)
+        if radius is None:
+            return value
+        return arith.lift(value, tuple(arith.take(r, pick) for r in radius))
+
+    vertices = tuple(
+        tuple(arith.concat([part(b.vertices[v][d], pick) for b, pick in zip(bodies, picks)],
+                           lengths) for d in range(len(first.vertices[v])))
+        for v in range(len(first.vertices)))
+    return Body(first.name, first.kind, vertices, bodies[0].radius, first.joints, first.layer,
+                first.thickness, first.fixed)
 
 
 def _take_body(body: Body, rows: np.ndarray) -> Body:

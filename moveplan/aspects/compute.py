@@ -158,25 +158,36 @@ def _aspects_of(amap: AspectMap, free: bool, first_id: int = 0) -> list[Aspect]:
 # ------------------------------------------------------------------------- connection proofs
 def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list]:
     """For every chart channel whose outer component holds several inner components, try to
-    join each smaller one to the largest by a path proven to lie in the chart."""
+    join each smaller one to the largest by a path proven to lie in the chart (all channels'
+    paths proven together, in a few rounds: a link can make the next one possible)."""
     tree = amap.w_tree
     links: dict[int, list] = {}
-    for c in range(len(amap.charts)):
-        for free in (True, False):
+    channels = [(c, free) for c in range(len(amap.charts)) for free in (True, False)]
+    for _ in range(3):
+        jobs = []  # (channel, leaf pair, path, chart, free)
+        for c, free in channels:
             channel = amap.layout.chart_channel(c, free)
-            found = []
-            for _ in range(4):  # a link can make the next one possible
-                comps = tree.components(channel, 0, tuple(found))
-                new = _links_for(amap, classifier, channel, c, free, comps)
-                if not new:
-                    break
-                found += new
-            if found:
-                links[channel] = found
+            comps = tree.components(channel, 0, tuple(links.get(channel, ())))
+            for pair, path in _candidate_paths(amap, classifier, channel, c, free, comps):
+                jobs.append((channel, pair, path, c, free))
+        if not jobs:
+            break
+        proven = _prove_paths(classifier, amap, [(path, c, free) for _, _, path, c, free in jobs])
+        found = False
+        for (channel, pair, _, _, _), ok in zip(jobs, proven):
+            if ok:
+                links.setdefault(channel, []).append(pair)
+                found = True
+        if not found:
+            break
+        channels = [(c, free) for c, free in channels
+                    if amap.layout.chart_channel(c, free) in links]
     return links
 
 
-def _links_for(amap, classifier, channel, chart, free, comps) -> list[tuple[int, int]]:
+def _candidate_paths(amap, classifier, channel, chart, free, comps):
+    """(leaf pair, polyline) from each smaller inner component of a crowded outer component to
+    the largest one, along the shortest chain of leaves through the outer component."""
     if comps.count < 2:
         return []
     outer = comps.outer_of
@@ -184,11 +195,10 @@ def _links_for(amap, classifier, channel, chart, free, comps) -> list[tuple[int,
     if not crowded:
         return []
     tree = amap.w_tree
-    robot = amap.robot
     boxes = tree.leaf_boxes()
     centers = boxes.mean(axis=2)
     side = tree.box[:, 1] - tree.box[:, 0]
-    periodic = np.asarray(robot.pose_periodic, dtype=bool)
+    periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     adjacency = tree.adjacency()
     out = []
     for o in crowded:
@@ -197,7 +207,10 @@ def _links_for(amap, classifier, channel, chart, free, comps) -> list[tuple[int,
         position[members] = np.arange(members.size)
         graph = adjacency[members][:, members].tocoo()
         step = _wrapped(centers[members[graph.row]] - centers[members[graph.col]], periodic)
-        weights = np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12
+        # through leaves that hold chart points (by their samples) where possible
+        empty = tree.leaf_fraction(channel)[members[graph.col]] == 0
+        weights = (np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12) * np.where(empty, 50.0,
+                                                                                  1.0)
         matrix = sp.csr_matrix((weights, (graph.row, graph.col)), shape=(members.size,) * 2)
         groups = [k for k in range(comps.count) if outer[k] == o]
         main = groups[0]  # ids run by decreasing volume
@@ -217,8 +230,8 @@ def _links_for(amap, classifier, channel, chart, free, comps) -> list[tuple[int,
             leaves = members[np.array(chain)]
             path = _waypoints(classifier, boxes[leaves], chart, free, amap, tree, channel,
                               leaves)
-            if path is not None and _prove_path(classifier, path, chart, free, amap):
-                out.append((int(leaves[0]), int(leaves[-1])))
+            if path is not None:
+                out.append(((int(leaves[0]), int(leaves[-1])), path))
     return out
 
 
@@ -245,11 +258,14 @@ def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
             continue
         candidates = box[:, 0] + (box[:, 1] - box[:, 0]) * grid
         values = functions.point_values(candidates, m, collisions=free)[idx]
-        scale = np.maximum(np.nanmax(np.abs(values), axis=1, keepdims=True), 1e-300)
-        depth = np.nanmin(values / scale, axis=0)
-        if not np.any(depth > 0):
-            return None
-        points.append(candidates[int(np.nanargmax(depth))])
+        values = np.where(np.isfinite(values), values, -np.inf)  # undefined: outside
+        scale = np.maximum(np.abs(np.where(np.isfinite(values), values, 0.0)).max(
+            axis=1, keepdims=True), 1e-300)
+        depth = (values / scale).min(axis=0)
+        if np.any(depth > 0):  # a leaf with no chart point on the grid is stepped over
+            points.append(candidates[int(np.argmax(depth))])
+    if len(points) < 2:
+        return None
     path = np.array(points)
     periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     if periodic.any():  # the short way across glued faces
@@ -258,35 +274,45 @@ def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
     return path
 
 
-def _prove_path(classifier, path, chart, free, amap) -> bool:
-    """Whether every point of the polyline is proven to lie in the chart: each segment is
-    bisected until every piece's bounding box has every watched function proven > 0."""
+def _prove_paths(classifier, amap, paths) -> list[bool]:
+    """For each (polyline, chart, free): whether every point of it is proven to lie in the
+    chart. Every segment is bisected until each piece's bounding box has every watched
+    function proven > 0; all paths are proven together, one batch per round of bisection."""
     functions = classifier.functions
-    m = functions.modes.index(tuple(amap.charts[chart].working_mode))
-    idx = functions.chart_functions(amap.charts[chart].det_sign, free)
-    needed_row = np.zeros(functions.n_functions, dtype=bool)
-    needed_row[idx] = True
-    a, b = path[:-1], path[1:]
+    rows_a, rows_b, owner, modes, masks = [], [], [], [], []
+    for index, (path, chart, free) in enumerate(paths):
+        chart_ = amap.charts[chart]
+        mask = np.zeros(functions.n_functions, dtype=bool)
+        mask[functions.chart_functions(chart_.det_sign, free)] = True
+        rows_a.append(path[:-1])
+        rows_b.append(path[1:])
+        owner.append(np.full(len(path) - 1, index))
+        modes.append(np.full(len(path) - 1, functions.modes.index(tuple(chart_.working_mode))))
+        masks.append(np.repeat(mask[None], len(path) - 1, axis=0))
+    a, b = np.concatenate(rows_a), np.concatenate(rows_b)
+    owner, modes, masks = np.concatenate(owner), np.concatenate(modes), np.concatenate(masks)
+    failed = np.zeros(len(paths), dtype=bool)
     t0, t1 = np.zeros(len(a)), np.ones(len(a))
-    segment = np.arange(len(a))
+    piece = np.arange(len(a))
     for _ in range(_PATH_DEPTH + 1):
-        if not segment.size:
-            return True
-        p = a[segment] + t0[:, None] * (b[segment] - a[segment])
-        q = a[segment] + t1[:, None] * (b[segment] - a[segment])
-        lower, upper = np.minimum(p, q), np.maximum(p, q)
-        status, _ = functions.box_statuses(lower, upper, np.full(len(segment), m),
-                                           np.broadcast_to(needed_row,
-                                                           (len(segment), needed_row.size)))
-        chart_status = status[:, idx].min(axis=1)
-        if np.any(chart_status == NEGATIVE):
-            return False
-        open_ = chart_status != POSITIVE
+        alive = ~failed[owner[piece]]
+        piece, t0, t1 = piece[alive], t0[alive], t1[alive]
+        if not piece.size:
+            break
+        p = a[piece] + t0[:, None] * (b[piece] - a[piece])
+        q = a[piece] + t1[:, None] * (b[piece] - a[piece])
+        status, _ = functions.box_statuses(np.minimum(p, q), np.maximum(p, q), modes[piece],
+                                           masks[piece])
+        verdict = np.where(masks[piece], status, POSITIVE).min(axis=1)
+        failed[owner[piece[verdict == NEGATIVE]]] = True
+        open_ = verdict != POSITIVE
         mid = 0.5 * (t0[open_] + t1[open_])
-        segment = np.repeat(segment[open_], 2)
         t0, t1 = (np.column_stack([t0[open_], mid]).ravel(),
                   np.column_stack([mid, t1[open_]]).ravel())
-    return not segment.size
+        piece = np.repeat(piece[open_], 2)
+    else:
+        failed[owner[piece]] = True  # still open at the finest bisection
+    return [not f for f in failed]
 
 
 def _progress_bar(enabled: bool, what: str, unit: str):

@@ -1,11 +1,18 @@
 """Plan motions inside one free aspect with OMPL, or prove that none exists.
 
-:func:`plan` first asks the aspect map which free aspects hold the start, the goal and every via
-point. When none holds them all, no continuous motion exists (a change of aspect would need a
-singularity or a collision) and the answer is ``infeasible`` at once, with the aspects of each
-point as the certificate. Otherwise it plans in the constrained (X, q) space of a common aspect,
-copies the path out of OMPL, and certifies it with :func:`moveplan.certify.certify_path`; a path
-that fails certification is never returned as solved.
+A continuous motion stays in one chart (working mode, sign of det A, no collision), so
+:func:`plan` first rules charts out, each with a proof: a given pose is proven outside the
+chart (its cell is proven outside, or the pose itself, as a zero-width box, is), or two given
+poses lie in different outer components of the chart (no region of the chart joins them, as
+the certified map proves). When every chart is ruled out the answer is ``infeasible`` (or
+``invalid_start`` / ``invalid_goal`` when that pose is proven outside every chart), with
+``proof: true`` and the reason for each chart, and no planner runs. Otherwise it plans with
+OMPL in the constrained (X, q) space of the remaining charts, accepting the map's proven-inside
+cells and evaluating every other pose exactly, copies the path out of OMPL and certifies it
+with :func:`moveplan.certify.certify_path`: a path that fails certification is never returned
+as solved. When no path is found the status is ``timeout`` if the poses are proven to lie in
+one aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing
+is proven either way).
 """
 
 from __future__ import annotations
@@ -16,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
+from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.problem import PlanningProblem, planner_class, seed_ompl
 from moveplan.planning.space import SPACES
@@ -24,16 +32,18 @@ from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["STATUSES", "PlanResult", "plan"]
 
-STATUSES = ("solved", "infeasible", "timeout", "invalid_start", "invalid_goal")
+STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal")
 
 
 @dataclass
 class PlanResult:
     """The answer of :func:`plan`.
 
-    ``status`` is one of solved, infeasible, timeout, invalid_start, invalid_goal. ``X`` and ``q``
-    are the path as (M, n) arrays (empty unless solved); ``certificate`` maps every given point
-    to the free aspects that hold it.
+    ``status`` is one of solved, infeasible, timeout, not_found, invalid_start, invalid_goal.
+    ``proof`` says whether the status is proven: a solved path certified feasible, or no
+    motion at all (infeasible, invalid_*), with the reason every chart is ruled out in
+    ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
+    ``certificate`` maps every given point to the aspects that hold it.
     """
 
     status: str
@@ -52,6 +62,8 @@ class PlanResult:
     seed: int | None = None
     reproducible: bool = True
     route_waypoints: int = 0
+    proof: bool = False
+    exclusions: list[dict] = field(default_factory=list)
 
     @property
     def solved(self) -> bool:
@@ -88,7 +100,8 @@ class PlanResult:
                 "planner_time_s": self.planner_time_s, "certificate": self.certificate,
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
-                "reproducible": self.reproducible}
+                "reproducible": self.reproducible, "proof": self.proof,
+                "exclusions": self.exclusions}
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -171,34 +184,38 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         aspect_map = free_aspects(robot, joint_space=False)
     result = PlanResult(status="", reason="", planner=planner, space=space, seed=seed,
                         reproducible=reproducible)
-    hits = aspect_map.locate(points, plain=not collisions)
-    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
+    plain = not collisions
+    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
     kind = "free aspect" if collisions else "aspect (collisions ignored)"
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
+    hits, sure = aspect_map.locate(points, plain=plain, proven=True)
     result.certificate = [{"point": name, "X": p.tolist(),
                            "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
                           for name, p, row in zip(names, points, hits)]
-    for name, row, status in ((names[0], hits[0], "invalid_start"),
-                              (names[-1], hits[-1], "invalid_goal")):
-        if not row.any():
-            result.status = status
-            result.reason = (f"the {name} pose is in no {kind}: it is unreachable, "
-                             "singular" + (" or in collision" if collisions else "")
+    status = aspect_map.chart_status(points, plain=plain)
+    excluded, reasons = _exclusions(aspect_map, points, names, status, plain)
+    result.exclusions = reasons
+    for index, outcome in ((0, "invalid_start"), (len(points) - 1, "invalid_goal")):
+        if np.all(status[index] == NEGATIVE):
+            result.status, result.proof = outcome, True
+            result.reason = (f"the {names[index]} pose is proven outside every chart: it is "
+                             "unreachable, singular" + (" or in collision" if collisions else "")
                              + " in every working mode")
             result.time_s = _time.perf_counter() - started
             return result
-    common = np.flatnonzero(hits.all(axis=0))
-    if not len(common):
-        lonely = [c["point"] for c in result.certificate if not c["aspects"]]
-        result.status = "infeasible"
-        result.reason = (f"no {kind} holds every point, so no continuous motion exists "
-                         "without crossing a singularity" + (" or a collision" if collisions
-                                                             else "")
-                         + (f" ({', '.join(lonely)} in none)" if lonely else ""))
+    if excluded.all():
+        result.status, result.proof = "infeasible", True
+        result.reason = (f"no chart can hold every point (proven for each chart, see "
+                         "exclusions), so no continuous motion exists without crossing a "
+                         "singularity" + (" or a collision" if collisions else ""))
         result.time_s = _time.perf_counter() - started
         return result
-    # larger aspects first: they leave the planner more room
-    candidates = sorted(common, key=lambda k: -aspects[k].w_measure)
+    # candidate aspects: those of the charts still open that hold the start, the largest first
+    # (on a certified map with exact counts, the one aspect of the chart that holds them all)
+    open_charts = np.flatnonzero(~excluded)
+    candidates = [k for k in np.argsort([-a.w_measure for a in aspects])
+                  if aspects[k].chart in open_charts and hits[0, k]]
+    proven_common = [k for k in candidates if np.all(hits[:, k] & sure[:, k])]
     last_reason = "the planner found no path in the time allowed"
     for k in candidates:
         aspect = aspects[k]
@@ -208,16 +225,49 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
             last_reason = outcome
             continue
         result.status = "solved"
+        result.proof = bool(result.verification and result.verification.get("proof", True))
         result.reason = f"planned and certified inside {kind} A{aspect.id}"
         result.aspect = aspect.id
         result.working_mode = aspect.working_mode
         result.det_sign = aspect.det_sign
         break
     else:
-        result.status = "timeout"
-        result.reason = last_reason
+        if proven_common:
+            result.status = "timeout"
+            result.reason = (f"{last_reason}; the points are proven to lie in {kind} "
+                             f"A{aspects[proven_common[0]].id}, so a motion exists")
+        else:
+            open_labels = ", ".join(aspect_map.charts[c].label() for c in open_charts)
+            result.status = "not_found"
+            result.reason = (f"no path found, and none is ruled out: chart(s) {open_labels} "
+                             "may still hold every point (nothing proven either way)")
     result.time_s = _time.perf_counter() - started
     return result
+
+
+def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, list[dict]]:
+    """Which charts are proven unable to hold every point, and why (one record per chart)."""
+    charts = aspect_map.charts
+    excluded = np.zeros(len(charts), dtype=bool)
+    reasons = []
+    for c, chart in enumerate(charts):
+        record = {"chart": chart.label(), "working_mode": list(chart.working_mode),
+                  "det_sign": chart.det_sign, "excluded": False, "reason": None}
+        out = np.flatnonzero(status[:, c] == NEGATIVE)
+        if out.size:
+            record.update(excluded=True,
+                          reason=f"the {names[out[0]]} pose {points[out[0]].tolist()} is proven "
+                                 "outside this chart")
+        elif aspect_map.w_tree.certified:
+            outer = aspect_map.outer_component(points, c, plain=plain)
+            if np.unique(outer).size > 1:
+                a, b = 0, int(np.flatnonzero(outer != outer[0])[0])
+                record.update(excluded=True,
+                              reason=f"the {names[a]} and {names[b]} poses lie in different "
+                                     "outer components of this chart (proven disconnected)")
+        excluded[c] = record["excluded"]
+        reasons.append(record)
+    return excluded, reasons
 
 
 def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limit, attempts,
@@ -254,7 +304,8 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
     residual = float(np.abs(robot.constraint(X, q)).max())
     result.X, result.q = X, q
     verdict = cert.candidates[0]
-    result.verification = {"certified": True, "max_abs_F": residual,
+    result.verification = {"certified": True, "proof": bool(getattr(cert, "proof", True)),
+                           "max_abs_F": residual,
                            "min_abs_det_A": verdict.min_det,
                            "min_clearance": verdict.min_clearance,
                            "exact_state_checks": validity.exact_calls,

@@ -12,36 +12,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan.collision import CollisionChecker
 from moveplan.regions import INSIDE, UNDECIDED
 
 __all__ = ["AspectValidity", "ExactValidity"]
 
 
 class ExactValidity:
-    """Validity in one chart (working mode, det sign), evaluated from scratch per pose."""
+    """Validity in one chart (working mode, det sign), evaluated from scratch per pose with the
+    chart's watched functions (:class:`~moveplan.charts.ChartFunctions`, floating point)."""
 
     def __init__(self, robot, working_mode, det_sign: int, collisions: bool = True) -> None:
+        from moveplan.charts import ChartFunctions
+
         self.robot = robot
         self.mode = np.asarray(working_mode, dtype=int)
         self.det_sign = int(det_sign)
-        self.checker = CollisionChecker(robot)
         self.collisions = collisions
+        self.functions = ChartFunctions(robot, collisions=collisions)
+        self._mode_index = self.functions.modes.index(tuple(int(m) for m in self.mode))
+        self._watched = self.functions.chart_functions(self.det_sign, collisions)
         #: spacing of the poses checked along a straight segment
         self.step = 1e-3 * robot.length_scale
         self.calls = 0
 
     def valid(self, X: np.ndarray) -> np.ndarray:
         """(N,) bool for poses X (N, n)."""
+        X = np.asarray(X, dtype=float)
         self.calls += len(X)
-        q, ok = self.robot.inverse(X, self.mode)
-        rows = np.flatnonzero(ok)
-        if len(rows):
-            det = self.robot.det_A(X[rows], q[rows])
-            ok[rows] = np.sign(det) == self.det_sign
-            if self.collisions:
-                ok[rows] &= self.checker.collision_free(X[rows], q[rows])
-        return ok
+        values = self.functions.point_values(X, self._mode_index, self.collisions)
+        return np.all(values[self._watched] > 0, axis=0)
 
     def segment(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the straight segment from pose a to pose b is valid, checked as one batch
@@ -75,8 +74,12 @@ class AspectValidity(ExactValidity):
         self._tree = tree
         # half a finest cell: no leaf of the map is stepped over
         self.step = float(np.min(tree.box[:, 1] - tree.box[:, 0])) / 2 ** (tree.max_depth + 1)
-        self._inside = (cls == INSIDE) & (components.labels == aspect.component)
-        self._boundary = (cls == UNDECIDED) & (components.owner == aspect.component)
+        # the whole outer component of the aspect: its cells proven inside are accepted from
+        # the map, its undecided cells are evaluated pose by pose (on a certified map the
+        # other aspects of the chart lie in other outer components)
+        outer = components.outer_of[aspect.component]
+        self._inside = (cls == INSIDE) & (components.outer_labels == outer)
+        self._boundary = (cls == UNDECIDED) & (components.outer_labels == outer)
         self.exact_calls = 0
         #: evaluate poses in "inside" leaves exactly too (set once a path built on the map's
         #: word failed certification: a leaf judged from samples can hide a small collision)
