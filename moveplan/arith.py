@@ -241,7 +241,7 @@ class Dual:
     along which the min or max increases too. Constants enter as floats or numpy arrays.
     """
 
-    __slots__ = ("value", "center", "grad", "radius")
+    __slots__ = ("center", "grad", "radius", "value")
     __array_ufunc__ = None  # ndarray (op) Dual defers to Dual's reflected operator
 
     def __init__(self, value, center, grad: tuple, radius: tuple) -> None:
@@ -368,7 +368,7 @@ def _neg(a):
 
 def _mul(a, b):
     # constant operands have float zero gradients: keep them cheap
-    if type(a) is float and a == 0.0 or type(b) is float and b == 0.0:
+    if (type(a) is float and a == 0.0) or (type(b) is float and b == 0.0):
         return 0.0
     return a * b
 

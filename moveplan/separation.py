@@ -116,7 +116,14 @@ def _vertex_edge_distance2(a: Body, b: Body):
 
 
 def pair_terms(a: Body, b: Body) -> list:
-    """Functions that are all > 0 exactly when bodies ``a`` and ``b`` are disjoint."""
+    """Functions that are all > 0 exactly when bodies ``a`` and ``b`` are disjoint.
+
+    Planar bodies here; spatial ones (3 coordinates per vertex) are handled by
+    :mod:`moveplan.separation3d`."""
+    if len(a.coordinates()[0]) == 3:
+        from moveplan.separation3d import pair_terms as spatial
+
+        return spatial(a, b)
     radius = a.radius + b.radius
     if radius <= 0:
         return [separating_gap(a, b)]

@@ -13,7 +13,7 @@ from moveplan.aspects.compute import (
     free_aspects,
 )
 from moveplan.aspects.map import FORMAT_VERSION, Aspect, AspectMap, ChartCount, robot_digest
-from moveplan.channels import Chart, ChannelLayout
+from moveplan.channels import ChannelLayout, Chart
 
 __all__ = ["Aspect", "AspectMap", "Chart", "ChannelLayout", "ChartCount", "FORMAT_VERSION",
            "METHODS", "MIN_CELLS", "default_depth", "default_min_depth", "free_aspects",

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from moveplan.arith import NEGATIVE, POSITIVE
-from moveplan.channels import Chart, ChannelLayout
+from moveplan.channels import ChannelLayout, Chart
 from moveplan.errors import FileFormatError
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
@@ -102,7 +102,7 @@ class ChartCount:
 
     def to_json(self, limit: int = 8) -> dict:
         return {"count": self.count, "count_range": list(self.count_range), "exact": self.exact,
-                "resolved": self.resolved, "unresolved_cells": int(len(self.unresolved)),
+                "resolved": self.resolved, "unresolved_cells": len(self.unresolved),
                 "unresolved_at": self.unresolved[:limit].tolist()}
 
 
@@ -374,7 +374,7 @@ class AspectMap:
                            "det_sign": chart.det_sign, "free_aspects": free.count,
                            "count_range": list(free.count_range), "exact": free.exact,
                            "resolved": free.resolved,
-                           "unresolved_cells": int(len(free.unresolved)),
+                           "unresolved_cells": len(free.unresolved),
                            "unresolved_at": free.unresolved[:8].tolist(),
                            "plain_aspects": plain.count,
                            "plain_count_range": list(plain.count_range),

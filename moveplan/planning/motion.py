@@ -205,7 +205,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
             return result
     if excluded.all():
         result.status, result.proof = "infeasible", True
-        result.reason = (f"no chart can hold every point (proven for each chart, see "
+        result.reason = ("no chart can hold every point (proven for each chart, see "
                          "exclusions), so no continuous motion exists without crossing a "
                          "singularity" + (" or a collision" if collisions else ""))
         result.time_s = _time.perf_counter() - started

@@ -133,7 +133,7 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> 
         if min_cells > 0 and not tree.certified and count > 1:
             raw, count, keep = _merge_small(tree, inside, raw, count, outer_labels, vol,
                                             min_cells)
-            inside, raw = inside[keep], raw[keep]
+            inside = inside[keep]
         if tree.certified:
             slides = _slides(tree, channel, cls)
             attached = slides[0]
@@ -203,27 +203,45 @@ def _nearest_inner(adjacency: sp.csr_matrix, region: np.ndarray, inside: np.ndar
 
 def _merge_small(tree: RegionTree, inside: np.ndarray, raw: np.ndarray, count: int,
                  outer_labels: np.ndarray, vol: np.ndarray, min_cells: int):
-    """Corner-sampled trees: inner components under ``min_cells`` finest cells join the
-    largest inner component of their outer component, or are dropped."""
+    """Corner-sampled trees: inner components under ``min_cells`` finest cells join their
+    largest neighbour across an undecided leaf, or are dropped when they touch none and their
+    group stays under the threshold. Returns (labels of the kept INSIDE leaves, count, keep)."""
     cell = float(np.prod(tree.box[:, 1] - tree.box[:, 0])) / 2.0 ** (tree.n * tree.max_depth)
-    size = np.bincount(raw, weights=vol[inside], minlength=count)
-    small = size < min_cells * cell * (1 - 1e-9)
-    outer = np.full(count, -1, dtype=np.int64)
-    outer[raw] = outer_labels[inside]
-    # the largest component of each outer component
-    order = np.lexsort((-size, outer))
-    heads = order[np.r_[True, outer[order][1:] != outer[order][:-1]]]
-    head_of = np.full(outer.max() + 1, -1, dtype=np.int64)
-    head_of[outer[heads]] = heads
-    target = np.arange(count)
-    big_head = ~small[head_of[outer]]
-    merge = small & big_head
-    target[merge] = head_of[outer[merge]]
-    keep_component = ~small | merge
-    new_id = np.cumsum(keep_component) - 1
-    final = np.where(keep_component[target], new_id[target], -1)
-    keep = final[raw] >= 0
-    return final[raw][keep], int(keep_component.sum()), keep
+    inner_raw = np.bincount(raw, weights=vol[inside], minlength=count)
+    small = inner_raw < min_cells * cell * (1 - 1e-9)
+    label_of = np.full(tree.n_leaves, -1, dtype=np.int64)
+    label_of[inside] = raw
+    lo, hi, _ = tree._face_edges()
+    b = np.concatenate([lo, hi])
+    c = label_of[np.concatenate([hi, lo])]
+    sel = (outer_labels[b] >= 0) & (label_of[b] < 0) & (c >= 0)  # an undecided leaf
+    pair = np.unique(b[sel] * count + c[sel])
+    pb, pc = pair // count, pair % count
+    # components meeting at one undecided leaf: link each to the largest one there
+    order = np.lexsort((-inner_raw[pc], pb))
+    pb, pc = pb[order], pc[order]
+    starts = np.r_[True, pb[1:] != pb[:-1]] if pb.size else pb.astype(bool)
+    head = pc[np.maximum.accumulate(np.where(starts, np.arange(pb.size), 0))] if pb.size \
+        else pc
+    # each small component points at its largest neighbour (a small one may point at a larger
+    # small one); the pointer graph is a forest with at most one large root per tree
+    linked = (head != pc) & small[pc]
+    member, target = pc[linked], head[linked]
+    order = np.lexsort((-inner_raw[target], member))
+    member, target = member[order], target[order]
+    first = np.r_[True, member[1:] != member[:-1]] if member.size else member.astype(bool)
+    best = np.arange(count)
+    best[member[first]] = target[first]
+    edges = np.flatnonzero(best != np.arange(count))
+    graph = sp.coo_matrix((np.ones(edges.size), (edges, best[edges])), shape=(count, count))
+    groups, group_of = connected_components(graph, directed=False)
+    group_size = np.bincount(group_of, weights=inner_raw, minlength=groups)
+    has_large = np.bincount(group_of, weights=~small, minlength=groups) > 0
+    keep_group = has_large | (group_size >= min_cells * cell)
+    new_id = np.cumsum(keep_group) - 1
+    labels = np.where(keep_group[group_of], new_id[group_of], -1)[raw]
+    keep = labels >= 0
+    return labels[keep], int(keep_group.sum()), keep
 
 
 def _slides(tree: RegionTree, channel: int, cls: np.ndarray):
