@@ -210,7 +210,7 @@ class ChartFunctions:
     def chart_functions(self, det_sign: int, collisions: bool) -> np.ndarray:
         """Indices of the functions one chart of a mode watches."""
         r = self.n_reach + self.n_serial
-        idx = list(range(r)) + [r if det_sign > 0 else r + 1]
+        idx = [*range(r), r if det_sign > 0 else r + 1]
         if collisions and self.collisions:
             idx += list(range(self.first_collision, self.n_functions))
         return np.array(idx, dtype=np.int64)

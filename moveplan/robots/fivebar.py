@@ -266,8 +266,9 @@ class FiveBar(ParallelManipulator):
                           bodies=tuple(self._body_list((x, y), elbows)))
 
     def _det(self, x, y, legs, working_mode):
-        """det A = 4 (P - B1) x (P - B2) with P - B_i = (k_i rel_i - s_i S_i rel_i^perp) / (2 r_i^2),
-        k_i = r_i^2 - l_i^2 + d_i^2, expanded so that x and y repeat as little as possible."""
+        """det A = 4 (P - B1) x (P - B2) with P - B_i = (k_i rel_i - s_i S_i rel_i^perp) /
+        (2 r_i^2), k_i = r_i^2 - l_i^2 + d_i^2, expanded so that x and y repeat as little as
+        possible."""
         (s1, s2), (g1, g2) = working_mode, legs
         k1 = g1["r2"] - (self.L1**2 - self.L2**2)
         k2 = g2["r2"] - (self.L3**2 - self.L4**2)
