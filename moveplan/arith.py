@@ -8,6 +8,8 @@ operators ``+ - * /`` and the functions of this module (:func:`sqr`, :func:`sqrt
 enclosures; called with :class:`Dual` values it also encloses the gradient. The same code serves
 the three, so the predicate and its proof cannot drift apart.
 
+Object arrays of mpmath numbers work too (high-precision references for the tests).
+
 Intervals are those of ``crival`` (imported as ``ival``): IEEE 1788.1 intervals over numpy arrays,
 each operation correctly rounded outward (CORE-MATH), so rounding never flips a sign. The empty
 interval is [nan, nan]; a function evaluated on a box that leaves its domain is enclosed on the
@@ -99,6 +101,24 @@ def _as_interval(x) -> Interval:
 
 
 # ----------------------------------------------------------------------------------- functions
+def _is_object(x) -> bool:
+    """An object array (e.g. of mpmath numbers, a high-precision reference in the tests)."""
+    return isinstance(x, np.ndarray) and x.dtype == object
+
+
+def _object_apply(name: str, x):
+    import mpmath
+
+    function = getattr(mpmath, name)
+
+    def real(v):
+        if name == "sqrt" and v < 0:
+            raise ValueError("sqrt of a negative number: the formula is undefined here")
+        return function(v)
+
+    return np.frompyfunc(real, 1, 1)(x)
+
+
 def sqr(x):
     """x squared (tight on intervals: [-1, 2] -> [0, 4], not [-2, 4])."""
     if isinstance(x, Dual):
@@ -114,6 +134,8 @@ def sqrt(x):
         return x._sqrt()
     if is_interval(x):
         return ival.sqrt(x)
+    if _is_object(x):
+        return _object_apply("sqrt", x)
     with np.errstate(invalid="ignore"):
         return np.sqrt(x)
 
@@ -121,12 +143,16 @@ def sqrt(x):
 def cos(x):
     if isinstance(x, Dual):
         return x._trig(cos, lambda v: -sin(v))
+    if _is_object(x):
+        return _object_apply("cos", x)
     return ival.cos(x) if is_interval(x) else np.cos(x)
 
 
 def sin(x):
     if isinstance(x, Dual):
         return x._trig(sin, cos)
+    if _is_object(x):
+        return _object_apply("sin", x)
     return ival.sin(x) if is_interval(x) else np.sin(x)
 
 

@@ -216,6 +216,41 @@ class ChartFunctions:
         return np.array(idx, dtype=np.int64)
 
     # ------------------------------------------------------------------------------- points
+    def values_at(self, coords: tuple, mode_index: int, collisions: bool = True) -> list:
+        """Every watched function of one mode at ``coords`` (n coordinate arrays of any kind of
+        the arithmetic protocol: floats, intervals, centred forms, mpmath object arrays), in
+        the order of :attr:`names` (collision terms only with ``collisions``)."""
+        terms = self.robot.chart_terms(tuple(coords), self.modes[mode_index])
+        out = [*terms.reach, *terms.serial, terms.det, -terms.det]
+        if collisions and self.collisions:
+            for p in range(len(self._slices)):
+                out.extend(self._pair_values(list(terms.bodies), p))
+        return out
+
+    def enclosures(self, lower: np.ndarray, upper: np.ndarray, mode_index: int
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """Proven enclosures (lo, hi), each (F, N), of every watched function of one mode on
+        the boxes [lower, upper]: the natural interval extension intersected with the centred
+        form."""
+        lower = np.asarray(lower, dtype=float)
+        upper = np.asarray(upper, dtype=float)
+        N = len(lower)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            natural = self.values_at(arith.box(lower, upper), mode_index)
+            centred = self.values_at(arith.Dual.variables(arith.box(lower, upper)), mode_index)
+        lo = np.empty((len(natural), N))
+        hi = np.empty_like(lo)
+        mask = np.ones(N, dtype=bool)
+        for f, (a, d) in enumerate(zip(natural, centred)):
+            a = _rows_of(a, mask, N)
+            if isinstance(d, arith.Dual):
+                d = _rows_of(d._tight(d.value, d.center, d.grad).value, mask, N)
+            else:
+                d = _rows_of(d, mask, N)
+            lo[f] = np.where(np.isnan(a.lo), np.nan, np.fmax(a.lo, d.lo))
+            hi[f] = np.where(np.isnan(a.hi), np.nan, np.fmin(a.hi, d.hi))
+        return lo, hi
+
     def point_values(self, X: np.ndarray, mode_index: int, collisions: bool = True
                      ) -> np.ndarray:
         """Floating-point values (F, N) of the watched functions at poses X (N, n); collision

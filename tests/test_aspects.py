@@ -364,7 +364,8 @@ def test_locate_names_the_grid_component(amap, grid, grid_match, random_points):
     """Independent: the aspect a point is located in is the one matched to the grid component
     of its pixel (points whose 3 x 3 pixel block carries two labels are skipped)."""
     X = random_points
-    hits = amap.locate(X)
+    hits, proven = amap.locate(X, proven=True)
+    leaves = amap.w_tree.locate(X)
     ij = grid.pixel(X)
     checked = missed_total = 0
     for c in range(len(amap.charts)):
@@ -376,7 +377,11 @@ def test_locate_names_the_grid_component(amap, grid, grid_match, random_points):
             for grid_label, aspect_index in grid_match[c].items():
                 if aspect_index == k:
                     expected |= label == grid_label
-            assert not np.any(hits[clean, k] & ~expected[clean]), (c, k)  # no wrong aspect
+            # no proven wrong aspect; an unproven one only in an undecided cell (a sliver the
+            # grid cannot resolve, attributed to the nearest aspect)
+            wrong = hits[:, k] & ~expected & clean
+            assert not np.any(wrong & proven[:, k]), (c, k)
+            assert np.all(amap.w_tree.leaf_class(c)[leaves[wrong]] == BOUNDARY), (c, k)
             missed = expected[clean] & ~hits[clean, k]  # lost sub-resolution tips only
             assert missed.sum() <= 0.02 * expected[clean].sum() + 2, (c, k, missed.sum())
             missed_total += int(missed.sum())
@@ -385,13 +390,24 @@ def test_locate_names_the_grid_component(amap, grid, grid_match, random_points):
     assert missed_total <= 0.002 * checked
 
 
-def test_dropped_pieces_are_tiny(amap):
-    """INSIDE leaves that belong to no aspect (pieces under min_cells finest cells that touch
-    no larger component) cover far less than a grid sliver in every chart."""
-    volume = amap.w_tree.leaf_volume()
+def test_no_proven_piece_is_dropped(amap):
+    """A certified map drops nothing: every leaf proven inside a chart belongs to an aspect."""
     for c in range(2 * len(amap.charts)):
         dropped = (amap.w_tree.leaf_class(c) == INSIDE) & (amap.components(c).labels < 0)
-        assert volume[dropped].sum() < SLIVER / 2, c
+        assert not dropped.any(), c
+
+
+def test_the_preset_counts_are_proven_exact(amap):
+    assert amap.method == "certified" and amap.certified
+    doc = amap.to_json()
+    assert doc["certified"] is True
+    for entry in doc["aspect_counts"]:
+        assert entry["count_range"] == [entry["free_aspects"]] * 2
+        assert entry["plain_count_range"] == [entry["plain_aspects"]] * 2
+        assert entry["exact"] and entry["plain_exact"]
+    assert len(amap.plain_aspects) == 10
+    bounds = doc["measure_bounds"]
+    assert bounds["workspace"]["proven"] and not bounds["joint_space"]["proven"]
 
 
 def test_locate_outside_the_box_and_bad_input(amap):

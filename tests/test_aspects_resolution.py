@@ -1,27 +1,40 @@
-"""The default coarsest level resolves small collision regions (regression)."""
+"""Small collision regions are resolved by the certified map (regression)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from moveplan.aspects import _chart_predicates, free_aspects
-from moveplan.collision import CollisionChecker
+from moveplan.aspects import free_aspects
+from moveplan.charts import ChartFunctions
 from moveplan.robots.base import Obstacle
 from moveplan.robots.fivebar import FiveBar
 
 
+def free_charts(robot, charts, X):
+    """(N, C) bool: X lies in each free chart (floating-point watched functions)."""
+    functions = ChartFunctions(robot)
+    out = np.zeros((len(X), len(charts)), dtype=bool)
+    for c, chart in enumerate(charts):
+        m = functions.modes.index(tuple(chart.working_mode))
+        values = functions.point_values(X, m)
+        out[:, c] = np.all(values[functions.chart_functions(chart.det_sign, True)] > 0, axis=0)
+    return out
+
+
 def test_no_colliding_pose_is_located_in_a_free_aspect():
-    # A small circle off the base: at min_depth 4 the corner samples of some coarse leaves
-    # missed the thin region where leg 2's distal link meets it (644 of these 200k grid poses
-    # were placed in free aspects); the default coarsest level must place none.
+    # A small circle off the base: the corner samples of coarse leaves once missed the thin
+    # region where leg 2's distal link meets it (644 of these 200k grid poses were placed in
+    # free aspects); a certified map places none, at any coarsest level.
     robot = FiveBar(obstacles=(Obstacle("circle", center=(12.0, 3.0), radius=0.5),))
-    amap = free_aspects(robot, depth=9, joint_space=False)
     xs, ys = np.meshgrid(np.linspace(-2, 14, 401), np.linspace(-10, 10, 501))
     grid = np.column_stack([xs.ravel(), ys.ravel()])
-    free, _, _ = _chart_predicates(robot, amap.charts, grid, CollisionChecker(robot))
-    hits = amap.locate(grid)
-    wrong = sum(int((hits[:, k] & ~free[:, a.chart]).sum()) for k, a in enumerate(amap.aspects))
-    assert wrong == 0
+    for min_depth in (4, 6):
+        amap = free_aspects(robot, depth=9, min_depth=min_depth, joint_space=False)
+        free = free_charts(robot, amap.charts, grid)
+        hits = amap.locate(grid)
+        wrong = sum(int((hits[:, k] & ~free[:, a.chart]).sum())
+                    for k, a in enumerate(amap.aspects))
+        assert wrong == 0, min_depth
 
 
 def test_an_obstacle_on_the_base_line_only_removes_what_it_touches():
@@ -31,7 +44,7 @@ def test_an_obstacle_on_the_base_line_only_removes_what_it_touches():
     robot = FiveBar(obstacles=(Obstacle("circle", center=(4.5, 0.0), radius=1.0),))
     plain = free_aspects(FiveBar(), depth=7, joint_space=False)
     amap = free_aspects(robot, depth=7, joint_space=False)
-    assert all(pair[0] != "base" for pair in CollisionChecker(robot).pairs[8:])
+    assert all(pair[0] != "base" for pair in ChartFunctions(robot).pairs[8:])
     ratio = amap.free_workspace_measure[0] / plain.free_workspace_measure[0]
     assert 0.9 < ratio < 0.995  # it loses area, but not everything
     assert len(amap.aspects) >= 10

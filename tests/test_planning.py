@@ -382,23 +382,22 @@ def test_cli_bad_input(cli_has_plan, args):
 
 
 # ------------------------------------------------------------------------ map misjudgments
-def test_exact_fallback_when_the_map_misjudges_a_leaf():
-    """With this obstacle the workspace tree puts a colliding pose inside a free aspect (a
-    leaf judged from samples); after a failed certification the planner's validity stops
-    trusting such leaves and evaluates them exactly."""
+def test_validity_evaluates_undecided_cells_and_never_trusts_a_wrong_leaf():
+    """With this obstacle the corner-sampled tree once put a colliding pose inside a free
+    aspect; the certified map does not, and the planner's validity evaluates every pose of an
+    undecided cell exactly (and, when told, every pose)."""
     from moveplan.planning.validity import AspectValidity, ExactValidity
 
     robot = FiveBar(obstacles=(Obstacle("circle", center=(12.0, 3.0), radius=0.5),))
     amap = free_aspects(robot, depth=9, min_depth=4, joint_space=False)  # coarse on purpose
     X = np.array([[11.92, -2.4]])
-    k = int(np.flatnonzero(amap.locate(X)[0] & [a.det_sign == -1 and a.working_mode == (-1, 1)
-                                                 for a in amap.aspects])[0])
-    aspect = amap.aspects[k]
+    chart = next(c for c, ch in enumerate(amap.charts)
+                 if ch.working_mode == (-1, 1) and ch.det_sign == -1)
+    aspect = next(a for a in amap.aspects if a.chart == chart)
     exact = ExactValidity(robot, aspect.working_mode, aspect.det_sign)
     assert not exact.valid(X)[0]  # in collision (leg 2 distal / obstacle)
+    assert not amap.locate(X)[0, amap.aspects.index(aspect)]
     validity = AspectValidity(amap, aspect)
-    misjudged = bool(validity.valid(X)[0])
+    assert not validity.valid(X)[0]
     validity.exact_everywhere = True
     assert not validity.valid(X)[0]
-    if not misjudged:
-        pytest.skip("the map no longer misjudges this pose (the tree was fixed)")

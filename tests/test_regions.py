@@ -88,14 +88,18 @@ def test_two_disks_two_components_ordered_by_measure():
     centers = tree.leaf_boxes().mean(axis=2)
     assert np.all(centers[comps.labels == 0, 0] > 0)
     assert np.all(centers[comps.labels == 1, 0] < 0)
-    # labels only on INSIDE leaves; owners only on BOUNDARY leaves and truly adjacent
+    # labels only on INSIDE leaves; owners only on BOUNDARY leaves, the nearest component
+    # through the outer one (an adjacent one when there is one)
     cls = tree.leaf_class(0)
     assert np.all((comps.labels >= 0) == (cls == INSIDE))
     assert np.all(comps.boundary_owner[cls != BOUNDARY] == -1)
     adj = tree.adjacency()
     for b in np.flatnonzero(comps.boundary_owner >= 0)[:50]:
         neigh = adj.indices[adj.indptr[b] : adj.indptr[b + 1]]
-        assert comps.boundary_owner[b] in comps.labels[neigh]
+        touching = comps.labels[neigh][comps.labels[neigh] >= 0]
+        if touching.size:
+            assert comps.boundary_owner[b] in touching
+        assert comps.outer_labels[b] == comps.outer_of[comps.boundary_owner[b]]
     assert comps.count == 2 and tree.components(0) is comps  # cached
 
 
@@ -122,7 +126,7 @@ def test_ball_volume_octree():
     estimate, inner, outer = tree.measure(0)
     assert abs(estimate - true) <= 0.01 * true
     assert inner <= true <= outer
-    assert tree.corner_labels.shape == (tree.n_leaves, 8)
+    assert tree.counts.shape == (tree.n_leaves, 1) and tree.samples == 8
     assert tree.components(0).count == 1
 
 
@@ -326,12 +330,12 @@ def test_evaluations_are_few_and_unique():
     lattice = np.rint((pts + 1.0) / 2.0 * 2**d).astype(np.int64)
     np.testing.assert_allclose(lattice / 2**d * 2.0 - 1.0, pts, atol=1e-12)
     assert len(np.unique(lattice, axis=0)) == len(lattice)
-    # every leaf corner label agrees with the classifier
+    # every leaf's corner count agrees with the classifier
     corners = (np.arange(4)[:, None] >> np.arange(2)) & 1
     lower = tree.leaf_boxes()[:, :, 0]
     size = tree.leaf_boxes()[:, :, 1] - lower
     cpts = (lower[:, None, :] + corners * size[:, None, :]).reshape(-1, 2)
-    np.testing.assert_array_equal(tree.corner_labels.ravel(), f(cpts))
+    np.testing.assert_array_equal(tree.counts[:, 0], f(cpts).reshape(-1, 4).sum(axis=1))
 
 
 def test_min_depth_catches_small_feature():
@@ -409,3 +413,163 @@ def test_bad_channel():
     for channel in (-1, 63, 1.5):
         with pytest.raises(InputError, match="channel"):
             tree.leaf_class(channel)
+
+
+# ---------------------------------------------------------------------- certified trees
+class IntervalRegion:
+    """A BoxClassifier from functions written over the arithmetic protocol: channel c is the
+    set where every function of ``channels[c]`` is > 0 (signs proven with centred forms)."""
+
+    def __init__(self, channels):
+        self.functions = channels
+        self.channels = len(channels)
+        self.calls = 0
+
+    def _evaluate(self, lower, upper):
+        from moveplan import arith
+
+        duals = arith.Dual.variables(arith.box(lower, upper))
+        out = []
+        for funcs in self.functions:
+            values = []
+            for f in funcs:
+                d = f(*duals)
+                d = d._tight(d.value, d.center, d.grad)
+                values.append((arith.sign3(d.value), d.grad))
+            out.append(values)
+        return out
+
+    def classify(self, lower, upper, state, directions=None):
+        from moveplan import arith
+
+        self.calls += 1
+        inside = np.zeros(len(lower), dtype=np.int64)
+        outside = np.zeros(len(lower), dtype=np.int64)
+        slides = np.zeros((len(lower), self.channels), dtype=np.int64)
+        for c, values in enumerate(self._evaluate(lower, upper)):
+            signs = np.stack([s for s, _ in values])
+            status = signs.min(axis=0)
+            inside[status == arith.POSITIVE] |= 1 << c
+            outside[status == arith.NEGATIVE] |= 1 << c
+            if directions is not None:
+                ok = np.ones((len(lower), len(directions)), dtype=bool)
+                for sign, grad in values:
+                    open_ = sign == arith.UNKNOWN
+                    low = np.zeros((len(lower), len(directions)))
+                    for k, g in enumerate(grad):
+                        v = directions[:, k][None, :]
+                        glo = np.broadcast_to(arith.lower(g), (len(lower),))[:, None]
+                        ghi = np.broadcast_to(arith.upper(g), (len(lower),))[:, None]
+                        low += np.where(v > 0, v * glo, v * ghi)
+                    ok &= ~open_[:, None] | (np.nan_to_num(low, nan=-1.0) > 0)
+                weights = np.left_shift(np.int64(1), np.arange(len(directions)))
+                slides[:, c] = (ok * weights).sum(axis=1)
+        if directions is not None:
+            return inside, outside, None, slides
+        return inside, outside, None
+
+    def sample(self, points):
+        bits = np.zeros(len(points), dtype=np.int64)
+        for c, funcs in enumerate(self.functions):
+            ok = np.all([f(points[:, 0], points[:, 1]) > 0 for f in funcs], axis=0)
+            bits |= np.where(ok, 1 << c, 0)
+        return bits
+
+
+def disk_function(cx, cy, r):
+    from moveplan import arith
+
+    return lambda x, y: r * r - arith.sqr(x - cx) - arith.sqr(y - cy)
+
+
+def test_certified_disk_bounds_are_proven_and_the_count_exact():
+    r = 0.6
+    tree = RegionTree.certify(SQUARE, IntervalRegion([[disk_function(0.05, -0.02, r)]]),
+                              min_depth=3, max_depth=8)
+    assert tree.certified
+    estimate, inner, outer = tree.measure(0)
+    assert inner <= np.pi * r * r <= outer
+    assert abs(estimate - np.pi * r * r) <= 0.005 * np.pi * r * r
+    comps = tree.components(0)
+    assert comps.count == 1 and comps.count_range() == (1, 1)
+    assert comps.unattached().size == 0  # every undecided leaf slides into the disk
+
+
+def test_certified_labels_hold_at_every_point_of_their_cell():
+    rng = np.random.default_rng(0)
+    f = disk_function(0.1, 0.0, 0.5)
+    tree = RegionTree.certify(SQUARE, IntervalRegion([[f]]), min_depth=3, max_depth=6)
+    boxes = tree.leaf_boxes()
+    cls = tree.leaf_class(0)
+    for _ in range(20):
+        X = boxes[:, :, 0] + (boxes[:, :, 1] - boxes[:, :, 0]) * rng.random((len(boxes), 2))
+        value = f(X[:, 0], X[:, 1])
+        assert np.all(value[cls == INSIDE] > 0) and np.all(value[cls == OUTSIDE] <= 0)
+
+
+def test_two_disks_that_touch_at_a_point_leave_the_count_open_there():
+    """The union of two disks tangent at the origin: no resolution separates their outer
+    cells, so the count is the range [1, 2], and the unproven cells are at the contact."""
+    from moveplan import arith
+
+    left, right = disk_function(-0.4, 0.0, 0.4), disk_function(0.4, 0.0, 0.4)
+
+    def union(x, y):
+        return arith.maximum(left(x, y), right(x, y))
+
+    tree = RegionTree.certify(SQUARE, IntervalRegion([[union]]), min_depth=3, max_depth=8)
+    comps = tree.components(0)
+    assert comps.count == 2
+    assert comps.count_range() == (1, 2)
+    where = tree.leaf_boxes()[comps.unattached()].mean(axis=2)
+    assert where.size and np.all(np.abs(where).max(axis=1) < 0.1)
+
+
+def test_a_band_thinner_than_a_cell_is_not_stepped_over():
+    """A disk cut by a band narrower than the finest cell: the corner-sampled tree never
+    samples inside the band and reports one region; the certified one cannot prove the halves
+    joined (range [1, 2]) and, once a cell is narrower than the band, proves two."""
+    from moveplan import arith
+
+    w = 0.004  # half width of the band; finest cell side 2 / 2^8 = 0.0078
+    f = disk_function(0.0, 0.0, 0.7)
+
+    def band(x, y):
+        return arith.maximum(y - (0.3 + w), (0.3 - w) - y)
+
+    def sampled(p):
+        return ((f(p[:, 0], p[:, 1]) > 0) & (band(p[:, 0], p[:, 1]) > 0)).astype(np.int64)
+
+    coarse = RegionTree.build(SQUARE, sampled, min_depth=4, max_depth=8)
+    assert coarse.components(0).count == 1  # stepped over: wrong, and not flagged
+    certified = RegionTree.certify(SQUARE, IntervalRegion([[f, band]]), min_depth=4,
+                                   max_depth=8)
+    lo, hi = certified.components(0).count_range()
+    assert lo == 1 and hi == 2
+    fine = RegionTree.certify(SQUARE, IntervalRegion([[f, band]]), min_depth=4, max_depth=10)
+    assert fine.components(0).count_range() == (2, 2)
+
+
+def test_certified_tree_round_trip():
+    tree = RegionTree.certify(SQUARE, IntervalRegion([[disk_function(0.0, 0.0, 0.5)]]),
+                              min_depth=3, max_depth=6)
+    again = RegionTree.from_arrays(tree.to_arrays())
+    assert again.certified and np.array_equal(again.directions, tree.directions)
+    assert again.measure(0) == tree.measure(0)
+    assert again.components(0).count_range() == tree.components(0).count_range()
+
+
+def test_a_classifier_that_proves_both_is_refused():
+    class Liar:
+        channels = 1
+
+        def classify(self, lower, upper, state, directions=None):
+            ones = np.ones(len(lower), dtype=np.int64)
+            return (ones, ones, None) if directions is None else (ones, ones, None,
+                                                                  np.zeros((len(lower), 1)))
+
+        def sample(self, points):
+            return np.zeros(len(points), dtype=np.int64)
+
+    with pytest.raises(InputError, match="both inside and outside"):
+        RegionTree.certify(SQUARE, Liar(), min_depth=2, max_depth=3)

@@ -417,6 +417,11 @@ class RegionTree:
         if cached is not None:
             return cached
         bit = np.int64(1) << np.int64(channel)
+        if channel >= self.channels:  # a channel the classifier never had: empty
+            out = np.full(self.n_leaves, OUTSIDE, dtype=np.int8)
+            out.setflags(write=False)
+            self._classes[channel] = out
+            return out
         out = np.full(self.n_leaves, UNDECIDED, dtype=np.int8)
         out[(self.inside & bit) != 0] = INSIDE
         out[(self.outside & bit) != 0] = OUTSIDE

@@ -1,0 +1,150 @@
+"""The arithmetic protocol: one formula on floats, on intervals and on centred forms.
+
+The enclosures are checked against a high-precision evaluation of the same formulas (mpmath at
+50 digits), on random boxes that include boxes across singularities and reach limits: a proven
+enclosure must contain every value of the function on the box.
+"""
+
+from __future__ import annotations
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from moveplan import arith
+from moveplan.charts import ChartFunctions
+from moveplan.robots import load_robot
+
+HYP = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+mpmath.mp.dps = 50
+ROBOTS = {name: load_robot(name) for name in ("fivebar", "rpr3")}
+FUNCTIONS = {name: ChartFunctions(robot) for name, robot in ROBOTS.items()}
+
+
+def high_precision_values(functions: ChartFunctions, X: np.ndarray, mode: int) -> np.ndarray:
+    """(F, N) values at poses X, evaluated in 50-digit arithmetic, as floats (NaN: undefined)."""
+    exact = np.empty(X.shape, dtype=object)
+    for index, value in np.ndenumerate(X):
+        exact[index] = mpmath.mpf(float(value))
+    out = np.full((functions.n_functions, len(X)), np.nan)
+    for i in range(len(X)):  # a reference, not a hot path
+        row = exact[i : i + 1]
+        try:
+            with mpmath.workdps(50):
+                values = functions.values_at(tuple(row[:, k] for k in range(row.shape[1])), mode)
+        except (ValueError, ZeroDivisionError):  # outside the formula's domain
+            continue
+        for f, v in enumerate(values):
+            v = np.asarray(v, dtype=object).ravel()[0]  # one pose (constants: scalars)
+            v = mpmath.mpmathify(v)
+            if mpmath.isfinite(v) and mpmath.im(v) == 0:
+                out[f, i] = float(mpmath.re(v))
+    return out
+
+
+def random_boxes(robot, rng, count, scale):
+    bounds = robot.workspace_bounds
+    width = bounds[:, 1] - bounds[:, 0]
+    centre = bounds[:, 0] + width * rng.random((count, robot.dof))
+    half = width * scale * rng.random((count, robot.dof))
+    return centre - half, centre + half
+
+
+# --------------------------------------------------------------------------- elementary
+def test_sign3_on_floats_and_intervals():
+    assert arith.sign3(np.array([1.0, 0.0, -1.0, np.nan])).tolist() == [1, -1, -1, -1]
+    box = arith.Interval(np.array([0.5, -1.0, -2.0, 0.0, np.nan]),
+                         np.array([2.0, 1.0, 0.0, 0.0, np.nan]))
+    assert arith.sign3(box).tolist() == [1, 0, -1, -1, 0]
+
+
+def test_square_root_of_a_box_across_zero_is_the_part_that_is_defined():
+    root = arith.sqrt(arith.Interval(np.array([-1.0]), np.array([4.0])))
+    assert root.lo[0] == 0.0 and root.hi[0] == 2.0
+
+
+@given(lo=st.floats(-10, 10), width=st.floats(0, 5), k=st.integers(0, 6))
+@HYP
+def test_dual_gradient_encloses_the_derivative(lo, width, k):
+    """d/dx of a composite formula, from centred forms, encloses finite differences."""
+    x = arith.Interval(np.array([lo]), np.array([lo + width]))
+    (d,) = arith.Dual.variables((x,))
+
+    def f(v):
+        return [arith.sqr(v) * v - 3.0 * v, arith.sqrt(arith.sqr(v) + 1.0),
+                arith.cos(v) * arith.sin(v), arith.maximum(v, 2.0 - v),
+                arith.minimum(arith.sqr(v), v + 3.0), (v + 20.0) / (arith.sqr(v) + 1.0),
+                arith.sqr(v - 1.0) - v][k]
+
+    value = f(d)
+    for t in np.linspace(lo, lo + width, 7)[1:-1] if width > 1e-6 else []:
+        h = 1e-6
+        slope = (float(f(np.array([t + h]))[0]) - float(f(np.array([t - h]))[0])) / (2 * h)
+        g = value.grad[0]
+        assert arith.lower(g)[0] - 1e-4 * (1 + abs(slope)) <= slope <= \
+            arith.upper(g)[0] + 1e-4 * (1 + abs(slope))
+        fx = float(f(np.array([t]))[0])
+        tight = value._tight(value.value, value.center, value.grad).value
+        assert tight.lo[0] <= fx <= tight.hi[0]
+
+
+def test_centred_form_is_tighter_than_the_natural_extension_on_small_boxes():
+    robot, functions = ROBOTS["fivebar"], FUNCTIONS["fivebar"]
+    rng = np.random.default_rng(2)
+    lower, upper = random_boxes(robot, rng, 2000, 0.001)
+    natural = robot.chart_terms(arith.box(lower, upper), (1, -1)).det
+    dual = robot.chart_terms(arith.Dual.variables(arith.box(lower, upper)), (1, -1)).det
+    tight = dual._tight(dual.value, dual.center, dual.grad).value
+    ok = np.isfinite(natural.lo) & np.isfinite(tight.lo)
+    ratio = (tight.hi - tight.lo)[ok] / np.maximum((natural.hi - natural.lo)[ok], 1e-300)
+    assert np.median(ratio) < 0.5  # the natural extension of det A overestimates a lot
+    del functions
+
+
+# ------------------------------------------------------------------ enclosures vs 50 digits
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+@pytest.mark.parametrize("scale", [0.002, 0.02])
+def test_enclosures_contain_high_precision_values(name, scale):
+    """Every watched function of every mode, on random boxes (some across singularities and
+    reach limits): the proven signs never contradict a 50-digit evaluation at points of the
+    box, and the interval enclosures contain those values."""
+    robot, functions = ROBOTS[name], FUNCTIONS[name]
+    rng = np.random.default_rng(int(scale * 1e4) + len(name))
+    lower, upper = random_boxes(robot, rng, 40, scale)
+    for m in range(len(functions.modes)):
+        status, _ = functions.box_statuses(lower, upper, np.full(len(lower), m))
+        enclosures = functions.enclosures(lower, upper, m)
+        for trial in range(3):
+            X = lower + (upper - lower) * rng.random(lower.shape)
+            if trial == 0:
+                X = lower.copy()  # corners are part of the closed box
+            reference = high_precision_values(functions, X, m)
+            defined = np.isfinite(reference)
+            positive = (status == arith.POSITIVE).T
+            negative = (status == arith.NEGATIVE).T
+            assert not np.any(positive & defined & (reference <= 0)), (name, m)
+            assert not np.any(negative & defined & (reference > 0)), (name, m)
+            lo, hi = enclosures
+            inside = (lo <= reference) & (reference <= hi)
+            checked = defined & np.isfinite(lo) & np.isfinite(hi)
+            assert np.all(inside[checked]), (name, m, np.argwhere(checked & ~inside)[:3])
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_box_statuses_agree_with_dense_float_points(name):
+    robot, functions = ROBOTS[name], FUNCTIONS[name]
+    rng = np.random.default_rng(5)
+    lower, upper = random_boxes(robot, rng, 3000, 0.01)
+    for m in range(len(functions.modes)):
+        status, _ = functions.box_statuses(lower, upper, np.full(len(lower), m))
+        for _ in range(4):
+            X = lower + (upper - lower) * rng.random(lower.shape)
+            values = functions.point_values(X, m).T
+            # a sign is proven where the function is defined: NaN (outside a leg's reach,
+            # where a reach function is <= 0 anyway) is no counterexample
+            assert not np.any((status == arith.POSITIVE) & (values <= 0))
+            assert not np.any((status == arith.NEGATIVE) & (values > 0))
+        decided = (status != arith.UNKNOWN).mean()
+        assert decided > 0.8  # small boxes: most signs are proven

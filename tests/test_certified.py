@@ -1,0 +1,136 @@
+"""Certified verdicts end to end: proven labels, proven counts, exact point location, proven
+answers of plan(), checked against independent dense evaluations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from moveplan.arith import NEGATIVE, POSITIVE
+from moveplan.aspects import free_aspects
+from moveplan.charts import ChartFunctions
+from moveplan.planning import plan
+from moveplan.regions import INSIDE, OUTSIDE
+from moveplan.robots import FiveBar, Obstacle, load_robot
+
+
+def chart_truth(robot, functions, chart, X, free=True):
+    """(N,) bool: X lies in the chart, from the floating-point watched functions."""
+    m = functions.modes.index(tuple(chart.working_mode))
+    values = functions.point_values(X, m, collisions=free)
+    return np.all(values[functions.chart_functions(chart.det_sign, free)] > 0, axis=0)
+
+
+@pytest.fixture(scope="module")
+def rpr3_map():
+    return free_aspects(load_robot("rpr3"), depth=5, joint_space=False)
+
+
+@pytest.mark.parametrize("name", ["fivebar", "rpr3"])
+def test_dense_points_agree_with_every_proven_cell(name, amap, rpr3_map):
+    """Dense random poses inside INSIDE cells all lie in the chart; inside OUTSIDE cells none
+    do (every chart channel, free and plain)."""
+    amap = amap if name == "fivebar" else rpr3_map
+    robot = amap.robot
+    functions = ChartFunctions(robot)
+    tree = amap.w_tree
+    boxes = tree.leaf_boxes()
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        X = boxes[:, :, 0] + (boxes[:, :, 1] - boxes[:, :, 0]) * rng.random(boxes.shape[:2])
+        for c, chart in enumerate(amap.charts):
+            for free in (True, False):
+                cls = tree.leaf_class(amap.layout.chart_channel(c, free))
+                truth = chart_truth(robot, functions, chart, X, free)
+                assert np.all(truth[cls == INSIDE]), (name, c, free)
+                assert not np.any(truth[cls == OUTSIDE]), (name, c, free)
+
+
+def test_every_pose_in_a_free_chart_is_located_in_one_of_its_aspects(amap):
+    """Exact point location: 400,000 random poses, none in a free chart but in no aspect of
+    it (the corner-sampled map missed a few hundred), and never in two aspects of a chart."""
+    robot = amap.robot
+    functions = ChartFunctions(robot)
+    rng = np.random.default_rng(4)
+    box = robot.workspace_bounds
+    X = rng.uniform(box[:, 0], box[:, 1], size=(400_000, 2))
+    hits = amap.locate(X)
+    for c, chart in enumerate(amap.charts):
+        columns = [k for k, a in enumerate(amap.aspects) if a.chart == c]
+        located = hits[:, columns].sum(axis=1)
+        truth = chart_truth(robot, functions, chart, X)
+        assert np.array_equal(located >= 1, truth), c
+        assert located.max() <= 1, c
+
+
+def test_proven_chart_status_matches_the_floating_point_verdict(amap):
+    rng = np.random.default_rng(8)
+    box = amap.robot.workspace_bounds
+    X = rng.uniform(box[:, 0], box[:, 1], size=(20_000, 2))
+    status = amap.chart_status(X)
+    functions = ChartFunctions(amap.robot)
+    for c, chart in enumerate(amap.charts):
+        truth = chart_truth(amap.robot, functions, chart, X)
+        assert np.all(truth[status[:, c] == POSITIVE]) and not np.any(
+            truth[status[:, c] == NEGATIVE])
+        assert np.mean(status[:, c] != 0) > 0.999  # points are decided, not left open
+
+
+def test_thin_collision_strips_are_never_stepped_over():
+    """A circle of radius 0.03 where the links sweep past it cuts thin strips through W. The
+    corner-sampled map steps over them and reports too few aspects, silently; the certified
+    map's range always holds the true count (from a dense grid, components over 0.05)."""
+    robot = FiveBar(obstacles=(Obstacle("circle", center=(9.0, 1.0), radius=0.03),))
+    certified = free_aspects(robot, depth=8, joint_space=False)
+    sampled = free_aspects(robot, depth=8, joint_space=False, method="sampled")
+    assert not certified.certified
+    functions = ChartFunctions(robot)
+    box = robot.workspace_bounds
+    shape = (1600, 2000)
+    xs = np.linspace(box[0, 0], box[0, 1], shape[0])
+    ys = np.linspace(box[1, 0], box[1, 1], shape[1])
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    grid = np.column_stack([gx.ravel(), gy.ravel()])
+    pixel = (xs[1] - xs[0]) * (ys[1] - ys[0])
+    undercounted = 0
+    for c in (1, 6):  # (+,-) det+ and (-,+) det-: the strips split them
+        mask = chart_truth(robot, functions, certified.charts[c], grid).reshape(shape)
+        labels, count = ndimage.label(mask)
+        areas = np.bincount(labels.ravel())[1:] * pixel
+        truth = int((areas > 0.05).sum())
+        lo, hi = certified.chart_count(c).count_range
+        assert hi >= truth, (c, lo, hi, truth)
+        undercounted += sampled.chart_count(c).count < truth
+    assert undercounted >= 1  # the failure the certified map guards against
+
+
+def test_plan_solves_the_queries_the_sampled_map_refused(amap):
+    robot = amap.robot
+    for start, goal in (((-0.0375, -0.0622), (-0.0518, -0.1470)),
+                        ((-0.00114, 2.86703), (-0.01948, 2.81618))):
+        result = plan(robot, start, goal, aspect_map=amap, seed=3, time=2.0)
+        assert result.status == "solved", result.reason
+        assert result.proof and result.verification["certified"]
+
+
+def test_negative_answers_carry_their_proofs(amap):
+    robot = amap.robot
+    infeasible = plan(robot, (3, 5), (10, 4), aspect_map=amap)  # trajectory E -> G
+    assert infeasible.status == "infeasible" and infeasible.proof
+    assert len(infeasible.exclusions) == len(amap.charts)
+    assert all(e["excluded"] and e["reason"] for e in infeasible.exclusions)
+    assert infeasible.planner_time_s == 0.0
+    invalid = plan(robot, (4, 0), (4, 6), aspect_map=amap)  # P on the base
+    assert invalid.status == "invalid_start" and invalid.proof
+    far = plan(robot, (30, 30), (4, 6), aspect_map=amap)
+    assert far.status == "invalid_start" and far.proof
+
+
+def test_map_json_says_what_is_proven(amap):
+    doc = amap.to_json()
+    assert doc["method"] == "certified"
+    for entry in doc["aspect_counts"]:
+        lo, hi = entry["count_range"]
+        assert lo <= entry["free_aspects"] == hi
+        assert isinstance(entry["resolved"], bool) and entry["unresolved_cells"] >= 0
