@@ -226,7 +226,8 @@ class ChartFunctions:
         return tuple(np.ascontiguousarray(modes[mode_rows, j]) for j in range(self.n))
 
     def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
-                     needed: np.ndarray | None = None, gradient: bool = False):
+                     needed: np.ndarray | None = None, gradient: bool = False,
+                     segments: tuple | None = None):
         """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
 
         Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
@@ -236,6 +237,13 @@ class ChartFunctions:
         mean-value form f(m) + grad f(box) . (box - m), intersected with the natural one. With
         ``gradient`` the gradient enclosures of those mean-value entries are returned too, as
         (lower, upper) arrays (R, F, n), NaN where not computed.
+
+        ``segments`` = (center_lower, center_upper, step_lower, step_upper, span_lower,
+        span_upper), arrays (R, n) and (R,), says that the poses of row r that matter are
+        c + tau d for one c in the center box, d in the step box and every tau in the span,
+        all inside box r (a straight piece of a path). Such rows use the mean-value form along
+        the segment, f(center) + (grad f(box) . d) span, which does not see the box's extent
+        across the segment; rows whose span is NaN use the form above.
         """
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
@@ -249,7 +257,8 @@ class ChartFunctions:
         signs = self.signs(mode_rows)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._natural(lower, upper, signs, needed, status)
-            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status, grads)
+            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status, grads,
+                             segments)
         return status, grads
 
     def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
@@ -298,29 +307,47 @@ class ChartFunctions:
 
         self._evaluate(arith.box(lower, upper), signs, np.arange(len(lower)), needed, store)
 
-    def _mean_value(self, lower, upper, signs, needed, status, grads) -> None:
+    def _mean_value(self, lower, upper, signs, needed, status, grads, segments=None) -> None:
         rows = np.flatnonzero(needed.any(axis=1))
         if not rows.size:
             return
         middle = 0.5 * (lower + upper)
         radius = arith.box(lower - middle, upper - middle)  # half widths, rounded outward
+        center_lo = center_hi = middle
+        along = None
+        if segments is not None:
+            c_lo, c_hi, d_lo, d_hi, s_lo, s_hi = (np.asarray(a, dtype=float) for a in segments)
+            along = ~np.isnan(s_lo)
+            center_lo = np.where(along[:, None], c_lo, middle)
+            center_hi = np.where(along[:, None], c_hi, middle)
+            step = arith.box(np.where(along[:, None], d_lo, 0.0),
+                             np.where(along[:, None], d_hi, 0.0))
+            span = arith.Interval(np.where(along, s_lo, 0.0), np.where(along, s_hi, 0.0))
         mids: dict[int, tuple] = {}
 
         def store_mid(f, rows_f, mask, value):
             mids[f] = _rows_of(value, mask, len(rows_f))
 
-        self._evaluate(arith.point(middle), signs, rows, needed, store_mid)
+        self._evaluate(arith.box(center_lo, center_hi), signs, rows, needed, store_mid)
 
         def store_dual(f, rows_f, mask, value):
             rows_f = rows_f[mask]
             dual = value if isinstance(value, arith.Dual) else arith.Dual(value, (0.0,) * self.n)
             natural = _rows_of(dual.value, mask, len(mask))
             enclosure = mids[f]
+            slope = 0.0  # grad f . d, for the rows along a segment
             for k in range(self.n):
                 g = _rows_of(dual.grad[k], mask, len(mask))
                 enclosure = enclosure + g * arith.take(radius[k], rows_f)
+                if along is not None:
+                    slope = slope + g * arith.take(step[k], rows_f)
                 if grads is not None:
                     grads[0][rows_f, f, k], grads[1][rows_f, f, k] = g.lo, g.hi
+            if along is not None and along[rows_f].any():
+                on_segment = mids[f] + slope * arith.take(span, rows_f)
+                pick = along[rows_f]
+                enclosure = arith.Interval(np.where(pick, on_segment.lo, enclosure.lo),
+                                           np.where(pick, on_segment.hi, enclosure.hi))
             lo = np.fmax(natural.lo, enclosure.lo)
             hi = np.fmin(natural.hi, enclosure.hi)
             empty = np.isnan(natural.lo)

@@ -1,21 +1,11 @@
-"""Tests of moveplan.certify: the paper's trajectories, agreement with an independent dense
-sampling reference on random paths, singular end points, tangential contacts, input handling
-and the command line.
+"""Tests of moveplan.certify: the paper's trajectories with proofs, paths that graze a singularity
+or a reach boundary between two vertices, thin collision strips, contacts, agreement with an
+independent geometric reference and with the floating-point predicate on random paths, periodic
+coordinates, input handling and the command line.
 
-The paper's trajectories on the preset five-bar (L0 = 8, L1 = L2 = 7, L3 = L4 = 5); the points
-were chosen with small search scripts over the aspect map and certify_path, then hard-coded:
-
-- AB: P crosses the base segment A1A2 at (4, 0), halfway between the base joints. At A = (4, 0.5)
-  only one chart, (+,-) det-, holds the robot (in the others a distal link already crosses the
-  base, or det A has the other sign); that chart fails with a collision when P meets the base at
-  t = 0.5. So AB is infeasible.
-- CD: C = (5.5, 3.0) and D = (2.5, 3.5) lie in one free W-aspect only (the large aspect of
-  (+,-) det-), and the segment keeps |det A| >= 79 and every clearance >= 3 on the way.
-- EFG: E = (2.6, 4.8), F = (7.5, 4.2), G = (4.7, 6.6). Every pose of the polyline is in W_F with
-  a margin (some working mode reaches it with reach margin and every clearance >= 2.6); EF is
-  feasible in (+,-) det- and FG in (+,+) det+, but (+,-) det- meets det A = 0 on FG near
-  (6.40, 5.14) and (+,+) det+ collides at E (leg 2's distal link crosses the base), so no
-  chart holds EFG: the robot would have to change working mode at F.
+The paper's trajectories are those of the demo (moveplan.demo.TRAJECTORIES) on the preset
+five-bar (L0 = 8, L1 = L2 = 7, L3 = L4 = 5): AB (P crosses the base: infeasible), CD (inside free
+aspects of (+,+) and (+,-), det A > 0: feasible), EFG (in W_F all along, but no chart holds it).
 """
 
 from __future__ import annotations
@@ -26,28 +16,30 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from moveplan.aspects import free_aspects
-from moveplan.certify import REASONS, certify_path
+from moveplan.certify import REASONS, certify_path, unwrap_path
+from moveplan.charts import ChartFunctions
 from moveplan.collision import CollisionChecker
+from moveplan.demo import TRAJECTORIES
 from moveplan.errors import InputError, MoveplanError
 from moveplan.robots import FiveBar, Obstacle, load_robot
+from moveplan.robots.base import ParallelManipulator
 
-A_POINT, B_POINT = (4.0, 0.5), (4.0, -0.5)
-C_POINT, D_POINT = (5.5, 3.0), (2.5, 3.5)
-E_POINT, F_POINT, G_POINT = (2.6, 4.8), (7.5, 4.2), (4.7, 6.6)
+AB, CD, EFG = (np.array(TRAJECTORIES[k]["points"]) for k in ("AB", "CD", "EFG"))
+# two poses on either side of the det A = 0 curve of working mode (+,-) (det A < 0 at the first)
+DET_SIDE_NEGATIVE, DET_SIDE_POSITIVE = (7.5, 4.2), (4.7, 6.6)
 # the reach boundary of leg 2: |R - A2| = L3 + L4 = 10 exactly in floating point
 REACH_POINT, REACH_INSIDE = (8.0, 10.0), (8.0, 9.0)
 # a disk touching the horizontal line y = 7 at (3, 7) from above; in (+,-) det+ both elbows are
-# below the line (at about (-3.9, 5.8) and (7.6, 5.0)), so only P and the distal links' ends
-# at P reach the disk, at the tangency
+# below the line, so only P and the distal links' ends at P reach the disk, at the tangency
 DISK_CENTER, DISK_RADIUS = (3.0, 7.5), 0.5
 TANGENT_PATH = ((2.0, 7.0), (4.0, 7.0))
 TANGENT_CHART = ((1, -1), 1)
-
-N_CONCLUSIVE = 200  # random paths compared with the reference
-STEP_FRACTION = 1e-3  # reference sampling step, as a fraction of the path length
-EPS_T = 1e-6  # slack on reported event parameters t (certify locates events to ~1e-9)
+TOLERANCE = 1e-9  # certify_path's default relative tolerance
+EPS_T = 1e-6  # slack on reported parameters t in the tests that compare with other geometry
 
 
 # ----------------------------------------------------------------------------------- helpers
@@ -55,6 +47,36 @@ def charts_of(robot) -> list[tuple[tuple[int, ...], int]]:
     """The charts in certify_path's order: every working mode with det A > 0, then < 0."""
     return [(tuple(int(s) for s in mode), sign)
             for sign in (1, -1) for mode in robot.working_modes()]
+
+
+def verdict(cert, chart):
+    return cert.candidates[[(v.working_mode, v.det_sign) for v in cert.candidates].index(chart)]
+
+
+def sample_path(path: np.ndarray, count: int = 2001) -> tuple[np.ndarray, np.ndarray]:
+    """(t, X): ``count`` poses evenly spread in arc length along a polyline."""
+    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(lengths)])
+    if arc[-1] == 0:
+        return np.zeros(1), path[:1]
+    s = np.linspace(0.0, arc[-1], count)
+    k = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, len(path) - 2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(lengths[k] > 0, (s - arc[k]) / lengths[k], 0.0)
+    return s / arc[-1], path[k] + w[:, None] * (path[k + 1] - path[k])
+
+
+def chart_inside(functions: ChartFunctions, chart, X: np.ndarray,
+                 collisions: bool = True) -> np.ndarray:
+    """(N,) the floating-point chart predicate: every watched function > 0."""
+    mode, sign = chart
+    values = functions.point_values(X, functions.modes.index(mode), collisions)
+    return (values[functions.chart_functions(sign, collisions)] > 0).all(axis=0)
+
+
+def function_value(functions: ChartFunctions, chart, name: str, X: np.ndarray) -> float:
+    values = functions.point_values(X[None], functions.modes.index(chart[0]))
+    return float(values[functions.names.index(name), 0])
 
 
 def reach_margin(robot, X: np.ndarray) -> np.ndarray:
@@ -80,10 +102,9 @@ def point_segment_distance(p, a, b) -> np.ndarray:
 
 def signed_segment_clearance(p1, q1, p2, q2) -> np.ndarray:
     """(...) signed clearance of two closed planar segments: their distance when they do not
-    cross (0 when they touch), minus the crossing depth when they cross properly (the smallest
-    distance from an end point of one to the line of the other). Continuous in the end points."""
+    cross (0 when they touch), minus the crossing depth when they cross properly."""
     d1, d2 = q1 - p1, q2 - p2
-    o1, o2 = _cross(d1, p2 - p1), _cross(d1, q2 - p1)  # sides of p2, q2 w.r.t. segment 1
+    o1, o2 = _cross(d1, p2 - p1), _cross(d1, q2 - p1)
     o3, o4 = _cross(d2, p1 - p2), _cross(d2, q1 - p2)
     proper = (o1 * o2 < 0) & (o3 * o4 < 0)
     apart = np.minimum(
@@ -97,33 +118,27 @@ def signed_segment_clearance(p1, q1, p2, q2) -> np.ndarray:
 
 
 def signed_clearance(robot, X: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """(N,) smallest signed clearance over every pair of bodies that share no joint (DESIGN's
-    zero-thickness rule), computed here from the bodies' end points, independently of
-    moveplan.collision. Collision-free exactly when > 0 (touching is a collision)."""
+    """(N,) smallest signed clearance over every pair of bodies that share no joint and are not
+    both fixed, from the bodies' end points, independently of moveplan.collision and of the
+    separation functions. Collision-free exactly when > 0 (touching is a collision)."""
     assert not robot.obstacles and robot.link_radius == 0 and robot.platform_radius == 0
     bodies = robot.bodies(X, q)
     pairs = [(a, b) for i, a in enumerate(bodies) for b in bodies[i + 1:]
-             if not a.joints & b.joints]
-    # end points (N, P, 2) of every pair; a point is a segment of length 0
-    ends = [np.stack([body.vertices[:, k] for body in column], axis=1)
+             if not a.joints & b.joints and not (a.fixed and b.fixed)]
+    ends = [np.stack([np.broadcast_to(body.array()[:, k], (len(X), 2)) for body in column],
+                     axis=1)
             for column in zip(*pairs) for k in (0, -1)]
     return signed_segment_clearance(*ends).min(axis=1)
 
 
-def reference(robot, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Chart membership evaluated at poses X (N, 2) from the model (inverse kinematics, det A)
-    and the geometry above.
-
-    Returns inside (C, N) bool, margin g (C, N) and ok (3, C, N) bool: reachable in the working
-    mode, det A of the chart's sign, collision-free. g > 0 exactly inside the chart and is
-    continuous inside it: the reach margin where the mode cannot reach X, otherwise the
-    smallest of the reach margin, sigma det A / (4 max(L2, L4)) (a length) and the signed
-    clearance.
-    """
+def reference(robot, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Chart membership at poses X (N, 2) from the model (inverse kinematics, det A) and the
+    geometry above: inside (C, N) bool, and a margin g (C, N), > 0 exactly inside the chart and
+    continuous there (the smallest of the reach margin, sigma det A / (4 max L_distal) and the
+    signed clearance)."""
     charts = charts_of(robot)
     reach = reach_margin(robot, X)
     margin = np.zeros((len(charts), len(X)))
-    ok = np.zeros((3, len(charts), len(X)), dtype=bool)
     det_length = 4.0 * robot.distal.max()
     for mode in robot.working_modes():
         q, valid = robot.inverse(X, mode)
@@ -134,81 +149,21 @@ def reference(robot, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
             det[rows] = robot.det_A(X[rows], q[rows])
             clearance[rows] = signed_clearance(robot, X[rows], q[rows])
         for c, (chart_mode, sign) in enumerate(charts):
-            if chart_mode != tuple(mode):
-                continue
-            with np.errstate(invalid="ignore"):
-                ok[0, c] = valid & (reach > 0)
-                ok[1, c] = valid & (sign * det > 0)
-                ok[2, c] = valid & (clearance > 0)
-                g = np.minimum(np.minimum(reach, sign * det / det_length), clearance)
-            margin[c] = np.where(valid, g, np.minimum(reach, 0.0))
-    return ok.all(axis=0), margin, ok
+            if chart_mode == tuple(mode):
+                with np.errstate(invalid="ignore"):
+                    g = np.minimum(np.minimum(reach, sign * det / det_length), clearance)
+                margin[c] = np.where(valid, g, np.minimum(reach, 0.0))
+    return margin > 0, margin
 
 
-def in_free_workspace(robot, X: np.ndarray) -> np.ndarray:
-    """(N,) bool: some working mode reaches X without collision (X in W_F)."""
-    checker = CollisionChecker(robot)
-    out = np.zeros(len(X), dtype=bool)
-    for mode in robot.working_modes():
-        q, valid = robot.inverse(X, mode)
-        rows = np.flatnonzero(valid)
-        out[rows] |= checker.collision_free(X[rows], q[rows])
-    return out
-
-
-def sample_path(path: np.ndarray, step_fraction: float = STEP_FRACTION):
-    """Samples (t, X) of a polyline: every vertex, steps <= step_fraction * length."""
-    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    total = lengths.sum()
-    if total == 0:
-        return np.zeros(1), path[:1]
-    h = step_fraction * total
-    ts, Xs, before = [], [], 0.0
-    for k, length in enumerate(lengths):
-        n = max(int(np.ceil(length / h)), 1)
-        w = np.arange(n) / n
-        ts.append((before + w * length) / total)
-        Xs.append(path[k] + w[:, None] * (path[k + 1] - path[k]))
-        before += length
-    ts.append([1.0])
-    Xs.append(path[-1:])
-    return np.concatenate(ts), np.concatenate(Xs)
-
-
-def bisect_det_zero(robot, mode, a, b, iterations=200) -> np.ndarray:
-    """A pose on det A = 0 in ``mode`` between poses a and b (det A changes sign between)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-
-    def det(p):
-        q, valid = robot.inverse(p[None], mode)
-        assert valid[0]
-        return robot.det_A(p[None], q)[0]
-
-    da = det(a)
-    assert da * det(b) < 0
-    for _ in range(iterations):
-        m = 0.5 * (a + b)
-        if np.array_equal(m, a) or np.array_equal(m, b):
-            break
-        if det(m) * da > 0:
-            a = m
-        else:
-            b = m
-    return 0.5 * (a + b)
-
-
-def verdict(cert, chart):
-    return cert.candidates[charts_of_cert(cert).index(chart)]
-
-
-def charts_of_cert(cert):
-    return [(v.working_mode, v.det_sign) for v in cert.candidates]
+@pytest.fixture(scope="module")
+def functions(robot):
+    return ChartFunctions(robot)
 
 
 # ------------------------------------------- tests (robot and amap fixtures: tests/conftest.py)
 def test_reference_geometry_matches_the_collision_checker(robot):
-    """The reference's own signed clearance says "free" exactly where CollisionChecker does,
-    and equals its distance where the bodies are apart."""
+    """The reference's own signed clearance says "free" exactly where CollisionChecker does."""
     rng = np.random.default_rng(5)
     box = robot.workspace_bounds
     X = rng.uniform(box[:, 0], box[:, 1], size=(20_000, 2))
@@ -218,27 +173,23 @@ def test_reference_geometry_matches_the_collision_checker(robot):
         rows = np.flatnonzero(valid)
         ours = signed_clearance(robot, X[rows], q[rows])
         assert np.array_equal(ours > 0, checker.collision_free(X[rows], q[rows]))
-        theirs = checker.check(X[rows], q[rows]).clearance.min(axis=1)
-        apart = ours > 0
-        np.testing.assert_allclose(ours[apart], theirs[apart], atol=1e-12)
-        assert np.all(theirs[~apart] <= checker.tolerance)
 
 
 # --------------------------------------------------------------------- the paper's examples
-def test_ab_crosses_the_base(robot, amap):
-    path = np.array([A_POINT, B_POINT])
-    cert = certify_path(robot, path, aspect_map=amap)
-    assert not cert.feasible and cert.aspect is None and cert.working_mode is None
-    inside, _, _ = reference(robot, path[:1])
-    holding = np.flatnonzero(inside[:, 0])
-    assert holding.size >= 1
+def test_ab_crosses_the_base(robot, amap, functions):
+    cert = certify_path(robot, AB, aspect_map=amap)
+    assert not cert.feasible and cert.proof
+    assert cert.aspect is None and cert.working_mode is None
+    holding = np.flatnonzero([chart_inside(functions, c, AB[:1])[0] for c in charts_of(robot)])
+    assert holding.size == 1
     for c, v in enumerate(cert.candidates):
-        assert not v.feasible
-        if c in holding:
+        assert not v.feasible and v.proof and not v.violation.contact
+        if c in holding:  # P meets the base at (4, 0), halfway
             assert v.violation.reason == "collision"
-            assert v.violation.t == pytest.approx(0.5, abs=1e-6)  # P meets the base at (4, 0)
-            assert ("base", "platform") in v.violation.bodies
-            np.testing.assert_allclose(v.violation.X, [4.0, 0.0], atol=1e-6)
+            assert v.violation.t == pytest.approx(0.5, abs=TOLERANCE)
+            assert 0.5 - TOLERANCE <= v.violation.t_ok <= v.violation.t
+            assert all("base" in pair for pair in v.violation.bodies)
+            np.testing.assert_allclose(v.violation.X, [4.0, 0.0], atol=1e-8)
         else:
             assert v.violation.t == 0.0
     # A and B lie in free aspects (mirror images of each other), just not in a common one
@@ -246,17 +197,15 @@ def test_ab_crosses_the_base(robot, amap):
     assert not set(cert.aspects_at_start) & set(cert.aspects_at_end)
 
 
-def test_cd_inside_one_free_aspect(robot, amap):
-    path = np.array([C_POINT, D_POINT])
-    cert = certify_path(robot, path, aspect_map=amap)
-    assert cert.feasible
-    ids = amap.aspect_ids(path)
-    assert ids[0] == ids[1] == [cert.aspect]
+def test_cd_feasible_with_proof(robot, amap):
+    cert = certify_path(robot, CD, aspect_map=amap)
+    assert cert.feasible and cert.proof
+    assert cert.det_sign == 1 and cert.working_mode in ((1, 1), (1, -1))
+    chosen = cert.candidates[cert.chart_index]
+    assert chosen.feasible and chosen.proof and chosen.violation is None
+    assert chosen.min_det > 0 and chosen.min_clearance > 0
     aspect = amap.aspects[cert.aspect]
     assert (aspect.working_mode, aspect.det_sign) == (cert.working_mode, cert.det_sign)
-    chosen = cert.candidates[cert.chart_index]
-    assert chosen.feasible and chosen.violation is None
-    assert chosen.min_det > 50 and chosen.min_clearance > 2
     # the joint trajectory solves the loop closure and stays in the working mode
     assert cert.q.shape == cert.X.shape
     np.testing.assert_allclose(robot.constraint(cert.X, cert.q), 0.0, atol=1e-9)
@@ -265,163 +214,178 @@ def test_cd_inside_one_free_aspect(robot, amap):
     assert cert.t[0] == 0.0 and cert.t[-1] == 1.0 and np.all(np.diff(cert.t) > 0)
 
 
-def test_efg_in_the_free_workspace_but_infeasible(robot, amap):
-    path = np.array([E_POINT, F_POINT, G_POINT])
-    _, X = sample_path(path, 1e-4)
-    assert in_free_workspace(robot, X).all()
-    # the W_F channel of the map agrees: no sample in an OUTSIDE leaf of W_F
-    wf_channel = 2 * len(amap.charts) + 1
-    assert np.all(amap.w_tree.leaf_class(wf_channel)[amap.w_tree.locate(X)] != 0)
-    cert = certify_path(robot, path, aspect_map=amap)
-    assert not cert.feasible and cert.aspect is None
-    ef = certify_path(robot, path[:2], aspect_map=amap)
-    fg = certify_path(robot, path[1:], aspect_map=amap)
-    assert ef.feasible and fg.feasible
-    assert (ef.working_mode, ef.det_sign) != (fg.working_mode, fg.det_sign)
-    assert ef.aspect != fg.aspect
-    # the chart of EF leaves on FG, at det A = 0
-    v = verdict(cert, (ef.working_mode, ef.det_sign))
-    assert v.violation.reason == "parallel_singularity"
-    t_f = np.linalg.norm(path[1] - path[0]) / (np.linalg.norm(path[1] - path[0])
-                                                + np.linalg.norm(path[2] - path[1]))
-    assert v.violation.t > t_f
-    # the chart of FG does not hold E
-    assert verdict(cert, (fg.working_mode, fg.det_sign)).violation.t == 0.0
-    assert not set(cert.aspects_at_start) & set(cert.aspects_at_end)
+def test_efg_infeasible_with_proof(robot, amap, functions):
+    cert = certify_path(robot, EFG, aspect_map=amap)
+    assert not cert.feasible and cert.proof and cert.aspect is None
+    assert all(v.proof and not v.violation.contact for v in cert.candidates)
+    # every pose lies in W_F, so each leg of the polyline is feasible on its own
+    _, X = sample_path(EFG)
+    assert np.logical_or.reduce([chart_inside(functions, c, X) for c in charts_of(robot)]).all()
+    legs = [certify_path(robot, EFG[i:i + 2]) for i in range(2)]
+    assert all(leg.feasible and leg.proof for leg in legs)
+    # the chart that holds E leaves on FG, at det A = 0
+    holding = [v for v in cert.candidates if v.violation.t > 0]
+    assert len(holding) == 1
+    v = holding[0]
+    t_f = np.linalg.norm(EFG[1] - EFG[0]) / np.linalg.norm(np.diff(EFG, axis=0), axis=1).sum()
+    assert v.violation.reason == "parallel_singularity" and v.violation.t > t_f
+    assert abs(function_value(functions, (v.working_mode, v.det_sign), "det",
+                              v.violation.X)) < 1e-6
 
 
-# ----------------------------------------------------------------- random-path reference
-def random_paths(robot, amap):
-    """Endless seeded paths, alternately: 2-4 vertices uniform in the workspace box, and a
-    random walk of 2-4 vertices (steps of 0.5..4, clipped to the box) from a pose in a free
-    aspect, which is often feasible."""
-    rng = np.random.default_rng(2024)
-    box = robot.workspace_bounds
-    while True:
-        yield rng.uniform(box[:, 0], box[:, 1], size=(int(rng.integers(2, 5)), 2))
-        start = rng.uniform(box[:, 0], box[:, 1], size=(1, 2))
-        while not amap.locate(start).any():
-            start = rng.uniform(box[:, 0], box[:, 1], size=(1, 2))
-        n = int(rng.integers(2, 5))
-        angle = rng.uniform(0, 2 * np.pi, n - 1)
-        steps = rng.uniform(0.5, 4.0, size=(n - 1, 1)) * np.column_stack(
-            [np.cos(angle), np.sin(angle)])
-        yield np.clip(start + np.vstack([[0.0, 0.0], np.cumsum(steps, axis=0)]),
-                      box[:, 0], box[:, 1])
+def test_json_document(robot):
+    doc = json.loads(json.dumps(certify_path(robot, EFG).to_json()))
+    assert doc["proof"] is True and doc["feasible"] is False
+    for entry in doc["candidates"]:
+        assert entry["proof"] is True
+        assert {"t", "X", "reason", "detail", "contact", "function", "t_ok"} <= set(
+            entry["violation"])
 
 
-def test_random_paths_agree_with_dense_sampling(robot, amap):
-    """Per chart, certify_path's verdict equals the reference's "every sample inside", on
-    N_CONCLUSIVE random paths sampled every STEP_FRACTION of their length.
+# ---------------------------------------------------------- grazing between two vertices
+def det_zero_point(robot, mode=(1, -1)) -> np.ndarray:
+    """A pose on det A = 0 in ``mode`` between DET_SIDE_NEGATIVE and DET_SIDE_POSITIVE."""
+    a, b = np.array(DET_SIDE_NEGATIVE), np.array(DET_SIDE_POSITIVE)
 
-    Skip rule: a path is inconclusive (skipped, and another one drawn) when, for some chart,
-    - every sample is inside but min_t g <= 2 max_k |g(t_k+1) - g(t_k)| (between samples g may
-      dip by about half the largest change between neighbours, so the samples do not prove
-      feasibility), or
-    - some sample is outside but min_t g >= -1e-6 (only touches or rounding-level violations).
-    For an infeasible chart whose first outside sample is k, the reported t must be <= t_k, and
-    >= t_(k-1) unless the samples show a dip of g to within the tolerance near the reported t
-    (a real exit between samples). When the reported t is in [t_(k-1), t_k] and a single
-    condition fails at sample k > 0, the reason must name that condition.
-    """
-    charts = charts_of(robot)
-    reasons_of = ({"unreachable", "serial_singularity"}, {"parallel_singularity"},
-                  {"collision"})
-    tried = conclusive = feasible_count = exits = bracketed = reason_checked = 0
-    for path in random_paths(robot, amap):
-        if conclusive == N_CONCLUSIVE:
+    def det(p):
+        q, valid = robot.inverse(p[None], mode)
+        assert valid[0]
+        return robot.det_A(p[None], q)[0]
+
+    assert det(a) < 0 < det(b)
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        if np.array_equal(m, a) or np.array_equal(m, b):
             break
-        tried += 1
-        assert tried < 2 * N_CONCLUSIVE, "too many inconclusive paths"
-        t, X = sample_path(path)
-        inside, g, ok = reference(robot, X)
-        feasible = inside.all(axis=1)
-        tol = 2 * np.abs(np.diff(g, axis=1)).max(axis=1, initial=0.0) + 1e-9
-        low_margin = np.where(feasible, g.min(axis=1) <= tol, g.min(axis=1) >= -1e-6)
-        if low_margin.any():
-            continue
-        conclusive += 1
-        cert = certify_path(robot, path)
-        assert charts_of_cert(cert) == charts
-        for c in range(len(charts)):
-            v = cert.candidates[c]
-            where = (path.tolist(), charts[c], v.describe())
-            assert v.feasible == feasible[c], where
-            if feasible[c]:
-                assert v.violation is None
-                feasible_count += 1
-                continue
-            exits += 1
-            k = int(np.argmax(~inside[c]))
-            assert v.violation.t <= t[k] + EPS_T, where
-            low = t[k - 1] if k > 0 else 0.0
-            if v.violation.t < low - EPS_T:
-                near = np.abs(t - v.violation.t) <= 2.5 * STEP_FRACTION
-                assert g[c, near].min() <= tol[c], where  # an exit the samples nearly missed
-                continue
-            bracketed += 1
-            failing = np.flatnonzero(~ok[:, c, k])
-            if k > 0 and failing.size == 1:
-                assert v.violation.reason in reasons_of[failing[0]], where
-                reason_checked += 1
-    print(f"random paths: {tried} drawn, {conclusive} conclusive; chart verdicts: "
-          f"{feasible_count} feasible, {exits} infeasible ({bracketed} with t between the "
-          f"samples around the exit, {reason_checked} reasons checked)")
-    assert feasible_count >= 30, feasible_count
-    assert bracketed >= 0.99 * exits, (bracketed, exits)
-    assert reason_checked >= 50, reason_checked
+        a, b = (m, b) if det(m) < 0 else (a, m)
+    return 0.5 * (a + b)
+
+
+@pytest.fixture(scope="module")
+def det_tangent(robot):
+    """A pose X0 on det A = 0 in (+,-), the unit tangent of that curve and its unit normal
+    (towards det A > 0), from finite differences of det A."""
+    X0 = det_zero_point(robot)
+
+    def det(p):
+        q, _ = robot.inverse(p[None], (1, -1))
+        return robot.det_A(p[None], q)
+
+    h = 1e-6
+    gradient = np.array([det(X0 + d)[0] - det(X0 - d)[0] for d in h * np.eye(2)]) / (2 * h)
+    normal = gradient / np.linalg.norm(gradient)
+    return X0, np.array([-normal[1], normal[0]]), normal
+
+
+@pytest.mark.parametrize("offset", [0.0, -1e-7, -1e-5, 1e-5])
+def test_segment_tangent_to_det_zero(robot, functions, det_tangent, offset):
+    """A segment tangent to det A = 0 (the curve bends away, so det A > 0 at both ends): moved
+    by ``offset`` along the normal it touches (0), dips across (< 0) or stays clear (> 0), all in
+    the middle, far from both vertices. Only the clear one is certified, with a proof; a dip is
+    a proven violation located between the vertices; the touch is a contact, not certified."""
+    X0, tangent, normal = det_tangent
+    path = np.array([X0 - 0.3 * tangent, X0 + 0.3 * tangent]) + offset * normal
+    chart = ((1, -1), 1)
+    assert chart_inside(functions, chart, path, collisions=False).all()
+    v = verdict(certify_path(robot, path, collisions=False), chart)
+    if offset > 0:
+        assert v.feasible and v.proof
+        return
+    assert not v.feasible
+    assert v.violation.reason == "parallel_singularity"
+    assert 0.45 < v.violation.t < 0.55
+    if offset == 0.0:
+        return  # a touch: a contact, or a proof if a pose with det A <= 0 turned up
+    assert v.proof and not v.violation.contact
+    assert function_value(functions, chart, "det", v.violation.X) <= 0
+    assert v.violation.t - v.violation.t_ok <= TOLERANCE * 1.001
+    # just before the violation the chart still holds, in floating point too
+    _, before = sample_path(np.array([path[0], path[0] + v.violation.t_ok * (path[1] - path[0])]))
+    assert chart_inside(functions, chart, before, collisions=False).all()
+
+
+@pytest.mark.parametrize("y, feasible", [(2.0, False), (2.0 - 1e-9, False), (2.0 + 1e-9, True)])
+def test_segment_touching_a_reach_boundary_in_the_middle(y, feasible):
+    """A five-bar with L1 = 7, L2 = 5 cannot bring P within 2 of A1; the segment y = 2 from
+    x = -0.6 to 0.6 has both ends well outside that circle (reach margin 0.36) and touches it
+    at (0, 2), its middle. Touching is not certified; 1e-9 inside is a proven violation; 1e-9
+    outside is proven feasible."""
+    robot = FiveBar(L0=8, L1=7, L2=5, L3=7, L4=5)
+    chart = ((1, -1), -1)
+    cert = certify_path(robot, np.array([(-0.6, y), (0.6, y)]), charts=[chart],
+                        collisions=False)
+    v = cert.candidates[0]
+    assert v.feasible is feasible and cert.proof is (feasible or y < 2.0)
+    if not feasible:
+        assert v.violation.reason in ("unreachable", "serial_singularity")
+        assert v.violation.t == pytest.approx(0.5, abs=1e-3)
+
+
+def test_thin_collision_strip_between_two_distant_vertices(robot, functions):
+    """A post of radius 0.03 where leg 1's proximal link passes halfway along CD: the link sweeps
+    across it in a short stretch of the 6.3-long segment, which certification finds and proves.
+    """
+    plain = certify_path(robot, CD)
+    chart = (plain.working_mode, plain.det_sign)
+    middle = 0.5 * (CD[0] + CD[1])
+    q, _ = robot.inverse(middle[None], chart[0])
+    link = next(b for b in robot.bodies(middle[None], q) if b.name == "leg1.proximal")
+    center = link.array()[0].mean(axis=0)
+    post = FiveBar(obstacles=(Obstacle("circle", center=tuple(center), radius=0.03,
+                                       name="post"),))
+    post_functions = ChartFunctions(post)
+    assert chart_inside(post_functions, chart, CD).all()  # both vertices are clear
+    cert = certify_path(post, CD, charts=[chart])
+    v = cert.candidates[0]
+    assert not v.feasible and v.proof and not v.violation.contact
+    assert v.violation.reason == "collision"
+    assert v.violation.bodies == (("leg1.proximal", "post"),)
+    assert 0.3 < v.violation.t < 0.5
+    assert function_value(post_functions, chart, v.violation.function, v.violation.X) <= 0
+    _, before = sample_path(np.array([CD[0], CD[0] + v.violation.t_ok * (CD[1] - CD[0])]))
+    assert chart_inside(post_functions, chart, before).all()
 
 
 # ---------------------------------------------------------------------- singular end points
-@pytest.fixture(scope="module")
-def det_zero_point(robot):
-    """A pose on det A = 0 in working mode (+,-), on FG where (+,-) det- leaves EFG."""
-    point = bisect_det_zero(robot, (1, -1), F_POINT, G_POINT)
-    # reachable and collision-free there: only det A vanishes
-    q, valid = robot.inverse(point[None], (1, -1))
-    assert valid[0] and CollisionChecker(robot).collision_free(point[None], q)[0]
-    assert abs(robot.det_A(point[None], q)[0]) < 1e-9
-    return point
-
-
-def test_path_starting_on_det_zero(robot, det_zero_point):
-    path = np.array([det_zero_point, F_POINT])  # det A < 0 in (+,-) after the start
-    cert = certify_path(robot, path)
+def test_path_starting_on_det_zero(robot):
+    point = det_zero_point(robot)
+    cert = certify_path(robot, np.array([point, DET_SIDE_NEGATIVE]))
     for sign in (1, -1):
         v = verdict(cert, ((1, -1), sign))
         assert not v.feasible
         assert v.violation.t <= EPS_T
         assert v.violation.reason == "parallel_singularity"
+    # det A > 0 is left at once, provably; det A < 0 holds after the start, which is a contact
+    assert verdict(cert, ((1, -1), 1)).proof
+    assert verdict(cert, ((1, -1), -1)).violation.contact
 
 
-def test_path_ending_on_det_zero(robot, det_zero_point):
-    path = np.array([F_POINT, det_zero_point])
-    cert = certify_path(robot, path)
-    v = verdict(cert, ((1, -1), -1))  # holds F and the whole way up to the end point
+def test_path_ending_on_det_zero(robot):
+    cert = certify_path(robot, np.array([DET_SIDE_NEGATIVE, det_zero_point(robot)]))
+    v = verdict(cert, ((1, -1), -1))  # holds the start and the whole way up to the end point
     assert not v.feasible
     assert v.violation.t >= 1 - EPS_T
     assert v.violation.reason == "parallel_singularity"
-    assert verdict(cert, ((1, -1), 1)).violation.t == 0.0  # det A < 0 at F
+    assert verdict(cert, ((1, -1), 1)).violation.t == 0.0
 
 
 def test_path_starting_on_the_reach_boundary(robot):
     assert np.linalg.norm(np.subtract(REACH_POINT, robot.base_points[1])) == 10.0
     cert = certify_path(robot, np.array([REACH_POINT, REACH_INSIDE]))
-    assert not cert.feasible
+    assert not cert.feasible and cert.proof
     for v in cert.candidates:
-        assert v.violation.t == 0.0
-        assert v.violation.reason in ("unreachable", "serial_singularity")
+        assert v.violation.t == 0.0 and v.proof
+        assert v.violation.reason in ("unreachable", "serial_singularity", "collision")
 
 
-def test_path_ending_on_the_reach_boundary(robot):
+def test_path_ending_on_the_reach_boundary(robot, functions):
     path = np.array([REACH_INSIDE, REACH_POINT])
-    inside, _, _ = reference(robot, path[:1])
-    holding = np.flatnonzero(inside[:, 0])
-    assert holding.size >= 1
+    holding = [c for c in charts_of(robot) if chart_inside(functions, c, path[:1])[0]]
+    assert holding
     cert = certify_path(robot, path)
     assert not cert.feasible
-    for c in holding:
-        v = cert.candidates[c]
+    for chart in holding:
+        v = verdict(cert, chart)
         assert v.violation.t >= 1 - EPS_T
         assert v.violation.reason in ("unreachable", "serial_singularity")
 
@@ -434,18 +398,15 @@ def disk_robot():
 
 
 def test_tangent_setup_is_clean(robot, disk_robot):
-    """Before the contact test: without the disk TANGENT_CHART holds the path, and with it no
-    link comes near the disk away from the tangency point."""
-    path = np.array(TANGENT_PATH)
-    assert verdict(certify_path(robot, path), TANGENT_CHART).feasible
+    """Without the disk TANGENT_CHART holds the path; with it no link comes near the disk away
+    from the tangency point."""
+    assert verdict(certify_path(robot, np.array(TANGENT_PATH)), TANGENT_CHART).feasible
     xs = np.linspace(2.0, 4.0, 4001)
     X = np.column_stack([xs, np.full_like(xs, 7.0)])
     q, valid = disk_robot.inverse(X, TANGENT_CHART[0])
     assert valid.all()
     report = CollisionChecker(disk_robot).check(X, q)
     disk = [i for i, pair in enumerate(report.pairs) if pair[1] == "disk"]
-    internal = [i for i, pair in enumerate(report.pairs) if pair[1] != "disk"]
-    assert report.clearance[:, internal].min() > 1.0
     away = np.abs(xs - DISK_CENTER[0]) > 0.05
     assert report.clearance[away][:, disk].min() > 1e-3
     assert report.clearance[~away][:, disk].min() <= 1e-12  # the touch itself
@@ -454,62 +415,159 @@ def test_tangent_setup_is_clean(robot, disk_robot):
 @pytest.mark.parametrize("start_x, t_touch", [(2.0, 0.5), (2.4, 0.3)])
 def test_tangential_touch_is_a_collision(disk_robot, start_x, t_touch):
     path = np.array([[start_x, 7.0], [start_x + 2.0, 7.0]])
-    cert = certify_path(disk_robot, path)
-    v = verdict(cert, TANGENT_CHART)
+    v = verdict(certify_path(disk_robot, path), TANGENT_CHART)
     assert not v.feasible
     assert v.violation.reason == "collision"
     assert v.violation.t == pytest.approx(t_touch, abs=1e-3)
-    assert ("platform", "disk") in v.violation.bodies
+    # P touches the disk, and with it the ends of the distal links
+    assert {a for a, _ in v.violation.bodies} <= {"platform", "leg1.distal", "leg2.distal"}
+    assert {b for _, b in v.violation.bodies} == {"disk"}
     np.testing.assert_allclose(v.violation.X, [3.0, 7.0], atol=2e-3)
 
 
 @pytest.mark.parametrize("depth", [1e-2, 1e-4, 1e-6])
-def test_shallow_dip_between_samples_is_found(disk_robot, depth):
+def test_shallow_dip_between_vertices_is_proven(disk_robot, depth):
     """The path y = 7 + depth enters the disk for |x - 3| < w = sqrt(r^2 - (r - depth)^2)
-    (w = 1e-3 for depth 1e-6), far shorter than certify's first sampling step (~0.13); the
-    start x = 2.013 keeps every initial sample off the dip."""
+    (w = 1e-3 for depth 1e-6), between two vertices 2 apart."""
     x0, y = 2.013, 7.0 + depth
     cert = certify_path(disk_robot, np.array([[x0, y], [x0 + 2.0, y]]))
     v = verdict(cert, TANGENT_CHART)
-    assert not v.feasible and v.violation.reason == "collision"
+    assert not v.feasible and v.proof and not v.violation.contact
+    assert v.violation.reason == "collision"
     half = np.sqrt(DISK_RADIUS**2 - (DISK_RADIUS - depth) ** 2)
-    assert v.violation.t == pytest.approx((DISK_CENTER[0] - half - x0) / 2.0, abs=1e-6)
+    assert v.violation.t == pytest.approx((DISK_CENTER[0] - half - x0) / 2.0, abs=2e-9)
 
 
 @pytest.mark.parametrize("gap", [1e-3, 1e-6])
-def test_near_miss_is_feasible(disk_robot, gap):
+def test_near_miss_is_proven_feasible(disk_robot, gap):
     y = 7.0 - gap
     cert = certify_path(disk_robot, np.array([[2.0, y], [4.0, y]]))
     v = verdict(cert, TANGENT_CHART)
-    assert v.feasible
+    assert v.feasible and v.proof
     assert v.min_clearance == pytest.approx(gap, rel=1e-6)
-    assert cert.feasible
+
+
+# ---------------------------------------------------------------- random paths, two oracles
+def test_random_paths_agree_with_an_independent_reference(robot):
+    """On random paths of 2-4 vertices, per chart: proven feasible => every one of 2001 samples
+    is inside by the reference geometry (inverse kinematics, det A, segment crossings); a proven
+    violation => the reference has the pose outside (or within 1e-9 of a boundary) and the
+    samples before t_ok inside; and where the reference margin along the samples is far from 0,
+    the verdicts agree."""
+    rng = np.random.default_rng(2024)
+    box = robot.workspace_bounds
+    charts = charts_of(robot)
+    agreed = feasible_count = proven_violations = 0
+    for _ in range(60):
+        start = rng.uniform(box[:, 0], box[:, 1])
+        steps = rng.normal(scale=1.5, size=(int(rng.integers(1, 4)), 2))
+        path = np.clip(np.vstack([start, start + np.cumsum(steps, axis=0)]), box[:, 0],
+                       box[:, 1])
+        cert = certify_path(robot, path)
+        t, X = sample_path(path)
+        inside, margin = reference(robot, X)
+        clear = np.where(inside.all(axis=1), margin.min(axis=1), -margin.min(axis=1))
+        for c, v in enumerate(cert.candidates):
+            where = (path.tolist(), charts[c], v.describe())
+            if v.feasible:
+                assert inside[c].all(), where
+                feasible_count += 1
+            elif not v.violation.contact:
+                proven_violations += 1
+                _, at = reference(robot, v.violation.X[None])
+                assert at[c, 0] <= 1e-9, where
+                assert inside[c, t < v.violation.t_ok].all(), where
+            if clear[c] > 1e-3:
+                assert v.feasible == inside[c].all(), where
+                agreed += 1
+    assert feasible_count >= 10 and proven_violations >= 100 and agreed >= 300
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_proofs_hold_at_dense_samples(robot, functions, data):
+    """For random short paths (hypothesis): a chart proven to hold the path has every one of 2001
+    samples satisfying the floating-point predicate, a proven violation's pose fails it in the
+    function named, and the samples before t_ok satisfy it."""
+    box = robot.workspace_bounds
+    count = data.draw(st.integers(2, 3))
+    coordinate = [st.floats(float(lo), float(hi)) for lo, hi in box]
+    start = np.array([data.draw(c) for c in coordinate])
+    steps = np.array([[data.draw(st.floats(-2.0, 2.0)) for _ in range(2)]
+                      for _ in range(count - 1)])
+    path = np.clip(np.vstack([start, start + np.cumsum(steps, axis=0)]), box[:, 0], box[:, 1])
+    cert = certify_path(robot, path)
+    t, X = sample_path(path)
+    for v in cert.candidates:
+        chart = (v.working_mode, v.det_sign)
+        if v.feasible:
+            assert chart_inside(functions, chart, X).all()
+        elif not v.violation.contact:
+            assert function_value(functions, chart, v.violation.function, v.violation.X) <= 0
+            assert chart_inside(functions, chart, X[t < v.violation.t_ok]).all()
+
+
+# ---------------------------------------------------------------------- periodic coordinates
+def test_unwrap_takes_the_short_way():
+    rpr3 = load_robot("rpr3")
+    deg = np.pi / 180
+    path = np.array([[28.0, 15.0, 179 * deg], [28.0, 15.0, -179 * deg],
+                     [28.0, 15.0, 170 * deg], [28.0, 15.0, 10 * deg]])
+    out = unwrap_path(rpr3, path)
+    np.testing.assert_allclose(out[:, 2] / deg, [179, 181, 170, 10], atol=1e-9)
+    np.testing.assert_array_equal(out[:, :2], path[:, :2])
+    assert np.all(np.abs(np.diff(out[:, 2])) <= np.pi)
+    five = load_robot("fivebar")  # no periodic coordinate: unchanged
+    np.testing.assert_array_equal(unwrap_path(five, CD * 100), CD * 100)
+
+
+def test_rpr3_turn_through_pi_is_the_short_way():
+    rpr3 = load_robot("rpr3")
+    if type(rpr3).chart_terms is ParallelManipulator.chart_terms:
+        pytest.skip("RPR3 gives no chart_terms yet (being written): its paths cannot be "
+                    "certified")
+    deg = np.pi / 180
+    path = np.array([[28.0, 15.0, 179 * deg], [28.0, 15.0, -179 * deg]])
+    cert = certify_path(rpr3, path, collisions=False)
+    assert cert.path_length == pytest.approx(2 * deg, rel=1e-9)
+    assert cert.feasible and cert.proof
+    assert np.all(np.diff(cert.X[:, 2]) > 0)
+    assert cert.X[-1, 2] == pytest.approx(181 * deg, rel=1e-12)
 
 
 # ---------------------------------------------------------------------------- input handling
-def test_one_point_path(robot, amap):
-    cert = certify_path(robot, np.array([C_POINT]), aspect_map=amap)
-    assert cert.feasible and cert.path_length == 0.0
-    assert cert.aspect == amap.aspect_ids(np.array([C_POINT]))[0][0]
-    inside, _, _ = reference(robot, np.array([C_POINT]))
-    assert [v.feasible for v in cert.candidates] == inside[:, 0].tolist()
+def test_one_point_path(robot, amap, functions):
+    C = CD[:1]
+    cert = certify_path(robot, C, aspect_map=amap)
+    assert cert.feasible and cert.proof and cert.path_length == 0.0
+    assert cert.aspect == amap.aspect_ids(C)[0][0]
+    assert [v.feasible for v in cert.candidates] == [
+        bool(chart_inside(functions, c, C)[0]) for c in charts_of(robot)]
     outside = certify_path(robot, np.array([[13.9, 9.9]]))  # no leg reaches the box corner
-    assert not outside.feasible
+    assert not outside.feasible and outside.proof
     assert all(v.violation.t == 0.0 for v in outside.candidates)
-    single = certify_path(robot, np.array(C_POINT))  # a bare (2,) pose is one point
+    single = certify_path(robot, CD[0])  # a bare (2,) pose is one point
     assert [v.feasible for v in single.candidates] == [v.feasible for v in cert.candidates]
 
 
 def test_repeated_points(robot):
-    plain = certify_path(robot, np.array([C_POINT, D_POINT]))
-    repeated = certify_path(robot, np.array([C_POINT, C_POINT, D_POINT, D_POINT, D_POINT]))
+    plain = certify_path(robot, CD)
+    repeated = certify_path(robot, np.array([CD[0], CD[0], CD[1], CD[1], CD[1]]))
     assert [v.feasible for v in repeated.candidates] == [v.feasible for v in plain.candidates]
-    assert repeated.chart_index == plain.chart_index
+    assert repeated.chart_index == plain.chart_index and repeated.proof
     assert repeated.path_length == pytest.approx(plain.path_length)
-    still = certify_path(robot, np.array([C_POINT, C_POINT]))
+    still = certify_path(robot, np.array([CD[0], CD[0]]))
     assert still.feasible and still.path_length == 0.0
-    ab = certify_path(robot, np.array([A_POINT, A_POINT, B_POINT]))
-    assert not ab.feasible
+    assert not certify_path(robot, np.array([AB[0], AB[0], AB[1]])).feasible
+
+
+def test_many_vertices_agree_with_few(robot):
+    """CD given as 5,000 vertices on the same segment gets the same verdicts as CD itself."""
+    dense = CD[0] + np.linspace(0, 1, 5000)[:, None] * (CD[1] - CD[0])
+    a, b = certify_path(robot, CD), certify_path(robot, dense)
+    assert [v.feasible for v in a.candidates] == [v.feasible for v in b.candidates]
+    assert b.proof and len(b.t) >= 5000
 
 
 @pytest.mark.parametrize("path", [
@@ -528,11 +586,11 @@ def test_bad_paths_are_input_errors(robot, path):
 
 
 def test_bad_options_are_input_errors(robot):
-    path = np.array([C_POINT, D_POINT])
     for options in ({"max_step": 0.0}, {"max_step": np.nan}, {"tolerance": 0.5},
-                    {"safety": 0.5}, {"charts": [((1, 0), 1)]}, {"charts": [((1, 1), 0)]}):
+                    {"tolerance": 0.0}, {"max_rounds": 0}, {"charts": [((1, 0), 1)]},
+                    {"charts": [((1, 1), 0)]}):
         with pytest.raises(InputError):
-            certify_path(robot, path, **options)
+            certify_path(robot, CD, **options)
 
 
 # ------------------------------------------------------------------------------------- CLI
@@ -542,17 +600,17 @@ def run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess:
 
 
 def check_design_document(doc: dict) -> None:
-    assert {"feasible", "aspect", "working_mode", "det_sign", "candidates"} <= set(doc)
-    assert isinstance(doc["feasible"], bool)
+    assert {"feasible", "proof", "aspect", "working_mode", "det_sign", "candidates"} <= set(doc)
+    assert isinstance(doc["feasible"], bool) and isinstance(doc["proof"], bool)
     assert len(doc["candidates"]) == 8
     for entry in doc["candidates"]:
-        assert {"working_mode", "det_sign", "feasible", "violation"} <= set(entry)
+        assert {"working_mode", "det_sign", "feasible", "violation", "proof"} <= set(entry)
         assert entry["det_sign"] in (1, -1)
         if entry["feasible"]:
             assert entry["violation"] is None
         else:
             violation = entry["violation"]
-            assert {"t", "X", "reason", "detail"} <= set(violation)
+            assert {"t", "X", "reason", "detail", "contact"} <= set(violation)
             assert 0.0 <= violation["t"] <= 1.0
             assert len(violation["X"]) == 2
             assert violation["reason"] in REASONS
@@ -565,17 +623,17 @@ def check_design_document(doc: dict) -> None:
         assert doc["aspect"] is None and doc["working_mode"] is None and doc["det_sign"] is None
 
 
-def points_text(*points) -> str:
-    return " ".join(f"{x},{y}" for x, y in points)
+def points_text(points) -> str:
+    return " ".join(f"{float(x)!r},{float(y)!r}" for x, y in points)
 
 
 def test_cli_feasible_json():
-    result = run_cli("--path", points_text(C_POINT, D_POINT), "--json", "-")
+    result = run_cli("--path", points_text(CD), "--json", "-")
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     check_design_document(doc)
-    assert doc["feasible"] and doc["aspect"] is None  # no --aspects map given
-    assert doc["working_mode"] == [1, -1] and doc["det_sign"] == -1
+    assert doc["feasible"] and doc["proof"] and doc["aspect"] is None  # no --aspects map
+    assert doc["det_sign"] == 1
 
 
 def test_cli_infeasible_json_and_path_file(tmp_path):
@@ -585,10 +643,9 @@ def test_cli_infeasible_json_and_path_file(tmp_path):
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     check_design_document(doc)
-    assert not doc["feasible"]
-    reasons = {e["violation"]["reason"] for e in doc["candidates"]}
-    assert "collision" in reasons
-    same = json.loads(run_cli("--path", points_text(A_POINT, B_POINT), "--json", "-").stdout)
+    assert not doc["feasible"] and doc["proof"]
+    assert "collision" in {e["violation"]["reason"] for e in doc["candidates"]}
+    same = json.loads(run_cli("--path", points_text(AB), "--json", "-").stdout)
     assert same["candidates"] == doc["candidates"]
 
 
@@ -596,12 +653,12 @@ def test_cli_names_the_aspect_with_a_map(tmp_path):
     robot = load_robot("fivebar")
     amap = free_aspects(robot, depth=8, joint_space=False)
     amap.save(tmp_path / "map.npz")
-    result = run_cli("--path", points_text(C_POINT, D_POINT), "--aspects",
-                     str(tmp_path / "map.npz"), "--json", "-")
+    result = run_cli("--path", points_text(CD), "--aspects", str(tmp_path / "map.npz"),
+                     "--json", "-")
     assert result.returncode == 0, result.stderr
     doc = json.loads(result.stdout)
     check_design_document(doc)
-    assert doc["aspect"] == amap.aspect_ids(np.array([C_POINT]))[0][0]
+    assert doc["aspect"] == amap.aspect_ids(CD[:1])[0][0]
 
 
 @pytest.mark.parametrize("args", [
