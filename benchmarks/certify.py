@@ -1,16 +1,20 @@
-"""Benchmark of moveplan.certify and of AspectMap.locate on the paper's five-bar.
+"""Benchmark of moveplan.certify (proven verdicts) beside the sample-based certifier it replaced,
+and of AspectMap.locate, on the paper's five-bar.
 
 Run as ``python benchmarks/certify.py`` (``--no-profile`` skips the profile). It prints
 
-- the time of ``certify_path`` on all 8 charts against the number of vertices (10 .. 10^4),
-  median of 5 runs, wall clock and CPU (process time; the figure to trust on a loaded
-  machine), for two paths: a smooth closed curve (an ellipse inside one free aspect) and a
-  seeded Gaussian random walk from the ellipse's centre whose spread does not grow with the
-  number of vertices (steps of 0.8 / sqrt(n)); with the verdict and the number of samples;
+- for the same paths, side by side in this one process: the median time (of 5 runs, wall clock
+  and CPU) of ``certify_path`` on all 8 charts against the number of vertices (10 .. 10^4),
+  proven (moveplan.certify) and sampled (benchmarks/_sampled_certify.py, the previous
+  implementation), with both verdicts and, for the proof, its rounds of enclosures, the boxes
+  enclosed, the time spent in the interval enclosures (ChartFunctions.box_statuses) and that
+  time per box and per round (means over 5 runs). Paths: a smooth closed curve (an ellipse
+  inside one free aspect), a seeded Gaussian random walk from its centre whose spread does not
+  grow with the number of vertices (steps of 0.8 / sqrt(n)), and the paper's AB, CD and EFG;
 - the throughput of ``AspectMap.locate`` (depth-9 map) on 10^5 uniform points of the
   workspace box, best of 3, and on 10^5 points inside the free workspace;
-- when certification at 10^4 vertices misses the DESIGN target (50 ms), a cProfile summary of
-  one run on the closed curve: where the time goes.
+- when proven certification at 10^4 vertices misses the target (100 ms, issue 11), a cProfile
+  summary of one run on the closed curve: where the time goes.
 """
 
 from __future__ import annotations
@@ -25,14 +29,19 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _sampled_certify import certify_path as sampled_certify_path
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
+from moveplan.charts import ChartFunctions
+from moveplan.demo import TRAJECTORIES
 from moveplan.robots import load_robot
 
 SIZES = (10, 100, 1000, 10_000)
 RUNS = 5
-TARGET_S = 0.050  # DESIGN: a 10,000-vertex path on all charts in under 50 ms
+TARGET_S = 0.100  # issue 11: a 10,000-vertex smooth path on all charts in under 100 ms
 LOCATE_POINTS = 100_000
 ELLIPSE = ((4.0, 3.2), (2.2, 0.9))  # centre, semi-axes: inside the large aspect of (+,-) det-
 
@@ -49,6 +58,30 @@ def random_walk(n: int) -> np.ndarray:
     return np.vstack([[ELLIPSE[0]], np.asarray(ELLIPSE[0]) + np.cumsum(steps, axis=0)])
 
 
+class EnclosureClock:
+    """Adds up the time spent in ChartFunctions.box_statuses while installed."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self._original = ChartFunctions.box_statuses
+
+    def __enter__(self) -> EnclosureClock:
+        original, clock = self._original, self
+
+        def timed(functions, *args, **kwargs):
+            began = time.perf_counter()
+            try:
+                return original(functions, *args, **kwargs)
+            finally:
+                clock.seconds += time.perf_counter() - began
+
+        ChartFunctions.box_statuses = timed
+        return self
+
+    def __exit__(self, *_) -> None:
+        ChartFunctions.box_statuses = self._original
+
+
 def median_time(call, runs: int = RUNS):
     """(median wall s, median CPU s, last result)."""
     walls, cpus, result = [], [], None
@@ -60,26 +93,50 @@ def median_time(call, runs: int = RUNS):
     return float(np.median(walls)), float(np.median(cpus)), result
 
 
-def certify_table(robot, amap) -> float:
-    """Print the certification table; return the median CPU time at the largest size."""
-    head = (f"{'path':12s} {'vertices':>8s} {'samples':>8s} {'length':>8s} {'wall ms':>8s} "
-            f"{'cpu ms':>7s} {'us/vertex':>9s}  verdict")
+def verdict_text(cert) -> str:
+    if cert.feasible:
+        v = cert.candidates[cert.chart_index]
+        mode = "".join("+" if s > 0 else "-" for s in v.working_mode)
+        return f"feasible ({mode}) det{'+' if v.det_sign > 0 else '-'}"
+    return "infeasible"
+
+
+def certify_table(robot) -> float:
+    """Print the side-by-side table; return the proven certifier's median wall time on the
+    largest smooth path."""
+    paths = [(name, n, make(n)) for name, make in (("closed curve", ellipse),
+                                                   ("random walk", random_walk))
+             for n in SIZES]
+    paths += [(name, len(points), np.array(points)) for name, points in
+              ((k, v["points"]) for k, v in TRAJECTORIES.items())]
+    head = (f"{'path':12s} {'vertices':>8s} | {'proven ms':>9s} {'cpu':>6s} {'rounds':>6s} "
+            f"{'boxes':>6s} {'encl. ms':>8s} {'us/box':>6s} {'ms/round':>8s}  {'verdict':22s}"
+            f" | {'sampled ms':>10s} {'cpu':>6s}  verdict")
     print(head)
     print("-" * len(head))
-    worst = 0.0
-    for name, make in (("closed curve", ellipse), ("random walk", random_walk)):
-        for n in SIZES:
-            path = make(n)
-            certify_path(robot, path)  # warm-up
-            wall, cpu, cert = median_time(lambda path=path: certify_path(robot, path))
-            named = certify_path(robot, path, aspect_map=amap)
-            verdict = (f"feasible in aspect A{named.aspect}" if cert.feasible
-                       else "infeasible")
-            print(f"{name:12s} {n:8d} {len(cert.t):8d} {cert.path_length:8.2f} "
-                  f"{1e3 * wall:8.1f} {1e3 * cpu:7.1f} {1e6 * cpu / n:9.1f}  {verdict}")
-            if n == SIZES[-1]:
-                worst = max(worst, cpu)
-    return worst
+    smooth = 0.0
+    for name, n, path in paths:
+        certify_path(robot, path)  # warm-up
+        sampled_certify_path(robot, path)
+        wall, cpu, cert = median_time(lambda path=path: certify_path(robot, path))
+        with EnclosureClock() as clock:
+            for _ in range(RUNS):
+                certify_path(robot, path)
+        clock.seconds /= RUNS
+        old_wall, old_cpu, old = median_time(lambda path=path: sampled_certify_path(robot,
+                                                                                    path))
+        proof = verdict_text(cert) + (", proof" if cert.proof else ", unproven")
+        print(f"{name:12s} {n:8d} | {1e3 * wall:9.1f} {1e3 * cpu:6.1f} {cert.rounds:6d} "
+              f"{cert.boxes:6d} {1e3 * clock.seconds:8.1f} "
+              f"{1e6 * clock.seconds / max(cert.boxes, 1):6.0f} "
+              f"{1e3 * clock.seconds / max(cert.rounds, 1):8.1f}  {proof:22s} | "
+              f"{1e3 * old_wall:10.1f} {1e3 * old_cpu:6.1f}  {verdict_text(old)}")
+        if name == "closed curve" and n == SIZES[-1]:
+            smooth = wall
+    print("(encl. ms: time in the interval enclosures, ChartFunctions.box_statuses; us/box and "
+          "ms/round divide it by the boxes and rounds. A round's cost is mostly fixed: each "
+          "interval operation costs tens of microseconds whatever the number of boxes.)")
+    return smooth
 
 
 def locate_table(robot, amap) -> None:
@@ -88,11 +145,6 @@ def locate_table(robot, amap) -> None:
     uniform = rng.uniform(box[:, 0], box[:, 1], size=(LOCATE_POINTS, 2))
     inside = rng.uniform(box[:, 0], box[:, 1], size=(4 * LOCATE_POINTS, 2))
     inside = inside[amap.locate(inside).any(axis=1)][:LOCATE_POINTS]
-    boundary_channel = None  # points in a boundary leaf of some free chart need exact checks
-    leaves = amap.w_tree.locate(uniform)
-    for c in range(len(amap.charts)):
-        on = amap.w_tree.leaf_class(c)[leaves] == 2
-        boundary_channel = on if boundary_channel is None else boundary_channel | on
     print()
     head = (f"{'locate: points':28s} {'N':>7s} {'best wall ms':>12s} {'cpu ms':>7s} "
             f"{'points/s':>10s}")
@@ -107,9 +159,7 @@ def locate_table(robot, amap) -> None:
             cpus.append(time.process_time() - c0)
         print(f"{name:28s} {len(points):7d} {1e3 * min(walls):12.1f} {1e3 * min(cpus):7.1f} "
               f"{len(points) / min(walls):10.3g}")
-    print(f"({100 * boundary_channel.mean():.1f} % of the uniform points fall in a boundary "
-          f"leaf of some chart and are decided by the exact predicate; target >= 1e5 "
-          f"points/s)")
+    print("(target >= 1e5 points/s)")
 
 
 def profile(robot) -> None:
@@ -134,14 +184,14 @@ def profile(robot) -> None:
 def main() -> None:
     start = time.perf_counter()
     robot = load_robot("fivebar")
-    amap = free_aspects(robot, depth=9)
     print("certify_path on all 8 charts of the five-bar preset, median of "
-          f"{RUNS} runs (default max_step and tolerance)")
-    worst = certify_table(robot, amap)
-    print(f"at {SIZES[-1]} vertices: {1e3 * worst:.1f} ms CPU (target < "
-          f"{1e3 * TARGET_S:.0f} ms)")
+          f"{RUNS} runs (default max_step and tolerance): proven beside sampled")
+    smooth = certify_table(robot)
+    print(f"proven, smooth path of {SIZES[-1]} vertices: {1e3 * smooth:.1f} ms wall "
+          f"(target < {1e3 * TARGET_S:.0f} ms)")
+    amap = free_aspects(robot, depth=9)
     locate_table(robot, amap)
-    if worst > TARGET_S and "--no-profile" not in sys.argv:
+    if smooth > TARGET_S and "--no-profile" not in sys.argv:
         profile(robot)
     print(f"\ntotal {time.perf_counter() - start:.0f} s")
 
