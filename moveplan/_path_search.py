@@ -27,6 +27,7 @@ _RUN = 32  # vertices in one first piece of a densely sampled path
 _SPLIT = 16  # parts an undecided piece is split into per round
 _FRONT = 64  # undecided pieces split per chart and round, those nearest the start first
 _ZOOM = 32  # points per round when a crossing is located in floating point
+_PROBES = 2048  # poses where the floating-point verdicts first look for each chart's exit
 _EPS = np.finfo(float).eps
 
 
@@ -435,15 +436,16 @@ def seed_pieces(search: Search, collisions: bool):
         covered[c], tail_from[c] = 0.0, 0.0
     exits = {}  # chart -> (a, b, values at b): the chart holds u = a and not u = b in floats
     whole = line.cover(0.0, float(n_last), search.longest)
+    probes = _probes(whole)
     for m in sorted({int(search.modes[c]) for c in np.flatnonzero(holds)}):
-        values = functions.point_values(line.pose(whole)[0], m, collisions)
+        values = functions.point_values(line.pose(probes)[0], m, collisions)
         for c in np.flatnonzero(holds & (search.modes == m)):
             inside = (values[search.watched[c]] > 0).all(axis=0)
             if inside.all():
                 pieces.append(search.pieces(c, whole))
             else:
                 j = max(int(np.argmin(inside)), 1)
-                exits[int(c)] = (whole[j - 1], whole[j], values[:, j])
+                exits[int(c)] = (probes[j - 1], probes[j], values[:, j])
     for c, (a, b, failing) in float_exits(search, exits, collisions).items():
         k = min(int(np.floor(a)), n_last - 1)  # the last proven piece ends in this segment
         tiny = np.finfo(float).tiny
@@ -466,6 +468,18 @@ def seed_pieces(search: Search, collisions: bool):
         return Pieces.join(out, functions.n_functions)
 
     return Pieces.join(pieces, functions.n_functions), tails
+
+
+def _probes(boundaries: np.ndarray, total: int = _PROBES) -> np.ndarray:
+    """The boundaries and evenly spread parameters inside each piece, about ``total`` in all:
+    where the floating-point verdicts look for each chart's exit (a short dip inside one long
+    piece shows between two probes)."""
+    if len(boundaries) < 2:
+        return boundaries
+    per_piece = max(total // (len(boundaries) - 1), 1)
+    fractions = np.arange(per_piece) / per_piece
+    a, b = boundaries[:-1, None], boundaries[1:, None]
+    return np.concatenate([(a + (b - a) * fractions[None]).ravel(), boundaries[-1:]])
 
 
 def float_exits(search: Search, exits: dict, collisions: bool) -> dict:

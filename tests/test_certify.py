@@ -425,10 +425,10 @@ def test_tangential_touch_is_a_collision(disk_robot, start_x, t_touch):
     np.testing.assert_allclose(v.violation.X, [3.0, 7.0], atol=2e-3)
 
 
-@pytest.mark.parametrize("depth", [1e-2, 1e-4, 1e-6])
+@pytest.mark.parametrize("depth", [1e-2, 1e-4, 1e-6, 1e-9])
 def test_shallow_dip_between_vertices_is_proven(disk_robot, depth):
     """The path y = 7 + depth enters the disk for |x - 3| < w = sqrt(r^2 - (r - depth)^2)
-    (w = 1e-3 for depth 1e-6), between two vertices 2 apart."""
+    (w = 1e-3 for depth 1e-6, 3e-5 for 1e-9), between two vertices 2 apart."""
     x0, y = 2.013, 7.0 + depth
     cert = certify_path(disk_robot, np.array([[x0, y], [x0 + 2.0, y]]))
     v = verdict(cert, TANGENT_CHART)
@@ -436,6 +436,18 @@ def test_shallow_dip_between_vertices_is_proven(disk_robot, depth):
     assert v.violation.reason == "collision"
     half = np.sqrt(DISK_RADIUS**2 - (DISK_RADIUS - depth) ** 2)
     assert v.violation.t == pytest.approx((DISK_CENTER[0] - half - x0) / 2.0, abs=2e-9)
+
+
+def test_out_of_rounds_is_a_contact_not_a_verdict(disk_robot):
+    """With a single round of enclosures a dip 6e-5 wide (too narrow for the floating-point
+    probes that place the first pieces) cannot be located: the chart is not certified, the
+    undecided stretch is a contact, and nothing is claimed as proven."""
+    x0, y = 2.013, 7.0 + 1e-9
+    cert = certify_path(disk_robot, np.array([[x0, y], [x0 + 2.0, y]]), max_rounds=1)
+    v = verdict(cert, TANGENT_CHART)
+    assert not v.feasible and not v.proof and v.violation.contact
+    assert not cert.proof
+    assert v.violation.t <= (DISK_CENTER[0] - x0) / 2.0
 
 
 @pytest.mark.parametrize("gap", [1e-3, 1e-6])
