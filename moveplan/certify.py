@@ -21,10 +21,14 @@ interval enclosures of the watched functions on that box bound them on the whole
   the rounding of their interpolation). Each chart's first violation is located to the relative
   ``tolerance``: the path is proven in the chart for every t < ``t_ok`` and proven outside it at
   ``t``, with t - t_ok <= tolerance.
-- *A contact*: a piece still undecided when it is no longer than the tolerance (a function that
-  touches zero, or crosses it too close to call). It is reported as a violation with
-  ``contact: true``, its location and the function concerned; the chart is then not certified
-  feasible, and its infeasibility is proven only if a proven violation follows later on the path.
+- *A contact*: a piece still undecided when it is no longer than half the tolerance (a function
+  that touches zero, or crosses it too close to call), or when ``max_rounds`` is reached. It is
+  reported as a violation with ``contact: true``, its location and the function concerned; the
+  chart is then not certified feasible, and its infeasibility counts as proven only when a
+  violation further on was proven as well (the search does not refine the path past a contact).
+
+Floating-point verdicts (at the vertices and at poses between them) only choose where the first
+pieces end; they decide nothing. The search itself is in :mod:`moveplan._path_search`.
 
 The certificate's ``proof`` is true when its verdict is proven: feasible in the chosen chart, or
 infeasible in every chart with a proven violation in each. What the proofs assume: the robot model
