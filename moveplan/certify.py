@@ -1,32 +1,48 @@
-"""Certify whether a manipulator can follow a Cartesian path continuously.
+"""Prove whether a manipulator can follow a Cartesian path continuously.
 
 A path is feasible exactly when one chart R_{s,sigma} (working mode s, sign sigma of det A, no
 collision) holds all of it; then q(t) = q_s(X(t)). :func:`certify_path` decides this for every
-chart at once by following the path itself, not only its vertices.
+chart at once, on the path itself and not only at its vertices.
 
-What is guaranteed
-------------------
-Along the path, parametrised by arc length, each chart is watched through continuous functions
-that must stay positive: the reachability margin of every leg, min_j s_j B_jj (serial
-singularity), sigma det A (parallel singularity) and the clearance of every checked body pair and
-body-obstacle pair (collision). The path is first sampled with steps no longer than
-``max_step``, plus every vertex where it turns by more than ``turn``; an interval [a, b] is
-accepted for a function g when
+What is proven
+--------------
+A chart holds a pose when every function it watches is > 0 there
+(:class:`moveplan.charts.ChartFunctions`: each leg's reach functions, s_j B_jj, sigma det A and
+the separation functions of every checked body pair and body-obstacle pair). The path is the
+polyline through the given vertices; each straight piece of it, and each run of consecutive
+vertices, lies in the bounding box of its end points and vertices, so guaranteed (outward-rounded)
+interval enclosures of the watched functions on that box bound them on the whole piece.
 
-    min(g(a), g(b)) > safety * M2 * (b - a)^2 / 8,
+- *Feasible in a chart* (``proof: true``): every piece of a partition of the path has every
+  watched function proven > 0 on its box. Pieces that are undecided are split and evaluated
+  again; the proof holds for every pose of the polyline, not only for samples.
+- *A violation at t*: some watched function is proven <= 0 on a box that contains the path's
+  pose at t (a point is a box of zero width; points between vertices are widened by a bound on
+  the rounding of their interpolation). Each chart's first violation is located to the relative
+  ``tolerance``: the path is proven in the chart for every t < ``t_ok`` and proven outside it at
+  ``t``, with t - t_ok <= tolerance.
+- *A contact*: a piece still undecided when it is no longer than half the tolerance (a function
+  that touches zero, or crosses it too close to call), or when ``max_rounds`` is reached. It is
+  reported as a violation with ``contact: true``, its location and the function concerned; the
+  chart is then not certified feasible, and its infeasibility counts as proven only when a
+  violation further on was proven as well (the search does not refine the path past a contact).
 
-where M2 is the largest second divided difference of g measured on the samples around the
-interval. For any g whose second derivative on [a, b] stays below ``safety * M2``, this proves
-g > 0 on [a, b] (g lies above its chord minus M2 h^2 / 8). Intervals that fail are bisected
-until they pass or are shorter than ``tolerance`` (relative to the path length); such an
-unresolved interval on which g falls below ``tolerance`` times its scale along the path is a
-contact (a tangential touch) and is reported as a violation. The first violation of a chart is
-then located by bisection to the same tolerance. Touching counts as colliding (bodies are closed
-sets); crossing a singularity or merely touching it both end the chart.
+Floating-point verdicts (at the vertices and at poses between them) only choose where the first
+pieces end; they decide nothing. The search itself is in :mod:`moveplan._path_search`.
 
-Vertices where a smooth, densely sampled path turns by less than ``turn`` are not evaluated one
-by one: the kink they put in g (a jump of its slope) shows in the second differences of the
-samples around it, and with ``safety`` >= 2 the bound above still covers the dip it can cause.
+The certificate's ``proof`` is true when its verdict is proven: feasible in the chosen chart, or
+infeasible in every chart with a proven violation in each. What the proofs assume: the robot model
+(its link lengths, bodies and obstacles exactly as given, touching counts as colliding), and the
+polyline through the vertices as given (floating-point numbers) as the path.
+
+Periodic pose coordinates (``robot.pose_periodic``, e.g. the 3-RPR's phi) take the short way
+between two vertices: consecutive vertices are unwrapped so that no step exceeds pi (179 deg to
+-179 deg is a 2 deg turn, not 358 deg). Poses reported along the path (``X``, the trajectory) are
+on that unwrapped path; a step of exactly pi keeps its sign.
+
+The margins (smallest |det A| and clearance) and the joint trajectory of the chosen chart are
+floating-point values at samples of the path, refined around the smallest sample: estimates, not
+proofs.
 """
 
 from __future__ import annotations
@@ -35,23 +51,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan.collision import CollisionChecker
+from moveplan._path_search import Polyline, Search, seed_pieces
+from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.charts import ChartFunctions
 from moveplan.errors import InputError
 from moveplan.robots.base import ParallelManipulator, as_batch, chart_label
 
-__all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path"]
+__all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path",
+           "unwrap_path"]
 
-_SPLIT = 32  # brackets are split in this many parts per round when locating an event
 #: the reasons a Violation can give, in the order they are checked
 REASONS = ("unreachable", "serial_singularity", "parallel_singularity", "collision")
 
 
 @dataclass(frozen=True)
 class Violation:
-    """The first place a path leaves a chart.
+    """The first place a path leaves (or may leave) a chart.
 
-    ``t`` is the normalised arc length in [0, 1]; ``s`` the arc length; ``X`` the pose just past
-    the event (within the certification tolerance).
+    ``t`` is the normalised arc length in [0, 1], ``s`` the arc length and ``X`` the pose there.
+    A proven violation (``contact`` false) has ``function`` proven <= 0 at X, and the path is
+    proven inside the chart for every t' < ``t_ok`` (t - t_ok <= the tolerance). A contact has
+    ``function`` undecided on a piece of the path starting at t, no longer than the tolerance.
     """
 
     t: float
@@ -60,15 +80,24 @@ class Violation:
     reason: str
     detail: str
     bodies: tuple[tuple[str, str], ...] = ()
+    contact: bool = False
+    function: str = ""
+    t_ok: float = 0.0
 
     def to_json(self) -> dict:
         return {"t": self.t, "s": self.s, "X": self.X.tolist(), "reason": self.reason,
-                "detail": self.detail, "bodies": [list(b) for b in self.bodies]}
+                "detail": self.detail, "bodies": [list(b) for b in self.bodies],
+                "contact": self.contact, "function": self.function, "t_ok": self.t_ok}
 
 
 @dataclass(frozen=True)
 class ChartVerdict:
-    """Whether one chart holds the whole path, with its margins along the path."""
+    """Whether one chart holds the whole path, whether that is proven, and its margins.
+
+    ``proof``: the verdict is proven (the chart holds every pose of the path, or a violation is
+    proven somewhere on it). ``min_det`` and ``min_clearance`` are floating-point estimates along
+    the path for a feasible chart, NaN otherwise.
+    """
 
     working_mode: tuple[int, ...]
     det_sign: int
@@ -76,20 +105,24 @@ class ChartVerdict:
     violation: Violation | None
     min_det: float
     min_clearance: float
+    proof: bool = False
 
     def to_json(self) -> dict:
         return {"working_mode": list(self.working_mode), "det_sign": self.det_sign,
-                "feasible": self.feasible,
+                "feasible": self.feasible, "proof": self.proof,
                 "violation": None if self.violation is None else self.violation.to_json(),
                 "min_abs_det_A": self.min_det, "min_clearance": self.min_clearance}
 
     def describe(self) -> str:
         head = chart_label(self.working_mode, self.det_sign)
         if self.feasible:
-            return f"{head}: feasible (min |det A| {self.min_det:.4g}, " \
+            return f"{head}: feasible, proven (min |det A| {self.min_det:.4g}, " \
                    f"min clearance {self.min_clearance:.4g})"
         v = self.violation
-        return f"{head}: {v.reason} at t={v.t:.4f} X={np.round(v.X, 4).tolist()} ({v.detail})"
+        kind = "contact, unproven" if v.contact and not self.proof else (
+            "contact; a later violation is proven" if v.contact else "proven")
+        return f"{head}: {v.reason} at t={v.t:.4f} X={np.round(v.X, 4).tolist()} " \
+               f"({v.detail}; {kind})"
 
 
 @dataclass
@@ -99,18 +132,25 @@ class Certificate:
     Attributes
     ----------
     feasible:
-        One chart holds the whole path.
+        One chart is proven to hold the whole path.
+    proof:
+        The verdict is proven: feasible in the chosen chart, or infeasible in every chart with
+        a proven violation in each (no chart left undecided by a contact).
     candidates:
         One verdict per chart.
     chart_index:
-        Index in ``candidates`` of the chosen feasible chart (largest det A margin), or None.
+        Index in ``candidates`` of the chosen feasible chart (largest relative det A margin), or
+        None.
     aspect:
         Id of the free aspect that holds the path, when an aspect map was given.
     t, X, q:
-        Samples along the path: normalised arc length (M,), poses (M, n) and, for the chosen
-        chart, the joint trajectory (M, n) (None when infeasible).
+        Samples along the (unwrapped) path: normalised arc length (M,), poses (M, n) and, for
+        the chosen chart, the joint trajectory (M, n) (None when infeasible). The samples are
+        the vertices and an even grid of steps no longer than ``max_step``.
     vertices:
         Number of vertices of the polyline that was certified.
+    rounds, boxes:
+        The work of the proof: rounds of enclosures, and boxes (pieces and poses) enclosed.
     """
 
     feasible: bool
@@ -124,6 +164,9 @@ class Certificate:
     aspects_at_start: list[int] = field(default_factory=list)
     aspects_at_end: list[int] = field(default_factory=list)
     vertices: int = 0
+    proof: bool = False
+    rounds: int = 0
+    boxes: int = 0
 
     @property
     def working_mode(self) -> tuple[int, ...] | None:
@@ -150,181 +193,62 @@ class Certificate:
 
     def to_json(self, samples: bool = True) -> dict:
         chosen = None if self.chart_index is None else self.candidates[self.chart_index]
-        doc = {"feasible": self.feasible, "aspect": self.aspect,
+        doc = {"feasible": self.feasible, "proof": self.proof, "aspect": self.aspect,
                "working_mode": None if chosen is None else list(chosen.working_mode),
                "det_sign": None if chosen is None else chosen.det_sign,
                "path_length": self.path_length,
                "margins": None if chosen is None else {"min_abs_det_A": chosen.min_det,
                                                        "min_clearance": chosen.min_clearance},
                "candidates": [c.to_json() for c in self.candidates],
-               "aspects_at_start": self.aspects_at_start, "aspects_at_end": self.aspects_at_end}
+               "aspects_at_start": self.aspects_at_start, "aspects_at_end": self.aspects_at_end,
+               "search": {"rounds": self.rounds, "boxes": self.boxes}}
         if samples and self.q is not None:
             doc["trajectory"] = {"t": self.t.tolist(), "X": self.X.tolist(),
                                  "q": self.q.tolist()}
         return doc
 
 
-class _Evaluator:
-    """Evaluates every chart's watched functions at a batch of poses."""
-
-    def __init__(self, robot: ParallelManipulator, charts, collisions: bool = True) -> None:
-        self.robot = robot
-        self.charts = charts
-        self.collisions = collisions
-        self.checker = CollisionChecker(robot)
-        self.pairs = self.checker.pairs if collisions else ()
-        self.n_functions = 3 + len(self.pairs)
-
-    def quick(self, X: np.ndarray) -> np.ndarray:
-        """(C, M) bool: the pose is outside the chart (no distances computed)."""
-        outside = np.ones((len(self.charts), len(X)), dtype=bool)
-        for mode in {c[0] for c in self.charts}:  # one batch per working mode
-            mode_array = np.asarray(mode)
-            q, valid = self.robot.inverse(X, mode_array)
-            rows = np.flatnonzero(valid)
-            if not len(rows):
-                continue
-            A, B = self.robot.jacobians(X[rows], q[rows])
-            det = np.linalg.det(A)  # the same determinant as the full evaluation
-            ok = (B * mode_array).min(axis=1) > 0
-            if self.collisions:
-                ok &= self.checker.collision_free(X[rows], q[rows])
-            for c, (chart_mode, sign) in enumerate(self.charts):
-                if chart_mode == mode:
-                    outside[c, rows] = ~(ok & (sign * det > 0))
-        return outside
-
-    def __call__(self, X: np.ndarray, alive: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        """Values (C, F, M) (NaN where undefined) and joints (C, M, n).
-
-        ``alive`` (C, M) restricts the work to the entries that matter; others stay NaN.
-        """
-        robot, charts = self.robot, self.charts
-        n_points = len(X)
-        values = np.full((len(charts), self.n_functions, n_points), np.nan)
-        joints = np.full((len(charts), n_points, robot.dof), np.nan)
-        for mode in {c[0] for c in charts}:  # one batch per working mode
-            members = [c for c, chart in enumerate(charts) if chart[0] == mode]
-            needed = (np.ones(n_points, dtype=bool) if alive is None
-                      else alive[members].any(axis=0))
-            points = np.flatnonzero(needed)
-            if not len(points):
-                continue
-            mode_array = np.asarray(mode)
-            Xm = X[points]
-            reach = robot.reach_margin(Xm, mode_array).min(axis=1)
-            q, valid = robot.inverse(Xm, mode_array)
-            reach = np.where(valid, reach, np.minimum(reach, 0.0))
-            rows = np.flatnonzero(valid)
-            serial = np.full(len(points), np.nan)
-            det = np.full(len(points), np.nan)
-            clearance = np.full((len(points), len(self.pairs)), np.nan)
-            if len(rows):
-                A, B = robot.jacobians(Xm[rows], q[rows])
-                serial[rows] = (B * mode_array).min(axis=1)
-                det[rows] = np.linalg.det(A)
-                if self.collisions:
-                    clearance[rows] = self.checker.check(Xm[rows], q[rows]).clearance
-            for c in members:
-                sign = charts[c][1]
-                values[c, 0, points], values[c, 1, points] = reach, serial
-                values[c, 2, points] = sign * det
-                values[c, 3:, points] = clearance
-                joints[c, points] = q
-        return values, joints
+# ------------------------------------------------------------------------------------ the path
+def unwrap_path(robot: ParallelManipulator, poses: np.ndarray) -> np.ndarray:
+    """The path that takes the short way on periodic pose coordinates: (N, n) poses whose
+    consecutive steps on each periodic axis lie in [-pi, pi]; the first pose is kept."""
+    poses = np.array(poses, dtype=float, copy=True)
+    periodic = np.flatnonzero(np.asarray(robot.pose_periodic, dtype=bool))
+    if periodic.size and len(poses) > 1:
+        step = np.diff(poses[:, periodic], axis=0)
+        step -= 2 * np.pi * np.round(step / (2 * np.pi))
+        poses[1:, periodic] = poses[0, periodic] + np.cumsum(step, axis=0)
+    return poses
 
 
-def _violated(values: np.ndarray, collision_tol: float) -> np.ndarray:
-    """(C, M) bool: the sample is outside the chart (NaN counts as outside)."""
-    ok = (values[:, 0] > 0) & (values[:, 1] > 0) & (values[:, 2] > 0)
-    if values.shape[1] > 3:
-        ok &= np.all(values[:, 3:] > collision_tol, axis=1)
-    return ~ok
-
-
-def _curvature(t: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """|g''| estimates at every sample from second divided differences, (..., M)."""
-    M = g.shape[-1]
-    out = np.zeros_like(g)
-    if M < 3:
-        return out
-    h0 = t[1:-1] - t[:-2]
-    h1 = t[2:] - t[1:-1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        d2 = 2.0 * ((g[..., 2:] - g[..., 1:-1]) / h1 - (g[..., 1:-1] - g[..., :-2]) / h0) / (
-            h0 + h1)
-    d2 = np.abs(np.nan_to_num(d2, nan=0.0, posinf=0.0, neginf=0.0))
-    out[..., 1:-1] = d2
-    out[..., 0] = d2[..., 0]
-    out[..., -1] = d2[..., -1]
-    return out
-
-
-def _initial_samples(path: np.ndarray, arc: np.ndarray, max_step: float,
-                     turn: float) -> np.ndarray:
-    """Arc lengths to evaluate first: an even grid of steps <= max_step, the ends, and every
-    vertex where the path turns by more than ``turn`` radians (or repeats a point)."""
-    if len(arc) == 1 or arc[-1] <= 0:
-        return arc[:1].copy()
-    count = max(int(np.ceil(arc[-1] / max_step)), 1)
-    grid = np.linspace(0.0, arc[-1], count + 1)
-    steps = np.diff(path, axis=0)
-    lengths = np.linalg.norm(steps, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        unit = steps / lengths[:, None]
-    cosine = np.einsum("ij,ij->i", unit[:-1], unit[1:])
-    corners = np.flatnonzero(~(cosine > np.cos(turn))) + 1  # NaN (repeated point) counts
-    return np.unique(np.concatenate([grid, arc[corners]]))
-
-
-def _polyline(path: np.ndarray):
-    steps = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    arc = np.concatenate([[0.0], np.cumsum(steps)])
-
-    def pose_at(s: np.ndarray) -> np.ndarray:
-        s = np.clip(s, 0.0, arc[-1])
-        k = np.clip(np.searchsorted(arc, s, side="right") - 1, 0, max(len(path) - 2, 0))
-        if len(path) == 1:
-            return np.repeat(path, len(s), axis=0)
-        span = arc[k + 1] - arc[k]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            w = np.where(span > 0, (s - arc[k]) / span, 0.0)
-        return path[k] + w[:, None] * (path[k + 1] - path[k])
-
-    return arc, pose_at
-
-
-def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step: float | None
-                 = None, tolerance: float = 1e-9, safety: float = 4.0,
-                 charts=None, collisions: bool = True, turn: float = 0.05,
-                 max_rounds: int = 60) -> Certificate:
-    """Decide, for every chart, whether the whole polyline ``path`` stays in it.
+# ------------------------------------------------------------------------------- the verdict
+def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
+                 max_step: float | None = None, tolerance: float = 1e-9, charts=None,
+                 collisions: bool = True, max_rounds: int = 60) -> Certificate:
+    """Prove, for every chart, whether the whole polyline ``path`` stays in it.
 
     Parameters
     ----------
     robot:
-        The manipulator.
+        The manipulator; it must give :meth:`~ParallelManipulator.chart_terms`.
     path:
-        (N, n) array of poses, a polyline followed vertex to vertex (N >= 1).
+        (N, n) array of poses, a polyline followed vertex to vertex (N >= 1); periodic pose
+        coordinates take the short way between vertices (see the module docstring).
     aspect_map:
         Optional :class:`moveplan.aspects.AspectMap`, to name the aspect that holds the path.
     max_step:
-        Longest step between samples (default: 1/200 of the workspace box diagonal).
+        Longest first piece of the path, and longest step between the returned samples
+        (default: 1/200 of the workspace box diagonal).
     tolerance:
-        Relative tolerance on the location of events (fraction of the path length) and of
-        contacts (fraction of each function's scale along the path).
-    safety:
-        Factor on the measured curvature bound (see the module docstring).
+        Relative tolerance (a fraction of the path length) to which each chart's first
+        violation is located, and below which an undecided piece is reported as a contact.
     charts:
         Restrict to these (working_mode, det_sign) pairs (default: every chart).
-    turn:
-        Vertices where the path turns by more than this angle (radians) are always sampled;
-        the others (a densely sampled smooth curve) are followed through the curvature bound
-        like any other point of the path.
     collisions:
-        Watch collisions too (default). ``False`` certifies against singularities and
-        reachability only, the classical aspects of a robot whose bodies never meet.
+        Watch collisions too (default). ``False`` certifies the plain charts: singularities
+        and reachability only.
+    max_rounds:
+        Most rounds of splitting undecided pieces; pieces still undecided then are contacts.
 
     Returns
     -------
@@ -339,8 +263,8 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     >>> from moveplan.robots import load_robot
     >>> robot = load_robot("fivebar")
     >>> cd = certify_path(robot, np.array([[4.0, 6.0], [10.0, 4.0]]))
-    >>> cd.feasible, cd.working_mode, cd.det_sign
-    (True, (1, 1), 1)
+    >>> cd.feasible, cd.proof, cd.working_mode, cd.det_sign
+    (True, True, (1, 1), 1)
     >>> efg = certify_path(robot, np.array([[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]]))
     >>> efg.feasible, sorted({c.violation.reason for c in efg.candidates})
     (False, ['collision', 'parallel_singularity'])
@@ -348,167 +272,184 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
     poses, _ = as_batch(path, robot.dof, "path")
     if len(poses) == 0:
         raise InputError("the path is empty: give at least one pose")
+    all_modes = [tuple(int(m) for m in mode) for mode in robot.working_modes()]
     if charts is None:
-        charts = [(tuple(int(m) for m in mode), sign)
-                  for sign in (1, -1) for mode in robot.working_modes()]
+        charts = [(mode, sign) for sign in (1, -1) for mode in all_modes]
     else:
         charts = [(tuple(int(m) for m in robot.check_working_mode(mode)), int(sign))
                   for mode, sign in charts]
         if any(sign not in (1, -1) for _, sign in charts):
             raise InputError("det_sign must be +1 or -1")
-    if not (0 < tolerance < 1e-2) or not (safety >= 1):
-        raise InputError("tolerance must lie in (0, 0.01) and safety be >= 1")
+    if not (0 < tolerance < 1e-2):
+        raise InputError(f"tolerance must lie in (0, 0.01); got {tolerance!r}")
+    if not (isinstance(max_rounds, (int, np.integer)) and max_rounds >= 1):
+        raise InputError(f"max_rounds must be a positive integer; got {max_rounds!r}")
     bounds = robot.workspace_bounds
     if max_step is None:
         max_step = float(np.linalg.norm(bounds[:, 1] - bounds[:, 0])) / 200
     if not (max_step > 0 and np.isfinite(max_step)):
         raise InputError(f"max_step must be a positive length; got {max_step!r}")
 
-    evaluate = _Evaluator(robot, charts, collisions)
-    arc, pose_at = _polyline(poses)
-    length = float(arc[-1])
-    s = _initial_samples(poses, arc, max_step, turn)
-    X = pose_at(s)
-    # charts that do not hold the start are decided there: only the others are followed
-    holds_start = ~evaluate.quick(X[:1])[:, 0]
-    values, joints = evaluate(X, alive=np.repeat(holds_start[:, None], len(X), axis=1))
-    collision_tol = evaluate.checker.tolerance
-    s_tol = tolerance * max(length, robot.length_scale * 1e-6)
-    scale = np.max(np.nan_to_num(np.abs(values), nan=0.0, posinf=0.0), axis=2, keepdims=True)
-    scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
+    functions = ChartFunctions(robot, collisions=collisions)
+    line = Polyline(unwrap_path(robot, poses))
+    search = Search(functions, line, charts, collisions, tolerance, max_step)
+    pending, tails = seed_pieces(search, collisions)
+    search.run(pending, max_rounds, tails)
+    verdicts = [_verdict(search, c) for c in range(len(charts))]
 
-    touch = np.full(len(charts), np.inf)  # arc length of an unresolved contact, per chart
-    touch_function = np.zeros(len(charts), dtype=int)  # which watched function touches zero
-    for _ in range(max_rounds):
-        bad = _violated(values, collision_tol)
-        first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), len(s))
-        h = np.diff(s)
-        if not len(h):
-            break
-        live = np.flatnonzero(first_bad > 1)  # charts with at least one interval to check
-        unsure = np.zeros((len(charts), len(h)), dtype=bool)
-        if live.size:
-            v = values[live]
-            curvature = _curvature(s, v)
-            bound = safety * np.maximum(curvature[..., :-1], curvature[..., 1:]) * h**2 / 8
-            low = np.minimum(v[..., :-1], v[..., 1:])
-            unsure_f = ~(low > bound)  # (live, F, M-1)
-            unsure_f &= (np.arange(len(h))[None] + 1 < first_bad[live, None])[:, None]
-            unsure[live] = unsure_f.any(axis=1)
-            short = h < s_tol
-            near_zero = unsure_f & short[None, None] & (low / scale[live] < tolerance)
-            contact = near_zero.any(axis=1)
-            for k in np.flatnonzero(contact.any(axis=1)):
-                c, interval = live[k], int(np.argmax(contact[k]))
-                if s[interval] < touch[c]:
-                    touch[c] = s[interval]
-                    touch_function[c] = int(np.argmax(near_zero[k, :, interval]))
-            unsure &= ~short[None]
-        refine = unsure.any(axis=0)
-        if not refine.any():
-            break
-        new_s = 0.5 * (s[:-1] + s[1:])[refine]
-        new_values, new_joints = evaluate(pose_at(new_s),
-                                          alive=new_s[None] < s[np.minimum(first_bad, len(s) - 1)
-                                                                ][:, None] + s_tol)
-        s_all = np.concatenate([s, new_s])
-        order = np.argsort(s_all, kind="stable")
-        s = s_all[order]
-        values = np.concatenate([values, new_values], axis=2)[..., order]
-        joints = np.concatenate([joints, new_joints], axis=1)[:, order]
+    u = _sample_parameters(line, max_step)
+    s = line.s(u)
+    t = s / line.length if line.length > 0 else np.zeros_like(s)
+    X = line.pose(u)[0]
+    probe = _margin_parameters(line, u)
+    checker = None
+    if collisions and functions.pairs:
+        from moveplan.collision import CollisionChecker
 
-    bad = _violated(values, collision_tol)
-    first = np.where(bad.any(axis=1), bad.argmax(axis=1), len(s))
-    has_touch = np.isfinite(touch) & ((first == len(s)) | (touch < s[np.minimum(first,
-                                                                                  len(s) - 1)]))
-    lo = np.where(first > 0, s[np.maximum(first - 1, 0)], -np.inf)
-    hi = s[np.minimum(first, len(s) - 1)]
-    bisect = np.flatnonzero((first < len(s)) & ~has_touch & (first > 0))
-    fractions = np.linspace(0, 1, _SPLIT + 1)[1:-1]
-    while bisect.size and np.max(hi[bisect] - lo[bisect]) > s_tol:
-        # split every bracket in _SPLIT parts at once: few rounds of one batch each
-        probes = lo[bisect, None] + fractions[None] * (hi[bisect] - lo[bisect])[:, None]
-        probe_values, _ = evaluate(pose_at(probes.ravel()))
-        outside = _violated(probe_values, collision_tol)[bisect].reshape(
-            len(bisect), len(bisect), -1)[np.arange(len(bisect)), np.arange(len(bisect))]
-        first_out = np.where(outside.any(axis=1), outside.argmax(axis=1), len(fractions))
-        new_hi = np.where(first_out < len(fractions),
-                          probes[np.arange(len(bisect)), np.minimum(first_out,
-                                                                   len(fractions) - 1)],
-                          hi[bisect])
-        new_lo = np.where(first_out > 0, probes[np.arange(len(bisect)),
-                                                np.maximum(first_out - 1, 0)], lo[bisect])
-        hi[bisect], lo[bisect] = new_hi, new_lo
-    event_s = np.where(has_touch, np.where(np.isfinite(touch), touch, 0.0), hi)
-    events = np.flatnonzero((first < len(s)) | has_touch)
-    described = _describe(evaluate, events, event_s[events], pose_at, length, collision_tol,
-                          np.where(has_touch, touch_function, -1)[events])
-    verdicts = []
-    for c, (mode, sign) in enumerate(charts):
-        event = described.get(c)
-        ok_rows = ~bad[c]
-        det_values = values[c, 2][ok_rows]
-        clearance = values[c, 3:][:, ok_rows]
-        verdicts.append(ChartVerdict(
-            working_mode=mode, det_sign=sign, feasible=event is None, violation=event,
-            min_det=float(det_values.min()) if det_values.size else float("nan"),
-            min_clearance=float(clearance.min()) if clearance.size else float("inf")))
-
-    feasible = [c for c, v in enumerate(verdicts) if v.feasible]
-    chosen = max(feasible, key=lambda c: verdicts[c].min_det / scale[c, 2, 0]) if feasible else None
-    t = s / length if length > 0 else np.zeros_like(s)
+        checker = CollisionChecker(robot)
+    relative = {}
+    for c, verdict in enumerate(verdicts):
+        if verdict.feasible:
+            min_det, max_det, min_clear = _margins(robot, checker, line, probe, *charts[c])
+            verdicts[c] = ChartVerdict(verdict.working_mode, verdict.det_sign, True, None,
+                                       min_det, min_clear, True)
+            relative[c] = min_det / max_det if max_det > 0 else 0.0
+    chosen = max(relative, key=relative.get) if relative else None
+    q = None
+    if chosen is not None:
+        q, _ = robot.inverse(X, np.asarray(charts[chosen][0]))
+    proof = chosen is not None or all(v.proof for v in verdicts)
     cert = Certificate(feasible=chosen is not None, candidates=verdicts, chart_index=chosen,
-                       aspect=None, t=t, X=pose_at(s),
-                       q=None if chosen is None else joints[chosen], path_length=length,
-                       vertices=len(poses))
+                       aspect=None, t=t, X=X, q=q, path_length=line.length, proof=bool(proof),
+                       rounds=search.rounds, boxes=search.boxes, vertices=len(poses))
     if aspect_map is not None:
-        _name_aspect(cert, aspect_map, poses, charts, plain=not collisions)
+        _name_aspect(cert, aspect_map, poses, line.pose(probe)[0], charts,
+                     plain=not collisions)
     return cert
 
 
-def _describe(evaluate, charts: np.ndarray, s_event: np.ndarray, pose_at, length: float,
-              collision_tol: float, contact: np.ndarray) -> dict[int, Violation]:
-    """Name the reason of each chart's first violation, at arc lengths ``s_event``.
-
-    ``contact`` holds, per event, the index of the watched function that touches zero without
-    a sign change (-1: a real crossing, decided from the values past the event)."""
-    if not len(charts):
-        return {}
-    X = pose_at(s_event)
-    values, _ = evaluate(X)
-    pairs = evaluate.pairs
-    out = {}
-    for k, c in enumerate(charts):  # a loop over at most 2^n charts
-        v = values[c, :, k]
-        t = float(s_event[k] / length) if length > 0 else 0.0
-        at_start = s_event[k] <= 0
-        clear = v[3:]
-        touching = int(contact[k])
-        if touching == 0 or (touching < 0 and not v[0] > 0):
-            reason = "unreachable"
-            detail = "a leg cannot reach the pose in this working mode, or a joint limit is hit"
-        elif touching == 1 or (touching < 0 and not v[1] > 0):
-            reason, detail = "serial_singularity", "a diagonal term of B vanishes"
-        elif touching == 2 or (touching < 0 and not v[2] > 0):
-            reason = "parallel_singularity"
-            detail = ("det A has the other sign at the start" if at_start and v[2] < 0
-                      else "det A vanishes")
-        else:
-            hit = [pairs[i] for i in range(len(pairs)) if not clear[i] > collision_tol]
-            if touching >= 3:
-                hit = sorted(set(hit) | {pairs[touching - 3]})
-            names = "; ".join(f"{a} / {b}" for a, b in hit)
-            out[int(c)] = Violation(t, float(s_event[k]), X[k], "collision", names, tuple(hit))
-            continue
-        if touching >= 0:
-            detail += " (the path touches it)"
-        if at_start:
-            detail = "the path starts outside this chart: " + detail
-        out[int(c)] = Violation(t, float(s_event[k]), X[k], reason, detail)
-    return out
+def _verdict(search: Search, c: int) -> ChartVerdict:
+    """One chart's verdict from the search: feasible, a located violation, or a contact."""
+    line, functions = search.path, search.functions
+    mode, sign = search.charts[c]
+    until = search.proven_until(c)
+    bad = float(search.bad[c])
+    if np.isinf(bad) and until >= line.n_vertices - 1:
+        return ChartVerdict(mode, sign, True, None, np.nan, np.nan, True)
+    u_ok = max(until, 0.0)
+    slack = search.s_tolerance * (1 + 1e-6)
+    if np.isfinite(bad) and (bad == 0 or line.s(bad) - line.s(u_ok) <= slack):
+        status, target, where, contact = search.bad_status[c], NEGATIVE, bad, False
+    else:
+        status = search.open_at(c, u_ok)
+        if status is None:  # nothing recorded: every function of the chart is in doubt
+            status = np.where(search.watched[c], UNKNOWN, POSITIVE).astype(np.int8)
+        target, where, contact = UNKNOWN, u_ok, True
+    X = line.pose(np.array([where]))[0][0]
+    s = float(line.s(where))
+    t = s / line.length if line.length > 0 else 0.0
+    t_ok = float(line.s(u_ok)) / line.length if line.length > 0 else 0.0
+    reason, detail, bodies, name = _describe(functions, search.watched[c], status, target,
+                                             at_start=where == 0 and not contact)
+    if contact:
+        detail += " (undecided down to the tolerance: a touch, or a crossing too close to call"
+        if np.isfinite(bad):
+            detail += f"; a violation is proven further on, at t={line.s(bad) / line.length:.6g}"
+        detail += ")"
+    violation = Violation(t, s, X, reason, detail, bodies, contact, name,
+                          t_ok if until >= 0 else 0.0)
+    return ChartVerdict(mode, sign, False, violation, np.nan, np.nan, bool(np.isfinite(bad)))
 
 
-def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts, plain: bool) -> None:
+def _describe(functions: ChartFunctions, watched: np.ndarray, status: np.ndarray, target: int,
+              at_start: bool) -> tuple[str, str, tuple, str]:
+    """(reason, detail, colliding pairs, function name) of the first watched function whose
+    status is ``target`` (NEGATIVE: proven violated; UNKNOWN: undecided)."""
+    hits = np.flatnonzero(watched & (status == target))
+    f = int(hits[0]) if hits.size else int(np.flatnonzero(watched)[0])
+    r, serial, first_collision = functions.n_reach, functions.n_serial, functions.first_collision
+    bodies: tuple = ()
+    if f < r:
+        reason = "unreachable"
+        detail = "a leg cannot reach the pose in this working mode, or a joint limit is hit"
+    elif f < r + serial:
+        reason, detail = "serial_singularity", "a diagonal term of B vanishes"
+    elif f < first_collision:
+        reason = "parallel_singularity"
+        detail = "det A has the other sign at the start" if at_start else "det A vanishes"
+    else:
+        terms = hits[hits >= first_collision] - first_collision
+        pairs = dict.fromkeys(functions.pairs[p] for p in functions.pair_of_term[terms])
+        bodies = tuple(pairs)
+        reason, detail = "collision", "; ".join(f"{a} / {b}" for a, b in bodies)
+        return reason, detail, bodies, functions.names[f]
+    if at_start:
+        detail = "the path starts outside this chart: " + detail
+    return reason, detail, bodies, functions.names[f]
+
+
+# ------------------------------------------------------------------------- samples, margins
+def _sample_parameters(line: Polyline, max_step: float) -> np.ndarray:
+    """u of the returned samples: every vertex and an even grid of steps <= max_step, with
+    repeated poses (zero-length segments) once."""
+    count = max(int(np.ceil(line.length / max_step)), 1)
+    grid = line.u_at(np.linspace(0.0, line.length, count + 1))
+    u = np.unique(np.concatenate([np.arange(line.n_vertices, dtype=float), grid]))
+    _, first = np.unique(line.s(u), return_index=True)
+    return u[first]
+
+
+def _margin_parameters(line: Polyline, u: np.ndarray, most: int = 256) -> np.ndarray:
+    """At most ``most`` of the samples, evenly spread, where the margins are measured."""
+    if len(u) <= most:
+        return u
+    return u[np.unique(np.linspace(0, len(u) - 1, most).round().astype(np.int64))]
+
+
+def _margins(robot, checker, line: Polyline, u: np.ndarray, mode, sign: int
+             ) -> tuple[float, float, float]:
+    """(min |det A|, max |det A|, min clearance) along the path in a chart that holds it:
+    floating-point values at the samples ``u``, each minimum then located more closely."""
+    mode = np.asarray(mode)
+
+    def det(u):
+        X = line.pose(u)[0]
+        q, _ = robot.inverse(X, mode)
+        return sign * robot.det_A(X, q)
+
+    def clearance(u):
+        X = line.pose(u)[0]
+        q, _ = robot.inverse(X, mode)
+        return checker.check(X, q).clearance.min(axis=1)
+
+    values = det(u)
+    max_det = float(np.nanmax(values))
+    min_det = _minimum(det, line, u, values)
+    min_clear = np.inf if checker is None else _minimum(clearance, line, u, clearance(u))
+    return min_det, max_det, float(min_clear)
+
+
+def _minimum(function, line: Polyline, u: np.ndarray, values: np.ndarray) -> float:
+    """The smallest value of ``function`` along the path: the smallest sample, then up to four
+    zooms of 128 points around the smallest one, down to 1e-7 of the path length."""
+    j = int(np.nanargmin(values))
+    best = float(values[j])
+    lo, hi = u[max(j - 1, 0)], u[min(j + 1, len(u) - 1)]
+    fractions = np.arange(129) / 128
+    for _ in range(4):
+        if line.s(hi) - line.s(lo) <= 1e-7 * line.length or hi <= lo:
+            break
+        probes = lo + (hi - lo) * fractions
+        probes[-1] = hi
+        v = function(probes)
+        j = int(np.nanargmin(v))
+        best = min(best, float(v[j]))
+        lo, hi = probes[max(j - 1, 0)], probes[min(j + 1, len(probes) - 1)]
+    return best
+
+
+def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, probes: np.ndarray, charts,
+                 plain: bool) -> None:
     aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
     ends = aspect_map.locate(poses[[0, -1]], plain=plain)
     cert.aspects_at_start, cert.aspects_at_end = (
@@ -516,7 +457,7 @@ def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts, plain
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits = aspect_map.locate(cert.X, plain=plain)
+    hits = aspect_map.locate(probes, plain=plain)
     votes = hits.sum(axis=0)
     for k in np.argsort(-votes):
         aspect = aspects[k]

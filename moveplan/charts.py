@@ -289,7 +289,8 @@ class ChartFunctions:
         return tuple(np.ascontiguousarray(modes[mode_rows, j]) for j in range(self.n))
 
     def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
-                     needed: np.ndarray | None = None, directions: np.ndarray | None = None):
+                     needed: np.ndarray | None = None, directions: np.ndarray | None = None,
+                     segments: tuple | None = None):
         """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
 
         Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
@@ -302,6 +303,13 @@ class ChartFunctions:
         bit d set when the function is proven to increase along ``directions[d]`` on the whole
         box (from its gradient enclosure; only entries that needed the mean-value form, i.e.
         whose sign is still open, get bits).
+
+        ``segments`` = (center_lower, center_upper, step_lower, step_upper, span_lower,
+        span_upper), arrays (R, n) and (R,), says that the poses of row r that matter are
+        c + tau d for one c in the center box, d in the step box and every tau in the span,
+        all inside box r (a straight piece of a path). Such rows use the mean-value form along
+        the segment, f(center) + (grad f(box) . d) span, which does not see the box's extent
+        across the segment; rows whose span is NaN use the box form.
         """
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
@@ -315,7 +323,7 @@ class ChartFunctions:
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._natural(lower, upper, signs, needed, status)
             self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status,
-                             directions, bits)
+                             directions, bits, segments)
         return status, bits
 
     def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
@@ -369,19 +377,54 @@ class ChartFunctions:
 
         self._evaluate(arith.box(lower, upper), signs, np.arange(len(lower)), needed, store)
 
-    def _mean_value(self, lower, upper, signs, needed, status, directions, bits) -> None:
+    def _mean_value(self, lower, upper, signs, needed, status, directions, bits,
+                    segments=None) -> None:
         rows = np.flatnonzero(needed.any(axis=1))
         if not rows.size:
             return
         if directions is not None:
             vectors = np.asarray(directions, dtype=float)
             weights = np.left_shift(np.int64(1), np.arange(len(vectors), dtype=np.int64))
+        along, centre = None, {}
+        if segments is not None:
+            c_lo, c_hi, d_lo, d_hi, s_lo, s_hi = (np.asarray(a, dtype=float) for a in segments)
+            along = ~np.isnan(s_lo)
+            if along[rows].any():
+                step = arith.box(np.where(along[:, None], d_lo, 0.0),
+                                 np.where(along[:, None], d_hi, 0.0))
+                span = arith.Interval(np.where(along, s_lo, 0.0), np.where(along, s_hi, 0.0))
+
+                def store_centre(f, rows_f, mask, value):
+                    value = _rows_of(value, mask, len(mask))
+                    lo = np.full(len(lower), np.nan)
+                    hi = np.full(len(lower), np.nan)
+                    lo[rows_f[mask]], hi[rows_f[mask]] = value.lo, value.hi
+                    centre[f] = (lo, hi)
+
+                centres = arith.box(np.where(along[:, None], c_lo, lower),
+                                    np.where(along[:, None], c_hi, upper))
+                self._evaluate(centres, signs, rows[along[rows]], needed, store_centre)
+            else:
+                along = None
 
         def store(f, rows_f, mask, value):
             rows_f = rows_f[mask]
             if isinstance(value, arith.Dual):
                 value = value._tight(value.value, value.center, value.grad)
                 enclosure = _rows_of(value.value, mask, len(mask))
+                if along is not None and f in centre and along[rows_f].any():
+                    # along a segment: f(centre) + (grad f . d) span
+                    slope = 0.0
+                    for k in range(self.n):
+                        slope = slope + _rows_of(value.grad[k], mask, len(mask)) * \
+                            arith.take(step[k], rows_f)
+                    lo, hi = centre[f]
+                    on_segment = arith.Interval(lo[rows_f], hi[rows_f]) + slope * \
+                        arith.take(span, rows_f)
+                    pick = along[rows_f] & ~np.isnan(on_segment.lo)
+                    enclosure = arith.Interval(
+                        np.where(pick, np.fmax(enclosure.lo, on_segment.lo), enclosure.lo),
+                        np.where(pick, np.fmin(enclosure.hi, on_segment.hi), enclosure.hi))
                 if bits is not None:
                     # lower bound of grad . v for every direction v
                     slope = np.zeros((rows_f.size, len(vectors)))
