@@ -417,6 +417,72 @@ def _components_to_aspects(tree: RegionTree, charts: list[Chart], offset: int, f
     return out
 
 
+_COLLISION_BATCH = 4096  # poses per collision call: small batches stay in cache (2x faster)
+
+
+def _joint_space_membership(amap: AspectMap, checker: CollisionChecker, everything: list[Aspect]):
+    """The Q-tree predicate: q (N, n) -> (N, len(everything) + 2) bool, the aspects in which an
+    assembly mode of q lies, then Q (some assembly mode) and Q_F (a collision-free one).
+
+    The per-leaf lookups are built once: for each chart and each W-tree leaf, the column of the
+    free and of the plain aspect a pose there belongs to (the leaf's component if the leaf is
+    inside the chart, the component owning it if it straddles the boundary, else none)."""
+    robot, tree, charts = amap.robot, amap.w_tree, amap.charts
+    column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
+    tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
+    for free_index, (offset, free) in enumerate(((0, True), (len(charts), False))):
+        for c in range(len(charts)):
+            channel = offset + c
+            comps = amap.components(channel)
+            component = np.where(tree.leaf_class(channel) == INSIDE, comps.labels,
+                                 comps.boundary_owner)
+            lookup = np.array([column.get((free, c, k), -1) for k in range(comps.count)] + [-1])
+            tables[free_index, c] = lookup[component]  # component -1 picks the trailing -1
+    # chart index from (sign diag B, sign det A): mode bits j = (B_jj > 0), det bit n
+    dof = robot.dof
+    chart_of_code = np.full(1 << (dof + 1), -1, dtype=np.int64)
+    for c, chart in enumerate(charts):
+        bits = sum(1 << j for j, s in enumerate(chart.working_mode) if s > 0)
+        chart_of_code[bits | ((chart.det_sign > 0) << dof)] = c
+    own_det = type(robot).det_A is not ParallelManipulator.det_A
+    n_columns = len(everything) + 2
+
+    def collision_free(poses: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        out = np.empty(len(poses), dtype=bool)
+        for start in range(0, len(poses), _COLLISION_BATCH):
+            part = slice(start, start + _COLLISION_BATCH)
+            out[part] = checker.collision_free(poses[part], joints[part])
+        return out
+
+    def membership(q: np.ndarray) -> np.ndarray:
+        X, valid = robot.direct(q)
+        rows, modes = np.nonzero(valid)
+        poses, joints = X[rows, modes], q[rows]
+        A, B = robot.jacobians(poses, joints)
+        det = robot.det_A(poses, joints) if own_det else np.linalg.det(A)
+        code = ((B > 0) << np.arange(dof)).sum(axis=1) | ((det > 0) << dof)
+        chart = np.where(np.all(B != 0, axis=1) & (det != 0), chart_of_code[code], -1)
+        leaves = tree.locate(poses)
+        chart[leaves < 0] = -1
+        safe_chart, safe_leaf = np.maximum(chart, 0), np.maximum(leaves, 0)
+        free_column = np.where(chart >= 0, tables[0, safe_chart, safe_leaf], -1)
+        plain_column = np.where(chart >= 0, tables[1, safe_chart, safe_leaf], -1)
+        bits = np.zeros((len(q), n_columns), dtype=bool)
+        bits[rows, n_columns - 2] = True
+        bits[rows[plain_column >= 0], plain_column[plain_column >= 0]] = True
+        # collisions decide the free aspects; for Q_F only rows not yet known free need them
+        free = np.zeros(len(poses), dtype=bool)
+        needed = np.flatnonzero(free_column >= 0)
+        free[needed] = collision_free(poses[needed], joints[needed])
+        bits[rows[free], free_column[free]] = True
+        bits[rows[free], n_columns - 1] = True
+        rest = np.flatnonzero((free_column < 0) & ~bits[rows, n_columns - 1])
+        bits[rows[rest[collision_free(poses[rest], joints[rest])]], n_columns - 1] = True
+        return bits
+
+    return membership
+
+
 def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: int,
                        depth: int, progress: bool) -> None:
     """Cover Q: a joint vector belongs to aspect k when one of its assembly modes lies in it."""
@@ -424,38 +490,7 @@ def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: in
     everything = amap.aspects + amap.plain_aspects
     chunks = [list(range(i, min(i + _MAX_CHANNELS, len(everything))))
               for i in range(0, max(len(everything), 1), _MAX_CHANNELS)]
-
-    def membership(q: np.ndarray) -> np.ndarray:
-        """(N, K_all + 2) bool: aspects, then Q and Q_F."""
-        X, valid = robot.direct(q)
-        n_points = valid.shape[0]
-        rows, cols = np.nonzero(valid)
-        poses = X[rows, cols]
-        joints = q[rows]
-        _, B = robot.jacobians(poses, joints)
-        modes = np.sign(B).astype(int)
-        det_sign = np.sign(robot.det_A(poses, joints)).astype(int)
-        collision_free = checker.collision_free(poses, joints)
-        leaves = amap.w_tree.locate(poses)
-        safe = np.where(leaves >= 0, leaves, 0)
-        bits = np.zeros((n_points, len(everything) + 2), dtype=bool)
-        for chart_index, chart in enumerate(amap.charts):
-            in_chart = (leaves >= 0) & (det_sign == chart.det_sign) & np.all(
-                modes == np.asarray(chart.working_mode), axis=1)
-            for offset, needs_free in ((0, True), (len(amap.charts), False)):
-                channel = offset + chart_index
-                comps = amap.components(channel)
-                ok = in_chart & (collision_free if needs_free else True)
-                component = np.where(
-                    amap.w_tree.leaf_class(channel)[safe] == INSIDE, comps.labels[safe],
-                    comps.boundary_owner[safe])
-                for k, aspect in enumerate(everything):
-                    if aspect.free == needs_free and aspect.chart == chart_index:
-                        hit = ok & (component == aspect.component)
-                        np.logical_or.at(bits[:, k], rows[hit], True)
-        np.logical_or.at(bits[:, -2], rows, True)
-        np.logical_or.at(bits[:, -1], rows[collision_free], True)
-        return bits
+    membership = _joint_space_membership(amap, checker, everything)
 
     trees, channels = [], []
     for index, chunk in enumerate(chunks):

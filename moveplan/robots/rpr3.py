@@ -16,7 +16,11 @@ b1 = (0, 0), b2 = (17.04, 0), |b1 b3| = 20.84, |b2 b3| = 16.54 with b3 above b1 
 Direct kinematics: for fixed phi, F_2 - F_1 and F_3 - F_1 are linear in p; substituting their
 solution into F_1 leaves a trigonometric polynomial of degree 3 in phi, i.e. a degree-6
 polynomial in z = exp(i phi) whose roots on the unit circle are the assembly modes. Using z
-rather than tan(phi / 2) leaves no singular parametrisation at phi = pi.
+rather than tan(phi / 2) leaves no singular parametrisation at phi = pi. Phi is also a quadratic
+polynomial in (rho1^2, rho2^2, rho3^2), so its seven Fourier coefficients are one matrix product
+away from the legs; its real roots are isolated and polished on the circle itself
+(``_trig_roots``), and only the rare rows whose roots nearly merge fall back to the companion
+matrix of the degree-6 polynomial.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from moveplan.errors import InputError, RobotDefinitionError
+from moveplan.robots._trig_roots import real_roots
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.params import cross2 as _cross
 from moveplan.robots.params import joint_limits as joint_limits_of
@@ -39,6 +44,9 @@ _RESIDUAL_TOL = 1e-10  # accepted |F_i|, relative to the squared length scale of
 _UNIT_CIRCLE_TOL = 1e-3  # candidate roots: | |z| - 1 | below this (polishing decides)
 _DUPLICATE_TOL = 1e-7  # two solutions closer than this (relative) are one
 _SINGULAR_SYSTEM = 1e-2  # |D| / (|u2| |u3|) below this: p from a line and a circle
+_ROOT_SAMPLES = 32  # first grid of the root isolation on [-pi, pi)
+_ROOT_SUBDIVISIONS = 8  # four-way splits of an undecided interval before the companion matrix
+_CHUNK = 1 << 13  # joint vectors per batch: temporary arrays that stay in cache
 
 
 def _preset_platform() -> np.ndarray:
@@ -64,6 +72,22 @@ def _solve3(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     size = np.prod(np.linalg.norm(matrix, axis=2), axis=1)
     regular = np.abs(det) > 1e-14 * size
     return np.where(regular[:, None], numer / np.where(regular, det, 1.0)[:, None], 0.0)
+
+
+def _monomials(squares: np.ndarray) -> np.ndarray:
+    """(N, 10): 1, r_i, r_i^2, r_i r_j of r = (rho1^2, rho2^2, rho3^2), for squares (N, 3)."""
+    r1, r2, r3 = squares.T
+    return np.column_stack([np.ones_like(r1), r1, r2, r3, r1 * r1, r2 * r2, r3 * r3,
+                            r1 * r2, r1 * r3, r2 * r3])
+
+
+def _real_fourier(fourier: np.ndarray) -> np.ndarray:
+    """(N, 7) real coefficients (a0, a1, b1, a2, b2, a3, b3) from the complex FFT ones."""
+    out = np.empty((len(fourier), 7))
+    out[:, 0] = fourier[:, 0].real
+    out[:, 1::2] = 2.0 * fourier[:, 1:4].real
+    out[:, 2::2] = -2.0 * fourier[:, 1:4].imag
+    return out
 
 
 def _triangle(name: str, value) -> np.ndarray:
@@ -292,6 +316,84 @@ class RPR3(ParallelManipulator):
             (N, 6) mask of the real assembly modes.
         """
         q = _rows(q, "q")
+        X = np.full((len(q), self.max_assembly_modes, 3), np.nan)
+        valid = np.zeros((len(q), self.max_assembly_modes), dtype=bool)
+        for start in range(0, len(q), _CHUNK):
+            batch = slice(start, start + _CHUNK)
+            X[batch], valid[batch] = self._direct_batch(q[batch])
+        return X, valid
+
+    def _phi_basis(self) -> np.ndarray:
+        """(10, 7): the real Fourier coefficients of Phi (see :meth:`_eliminated`) of each
+        monomial of :func:`_monomials`; computed once, by interpolation at 10 leg vectors."""
+        basis = getattr(self, "_phi_basis_cache", None)
+        if basis is None:
+            unit = np.eye(3)
+            nodes = np.vstack([np.zeros(3), unit, 2.0 * unit, unit[[0, 0, 1]] + unit[[1, 2, 2]]])
+            nodes *= float(self.joint_limits[:, 1].max()) ** 2  # squared legs of the right size
+            samples = 2.0 * np.pi * np.arange(_SAMPLES) / _SAMPLES
+            values = self._eliminated(np.broadcast_to(samples, (10, _SAMPLES)), np.sqrt(nodes))
+            fourier = np.fft.fft(values[-1], axis=1) / _SAMPLES
+            basis = np.linalg.solve(_monomials(nodes), _real_fourier(fourier))
+            self._phi_basis_cache = basis
+        return basis
+
+    def _direct_batch(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`direct` of one batch of legs (N, 3): roots of Phi on the circle, then a pose
+        per root (two where the linear system is near singular), Newton on F, duplicates
+        removed; rows whose roots could not be isolated go to the companion matrix."""
+        n, modes = len(q), self.max_assembly_modes
+        finite = np.flatnonzero(np.all(np.isfinite(q), axis=1))  # NaN legs: no assembly mode
+        coefficients = np.einsum("nm,mc->nc", _monomials(q[finite] ** 2), self._phi_basis())
+        roots, phi, unresolved = real_roots(coefficients, _ROOT_SAMPLES, _ROOT_SUBDIVISIONS)
+        rows = finite[roots]
+        positions = self._positions(phi[:, None], q[rows])  # (R, 2, 2); second NaN if unused
+        second = np.isfinite(positions[:, 1, 0])
+        rows = np.concatenate([rows, rows[second]])
+        phi = np.concatenate([phi, phi[second]])
+        poses = self._to_pose(phi, np.concatenate([positions[:, 0], positions[second, 1]]))
+        poses, found = self._polish(poses[:, None], q[rows])
+        rows, poses = self._unique(rows[found[:, 0]], poses[found[:, 0], 0])
+        # the k-th solution of its row (rows and phi ascending) goes to slot k
+        starts = np.searchsorted(rows, rows)
+        slot = np.arange(rows.size) - starts
+        kept = slot < modes
+        X = np.full((n, modes, 3), np.nan)
+        X[rows[kept], slot[kept]] = poses[kept]
+        valid = np.zeros((n, modes), dtype=bool)
+        valid[rows[kept], slot[kept]] = True
+        hard = finite[unresolved]
+        if hard.size:
+            X[hard], valid[hard] = self._direct_companion(q[hard])
+        return X, valid
+
+    def _unique(self, rows: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Solutions (rows (R,), poses (R, 3)) sorted by row then phi, without repeats: a pose
+        closer than _DUPLICATE_TOL (relative) to one of the three before it in its row, or to
+        its row's first pose across phi = pi, is dropped."""
+        order = np.lexsort((poses[:, 2], rows))
+        rows, poses = rows[order], poses[order]
+        phi = poses[:, 2]
+        pairs = []  # (earlier, later) pairs close in phi: the only ones that can repeat
+        for lag in (1, 2, 3):
+            later = np.flatnonzero((rows[lag:] == rows[:-lag])
+                                   & (phi[lag:] - phi[:-lag] < _DUPLICATE_TOL)) + lag
+            pairs.append((later - lag, later))
+        last = np.flatnonzero(np.r_[rows[1:] != rows[:-1], True]) if rows.size else rows
+        first = np.searchsorted(rows, rows[last])
+        wrapped = (last > first + 3) & (phi[first] + 2.0 * np.pi - phi[last] < _DUPLICATE_TOL)
+        pairs.append((first[wrapped], last[wrapped]))
+        earlier, later = (np.concatenate(x) for x in zip(*pairs))
+        delta = poses[later] - poses[earlier]
+        delta[:, 2] = np.angle(np.exp(1j * delta[:, 2]))  # phi modulo 2 pi
+        scale = np.array([self.length_scale, self.length_scale, 1.0])
+        repeat = np.zeros(rows.size, dtype=bool)
+        repeat[later[np.max(np.abs(delta) / scale, axis=1) < _DUPLICATE_TOL]] = True
+        return rows[~repeat], poses[~repeat]
+
+    def _direct_companion(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`direct` by the eigenvalues of the companion matrix of the degree-6
+        polynomial: slower, kept for the rows whose roots nearly merge."""
         n, modes = len(q), self.max_assembly_modes
         samples = 2.0 * np.pi * np.arange(_SAMPLES) / _SAMPLES
         values = self._eliminated(np.broadcast_to(samples, (n, _SAMPLES)), q)[-1]
@@ -323,16 +425,17 @@ class RPR3(ParallelManipulator):
         valid = np.all(np.isfinite(flat), axis=1)
         pose, legs = flat[valid], legs[valid]
         sizes = np.max(legs**2, axis=1) + self.length_scale**2
+        worst = np.zeros(len(pose))  # the last |F| of each row
         active = np.arange(len(pose))
-        for _ in range(_NEWTON_STEPS):  # until |F| is at rounding level, row by row
+        for step in range(_NEWTON_STEPS + 1):  # until |F| is at rounding level, row by row
             residual = self.constraint(pose[active], legs[active])
-            unfinished = np.max(np.abs(residual), axis=1) > 1e-14 * sizes[active]
+            worst[active] = np.max(np.abs(residual), axis=1)
+            unfinished = worst[active] > 1e-14 * sizes[active]
             active, residual = active[unfinished], residual[unfinished]
-            if active.size == 0:
+            if active.size == 0 or step == _NEWTON_STEPS:
                 break
             pose[active] -= _solve3(self.jacobians(pose[active], legs[active])[0], residual)
-        residual = np.max(np.abs(self.constraint(pose, legs)), axis=1)
-        converged = residual <= _RESIDUAL_TOL * sizes
+        converged = worst <= _RESIDUAL_TOL * sizes
         flat = np.full_like(flat, np.nan)
         valid[valid] = converged
         flat[valid] = self.wrap_poses(pose[converged])
