@@ -417,16 +417,19 @@ def _components_to_aspects(tree: RegionTree, charts: list[Chart], offset: int, f
     return out
 
 
-_COLLISION_BATCH = 4096  # poses per collision call: small batches stay in cache (2x faster)
+_Q_BATCH = 4096  # joint vectors per predicate batch: its arrays stay in cache (2-4x faster)
 
 
-def _joint_space_membership(amap: AspectMap, checker: CollisionChecker, everything: list[Aspect]):
-    """The Q-tree predicate: q (N, n) -> (N, len(everything) + 2) bool, the aspects in which an
-    assembly mode of q lies, then Q (some assembly mode) and Q_F (a collision-free one).
+def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: list[Aspect]):
+    """The Q-tree predicate: ``labels(q, bit_of, q_bits)`` -> (N,) int64, the OR over the
+    assembly modes of q (N, n) of ``bit_of[k]`` for each aspect k (of ``everything``) the mode
+    lies in, of ``q_bits[0]`` (Q: some assembly mode) and of ``q_bits[1]`` when the mode is
+    collision-free (Q_F). ``bit_of`` has one more entry, 0, for "no aspect".
 
-    The per-leaf lookups are built once: for each chart and each W-tree leaf, the column of the
-    free and of the plain aspect a pose there belongs to (the leaf's component if the leaf is
-    inside the chart, the component owning it if it straddles the boundary, else none)."""
+    The per-leaf lookups are built once: for each chart and each W-tree leaf, the aspect (free,
+    and plain) that a pose there belongs to (the leaf's component if the leaf is inside the
+    chart, the component owning it if it straddles the boundary, else none). Collisions are
+    checked only where they decide a label."""
     robot, tree, charts = amap.robot, amap.w_tree, amap.charts
     column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
     tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
@@ -445,16 +448,20 @@ def _joint_space_membership(amap: AspectMap, checker: CollisionChecker, everythi
         bits = sum(1 << j for j, s in enumerate(chart.working_mode) if s > 0)
         chart_of_code[bits | ((chart.det_sign > 0) << dof)] = c
     own_det = type(robot).det_A is not ParallelManipulator.det_A
-    n_columns = len(everything) + 2
 
     def collision_free(poses: np.ndarray, joints: np.ndarray) -> np.ndarray:
-        out = np.empty(len(poses), dtype=bool)
-        for start in range(0, len(poses), _COLLISION_BATCH):
-            part = slice(start, start + _COLLISION_BATCH)
-            out[part] = checker.collision_free(poses[part], joints[part])
+        if len(poses) == 0:  # (the checker cannot take an empty batch)
+            return np.zeros(0, dtype=bool)
+        return checker.collision_free(poses, joints)
+
+    def labels(q: np.ndarray, bit_of: np.ndarray, q_bits: tuple[int, int]) -> np.ndarray:
+        out = np.empty(len(q), dtype=np.int64)
+        for start in range(0, len(q), _Q_BATCH):
+            part = slice(start, start + _Q_BATCH)
+            out[part] = batch(q[part], bit_of, *q_bits)
         return out
 
-    def membership(q: np.ndarray) -> np.ndarray:
+    def batch(q: np.ndarray, bit_of: np.ndarray, q_bit: int, q_free_bit: int) -> np.ndarray:
         X, valid = robot.direct(q)
         rows, modes = np.nonzero(valid)
         poses, joints = X[rows, modes], q[rows]
@@ -465,22 +472,22 @@ def _joint_space_membership(amap: AspectMap, checker: CollisionChecker, everythi
         leaves = tree.locate(poses)
         chart[leaves < 0] = -1
         safe_chart, safe_leaf = np.maximum(chart, 0), np.maximum(leaves, 0)
-        free_column = np.where(chart >= 0, tables[0, safe_chart, safe_leaf], -1)
-        plain_column = np.where(chart >= 0, tables[1, safe_chart, safe_leaf], -1)
-        bits = np.zeros((len(q), n_columns), dtype=bool)
-        bits[rows, n_columns - 2] = True
-        bits[rows[plain_column >= 0], plain_column[plain_column >= 0]] = True
+        free_bit = bit_of[np.where(chart >= 0, tables[0, safe_chart, safe_leaf], -1)]
+        value = bit_of[np.where(chart >= 0, tables[1, safe_chart, safe_leaf], -1)] | q_bit
         # collisions decide the free aspects; for Q_F only rows not yet known free need them
-        free = np.zeros(len(poses), dtype=bool)
-        needed = np.flatnonzero(free_column >= 0)
-        free[needed] = collision_free(poses[needed], joints[needed])
-        bits[rows[free], free_column[free]] = True
-        bits[rows[free], n_columns - 1] = True
-        rest = np.flatnonzero((free_column < 0) & ~bits[rows, n_columns - 1])
-        bits[rows[rest[collision_free(poses[rest], joints[rest])]], n_columns - 1] = True
-        return bits
+        needed = np.flatnonzero(free_bit != 0)
+        free = needed[collision_free(poses[needed], joints[needed])]
+        value[free] |= free_bit[free] | q_free_bit
+        if q_free_bit:
+            row_free = np.zeros(len(q), dtype=bool)
+            row_free[rows[free]] = True
+            rest = np.flatnonzero((free_bit == 0) & ~row_free[rows])
+            value[rest[collision_free(poses[rest], joints[rest])]] |= q_free_bit
+        per_mode = np.zeros(valid.shape, dtype=np.int64)
+        per_mode[rows, modes] = value
+        return np.bitwise_or.reduce(per_mode, axis=1)
 
-    return membership
+    return labels
 
 
 def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: int,
@@ -490,16 +497,18 @@ def _cover_joint_space(amap: AspectMap, checker: CollisionChecker, min_depth: in
     everything = amap.aspects + amap.plain_aspects
     chunks = [list(range(i, min(i + _MAX_CHANNELS, len(everything))))
               for i in range(0, max(len(everything), 1), _MAX_CHANNELS)]
-    membership = _joint_space_membership(amap, checker, everything)
+    labels = _joint_space_labels(amap, checker, everything)
 
     trees, channels = [], []
     for index, chunk in enumerate(chunks):
-        extra = [len(everything), len(everything) + 1] if index == 0 else []
-        columns = chunk + extra
+        # this tree's channel of each aspect, then Q and Q_F (first tree only)
+        bit_of = np.zeros(len(everything) + 1, dtype=np.int64)
+        bit_of[chunk] = np.left_shift(np.int64(1), np.arange(len(chunk), dtype=np.int64))
+        q_bits = (1 << len(chunk), 1 << (len(chunk) + 1)) if index == 0 else (0, 0)
         bar = _progress_bar(progress, f"joint space {index + 1}/{len(chunks)}")
 
-        def classify_q(q: np.ndarray, columns=columns) -> np.ndarray:
-            return _pack(membership(q)[:, columns])
+        def classify_q(q: np.ndarray, bit_of=bit_of, q_bits=q_bits) -> np.ndarray:
+            return labels(q, bit_of, q_bits)
 
         trees.append(RegionTree.build(robot.joint_bounds, classify_q, min_depth=min_depth,
                                       max_depth=depth, periodic=robot.joint_periodic,

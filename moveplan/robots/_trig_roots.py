@@ -27,6 +27,7 @@ __all__ = ["evaluate", "real_roots"]
 _SPLIT = 4  # an undecided interval becomes this many
 _POLISH_STEPS = 40  # at most; bisection whenever a step would leave the bracket
 _ROUNDING = 1e-13  # relative to sum_k A_k: values below this are rounding noise
+_CUBIC_STEP = 1e-9  # radians: a Halley step this short leaves an error near its cube
 
 
 def evaluate(columns, t: np.ndarray, derivatives: int = 1) -> tuple[np.ndarray, ...]:
@@ -48,7 +49,8 @@ def evaluate(columns, t: np.ndarray, derivatives: int = 1) -> tuple[np.ndarray, 
 
 
 def _grid_basis(samples: int) -> np.ndarray:
-    """(3, 7, samples + 1): the f, f', f'' basis functions at -pi + 2 pi i / samples."""
+    """(7, 3 (samples + 1)): the f, then f', then f'' basis functions at -pi + 2 pi i /
+    samples."""
     t = -np.pi + 2.0 * np.pi * np.arange(samples + 1) / samples
     basis = np.zeros((3, 7, samples + 1))
     basis[0, 0] = 1.0
@@ -57,7 +59,7 @@ def _grid_basis(samples: int) -> np.ndarray:
         basis[:, 2 * k - 1] = [c, -k * s, -k * k * c]
         basis[:, 2 * k] = [s, k * c, -k * k * s]
     basis[..., -1] = basis[..., 0]  # pi is -pi: the same values at both ends, to the bit
-    return basis
+    return basis.transpose(1, 0, 2).reshape(7, -1)
 
 
 def _stays_positive(alpha, beta, gamma, delta, length):
@@ -106,7 +108,7 @@ def real_roots(coefficients: np.ndarray, samples: int = 32, subdivisions: int = 
     -------
     rows, angles:
         (R,) row index and root in [-pi, pi) of every root found (each simple and isolated),
-        sorted by row, then angle.
+        in no particular order.
     unresolved:
         (N,) bool: rows with an interval that stayed undecided (none of their roots is
         listed), including rows whose polynomial is zero.
@@ -121,7 +123,8 @@ def real_roots(coefficients: np.ndarray, samples: int = 32, subdivisions: int = 
     unresolved = ~(amplitude.sum(axis=1) > 0)
     h = 2.0 * np.pi / samples
     # einsum, not matmul: BLAS threads would spin on the other core between calls
-    f, d, e = np.einsum("nc,kcm->knm", coefficients, _grid_basis(samples))
+    values = np.einsum("nc,cm->nm", coefficients, _grid_basis(samples))  # f, f', f''
+    f = values[:, :samples + 1]
     negative = f < 0
     change = negative[:, :-1] != negative[:, 1:]
     magnitude = np.abs(f)
@@ -129,8 +132,9 @@ def real_roots(coefficients: np.ndarray, samples: int = 32, subdivisions: int = 
     crude += noise
     clear = ~change & (np.minimum(magnitude[:, :-1], magnitude[:, 1:]) > crude[:, None])
     rows, starts = np.nonzero(~clear)
-    ends = tuple(v[rows, starts + j] for j in (0, 1) for v in (f, d, e))
-    del f, d, e, negative, change, magnitude, clear
+    flat, index = values.ravel(), rows * values.shape[1] + starts
+    ends = tuple(flat[index + j + k * (samples + 1)] for j in (0, 1) for k in range(3))
+    del values, f, negative, change, magnitude, clear
     low, width = -np.pi + h * starts, np.full(rows.size, h)
     brackets = []
     for level in range(subdivisions + 1):
@@ -159,16 +163,16 @@ def real_roots(coefficients: np.ndarray, samples: int = 32, subdivisions: int = 
     rows, low, width, f_low, f_high = (x[keep] for x in (rows, low, width, f_low, f_high))
     angles = _polish([c[rows] for c in columns], low, width, f_low, f_high,
                      noise[rows] / 64.0)
-    angles = np.where(angles >= np.pi, angles - 2.0 * np.pi, angles)
-    order = np.lexsort((angles, rows))
-    return rows[order], angles[order], unresolved
+    return rows, np.where(angles >= np.pi, angles - 2.0 * np.pi, angles), unresolved
 
 
 def _polish(columns: list[np.ndarray], low: np.ndarray, width: np.ndarray, f_low: np.ndarray,
             f_high: np.ndarray, noise: np.ndarray) -> np.ndarray:
     """The one root of f in each bracket [low, low + width] (f monotone there, f_low and
     f_high its end values): Halley's method from the secant point, bisecting whenever a step
-    would leave the bracket, until the step or the value is at rounding level."""
+    would leave the bracket. A bracket is done when f is at rounding level (``noise``), the
+    point stops moving, or a Halley step shorter than _CUBIC_STEP was taken (its error is then
+    of the order of the step cubed)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         x = low + width * np.clip(f_low / (f_low - f_high), 0.0, 1.0)
     x = np.where(np.isfinite(x), x, low + 0.5 * width)
@@ -182,15 +186,21 @@ def _polish(columns: list[np.ndarray], low: np.ndarray, width: np.ndarray, f_low
         lo, hi = np.where(below, x, lo), np.where(below, hi, x)
         with np.errstate(divide="ignore", invalid="ignore"):  # Halley's step
             step = x - 2.0 * value * slope / (2.0 * slope * slope - value * curvature)
-        new = np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))
-        finished = np.abs(value) <= tiny
-        new = np.where(finished, x, new)
-        finished |= np.abs(new - x) <= 1e-15 * (1.0 + np.abs(x))
+        halley = (step > lo) & (step < hi)
+        new = np.where(halley, step, 0.5 * (lo + hi))
+        moved = np.abs(new - x)
+        at_root = np.abs(value) <= tiny
+        new = np.where(at_root, x, new)
         result[index] = new
+        finished = at_root | (moved <= 1e-15 * (1.0 + np.abs(x)))
+        finished |= halley & (moved <= _CUBIC_STEP)
         if finished.all():
             break
-        keep = ~finished
-        index = index[keep]
-        state = ([c[keep] for c in cols], new[keep], lo[keep], hi[keep], negative_low[keep],
-                 tiny[keep])
+        if finished.mean() > 0.125:  # compact: fewer, shorter arrays from here on
+            keep = np.flatnonzero(~finished)
+            index = index[keep]
+            state = ([c[keep] for c in cols], new[keep], lo[keep], hi[keep], negative_low[keep],
+                     tiny[keep])
+        else:  # finished brackets stay: their steps are (nearly) zero
+            state = (cols, new, lo, hi, negative_low, tiny)
     return result

@@ -63,10 +63,17 @@ def _rotate(phi: np.ndarray, points: np.ndarray) -> np.ndarray:
     )
 
 
+def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for (N, 3) rows (np.cross's axis handling costs more than the arithmetic)."""
+    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+                            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+
+
 def _solve3(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """matrix^-1 rhs for (N, 3, 3) and (N, 3), by cofactors; 0 where matrix is singular."""
     r0, r1, r2 = matrix[:, 0], matrix[:, 1], matrix[:, 2]
-    cofactors = (np.cross(r1, r2), np.cross(r2, r0), np.cross(r0, r1))
+    cofactors = (_cross3(r1, r2), _cross3(r2, r0), _cross3(r0, r1))
     det = np.einsum("ni,ni->n", r0, cofactors[0])
     numer = sum(rhs[:, i, None] * cofactors[i] for i in range(3))
     size = np.prod(np.linalg.norm(matrix, axis=2), axis=1)
@@ -283,20 +290,35 @@ class RPR3(ParallelManipulator):
 
         Where the linear system is well conditioned, w = N_w / D (second half NaN). Near D = 0
         w is ill-determined by it: both intersections of the circle |w| = rho1 with the better
-        line w . u_i = g_i, for Newton to sort out."""
-        u, g, det, numer, _ = self._eliminated(phi, rho)
-        lengths = np.linalg.norm(u, axis=-1)
-        near = ~(np.abs(det) >= _SINGULAR_SYSTEM * lengths[..., 0] * lengths[..., 1])
-        best = np.argmax(lengths, axis=-1)[..., None]
-        length = np.take_along_axis(lengths, best, axis=-1)
+        line w . u_i = g_i, for Newton to sort out. (The algebra of :meth:`_eliminated`, written
+        out per coordinate: this runs once per root.)"""
+        a, b = self.base_points, self.platform_points
+        (d2x, d2y), (d3x, d3y) = b[1:] - b[0]
+        (e2x, e2y), (e3x, e3y) = a[1:] - a[0]
+        c, s = np.cos(phi), np.sin(phi)
+        r2x, r2y = c * d2x - s * d2y, s * d2x + c * d2y  # R(phi) (b_i - b_1)
+        r3x, r3y = c * d3x - s * d3y, s * d3x + c * d3y
+        u2x, u2y, u3x, u3y = r2x - e2x, r2y - e2y, r3x - e3x, r3y - e3y
+        k = rho[:, 1:] ** 2 - rho[:, :1] ** 2 - np.sum((b[1:] - b[0]) ** 2 + (a[1:] - a[0]) ** 2,
+                                                       axis=1)
+        g2 = 0.5 * k[:, :1] + (r2x * e2x + r2y * e2y)
+        g3 = 0.5 * k[:, 1:] + (r3x * e3x + r3y * e3y)
+        det = u2x * u3y - u2y * u3x
+        length2, length3 = np.sqrt(u2x * u2x + u2y * u2y), np.sqrt(u3x * u3x + u3y * u3y)
+        near = ~(np.abs(det) >= _SINGULAR_SYSTEM * length2 * length3)
+        third = length3 > length2  # the longer u_i gives the better line (u2 on a tie)
+        length = np.where(third, length3, length2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            unit = np.take_along_axis(u, best[..., None], axis=-2)[..., 0, :] / length
-            foot = np.take_along_axis(g, best, axis=-1) / length
-            solved = numer / det[..., None]
-        half = np.sqrt(np.maximum(rho[:, :1, None] ** 2 - foot**2, 0.0))
-        normal = np.stack([-unit[..., 1], unit[..., 0]], axis=-1)
-        first = np.where(near[..., None], foot * unit + half * normal, solved)
-        second = np.where(near[..., None], foot * unit - half * normal, np.nan)
+            unit_x = np.where(third, u3x, u2x) / length
+            unit_y = np.where(third, u3y, u2y) / length
+            foot = np.where(third, g3, g2) / length
+            solved_x = (u3y * g2 - u2y * g3) / det
+            solved_y = (u2x * g3 - u3x * g2) / det
+        half = np.sqrt(np.maximum(rho[:, :1] ** 2 - foot**2, 0.0))
+        first = np.stack([np.where(near, foot * unit_x - half * unit_y, solved_x),
+                          np.where(near, foot * unit_y + half * unit_x, solved_y)], axis=-1)
+        second = np.stack([np.where(near, foot * unit_x + half * unit_y, np.nan),
+                           np.where(near, foot * unit_y - half * unit_x, np.nan)], axis=-1)
         return np.concatenate([first, second], axis=1)
 
     def _to_pose(self, phi: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -418,6 +440,18 @@ class RPR3(ParallelManipulator):
         X, valid = self._sorted(self._deduplicated(X, valid))
         return X[:, :modes], valid[:, :modes]
 
+    def _residuals(self, X: np.ndarray, rho: np.ndarray) -> np.ndarray:
+        """F(X, rho), (N, 3), as :meth:`constraint` computes it, without its checks (the
+        polishing loop runs it on every candidate)."""
+        a, b = self.base_points, self.platform_points
+        c, s = np.cos(X[:, 2]), np.sin(X[:, 2])
+        out = np.empty((len(X), 3))
+        for i in range(3):
+            dx = X[:, 0] + (c * b[i, 0] - s * b[i, 1]) - a[i, 0]
+            dy = X[:, 1] + (s * b[i, 0] + c * b[i, 1]) - a[i, 1]
+            out[:, i] = dx * dx + dy * dy - rho[:, i] ** 2
+        return out
+
     def _polish(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Newton on F for every candidate (N, K, 3); keep those whose residual vanishes."""
         n, k = X.shape[:2]
@@ -425,15 +459,15 @@ class RPR3(ParallelManipulator):
         valid = np.all(np.isfinite(flat), axis=1)
         pose, legs = flat[valid], legs[valid]
         sizes = np.max(legs**2, axis=1) + self.length_scale**2
-        worst = np.zeros(len(pose))  # the last |F| of each row
+        worst = np.zeros(len(pose))  # the last max |F_i| of each candidate
         active = np.arange(len(pose))
         for step in range(_NEWTON_STEPS + 1):  # until |F| is at rounding level, row by row
-            residual = self.constraint(pose[active], legs[active])
+            residual = self._residuals(pose[active], legs[active])
             worst[active] = np.max(np.abs(residual), axis=1)
             unfinished = worst[active] > 1e-14 * sizes[active]
-            active, residual = active[unfinished], residual[unfinished]
-            if active.size == 0 or step == _NEWTON_STEPS:
+            if step == _NEWTON_STEPS or not unfinished.any():
                 break
+            active, residual = active[unfinished], residual[unfinished]
             pose[active] -= _solve3(self.jacobians(pose[active], legs[active])[0], residual)
         converged = worst <= _RESIDUAL_TOL * sizes
         flat = np.full_like(flat, np.nan)
