@@ -1,0 +1,87 @@
+"""The joint-space predicate against its definition: a joint vector is in aspect k when one of
+its assembly modes lies in that chart (working mode, det sign, and for a free aspect no
+collision) and in the W-tree component of k (the leaf's own if inside, its owner if it straddles
+the boundary); Q holds any assembly mode, Q_F a collision-free one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from moveplan.aspects import _joint_space_labels, free_aspects
+from moveplan.collision import CollisionChecker
+from moveplan.regions import INSIDE
+from moveplan.robots import load_robot
+from moveplan.robots.base import Obstacle
+from moveplan.robots.fivebar import FiveBar
+
+
+def definition(amap, q: np.ndarray) -> np.ndarray:
+    """(N, K + 2) bool straight from the definition, every assembly mode checked."""
+    robot, charts = amap.robot, amap.charts
+    everything = amap.aspects + amap.plain_aspects
+    X, valid = robot.direct(q)
+    rows, columns = np.nonzero(valid)
+    poses, joints = X[rows, columns], q[rows]
+    modes = robot.working_mode_of(poses, joints)
+    det_sign = np.sign(robot.det_A(poses, joints))
+    free = CollisionChecker(robot).collision_free(poses, joints)
+    leaves = amap.w_tree.locate(poses)
+    safe = np.maximum(leaves, 0)
+    bits = np.zeros((len(q), len(everything) + 2), dtype=bool)
+    bits[rows, -2] = True
+    bits[rows[free], -1] = True
+    for k, aspect in enumerate(everything):
+        chart = charts[aspect.chart]
+        channel = aspect.chart + (0 if aspect.free else len(charts))
+        comps = amap.components(channel)
+        component = np.where(amap.w_tree.leaf_class(channel)[safe] == INSIDE,
+                             comps.labels[safe], comps.boundary_owner[safe])
+        hit = ((leaves >= 0) & (det_sign == chart.det_sign)
+               & np.all(modes == np.asarray(chart.working_mode), axis=1)
+               & (component == aspect.component))
+        if aspect.free:
+            hit &= free
+        bits[rows[hit], k] = True
+    return bits
+
+
+def unpack(labels: np.ndarray, width: int) -> np.ndarray:
+    return ((labels[:, None] >> np.arange(width)) & 1).astype(bool)
+
+
+CASES = {
+    "fivebar": (lambda: load_robot("fivebar"), 7),
+    "fivebar+obstacles": (lambda: FiveBar(link_radius=0.2, obstacles=(
+        Obstacle("circle", center=(4.0, 6.0), radius=1.5),
+        Obstacle("polygon", points=((9.0, 2.0), (12.0, 2.0), (12.0, 5.0))))), 7),
+    "rpr3": (lambda: load_robot("rpr3"), 5),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_labels_follow_the_definition(case):
+    make, depth = CASES[case]
+    robot = make()
+    amap = free_aspects(robot, depth=depth, joint_space=False)
+    everything = amap.aspects + amap.plain_aspects
+    labels = _joint_space_labels(amap, CollisionChecker(robot), everything)
+    rng = np.random.default_rng(0)
+    bounds = robot.joint_bounds
+    q = rng.uniform(bounds[:, 0], bounds[:, 1], (20000, robot.dof))
+    q[:3] = np.nan  # no assembly mode
+    expected = definition(amap, q)
+    assert expected[:, :-2].any(axis=0).sum() >= len(everything) - 1  # the test sees them
+    assert (expected[:, -2] & ~expected[:, -1]).any()  # and joints that only collide
+    # one tree with every aspect, Q and Q_F
+    k = len(everything)
+    bit_of = np.r_[1 << np.arange(k), 0].astype(np.int64)
+    got = unpack(labels(q, bit_of, (1 << k, 1 << (k + 1))), k + 2)
+    assert np.array_equal(got, expected)
+    # a tree with a slice of the aspects (channels renumbered), without Q and Q_F
+    chunk = list(range(1, k, 2))
+    bit_of = np.zeros(k + 1, dtype=np.int64)
+    bit_of[chunk] = 1 << np.arange(len(chunk))
+    got = unpack(labels(q, bit_of, (0, 0)), len(chunk) + 2)
+    assert np.array_equal(got[:, :len(chunk)], expected[:, chunk])
+    assert not got[:, len(chunk):].any()
