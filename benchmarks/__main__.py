@@ -4,6 +4,9 @@ Each benchmark script runs in a fresh process (OMPL takes one seed per process) 
 saved in benchmarks/RESULTS.md. The headline numbers are then measured side by side in this
 one process and written into README.md between the performance-table markers, so the table there
 can always be regenerated. ``--headline-only`` skips the full scripts.
+
+A script that fails (non-zero exit) stops the run with exit status 1, naming the script and
+showing the end of its stderr; neither RESULTS.md nor README.md is written then.
 """
 
 from __future__ import annotations
@@ -20,7 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-SCRIPTS = ("collision", "regions", "aspects", "certify", "planning")
+SCRIPTS = ("collision", "regions", "aspects", "joint_space", "certify", "planning")
+STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 
 
@@ -106,9 +110,20 @@ def headline() -> list[tuple[str, str, str]]:
                  "(median per query, certified)", f"{aware_ms:.0f} ms", "< 100 ms"))
     rows.append(("... against a plain constrained-OMPL setup (Newton projection, no aspect map)",
                  f"{plain_ms:.0f} ms ({plain_ms / aware_ms:.1f}x slower)", ">= 3x slower"))
-    infeasible = max(plan(robot, a, b, aspect_map=plan_map).planner_time_s for a, b in bad)
-    rows.append(("'infeasible' answers (start and goal in no common aspect): planner time",
-                 f"{infeasible * 1e3:.1f} ms", "no planner run"))
+    answers = [plan(robot, a, b, aspect_map=plan_map) for a, b in bad]
+    if any(answer.status != "infeasible" for answer in answers):
+        raise RuntimeError("a cross-aspect query was not answered 'infeasible': "
+                           + ", ".join(answer.status for answer in answers))
+    whole = [_best(lambda a=a, b=b: plan(robot, a, b, aspect_map=plan_map)) for a, b in bad]
+    ran = max(answer.planner_time_s for answer in answers)
+    rows.append((f"'infeasible' answers (start and goal in no common aspect, {len(bad)} "
+                 "queries): the whole answer, worst query",
+                 f"{max(whole) * 1e3:.1f} ms (planner time {ran * 1e3:.0f} ms)",
+                 "no planner run"))
+    rpr3 = load_robot("rpr3")
+    seconds = _best(lambda: free_aspects(rpr3, depth=6), 2)
+    rows.append(("3-RPR aspect map: W and Q, free and plain, depth 6 "
+                 "(benchmarks/joint_space.py)", f"{seconds:.2f} s", "< 5 s"))
     return rows
 
 
@@ -131,6 +146,12 @@ def main(argv=None) -> int:
             print(f"running benchmarks/{name}.py ...", file=sys.stderr, flush=True)
             run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{name}.py")],
                                  capture_output=True, text=True, cwd=ROOT)
+            if run.returncode != 0:
+                tail = "\n".join(run.stderr.strip().splitlines()[-STDERR_LINES:])
+                print(f"benchmarks/{name}.py failed (exit status {run.returncode}); "
+                      f"RESULTS.md and README.md left unchanged. Its stderr ends:\n{tail}",
+                      file=sys.stderr, flush=True)
+                return 1
             output = "\n".join(line for line in run.stdout.splitlines()
                                if not line.startswith(("nanobind", " - leaked")))
             sections.append(f"## {name}\n\n```\n{output.strip()}\n```\n")
@@ -155,4 +176,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -14,7 +14,8 @@ min(d, 10)) it prints
 
 then the first depth at which every one of those errors is under 0.5 %, with its time and
 evaluation ratio (DESIGN target: under 2 s and at least 5x fewer evaluations than the grid).
-Last, the 3-RPR octree at depth 5..7 (workspace only), if ``load_robot("rpr3")`` works.
+Last, the 3-RPR octree at depth 5..7 (workspace only; its joint space:
+benchmarks/joint_space.py).
 """
 
 from __future__ import annotations
@@ -166,12 +167,7 @@ def fivebar() -> None:
 
 def rpr3() -> None:
     print()
-    try:
-        robot = load_robot("rpr3")
-        free_aspects(robot, depth=RPR3_DEPTHS.start, joint_space=False)
-    except Exception as error:  # the second robot is optional here
-        print(f"3-RPR skipped: {type(error).__name__}: {error}")
-        return
+    robot = load_robot("rpr3")
     print(f"3-RPR ({robot.describe()}): octree over (x, y, phi), workspace only")
     head = (f"{'d':>2} {'leaves':>8} {'evals':>8} {'grid':>9} {'x':>5} {'wall s':>7} "
             f"{'cpu s':>6} {'aspects':>7} {'W':>10} {'W_F':>10}")

@@ -193,11 +193,12 @@ def main(argv=None) -> int:
     overall = med(all_plain) / med(all_aware)
     print(f"{'feasible queries, all runs':<36} {'':>10} {med(all_aware) * 1e3:9.1f} {'':>10} "
           f"{med(all_plain) * 1e3:9.1f} {overall:7.1f}")
+    infeasible_whole = max(max(r[1]) for r in rows if r[7] == "infeasible")
     infeasible_planner = max(max(r[2]) for r in rows if r[7] == "infeasible")
     print(f"targets: aspect-aware median < 100 ms: {med(all_aware) < 0.1} "
           f"({med(all_aware) * 1e3:.1f} ms); >= 3x faster than plain: {overall >= 3} "
-          f"({overall:.1f}x); infeasible answered without planner time: "
-          f"{infeasible_planner == 0}")
+          f"({overall:.1f}x); infeasible answered without a planner run: "
+          f"{infeasible_planner == 0} (whole answer at most {infeasible_whole * 1e3:.1f} ms)")
     print(f"(plain 'ok' on cross-aspect queries = no path returned; its time there is the time "
           f"limit, it cannot prove infeasibility)  total {time.perf_counter() - began:.0f} s")
     return 0

@@ -1,0 +1,23 @@
+"""``python -m benchmarks`` stops, with a non-zero status naming the script, when one fails."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_failing_script_fails_the_run():
+    # a runner whose only script exits with an error; RESULTS.md must stay untouched
+    results = ROOT / "benchmarks" / "RESULTS.md"
+    before = results.read_bytes() if results.exists() else None
+    code = ("import sys, benchmarks.__main__ as runner; runner.SCRIPTS = ('no_such_script',); "
+            "sys.exit(runner.main(['--no-readme']))")
+    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert run.returncode == 1
+    assert "benchmarks/no_such_script.py failed (exit status 2)" in run.stderr
+    assert "No such file or directory" in run.stderr  # the script's own stderr is shown
+    assert (results.read_bytes() if results.exists() else None) == before
