@@ -417,7 +417,7 @@ def _components_to_aspects(tree: RegionTree, charts: list[Chart], offset: int, f
     return out
 
 
-_Q_BATCH = 4096  # joint vectors per predicate batch: its arrays stay in cache (2-4x faster)
+_Q_BATCH = 8192  # joint vectors per predicate batch: its arrays stay in cache (2-4x faster)
 
 
 def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: list[Aspect]):

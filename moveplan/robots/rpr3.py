@@ -456,14 +456,19 @@ class RPR3(ParallelManipulator):
         """Newton on F for every candidate (N, K, 3); keep those whose residual vanishes."""
         n, k = X.shape[:2]
         flat, legs = X.reshape(-1, 3), np.repeat(q, k, axis=0)
-        valid = np.all(np.isfinite(flat), axis=1)
+        valid = np.isfinite(flat[:, 0]) & np.isfinite(flat[:, 1]) & np.isfinite(flat[:, 2])
         pose, legs = flat[valid], legs[valid]
-        sizes = np.max(legs**2, axis=1) + self.length_scale**2
+        # (maxima of three columns written out: reductions over a length-3 axis are slow)
+        squares = legs**2
+        sizes = np.maximum(np.maximum(squares[:, 0], squares[:, 1]), squares[:, 2])
+        sizes += self.length_scale**2
         worst = np.zeros(len(pose))  # the last max |F_i| of each candidate
         active = np.arange(len(pose))
         for step in range(_NEWTON_STEPS + 1):  # until |F| is at rounding level, row by row
             residual = self._residuals(pose[active], legs[active])
-            worst[active] = np.max(np.abs(residual), axis=1)
+            magnitude = np.abs(residual)
+            worst[active] = np.maximum(np.maximum(magnitude[:, 0], magnitude[:, 1]),
+                                       magnitude[:, 2])
             unfinished = worst[active] > 1e-14 * sizes[active]
             if step == _NEWTON_STEPS or not unfinished.any():
                 break
