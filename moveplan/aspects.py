@@ -467,8 +467,12 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
         poses, joints = X[rows, modes], q[rows]
         A, B = robot.jacobians(poses, joints)
         det = robot.det_A(poses, joints) if own_det else np.linalg.det(A)
-        code = ((B > 0) << np.arange(dof)).sum(axis=1) | ((det > 0) << dof)
-        chart = np.where(np.all(B != 0, axis=1) & (det != 0), chart_of_code[code], -1)
+        # (columns written out: reductions over a short axis are slow)
+        code, regular = (det > 0).astype(np.int64) << dof, det != 0
+        for j in range(dof):
+            code |= (B[:, j] > 0).astype(np.int64) << j
+            regular &= B[:, j] != 0
+        chart = np.where(regular, chart_of_code[code], -1)
         leaves = tree.locate(poses)
         chart[leaves < 0] = -1
         safe_chart, safe_leaf = np.maximum(chart, 0), np.maximum(leaves, 0)
@@ -485,7 +489,10 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
             value[rest[collision_free(poses[rest], joints[rest])]] |= q_free_bit
         per_mode = np.zeros(valid.shape, dtype=np.int64)
         per_mode[rows, modes] = value
-        return np.bitwise_or.reduce(per_mode, axis=1)
+        out = per_mode[:, 0].copy()
+        for k in range(1, per_mode.shape[1]):
+            out |= per_mode[:, k]
+        return out
 
     return labels
 
