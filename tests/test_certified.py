@@ -96,7 +96,7 @@ def test_thin_collision_strips_are_never_stepped_over():
     undercounted = 0
     for c in (1, 6):  # (+,-) det+ and (-,+) det-: the strips split them
         mask = chart_truth(robot, functions, certified.charts[c], grid).reshape(shape)
-        labels, count = ndimage.label(mask)
+        labels, _ = ndimage.label(mask)
         areas = np.bincount(labels.ravel())[1:] * pixel
         truth = int((areas > 0.05).sum())
         lo, hi = certified.chart_count(c).count_range

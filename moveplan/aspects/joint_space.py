@@ -13,16 +13,90 @@ import numpy as np
 from moveplan.aspects.map import AspectMap
 from moveplan.collision import CollisionChecker
 from moveplan.regions import INSIDE, RegionTree
+from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["cover_joint_space"]
 
 _MAX_CHANNELS = 61  # + Q and Q_F: at most 63 bits in an int64 label
 
 
-def _pack(bits: np.ndarray) -> np.ndarray:
-    """(N, C) bool -> (N,) int64 bitmask."""
-    weights = np.left_shift(np.int64(1), np.arange(bits.shape[1], dtype=np.int64))
-    return (bits.astype(np.int64) * weights).sum(axis=1)
+_Q_BATCH = 8192  # joint vectors per predicate batch: its arrays stay in cache (2-4x faster)
+
+
+def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: list):
+    """The Q-tree predicate: ``labels(q, bit_of, q_bits)`` -> (N,) int64, the OR over the
+    assembly modes of q (N, n) of ``bit_of[k]`` for each aspect k (of ``everything``) the mode
+    lies in, of ``q_bits[0]`` (Q: some assembly mode) and of ``q_bits[1]`` when the mode is
+    collision-free (Q_F). ``bit_of`` has one more entry, 0, for "no aspect".
+
+    The per-leaf lookups are built once: for each chart and each W-tree leaf, the aspect (free,
+    and plain) that a pose there belongs to (the leaf's component if the leaf is inside the
+    chart, the component it is attributed to if it is undecided, else none). Collisions are
+    checked only where they decide a label."""
+    robot, tree, charts = amap.robot, amap.w_tree, amap.charts
+    column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
+    tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
+    for free_index, free in enumerate((True, False)):
+        for c in range(len(charts)):
+            channel = amap.layout.chart_channel(c, free)
+            comps = amap.components(channel)
+            component = np.where(tree.leaf_class(channel) == INSIDE, comps.labels, comps.owner)
+            lookup = np.array([column.get((free, c, k), -1) for k in range(comps.count)] + [-1])
+            tables[free_index, c] = lookup[component]  # component -1 picks the trailing -1
+    # chart index from (sign diag B, sign det A): mode bits j = (B_jj > 0), det bit n
+    dof = robot.dof
+    chart_of_code = np.full(1 << (dof + 1), -1, dtype=np.int64)
+    for c, chart in enumerate(charts):
+        bits = sum(1 << j for j, s in enumerate(chart.working_mode) if s > 0)
+        chart_of_code[bits | ((chart.det_sign > 0) << dof)] = c
+    own_det = type(robot).det_A is not ParallelManipulator.det_A
+
+    def collision_free(poses: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        if len(poses) == 0:  # (the checker cannot take an empty batch)
+            return np.zeros(0, dtype=bool)
+        return checker.collision_free(poses, joints)
+
+    def labels(q: np.ndarray, bit_of: np.ndarray, q_bits: tuple[int, int]) -> np.ndarray:
+        out = np.empty(len(q), dtype=np.int64)
+        for start in range(0, len(q), _Q_BATCH):
+            part = slice(start, start + _Q_BATCH)
+            out[part] = batch(q[part], bit_of, *q_bits)
+        return out
+
+    def batch(q: np.ndarray, bit_of: np.ndarray, q_bit: int, q_free_bit: int) -> np.ndarray:
+        X, valid = robot.direct(q)
+        rows, modes = np.nonzero(valid)
+        poses, joints = X[rows, modes], q[rows]
+        A, B = robot.jacobians(poses, joints)
+        det = robot.det_A(poses, joints) if own_det else np.linalg.det(A)
+        # (columns written out: reductions over a short axis are slow)
+        code, regular = (det > 0).astype(np.int64) << dof, det != 0
+        for j in range(dof):
+            code |= (B[:, j] > 0).astype(np.int64) << j
+            regular &= B[:, j] != 0
+        chart = np.where(regular, chart_of_code[code], -1)
+        leaves = tree.locate(poses)
+        chart[leaves < 0] = -1
+        safe_chart, safe_leaf = np.maximum(chart, 0), np.maximum(leaves, 0)
+        free_bit = bit_of[np.where(chart >= 0, tables[0, safe_chart, safe_leaf], -1)]
+        value = bit_of[np.where(chart >= 0, tables[1, safe_chart, safe_leaf], -1)] | q_bit
+        # collisions decide the free aspects; for Q_F only rows not yet known free need them
+        needed = np.flatnonzero(free_bit != 0)
+        free = needed[collision_free(poses[needed], joints[needed])]
+        value[free] |= free_bit[free] | q_free_bit
+        if q_free_bit:
+            row_free = np.zeros(len(q), dtype=bool)
+            row_free[rows[free]] = True
+            rest = np.flatnonzero((free_bit == 0) & ~row_free[rows])
+            value[rest[collision_free(poses[rest], joints[rest])]] |= q_free_bit
+        per_mode = np.zeros(valid.shape, dtype=np.int64)
+        per_mode[rows, modes] = value
+        out = per_mode[:, 0].copy()
+        for k in range(1, per_mode.shape[1]):
+            out |= per_mode[:, k]
+        return out
+
+    return labels
 
 
 def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: bool) -> None:
@@ -32,47 +106,18 @@ def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: boo
     everything = amap.aspects + amap.plain_aspects
     chunks = [list(range(i, min(i + _MAX_CHANNELS, len(everything))))
               for i in range(0, max(len(everything), 1), _MAX_CHANNELS)]
-
-    def membership(q: np.ndarray) -> np.ndarray:
-        """(N, K_all + 2) bool: aspects, then Q and Q_F."""
-        X, valid = robot.direct(q)
-        n_points = valid.shape[0]
-        rows, cols = np.nonzero(valid)
-        poses = X[rows, cols]
-        joints = q[rows]
-        _, B = robot.jacobians(poses, joints)
-        modes = np.sign(B).astype(int)
-        det_sign = np.sign(robot.det_A(poses, joints)).astype(int)
-        collision_free = checker.collision_free(poses, joints)
-        leaves = amap.w_tree.locate(poses)
-        safe = np.where(leaves >= 0, leaves, 0)
-        bits = np.zeros((n_points, len(everything) + 2), dtype=bool)
-        for chart_index, chart in enumerate(amap.charts):
-            in_chart = (leaves >= 0) & (det_sign == chart.det_sign) & np.all(
-                modes == np.asarray(chart.working_mode), axis=1)
-            for needs_free in (True, False):
-                channel = amap.layout.chart_channel(chart_index, needs_free)
-                comps = amap.components(channel)
-                ok = in_chart & (collision_free if needs_free else True)
-                component = np.where(
-                    amap.w_tree.leaf_class(channel)[safe] == INSIDE, comps.labels[safe],
-                    comps.owner[safe])
-                for k, aspect in enumerate(everything):
-                    if aspect.free == needs_free and aspect.chart == chart_index:
-                        hit = ok & (component == aspect.component)
-                        np.logical_or.at(bits[:, k], rows[hit], True)
-        np.logical_or.at(bits[:, -2], rows, True)
-        np.logical_or.at(bits[:, -1], rows[collision_free], True)
-        return bits
+    labels = _joint_space_labels(amap, checker, everything)
 
     trees, channels = [], []
     for index, chunk in enumerate(chunks):
-        extra = [len(everything), len(everything) + 1] if index == 0 else []
-        columns = chunk + extra
+        # this tree's channel of each aspect, then Q and Q_F (first tree only)
+        bit_of = np.zeros(len(everything) + 1, dtype=np.int64)
+        bit_of[chunk] = np.left_shift(np.int64(1), np.arange(len(chunk), dtype=np.int64))
+        q_bits = (1 << len(chunk), 1 << (len(chunk) + 1)) if index == 0 else (0, 0)
         bar = _progress_bar(progress, f"joint space {index + 1}/{len(chunks)}")
 
-        def classify_q(q: np.ndarray, columns=columns) -> np.ndarray:
-            return _pack(membership(q)[:, columns])
+        def classify_q(q: np.ndarray, bit_of=bit_of, q_bits=q_bits) -> np.ndarray:
+            return labels(q, bit_of, q_bits)
 
         trees.append(RegionTree.build(robot.joint_bounds, classify_q, min_depth=min_depth,
                                       max_depth=depth, periodic=robot.joint_periodic,
