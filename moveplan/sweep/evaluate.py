@@ -1,0 +1,144 @@
+"""One design: its free aspects, measures and path verdicts, as one table row.
+
+:func:`evaluate_design` is what a worker runs (a local spawned process or a dask worker): it
+takes a plain dict (the design's robot description, the settings and the paths), so it pickles
+small, and returns a plain dict, one value per column. An invalid design (a robot file the
+robot model refuses, e.g. a five-bar that cannot close) becomes a row with its ``error``; so
+does an unexpected failure (``error_kind`` ``"internal"``, retried when the sweep resumes).
+:func:`design_record` turns an aspect map and the path certificates into the row's values: it
+is the one place that reads them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+
+from moveplan.errors import MoveplanError
+
+__all__ = ["MAIN_COLUMNS", "column_kinds", "design_record", "evaluate_design"]
+
+#: the leading result columns, in the order of the issue and DESIGN.md
+MAIN_COLUMNS = ("free_aspects", "plain_aspects", "W", "W_F", "Q", "Q_F", "largest_free_aspect")
+_MEASURES = ("W", "W_F", "Q", "Q_F", "largest_free_aspect")
+_KINDS = {"free_aspects": "int", "plain_aspects": "int", **{m: "float" for m in _MEASURES}}
+
+
+def column_kinds(parameters: list[str], paths: list[str]) -> list[tuple[str, str]]:
+    """Every table column with its kind (``float``, ``int``, ``bool``, ``str``), in order:
+    the parameters, the main results, one verdict per path, ``seconds``, ``error``, ``robot``,
+    then the details (bounds, certified counts, feasible charts, keys)."""
+    columns = [(p, "float") for p in parameters]
+    columns += [(c, _KINDS[c]) for c in MAIN_COLUMNS]
+    columns += [(p, "bool") for p in paths]
+    columns += [("seconds", "float"), ("error", "str"), ("robot", "str")]
+    columns += [("free_aspects_lo", "int"), ("free_aspects_hi", "int"), ("certified", "bool")]
+    columns += [(f"{m}_{side}", "float") for m in _MEASURES for side in ("inner", "outer")]
+    for p in paths:
+        columns += [(f"{p}_charts", "str"), (f"{p}_aspect", "int"), (f"{p}_proof", "bool")]
+    columns += [("error_kind", "str"), ("key", "str"), ("design", "int")]
+    return columns
+
+
+def reserved_names(paths: list[str]) -> set[str]:
+    """Column names that a parameter or path name must not take."""
+    return {name for name, _ in column_kinds([], paths)} - set(paths)
+
+
+def evaluate_design(task: dict) -> dict:
+    """Compute one design; ``task`` holds ``key``, ``robot`` (a robot description),
+    ``settings`` (keyword arguments of :func:`moveplan.aspects.free_aspects`) and ``paths``
+    ({name: list of points})."""
+    from moveplan.aspects import free_aspects
+    from moveplan.certify import certify_path
+    from moveplan.robots import robot_from_dict
+
+    began = time.perf_counter()
+    record: dict = {"key": task["key"], "robot": json.dumps(task["robot"]), "error": None,
+                    "error_kind": None}
+    settings = dict(task["settings"])
+    try:
+        robot = robot_from_dict(task["robot"])
+        amap = free_aspects(robot, **settings)
+        certificates = {name: certify_path(robot, np.asarray(points, dtype=float),
+                                           aspect_map=amap)
+                        for name, points in task["paths"].items()}
+        record.update(design_record(amap, certificates,
+                                    joint_space=settings.get("joint_space", True)))
+    except MoveplanError as error:
+        record.update(error=str(error), error_kind="invalid_design")
+    except Exception as error:  # one design must not end a sweep of thousands; it is retried
+        record.update(error=f"{type(error).__name__}: {error}", error_kind="internal")
+    record["seconds"] = time.perf_counter() - began
+    return record
+
+
+def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
+    """The result columns of one design from its :class:`~moveplan.aspects.AspectMap` and the
+    :class:`~moveplan.certify.Certificate` of each named path.
+
+    Counts come with their certified range (``free_aspects_lo``, ``free_aspects_hi``) and the
+    map's ``certified`` flag when the aspect map reports them (``count_range`` in each
+    ``aspect_counts`` entry of its JSON document, ``certified`` at its top level); otherwise
+    those columns are null. A certificate's ``proof`` fills ``<path>_proof`` the same way.
+    """
+    document = amap.to_json()
+    record: dict = {"free_aspects": len(amap.aspects), "plain_aspects": len(amap.plain_aspects)}
+    record.update(_count_range(document.get("aspect_counts") or []))
+    certified = document.get("certified")
+    record["certified"] = None if certified is None else bool(certified)
+    measures = {"W": amap.workspace_measure, "W_F": amap.free_workspace_measure}
+    if joint_space:
+        measures.update(Q=amap.joint_space_measure, Q_F=amap.free_joint_space_measure)
+    if amap.aspects:
+        largest = max(amap.aspects, key=lambda a: a.w_measure)
+        measures["largest_free_aspect"] = (largest.w_measure, *largest.w_measure_bounds)
+    else:
+        measures["largest_free_aspect"] = (0.0, 0.0, 0.0)
+    for name in _MEASURES:
+        estimate, inner, outer = measures.get(name, (None, None, None))
+        record[name] = _float(estimate)
+        record[f"{name}_inner"], record[f"{name}_outer"] = _float(inner), _float(outer)
+    for name, cert in certificates.items():
+        record[name] = bool(cert.feasible)
+        record[f"{name}_charts"] = "; ".join(_chart_label(c) for c in cert.candidates
+                                             if c.feasible)
+        record[f"{name}_aspect"] = None if cert.aspect is None else int(cert.aspect)
+        proof = getattr(cert, "proof", None)
+        record[f"{name}_proof"] = None if proof is None else bool(proof)
+    return record
+
+
+def _count_range(entries: list) -> dict:
+    ranges = [entry.get("count_range") for entry in entries]
+    if not entries or any(not isinstance(r, (list, tuple)) or len(r) != 2 for r in ranges):
+        return {"free_aspects_lo": None, "free_aspects_hi": None}
+    lows = [r[0] for r in ranges]
+    highs = [r[1] for r in ranges]
+    return {"free_aspects_lo": _whole_sum(lows), "free_aspects_hi": _whole_sum(highs)}
+
+
+def _whole_sum(values: list) -> int | None:
+    """The sum of counts; None when one is unknown or unbounded."""
+    total = 0
+    for value in values:
+        if value is None or not math.isfinite(float(value)):
+            return None
+        total += int(value)
+    return total
+
+
+def _float(value) -> float | None:
+    if value is None:
+        return None
+    number = float(value)
+    return number if math.isfinite(number) else None
+
+
+def _chart_label(verdict) -> str:
+    from moveplan.robots.base import format_mode
+
+    return f"{format_mode(verdict.working_mode)} det{'+' if verdict.det_sign > 0 else '-'}"

@@ -1,0 +1,351 @@
+"""The sweep itself: designs -> tasks -> workers -> part files -> one table."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from moveplan.errors import InputError, MoveplanError
+from moveplan.io import to_jsonable, write_json
+from moveplan.sweep.designs import Design, make_design
+from moveplan.sweep.evaluate import evaluate_design, reserved_names
+from moveplan.sweep.execute import executor, stream
+from moveplan.sweep.parameters import ParameterRange, get_value, set_values
+from moveplan.sweep.paths import read_paths
+from moveplan.sweep.storage import SweepStore, design_key, require_pyarrow
+
+__all__ = ["SweepResult", "sweep"]
+
+
+@dataclass
+class SweepResult:
+    """A finished sweep: its table and what produced it.
+
+    Attributes
+    ----------
+    table:
+        The results (a ``pyarrow.Table``, one row per design, in design order); also in
+        ``files["table"]`` (Parquet) and ``files["csv"]``.
+    design:
+        The designs (parameters, values, kind).
+    paths:
+        The certified paths, name -> (N, n) array.
+    preset:
+        The row of the unmodified robot (its parameter values and results), the reference
+        the atlases mark.
+    settings:
+        The aspect-map settings of every design (depth, min_depth, q_depth, joint_space).
+    computed, reused:
+        Distinct designs computed by this run, and those found already done in ``out_dir``
+        (the preset's row, computed first, counts only when it is one of the designs).
+    """
+
+    out_dir: Path
+    table: object
+    design: Design
+    paths: dict[str, np.ndarray]
+    preset: dict
+    settings: dict
+    robot: dict
+    computed: int = 0
+    reused: int = 0
+    seconds: float = 0.0
+    workers: int = 1
+    files: dict[str, Path] = field(default_factory=dict)
+
+    def column(self, name: str) -> np.ndarray:
+        """One column as a numpy array (floats: null -> NaN; others: objects, null -> None)."""
+        values = self.table.column(name).to_pylist()
+        try:
+            return np.array([np.nan if v is None else v for v in values], dtype=float)
+        except (TypeError, ValueError):
+            return np.array(values, dtype=object)
+
+    @property
+    def valid(self) -> np.ndarray:
+        """(N,) bool: the designs without an error."""
+        return np.array([e is None for e in self.table.column("error").to_pylist()])
+
+    @property
+    def path_names(self) -> list[str]:
+        return list(self.paths)
+
+    def best(self, measure: str = "largest_free_aspect") -> dict | None:
+        """The row (as a dict) of the valid design with the largest ``measure``."""
+        values = np.where(self.valid, self.column(measure), np.nan)
+        if not np.any(np.isfinite(values)):
+            return None
+        return self.table.slice(int(np.nanargmax(values)), 1).to_pylist()[0]
+
+    def summary(self) -> str:
+        """A few lines for a person: counts, timing, the best design, path feasibility."""
+        names = self.design.names
+        valid = self.valid
+        kinds = self.table.column("error_kind").to_pylist()
+        lines = [f"{len(self.design)} designs ({self.design.kind} over "
+                 f"{', '.join(p.spec() for p in self.design.parameters)}); "
+                 f"{self.computed} computed, {self.reused} already done; "
+                 f"{int((~valid).sum())} invalid"
+                 + (f" ({kinds.count('internal')} internal errors)" if 'internal' in kinds
+                    else ""),
+                 f"depth {self.settings.get('depth')} (q_depth {self.settings.get('q_depth')}"
+                 f"{', joint space' if self.settings.get('joint_space') else ', no joint space'})"
+                 f", {self.workers} worker(s), {self.seconds:.1f} s"
+                 + (f" ({self.computed / self.seconds:.2f} designs/s)"
+                    if self.computed and self.seconds > 0 else "")]
+
+        def where(row) -> str:
+            return ", ".join(f"{n}={row[n]:.4g}" for n in names)
+
+        best = self.best()
+        if best is not None:
+            lines.append(f"largest free aspect {best['largest_free_aspect']:.4g} at "
+                         f"{where(best)} ({best['free_aspects']} free aspects); preset "
+                         f"{where(self.preset)}: {self.preset['largest_free_aspect']:.4g} "
+                         f"({self.preset['free_aspects']} free aspects)")
+        for name in self.paths:
+            verdicts = self.table.column(name).to_pylist()
+            feasible = sum(1 for v in verdicts if v)
+            preset = "feasible" if self.preset.get(name) else "infeasible"
+            lines.append(f"path {name}: feasible in {feasible} of {int(valid.sum())} valid "
+                         f"designs (preset: {preset})")
+        return "\n".join(lines)
+
+    def to_json(self) -> dict:
+        best = self.best()
+        return to_jsonable({
+            "robot": self.robot, "design": self.design.to_json(), "settings": self.settings,
+            "paths": {k: v.tolist() for k, v in self.paths.items()},
+            "designs": len(self.design), "computed": self.computed, "reused": self.reused,
+            "invalid": int((~self.valid).sum()), "seconds": self.seconds,
+            "workers": self.workers, "preset": _short(self.preset),
+            "best": None if best is None else _short(best),
+            "path_feasible": {name: sum(1 for v in self.table.column(name).to_pylist() if v)
+                              for name in self.paths},
+            "files": {k: str(v) for k, v in self.files.items()}})
+
+    @classmethod
+    def load(cls, out_dir) -> SweepResult:
+        """Read a finished sweep back from its directory (sweep.json and results.parquet)."""
+        from moveplan.io import read_json
+
+        store = SweepStore(out_dir)
+        if not store.manifest_path.exists():
+            raise InputError(f"{str(out_dir)!r} holds no sweep (no sweep.json)")
+        manifest = read_json(store.manifest_path, "sweep manifest")
+        table = store.read_results()
+        parameters = tuple(ParameterRange(p["name"], p["low"], p["high"], p["count"])
+                           for p in manifest["design"]["parameters"])
+        names = [p.name for p in parameters]
+        values = np.column_stack([np.asarray(table.column(n).to_pylist(), dtype=float)
+                                  for n in names])
+        shape = manifest["design"]["shape"]
+        design = Design(parameters, values, manifest["design"]["kind"],
+                        shape=None if shape is None else tuple(shape),
+                        seed=manifest["design"]["seed"])
+        return cls(out_dir=Path(out_dir), table=table, design=design,
+                   paths={k: np.asarray(v, dtype=float) for k, v in manifest["paths"].items()},
+                   preset=manifest["preset"], settings=manifest["settings"],
+                   robot=manifest["robot"], computed=manifest.get("computed", 0),
+                   reused=manifest.get("reused", 0), seconds=manifest.get("seconds", 0.0),
+                   workers=manifest.get("workers", 1),
+                   files={"table": store.table_path, "csv": store.csv_path,
+                          "manifest": store.manifest_path})
+
+
+def _short(row: dict) -> dict:
+    """A row without its robot description (for summaries)."""
+    return {k: v for k, v in row.items() if k != "robot"}
+
+
+def _settings(robot, depth, min_depth, q_depth, joint_space: bool) -> dict:
+    """The aspect-map settings with the library defaults made explicit (they enter the key)."""
+    from moveplan import aspects
+
+    default_depth = getattr(aspects, "default_depth", None)
+    default_min = getattr(aspects, "default_min_depth", None)
+    if depth is None and default_depth is not None:
+        depth = default_depth(robot.dof)
+    if min_depth is None and default_min is not None and isinstance(depth, int):
+        min_depth = min(default_min(robot.dof), depth)
+    if q_depth is None:
+        q_depth = depth
+    return {"depth": depth, "min_depth": min_depth, "q_depth": q_depth,
+            "joint_space": bool(joint_space)}
+
+
+def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None,
+          seed: int | None = 0, paths=None, depth: int | None = None,
+          min_depth: int | None = None, q_depth: int | None = None, joint_space: bool = True,
+          out_dir="sweep", jobs: int = 1, scheduler=None, progress: bool = False,
+          flush_rows: int = 64, flush_seconds: float = 10.0,
+          on_record: Callable[[dict], None] | None = None) -> SweepResult:
+    """Evaluate every design of a parameter sweep and write its table.
+
+    Parameters
+    ----------
+    robot:
+        The design every sweep starts from: a preset name, a robot file, a robot
+        description or a robot. Its values are the *preset* the atlases mark.
+    parameters:
+        ``NAME=LO:HI:COUNT`` strings (or :class:`ParameterRange`): addresses of numbers in
+        the robot file (``L1``, ``base[1][0]``, ``obstacles[0].center[1]``; see
+        :mod:`moveplan.sweep.parameters`).
+    design, samples, seed:
+        ``"grid"`` (every combination of the COUNT values), or ``"sobol"`` / ``"lhs"``
+        (``samples`` points drawn with ``seed``).
+    paths:
+        Paths to certify in every design: a paths file or {name: (N, n) points}.
+    depth, min_depth, q_depth, joint_space:
+        Aspect-map settings (:func:`moveplan.aspects.free_aspects`; default: its defaults).
+        ``joint_space=False`` skips Q and Q_F (about half the time).
+    out_dir:
+        The sweep directory (see :mod:`moveplan.sweep.storage`); designs already stored
+        there with the same settings and paths are not recomputed.
+    jobs, scheduler:
+        ``jobs`` local processes (1: this process), or a dask.distributed scheduler address
+        (or ``Client``); the same code runs either way.
+    progress:
+        A progress bar with ETA on stderr (only when stderr is a terminal).
+    flush_rows, flush_seconds:
+        Rows are written as a new part file every ``flush_rows`` rows or ``flush_seconds``
+        seconds, whichever comes first, and when the sweep stops for any reason.
+    on_record:
+        Called with each computed row (a dict) as it arrives.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    MoveplanError
+        Bad parameters, paths or settings (checked on the unmodified robot before any worker
+        starts), pyarrow or dask missing. A design the robot model refuses is not an error:
+        it is a row whose ``error`` says why.
+    """
+    from moveplan.robots import load_robot
+
+    require_pyarrow()
+    began = time.perf_counter()
+    base = load_robot(robot)
+    base_dict = base.to_json()
+    plan = make_design(parameters, design, samples, seed)
+    preset_values = {name: get_value(base_dict, name) for name in plan.names}
+    named_paths = read_paths(paths, base.dof)
+    _check_names(plan.names, list(named_paths))
+    settings = _settings(base, depth, min_depth, q_depth, joint_space)
+    paths_list = {name: points.tolist() for name, points in named_paths.items()}
+    paths_json = json.dumps(paths_list, sort_keys=True, separators=(",", ":"))
+    store = SweepStore(out_dir)
+    store.root.mkdir(parents=True, exist_ok=True)
+
+    def task(row: dict) -> dict:
+        description = set_values(base_dict, row)
+        return {"key": design_key(description, settings, paths_json), "robot": description,
+                "settings": settings, "paths": paths_list}
+
+    keys = [task(row)["key"] for row in plan.rows()]
+    done = store.done_keys()
+    reused = len(set(keys) & done)
+    path_names = list(named_paths)
+    preset = _preset_row(task(preset_values), store, done, path_names)
+    done.add(preset["key"])
+    todo_rows = []
+    seen = set(done)
+    for row, key in zip(plan.rows(), keys):
+        if key not in seen:
+            seen.add(key)
+            todo_rows.append(row)
+    _write_manifest(store, base_dict, plan, settings, paths_list, preset_values, preset,
+                    status="running")
+    workers = max(1, jobs)
+    buffer: list[dict] = []
+    last_flush = time.monotonic()
+    bar = _progress_bar(progress, len(todo_rows))
+    try:
+        with executor(jobs, scheduler) as pool:
+            workers = pool.workers
+            results = stream(pool.executor, evaluate_design, map(task, todo_rows), pool.window)
+            with contextlib.closing(results):
+                for record in results:
+                    buffer.append(record)
+                    if bar is not None:
+                        bar.update()
+                    if on_record is not None:
+                        on_record(record)
+                    if len(buffer) >= flush_rows or time.monotonic() - last_flush >= \
+                            flush_seconds:
+                        store.append(buffer, path_names)
+                        buffer, last_flush = [], time.monotonic()
+    finally:  # interrupted or not, every computed row is kept, whole
+        store.append(buffer, path_names)
+        if bar is not None:
+            bar.close()
+    store.compact()
+    table = store.write_results(plan.names, plan.values, keys, path_names)
+    seconds = time.perf_counter() - began
+    result = SweepResult(out_dir=store.root, table=table, design=plan, paths=named_paths,
+                         preset={**preset_values, **preset}, settings=settings,
+                         robot=base_dict, computed=len(set(keys)) - reused, reused=reused,
+                         seconds=seconds,
+                         workers=workers,
+                         files={"table": store.table_path, "csv": store.csv_path,
+                                "manifest": store.manifest_path})
+    _write_manifest(store, base_dict, plan, settings, paths_list, preset_values, preset,
+                    status="done", result=result)
+    return result
+
+
+def _check_names(parameters: list[str], paths: list[str]) -> None:
+    reserved = reserved_names(paths)
+    clash = sorted(set(parameters) & reserved)
+    if clash:
+        raise InputError(f"parameter name(s) {', '.join(clash)} clash with result columns")
+    clash = sorted((set(paths) & reserved) | (set(paths) & set(parameters)))
+    if clash:
+        raise InputError(f"path name(s) {', '.join(clash)} clash with other table columns; "
+                         f"rename the path(s)")
+
+
+def _preset_row(task: dict, store: SweepStore, done: set[str], paths: list[str]) -> dict:
+    """The unmodified robot's row: stored, or computed here first, which also checks the
+    settings and paths before any worker starts."""
+    if task["key"] not in done:
+        record = evaluate_design(task)
+        store.append([record], paths)
+    else:
+        stored = store.read_parts()
+        keys = stored.column("key").to_pylist()
+        record = stored.slice(keys.index(task["key"]), 1).to_pylist()[0]
+    if record["error_kind"] == "invalid_design":
+        raise InputError(f"the unmodified robot fails with these settings: {record['error']}")
+    if record["error"] is not None:
+        raise MoveplanError(f"the unmodified robot could not be evaluated: {record['error']}")
+    return record
+
+
+def _write_manifest(store: SweepStore, robot: dict, plan: Design, settings: dict, paths: dict,
+                    preset_values: dict, preset: dict, status: str,
+                    result: SweepResult | None = None) -> None:
+    document = {"status": status, "robot": robot, "design": plan.to_json(),
+                "settings": settings, "paths": paths, "preset": {**preset_values, **preset}}
+    if result is not None:
+        document.update(computed=result.computed, reused=result.reused,
+                        seconds=result.seconds, workers=result.workers)
+    write_json(store.manifest_path, document)
+
+
+def _progress_bar(enabled: bool, total: int):
+    if not enabled or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="sweep", unit=" design", file=sys.stderr, smoothing=0.05)
