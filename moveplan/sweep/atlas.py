@@ -185,12 +185,10 @@ def _colors(kind: str, values: np.ndarray):
         cmap = ListedColormap(base(np.linspace(0, 1, max(levels, 2)))[:levels])
         norm = BoundaryNorm(np.arange(low - 0.5, high + 1.5), cmap.N)
     else:
-        cmap = matplotlib.colormaps["viridis" if kind == "measure" else "cividis"].copy()
+        cmap = matplotlib.colormaps["viridis" if kind == "measure" else "cividis"]
         finite = values[np.isfinite(values)]
         norm = Normalize(*(finite.min(), finite.max()) if finite.size else (0, 1))
-    cmap = cmap.copy()
-    cmap.set_bad(_INVALID)
-    return cmap, norm
+    return cmap.with_extremes(bad=_INVALID), norm
 
 
 def _colorbar(figure, ax, image, kind: str, values: np.ndarray) -> None:

@@ -45,7 +45,9 @@ def column_kinds(parameters: list[str], paths: list[str]) -> list[tuple[str, str
 
 def reserved_names(paths: list[str]) -> set[str]:
     """Column names that a parameter or path name must not take."""
-    return {name for name, _ in column_kinds([], paths)} - set(paths)
+    fixed = {name for name, _ in column_kinds([], [])}
+    derived = {f"{p}_{suffix}" for p in paths for suffix in ("charts", "aspect", "proof")}
+    return fixed | derived
 
 
 def evaluate_design(task: dict) -> dict:
