@@ -208,6 +208,10 @@ def test_design_record_matches_the_aspect_map_and_certificates():
     assert record["W_inner"] <= record["W"] <= record["W_outer"]
     assert record["EFG"] is False and record["EFG_charts"] == ""  # the paper's point
     assert record["CD"] is True and record["CD_aspect"] == certs["CD"].aspect
+    chosen = certs["CD"].candidates[certs["CD"].chart_index]
+    assert record["CD_min_det"] == chosen.min_det > 0
+    assert record["CD_min_clearance"] == chosen.min_clearance > 0
+    assert record["EFG_min_det"] is None and record["EFG_min_clearance"] is None
     assert record["CD_charts"] == "; ".join(
         f"({','.join('+' if m > 0 else '-' for m in c.working_mode)}) "
         f"det{'+' if c.det_sign > 0 else '-'}" for c in certs["CD"].candidates if c.feasible)

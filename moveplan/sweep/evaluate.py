@@ -38,7 +38,8 @@ def column_kinds(parameters: list[str], paths: list[str]) -> list[tuple[str, str
     columns += [("free_aspects_lo", "int"), ("free_aspects_hi", "int"), ("certified", "bool")]
     columns += [(f"{m}_{side}", "float") for m in _MEASURES for side in ("inner", "outer")]
     for p in paths:
-        columns += [(f"{p}_charts", "str"), (f"{p}_aspect", "int"), (f"{p}_proof", "bool")]
+        columns += [(f"{p}_charts", "str"), (f"{p}_aspect", "int"), (f"{p}_proof", "bool"),
+                    (f"{p}_min_det", "float"), (f"{p}_min_clearance", "float")]
     columns += [("error_kind", "str"), ("key", "str"), ("design", "int")]
     return columns
 
@@ -46,7 +47,8 @@ def column_kinds(parameters: list[str], paths: list[str]) -> list[tuple[str, str
 def reserved_names(paths: list[str]) -> set[str]:
     """Column names that a parameter or path name must not take."""
     fixed = {name for name, _ in column_kinds([], [])}
-    derived = {f"{p}_{suffix}" for p in paths for suffix in ("charts", "aspect", "proof")}
+    derived = {f"{p}_{suffix}" for p in paths
+               for suffix in ("charts", "aspect", "proof", "min_det", "min_clearance")}
     return fixed | derived
 
 
@@ -86,6 +88,9 @@ def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
     map's ``certified`` flag when the aspect map reports them (``count_range`` in each
     ``aspect_counts`` entry of its JSON document, ``certified`` at its top level); otherwise
     those columns are null. A certificate's ``proof`` fills ``<path>_proof`` the same way.
+    ``<path>_min_det`` and ``<path>_min_clearance`` are the smallest |det A| and the smallest
+    distance between checked bodies along the path, in the chart that holds it: how far it
+    stays from a parallel singularity and from a collision (null when infeasible).
     """
     document = amap.to_json()
     record: dict = {"free_aspects": len(amap.aspects), "plain_aspects": len(amap.plain_aspects)}
@@ -111,6 +116,10 @@ def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
         record[f"{name}_aspect"] = None if cert.aspect is None else int(cert.aspect)
         proof = getattr(cert, "proof", None)
         record[f"{name}_proof"] = None if proof is None else bool(proof)
+        chosen = None if cert.chart_index is None else cert.candidates[cert.chart_index]
+        record[f"{name}_min_det"] = None if chosen is None else _float(chosen.min_det)
+        record[f"{name}_min_clearance"] = (None if chosen is None
+                                           else _float(chosen.min_clearance))
     return record
 
 

@@ -1,0 +1,95 @@
+"""Where does trajectory EFG become feasible? A design sweep of L1 and L3 of the paper's five-bar.
+
+    python examples/sweep_efg.py [OUT_DIR] [--side N] [--jobs N]
+
+On the preset (L1 = 7, L3 = 5) every point of E = (3, 5) -> F = (6, 5) -> G = (10, 4) lies in
+the collision-free workspace, yet no free aspect holds the whole path: it is infeasible. This
+sweeps L1 in [5, 9] and L3 in [3, 7] (a side x side grid, default 21 x 21, the other lengths as
+the preset's) at the sweep's default depth, certifies EFG in every design, draws the design
+atlas and then the EFG path in the design nearest to the preset that is well inside the region
+where EFG is feasible: there one free aspect holds all of it. Both figures are also written to
+docs/ for the README. Rerunning resumes: designs already in OUT_DIR are not recomputed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+
+from moveplan.aspects import free_aspects
+from moveplan.certify import certify_path
+from moveplan.demo import TRAJECTORIES
+from moveplan.plot import save_path_figure
+from moveplan.robots import load_robot
+from moveplan.robots.base import format_mode
+from moveplan.sweep import atlas_figures, sweep
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+SPAN = {"L1": (5.0, 9.0), "L3": (3.0, 7.0)}
+
+
+def nearest_feasible(result, path: str) -> dict | None:
+    """The row of the design nearest to the preset (lengths relative to the swept spans) in
+    which ``path`` is feasible and stays feasible in the four neighbouring designs of the grid:
+    a design inside the feasible region, not on its edge where E or G grazes an aspect's
+    boundary."""
+    side = result.design.shape
+    feasible = np.array([bool(v) for v in result.table.column(path).to_pylist()]).reshape(side)
+    inside = feasible.copy()
+    inside[1:] &= feasible[:-1]
+    inside[:-1] &= feasible[1:]
+    inside[:, 1:] &= feasible[:, :-1]
+    inside[:, :-1] &= feasible[:, 1:]
+    if not inside.any():
+        return None
+    distance = sum(((result.column(n) - result.preset[n]) / (hi - lo)) ** 2
+                   for n, (lo, hi) in SPAN.items())
+    index = int(np.argmin(np.where(inside.ravel(), distance, np.inf)))
+    return result.table.slice(index, 1).to_pylist()[0]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", nargs="?", default="sweep-efg", help="sweep directory")
+    parser.add_argument("--side", type=int, default=21, help="grid side (21)")
+    parser.add_argument("--jobs", type=int, default=2, help="worker processes (2)")
+    args = parser.parse_args()
+    efg = TRAJECTORIES["EFG"]
+    result = sweep("fivebar", [f"{n}={lo:g}:{hi:g}:{args.side}" for n, (lo, hi) in SPAN.items()],
+                   paths={"EFG": efg["points"]}, out_dir=args.out, jobs=args.jobs,
+                   progress=True)
+    print(result.summary())
+    atlas = atlas_figures(result)[0]
+    DOCS.mkdir(exist_ok=True)
+    shutil.copyfile(atlas, DOCS / "sweep_efg.png")
+    print(f"atlas: {atlas} (and {DOCS / 'sweep_efg.png'})")
+    row = nearest_feasible(result, "EFG")
+    if row is None:
+        print("EFG is feasible in no design of this sweep")
+        return
+    robot = load_robot(json.loads(row["robot"]))
+    amap = free_aspects(robot, depth=10, joint_space=False)
+    cert = certify_path(robot, np.array(efg["points"]), aspect_map=amap)
+    aspect = next((a for a in amap.aspects if a.id == cert.aspect), None)
+    where = f"L1 = {row['L1']:g}, L3 = {row['L3']:g}"
+    held = "" if aspect is None else (
+        f": free aspect A{aspect.id} {format_mode(aspect.working_mode)}, det A "
+        f"{'>' if aspect.det_sign > 0 else '<'} 0, holds E, F and G")
+    figure = save_path_figure(amap, np.array(efg["points"]), cert,
+                              Path(args.out) / "efg_nearest_design.png", labels=efg["labels"],
+                              title=f"Trajectory EFG with {where}: "
+                                    f"{'feasible' if cert.feasible else 'infeasible'}")
+    shutil.copyfile(figure, DOCS / "sweep_efg_design.png")
+    print(f"nearest design to the preset (L1 = 7, L3 = 5) inside the feasible region: "
+          f"{where}{held} -> {figure}")
+
+
+if __name__ == "__main__":
+    main()
