@@ -6,9 +6,10 @@ On the preset (L1 = 7, L3 = 5) every point of E = (3, 5) -> F = (6, 5) -> G = (1
 the collision-free workspace, yet no free aspect holds the whole path: it is infeasible. This
 sweeps L1 in [5, 9] and L3 in [3, 7] (a side x side grid, default 21 x 21, the other lengths as
 the preset's) at the sweep's default depth, certifies EFG in every design, draws the design
-atlas and then the EFG path in the design nearest to the preset that is well inside the region
-where EFG is feasible: there one free aspect holds all of it. Both figures are also written to
-docs/ for the README. Rerunning resumes: designs already in OUT_DIR are not recomputed.
+atlas, then the EFG path in the design nearest to the preset where EFG is feasible with margins
+(away from singularities and collisions): there one free aspect holds all of it. Both figures
+are also written to docs/ for the README. Rerunning resumes: designs already in OUT_DIR are not
+recomputed.
 """
 
 from __future__ import annotations
@@ -33,25 +34,24 @@ from moveplan.sweep import atlas_figures, sweep
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 SPAN = {"L1": (5.0, 9.0), "L3": (3.0, 7.0)}
+ANGLE = np.radians(10.0)  # margins of the design shown: from a parallel singularity
+CLEARANCE = 0.1  # and from a collision (length units)
 
 
-def nearest_feasible(result, path: str) -> dict | None:
+def nearest_robust(result, path: str) -> dict | None:
     """The row of the design nearest to the preset (lengths relative to the swept spans) in
-    which ``path`` is feasible and stays feasible in the four neighbouring designs of the grid:
-    a design inside the feasible region, not on its edge where E or G grazes an aspect's
-    boundary."""
-    side = result.design.shape
-    feasible = np.array([bool(v) for v in result.table.column(path).to_pylist()]).reshape(side)
-    inside = feasible.copy()
-    inside[1:] &= feasible[:-1]
-    inside[:-1] &= feasible[1:]
-    inside[:, 1:] &= feasible[:, :-1]
-    inside[:, :-1] &= feasible[:, 1:]
-    if not inside.any():
+    which ``path`` is feasible with margins: the distal links at least ANGLE from aligned
+    (|det A| = 4 L2 L4 sin(angle between them) >= 4 L2 L4 sin ANGLE) and the bodies at least
+    CLEARANCE apart all along it. Just across the feasibility boundary a path only grazes an
+    aspect's edge (with L3 = 5.2, E clears a collision by 0.004)."""
+    lengths = result.robot["L2"] * result.robot["L4"]
+    robust = ((result.column(f"{path}_min_det") >= 4 * lengths * np.sin(ANGLE))
+              & (result.column(f"{path}_min_clearance") >= CLEARANCE))
+    if not robust.any():
         return None
     distance = sum(((result.column(n) - result.preset[n]) / (hi - lo)) ** 2
                    for n, (lo, hi) in SPAN.items())
-    index = int(np.argmin(np.where(inside.ravel(), distance, np.inf)))
+    index = int(np.argmin(np.where(robust, distance, np.inf)))
     return result.table.slice(index, 1).to_pylist()[0]
 
 
@@ -70,9 +70,9 @@ def main() -> None:
     DOCS.mkdir(exist_ok=True)
     shutil.copyfile(atlas, DOCS / "sweep_efg.png")
     print(f"atlas: {atlas} (and {DOCS / 'sweep_efg.png'})")
-    row = nearest_feasible(result, "EFG")
+    row = nearest_robust(result, "EFG")
     if row is None:
-        print("EFG is feasible in no design of this sweep")
+        print("EFG is feasible with margins in no design of this sweep")
         return
     robot = load_robot(json.loads(row["robot"]))
     amap = free_aspects(robot, depth=10, joint_space=False)
@@ -87,8 +87,9 @@ def main() -> None:
                               title=f"Trajectory EFG with {where}: "
                                     f"{'feasible' if cert.feasible else 'infeasible'}")
     shutil.copyfile(figure, DOCS / "sweep_efg_design.png")
-    print(f"nearest design to the preset (L1 = 7, L3 = 5) inside the feasible region: "
-          f"{where}{held} -> {figure}")
+    print(f"nearest design to the preset (L1 = 7, L3 = 5) where EFG is feasible with margins: "
+          f"{where}{held} (min |det A| {row['EFG_min_det']:.3g}, min clearance "
+          f"{row['EFG_min_clearance']:.3g}) -> {figure}")
 
 
 if __name__ == "__main__":
