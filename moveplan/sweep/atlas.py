@@ -241,6 +241,13 @@ def _curves(result, name: str):
                    label=f"preset ({name}={result.preset[name]:g})")
         if kind == "verdict":
             ax.set_yticks([0, 1], labels=["infeasible", "feasible"])
+        elif kind == "count":
+            from matplotlib.ticker import MaxNLocator
+
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            finite = values[np.isfinite(values)]
+            if finite.size:
+                ax.set_ylim(finite.min() - 1, finite.max() + 1)
         invalid = ~result.valid
         if invalid.any():
             ax.plot(x[invalid], np.zeros(invalid.sum()), "x", color="0.5",
