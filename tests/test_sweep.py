@@ -215,9 +215,13 @@ def test_design_record_matches_the_aspect_map_and_certificates():
     assert record["CD_charts"] == "; ".join(
         f"({','.join('+' if m > 0 else '-' for m in c.working_mode)}) "
         f"det{'+' if c.det_sign > 0 else '-'}" for c in certs["CD"].candidates if c.feasible)
-    # no certified counts in this aspect map yet: the columns are null, not guessed
-    assert record["free_aspects_lo"] is None and record["certified"] is None
-    assert record["CD_proof"] is None
+    # the certified map's proven counts and the certificates' proofs fill their columns
+    document = amap.to_json()
+    lows = sum(entry["count_range"][0] for entry in document["aspect_counts"])
+    highs = sum(entry["count_range"][1] for entry in document["aspect_counts"])
+    assert (record["free_aspects_lo"], record["free_aspects_hi"]) == (lows, highs)
+    assert record["certified"] is document["certified"]
+    assert record["CD_proof"] is True and record["EFG_proof"] is True
 
 
 def test_design_record_reports_certified_count_ranges_when_the_map_has_them():

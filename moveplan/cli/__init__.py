@@ -1,6 +1,6 @@
 """The ``moveplan`` command line: argparse subcommands over the public API.
 
-One module per subcommand (pose, aspects, certify, plan, demo, bench), each with ``NAME``,
+One module per subcommand (pose, aspects, certify, plan, demo, bench, sweep), each with ``NAME``,
 ``HELP``, ``add_arguments(parser)`` and ``run(args)``: it parses its arguments, calls the public
 API, writes one JSON document with ``--json`` and prints the result's summary (unless the JSON
 goes to stdout). The commands hold no logic of their own.
@@ -15,14 +15,14 @@ import argparse
 import os
 import sys
 
-from moveplan.cli import aspects, bench, certify, demo, plan, pose
+from moveplan.cli import aspects, bench, certify, demo, plan, pose, sweep
 from moveplan.cli.common import Parser, UsageError, add_json_option
 from moveplan.errors import MoveplanError
 
 __all__ = ["COMMANDS", "build_parser", "entry", "main"]
 
 #: the subcommands, in the order ``moveplan --help`` lists them
-COMMANDS = (pose, aspects, certify, plan, demo, bench)
+COMMANDS = (pose, aspects, certify, plan, demo, bench, sweep)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,7 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     for command in COMMANDS:
         sub = commands.add_parser(command.NAME, help=command.HELP)
         command.add_arguments(sub)
-        add_json_option(sub)
+        if "--json" not in sub._option_string_actions:  # (a command may add its own)
+            add_json_option(sub)
         sub.set_defaults(run=command.run)
     return parser
 

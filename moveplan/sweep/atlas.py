@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.io import atomic_write
+from moveplan.files import atomic_write
 
 __all__ = ["atlas_figures", "parse_against", "pareto_front"]
 
@@ -308,7 +308,7 @@ def _pareto(result, spec: str):
 def _write_front(rows, result, path: Path) -> Path:
     import pyarrow.csv as pcsv
 
-    from moveplan.io import atomic_path
+    from moveplan.files import atomic_path
 
     with atomic_path(path) as temporary:
         pcsv.write_csv(rows, temporary)

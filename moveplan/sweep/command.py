@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from moveplan.io import write_json
+from moveplan.files import write_json
 from moveplan.sweep.designs import DESIGN_KINDS
 
 __all__ = ["add_arguments", "run"]

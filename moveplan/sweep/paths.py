@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.io import parse_path
+from moveplan.cli.parsing import parse_path
 
 __all__ = ["read_paths"]
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError, MoveplanError
-from moveplan.io import to_jsonable, write_json
+from moveplan.files import to_jsonable, write_json
 from moveplan.sweep.designs import Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
@@ -134,7 +134,7 @@ class SweepResult:
     @classmethod
     def load(cls, out_dir) -> SweepResult:
         """Read a finished sweep back from its directory (sweep.json and results.parquet)."""
-        from moveplan.io import read_json
+        from moveplan.files import read_json
 
         store = SweepStore(out_dir)
         if not store.manifest_path.exists():

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import MoveplanError
-from moveplan.io import atomic_path
+from moveplan.files import atomic_path
 from moveplan.sweep.evaluate import column_kinds
 
 __all__ = ["STORE_VERSION", "SweepStore", "design_key", "require_pyarrow"]

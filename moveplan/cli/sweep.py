@@ -1,0 +1,11 @@
+"""``moveplan sweep ROBOT --param NAME=LO:HI:COUNT ... --out DIR``: a design sweep, locally or
+on a dask cluster (the arguments and the run live in :mod:`moveplan.sweep.command`)."""
+
+from __future__ import annotations
+
+from moveplan.sweep.command import add_arguments, run
+
+NAME = "sweep"
+HELP = "design sweeps over robot parameters (Parquet table, atlases)"
+
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
