@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.errors import InputError
 from moveplan.cli.parsing import parse_path
+from moveplan.errors import InputError
 
 __all__ = ["read_paths"]
 
