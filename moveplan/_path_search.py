@@ -177,7 +177,10 @@ class Polyline:
         geometrically from ``step`` (in u) at ``last``, none longer than ``longest``: a piece
         then lies about its own length away from a crossing just past ``last``."""
         cap = longest / max(self.segment_length[first], np.finfo(float).tiny)
-        count = int(np.ceil(np.log2(max((last - first) / step, 1.0)))) + 1
+        step = max(step, np.finfo(float).tiny)  # (a degenerate segment gives step 0 or inf)
+        with np.errstate(over="ignore"):
+            ratio = (last - first) / step
+        count = int(min(np.ceil(np.log2(max(ratio, 1.0))), 64.0)) + 1
         widths = np.minimum(step * 2.0 ** np.arange(count), cap)
         total = np.cumsum(widths)
         if total[-1] < last - first:  # the rest in pieces of the cap

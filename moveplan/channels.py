@@ -119,8 +119,37 @@ class ChartClassifier:
         self._collision = collision
 
     # ---------------------------------------------------------------------------- logic
+    def _packed(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The NEGATIVE and UNKNOWN entries of every (cell, mode) as uint64 bitmasks over the
+        functions (None when a mode has more than 64 functions)."""
+        if self.F > 64:
+            return None
+        weights = np.left_shift(np.uint64(1), np.arange(self.F, dtype=np.uint64))
+        negative = np.bitwise_or.reduce(np.where(state == NEGATIVE, weights, np.uint64(0)),
+                                        axis=2)
+        unknown = np.bitwise_or.reduce(np.where(state == UNKNOWN, weights, np.uint64(0)),
+                                       axis=2)
+        return negative, unknown
+
+    def _term_masks(self) -> list[np.uint64]:
+        cached = getattr(self, "_masks", None)
+        if cached is None:
+            cached = [np.uint64(sum(1 << int(f) for f in idx)) for _, _, idx in self._terms]
+            self._masks = cached
+        return cached
+
     def _term_status(self, state: np.ndarray) -> list[np.ndarray]:
-        return [state[:, m, idx].min(axis=1) for _, m, idx in self._terms]
+        packed = self._packed(state)
+        if packed is None:
+            return [state[:, m, idx].min(axis=1) for _, m, idx in self._terms]
+        negative, unknown = packed
+        zero = np.uint64(0)
+        out = []
+        for (_, m, _), mask in zip(self._terms, self._term_masks()):
+            status = np.where((unknown[:, m] & mask) != zero, UNKNOWN, POSITIVE)
+            status[(negative[:, m] & mask) != zero] = NEGATIVE
+            out.append(status.astype(np.int8))
+        return out
 
     def _channel_status(self, term_status: list[np.ndarray], size: int) -> np.ndarray:
         out = np.full((size, self.channels), NEGATIVE, dtype=np.int8)
@@ -133,12 +162,22 @@ class ChartClassifier:
         still open (restricted to the functions flagged in ``only``)."""
         term_status = self._term_status(state)
         channel = self._channel_status(term_status, len(state))
-        needed = np.zeros(state.shape, dtype=bool)
-        open_entry = state == UNKNOWN
-        for (c, m, idx), status in zip(self._terms, term_status):
-            rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
-            if rows.any():
-                needed[:, m, idx] |= open_entry[:, m, idx] & rows[:, None]
+        packed = self._packed(state)
+        if packed is None:
+            needed = np.zeros(state.shape, dtype=bool)
+            open_entry = state == UNKNOWN
+            for (c, m, idx), status in zip(self._terms, term_status):
+                rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
+                if rows.any():
+                    needed[:, m, idx] |= open_entry[:, m, idx] & rows[:, None]
+        else:
+            _, unknown = packed
+            wanted = np.zeros((len(state), self.M), dtype=np.uint64)
+            for (c, m, _), mask, status in zip(self._terms, self._term_masks(), term_status):
+                rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
+                wanted[rows, m] |= unknown[rows, m] & mask
+            weights = np.left_shift(np.uint64(1), np.arange(self.F, dtype=np.uint64))
+            needed = (wanted[:, :, None] & weights) != np.uint64(0)
         if only is not None:
             needed &= only
         return needed

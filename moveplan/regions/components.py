@@ -113,6 +113,8 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> 
     proven (elsewhere, e.g. by a certified path) to lie in one region component; their inner
     components are merged.
     """
+    if links:
+        return _relinked(tree.components(channel, min_cells), links)
     cls = tree.leaf_class(channel)
     vol = tree.leaf_volume()
     frac = tree.leaf_fraction(channel)
@@ -138,8 +140,6 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> 
             slides = _slides(tree, channel, cls)
             attached = slides[0]
             raw, count, destination = _connect(adjacency, cls, inside, raw, count, *slides)
-        if links:
-            raw, count, destination = _apply_links(inside, raw, count, destination, links, L)
         labels[inside] = _order_by_volume(raw, count, inside, vol)
         if tree.certified:  # destinations in the final numbering
             final = np.full(count, -1, dtype=np.int64)
@@ -167,18 +167,40 @@ def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> 
                       int(outer_count), outer_of, attached, destination)
 
 
-def _apply_links(inside, raw, count, destination, links, L):
-    """Merge the inner components of every linked pair of INSIDE leaves."""
-    comp = np.full(L, -1, dtype=np.int64)
-    comp[inside] = raw
+def _relinked(base: Components, links) -> Components:
+    """``base`` with the inner components of every linked pair of INSIDE leaves merged (the
+    measures are sums over the merged components; the outer components do not change)."""
     pairs = np.asarray(links, dtype=np.int64).reshape(-1, 2)
-    a, b = comp[pairs[:, 0]], comp[pairs[:, 1]]
+    a, b = base.labels[pairs[:, 0]], base.labels[pairs[:, 1]]
     if np.any(a < 0) or np.any(b < 0):
         raise ValueError("links must join INSIDE leaves of the channel")
-    graph = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(count, count))
-    groups, group_of = connected_components(graph, directed=False)
-    destination = np.where(destination >= 0, group_of[np.maximum(destination, 0)], -1)
-    return group_of[raw], int(groups), destination
+    graph = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(base.count, base.count))
+    count, group_of = connected_components(graph, directed=False)
+    inner = np.bincount(group_of, weights=base.inner, minlength=count)
+    first = np.full(count, np.iinfo(np.int64).max, dtype=np.int64)
+    np.minimum.at(first, group_of, np.arange(base.count))
+    order = np.lexsort((first, -inner))
+    rank = np.empty(count, dtype=np.int64)
+    rank[order] = np.arange(count)
+    new_of_old = rank[group_of]
+
+    def renumber(values):
+        return np.where(values >= 0, new_of_old[np.maximum(values, 0)], -1)
+
+    inner = np.bincount(new_of_old, weights=base.inner, minlength=count)
+    estimate = np.bincount(new_of_old, weights=base.estimate, minlength=count)
+    outer = np.zeros(count)
+    outer[new_of_old] = base.outer
+    outer_of = np.full(count, -1, dtype=np.int64)
+    outer_of[new_of_old] = base.outer_of
+    arrays = (renumber(base.labels), inner, outer, estimate, renumber(base.owner),
+              base.outer_labels, outer_of, base.attached, renumber(base.destination))
+    for array in arrays:
+        array.setflags(write=False)
+    labels, inner, outer, estimate, owner, outer_labels, outer_of, attached, destination = \
+        arrays
+    return Components(labels, int(count), inner, outer, estimate, owner, outer_labels,
+                      base.outer_count, outer_of, attached, destination)
 
 
 def _nearest_inner(adjacency: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
