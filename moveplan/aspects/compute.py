@@ -243,30 +243,36 @@ def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
 
 def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
     """The path through a chain of leaves: the centre of INSIDE leaves, and in undecided
-    leaves the point of a 5^n grid that lies deepest in the chart (floating point)."""
+    leaves the point of a small grid (5^n in 2-D, 3^n above) that lies deepest in the chart
+    (floating point; all leaves of the chain in one batch)."""
     functions = classifier.functions
     n = amap.robot.dof
-    ticks = (np.arange(5) + 0.5) / 5
+    side = 5 if n <= 2 else 3
+    ticks = (np.arange(side) + 0.5) / side
     grid = np.stack(np.meshgrid(*[ticks] * n, indexing="ij"), axis=-1).reshape(-1, n)
     cls = tree.leaf_class(channel)[leaves]
     m = functions.modes.index(tuple(amap.charts[chart].working_mode))
     idx = functions.chart_functions(amap.charts[chart].det_sign, free)
-    points = []
-    for box, kind in zip(boxes, cls):
-        if kind == INSIDE:
-            points.append(box.mean(axis=1))
-            continue
-        candidates = box[:, 0] + (box[:, 1] - box[:, 0]) * grid
+    points = boxes.mean(axis=2)
+    keep = np.ones(len(leaves), dtype=bool)
+    open_ = np.flatnonzero(cls != INSIDE)
+    if open_.size:
+        low, high = boxes[open_, :, 0], boxes[open_, :, 1]
+        candidates = (low[:, None, :] + (high - low)[:, None, :] * grid[None]).reshape(-1, n)
         values = functions.point_values(candidates, m, collisions=free)[idx]
         values = np.where(np.isfinite(values), values, -np.inf)  # undefined: outside
+        values = values.reshape(len(idx), open_.size, len(grid))
         scale = np.maximum(np.abs(np.where(np.isfinite(values), values, 0.0)).max(
-            axis=1, keepdims=True), 1e-300)
-        depth = (values / scale).min(axis=0)
-        if np.any(depth > 0):  # a leaf with no chart point on the grid is stepped over
-            points.append(candidates[int(np.argmax(depth))])
-    if len(points) < 2:
+            axis=(1, 2), keepdims=True), 1e-300)
+        depth = (values / scale).min(axis=0)  # (leaves, grid)
+        best = np.argmax(depth, axis=1)
+        points[open_] = candidates.reshape(open_.size, len(grid), n)[np.arange(open_.size),
+                                                                      best]
+        # a leaf with no chart point on the grid is stepped over
+        keep[open_] = depth[np.arange(open_.size), best] > 0
+    path = points[keep]
+    if len(path) < 2:
         return None
-    path = np.array(points)
     periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     if periodic.any():  # the short way across glued faces
         steps = _wrapped(np.diff(path, axis=0), periodic)
