@@ -28,6 +28,9 @@ from moveplan.robots.base import ParallelManipulator, chart_label
 
 __all__ = ["Chart", "ChannelLayout", "ChartClassifier"]
 
+_CHUNK = 1 << 16  # (cell, mode) rows per interval batch: large enough to amortise the
+# per-operation cost, small enough that the intermediates of one batch stay in the tens of MB
+
 
 @dataclass(frozen=True)
 class Chart:
@@ -208,18 +211,20 @@ class ChartClassifier:
         for only in (kinematic, ~kinematic):
             needed = self._needed(state, only)
             cells, modes = np.nonzero(needed.any(axis=2))
-            if not cells.size:
-                continue
-            mask = needed[cells, modes]
-            status, bits = self.functions.box_statuses(lower[cells], upper[cells], modes, mask,
-                                                       directions)
-            block = state[cells, modes]
-            block[mask] = status[mask]
-            state[cells, modes] = block
-            if growing is not None:
-                block = growing[cells, modes]
-                block[mask] = bits[mask]
-                growing[cells, modes] = block
+            # in chunks: the interval intermediates of a batch stay a bounded size
+            for start in range(0, cells.size, _CHUNK):
+                part = slice(start, start + _CHUNK)
+                c, m = cells[part], modes[part]
+                mask = needed[c, m]
+                status, bits = self.functions.box_statuses(lower[c], upper[c], m, mask,
+                                                           directions)
+                block = state[c, m]
+                block[mask] = status[mask]
+                state[c, m] = block
+                if growing is not None:
+                    block = growing[c, m]
+                    block[mask] = bits[mask]
+                    growing[c, m] = block
         inside, outside = self._bits(state)
         if directions is None:
             return inside, outside, state

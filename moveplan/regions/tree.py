@@ -38,6 +38,7 @@ __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Regio
            "direction_vectors"]
 
 INSIDE, OUTSIDE, UNDECIDED = 1, 0, 2
+_SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
 #: the corner-sampled name of UNDECIDED (the corners of the leaf disagree)
 BOUNDARY = UNDECIDED
 
@@ -281,10 +282,14 @@ class RegionTree:
             lower, upper = _cell_bounds(b, coords[open_rows], level[open_rows].astype(np.int64))
             # sample points: the centres of the 2^n children (the midpoint rule one level down)
             offsets = (corners + 0.5) / 2.0
-            points = lower[:, None, :] + (upper - lower)[:, None, :] * offsets[None]
-            labels = _check_labels(classifier.sample(points.reshape(-1, n)),
-                                   len(open_rows) << n, "sample").reshape(-1, 1 << n)
-            counts[open_rows] = _bit_counts(labels & every, channels)
+            points = (lower[:, None, :] + (upper - lower)[:, None, :] * offsets[None]).reshape(
+                -1, n)
+            labels = np.empty(len(points), dtype=np.int64)
+            for start in range(0, len(points), _SAMPLE_CHUNK):  # bounded memory
+                part = slice(start, start + _SAMPLE_CHUNK)
+                labels[part] = _check_labels(classifier.sample(points[part]),
+                                             len(points[part]), "sample")
+            counts[open_rows] = _bit_counts(labels.reshape(-1, 1 << n) & every, channels)
         directions &= np.where((undecided[:, None] >> np.arange(channels)) & 1, -1, 0)
         return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts,
                    1 << n, directions=directions, evaluations=evaluations, certified=True)
