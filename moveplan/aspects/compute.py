@@ -121,7 +121,7 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     if method == "certified":
         tree = RegionTree.certify(robot.workspace_bounds, classifier, min_depth=min_depth,
                                   max_depth=depth, periodic=robot.pose_periodic,
-                                  progress=update)
+                                  progress=update, estimate=_budget(depth, bar))
     else:
         tree = RegionTree.build(robot.workspace_bounds, classifier.sample,
                                 min_depth=min_depth, max_depth=depth,
@@ -319,6 +319,38 @@ def _prove_paths(classifier, amap, paths) -> list[bool]:
     else:
         failed[owner[piece]] = True  # still open at the finest bisection
     return [not f for f in failed]
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to this process (Linux /proc/meminfo), None if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as handle:
+            for line in handle:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def _budget(depth: int, bar):
+    """Check the projected cost of a build after its first levels: a build that would need
+    more memory than the machine has available stops then, with the estimate and what fits;
+    the estimate is shown on the progress bar."""
+    limit = available_memory()
+
+    def check(estimate) -> None:
+        if bar is not None:
+            bar.set_postfix_str(f"about {estimate.seconds:.0f} s and "
+                                f"{estimate.bytes / 2**20:.0f} MB to go at depth {depth}")
+        if limit is not None and estimate.bytes > 0.8 * limit:
+            raise InputError(
+                f"depth {depth} would need about {estimate.bytes / 2**30:.1f} GB of memory "
+                f"(and about {estimate.seconds:.0f} s), more than the "
+                f"{0.8 * limit / 2**30:.1f} GB available: choose a smaller depth "
+                f"(the estimate at level {estimate.level}: {estimate.leaves:,} leaves)")
+
+    return check
 
 
 def _progress_bar(enabled: bool, what: str, unit: str):

@@ -26,7 +26,9 @@ bit ``i`` of ``k`` along axis ``i``. Leaves are stored sorted by the key
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -34,8 +36,8 @@ import scipy.sparse as sp
 
 from moveplan.errors import FileFormatError, InputError
 
-__all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "RegionTree",
-           "direction_vectors"]
+__all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estimate",
+           "RegionTree", "direction_vectors"]
 
 INSIDE, OUTSIDE, UNDECIDED = 1, 0, 2
 _SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
@@ -69,6 +71,23 @@ class BoxClassifier(Protocol):
                  directions: np.ndarray | None = None) -> tuple: ...
 
     def sample(self, points: np.ndarray) -> np.ndarray: ...
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A projection of what a tree build will still cost, from the levels built so far.
+
+    Undecided cells follow the boundary of the regions, so their number grows by a nearly
+    constant factor per level (2^(n-1) for smooth boundaries in n dimensions); the projection
+    extends the factor measured between the last two levels down to ``max_depth``.
+    """
+
+    level: int
+    max_depth: int
+    leaves: int  # leaves of the finished tree
+    largest_level: int  # cells of the largest level still to classify
+    seconds: float  # still to spend
+    bytes: int  # peak memory of the build and its components (about)
 
 
 def direction_vectors(n: int) -> np.ndarray:
@@ -224,12 +243,15 @@ class RegionTree:
         max_depth: int = 8,
         periodic: object = None,
         progress: Callable[[int], object] | None = None,
+        estimate: Callable[[Estimate], object] | None = None,
     ) -> RegionTree:
         """Build the certified tree of ``box`` ((n, 2) [lower, upper]) from ``classifier``.
 
         Every cell is asked about as a whole: its labels are proofs as good as the
         classifier's. ``progress``, if given, is called with the number of cells classified
-        after each level.
+        after each level. ``estimate``, if given, is called after every level from the second
+        on with an :class:`Estimate` of what is left (it may raise to stop a build that would
+        not fit). The memory per cell is ``classifier.bytes_per_cell`` when it has one.
         """
         b = _check_box(box)
         n = b.shape[0]
@@ -249,6 +271,8 @@ class RegionTree:
         evaluations = 0
         kept: list[tuple] = []
         vectors = direction_vectors(n)
+        per_cell = int(getattr(classifier, "bytes_per_cell", 256))
+        started, history, leaves_so_far = time.perf_counter(), [], 0
         for lev in range(min_depth, max_depth + 1):
             lower, upper = _cell_bounds(b, cells, lev)
             last = lev == max_depth
@@ -268,9 +292,13 @@ class RegionTree:
             slides = np.asarray(slides, dtype=np.int64).reshape(len(cells), channels)
             kept.append((np.full(int(keep.sum()), lev, dtype=np.int8), cells[keep],
                          inside[keep], outside[keep], slides[keep]))
+            leaves_so_far += int(keep.sum())
+            history.append((len(cells), int(split.sum()), time.perf_counter() - started))
             cells = ((cells[split] << 1)[:, None, :] + corners).reshape(-1, n)
             if state is not None:
                 state = np.repeat(state[split], 1 << n, axis=0)
+            if estimate is not None and len(history) >= 2 and lev < max_depth:
+                estimate(_project(history, lev, max_depth, n, leaves_so_far, per_cell))
             if cells.size == 0:
                 break
         level, coords, inside, outside, directions = (np.concatenate(x) for x in zip(*kept))
@@ -663,6 +691,25 @@ class RegionTree:
             f"RegionTree(n={self.n}, {kind}, leaves={self.n_leaves}, depth={self.min_depth}.."
             f"{self.max_depth}, evaluations={self.evaluations})"
         )
+
+
+def _project(history, level: int, max_depth: int, n: int, leaves: int, per_cell: int
+             ) -> Estimate:
+    """Extend the measured growth of the split cells to the last level."""
+    (_, split_before, _), (cells_now, split_now, elapsed) = history[-2], history[-1]
+    growth = min(max(split_now / max(split_before, 1), 1.0), float(1 << n))
+    seconds_per_cell = elapsed / max(sum(h[0] for h in history), 1)
+    total_cells, largest, split, future_leaves = 0, 0, split_now, leaves
+    for lev in range(level + 1, max_depth + 1):
+        cells = split * (1 << n)
+        total_cells += cells
+        largest = max(largest, cells)
+        split = 0 if lev == max_depth else int(split * growth)
+        future_leaves += cells - split
+    # the largest level's working set, then every leaf with its components
+    return Estimate(level=level, max_depth=max_depth, leaves=int(future_leaves),
+                    largest_level=int(largest), seconds=total_cells * seconds_per_cell,
+                    bytes=int(largest * per_cell + future_leaves * 600))
 
 
 def _cell_bounds(box: np.ndarray, coords: np.ndarray, level) -> tuple[np.ndarray, np.ndarray]:
