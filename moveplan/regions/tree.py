@@ -696,7 +696,7 @@ class RegionTree:
 def _project(history, level: int, max_depth: int, n: int, leaves: int, per_cell: int
              ) -> Estimate:
     """Extend the measured growth of the split cells to the last level."""
-    (_, split_before, _), (cells_now, split_now, elapsed) = history[-2], history[-1]
+    (_, split_before, _), (_, split_now, elapsed) = history[-2], history[-1]
     growth = min(max(split_now / max(split_before, 1), 1.0), float(1 << n))
     seconds_per_cell = elapsed / max(sum(h[0] for h in history), 1)
     total_cells, largest, split, future_leaves = 0, 0, split_now, leaves
