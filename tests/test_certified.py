@@ -134,3 +134,26 @@ def test_map_json_says_what_is_proven(amap):
         lo, hi = entry["count_range"]
         assert lo <= entry["free_aspects"] == hi
         assert isinstance(entry["resolved"], bool) and entry["unresolved_cells"] >= 0
+
+
+def test_aspect_estimates_hold_where_bounds_are_wide(rpr3_map):
+    """The 3-RPR's coarse octree leaves wide bounds, yet each plain aspect's estimate (its
+    proven cells plus the sampled share of the undecided cells attributed to it) lands within
+    2 % of a dense Monte-Carlo reference, and the aspects add up to W."""
+    robot = rpr3_map.robot
+    functions = ChartFunctions(robot)
+    rng = np.random.default_rng(12)
+    box = robot.workspace_bounds
+    X = rng.uniform(box[:, 0], box[:, 1], size=(300_000, robot.dof))
+    volume = float(np.prod(box[:, 1] - box[:, 0]))
+    total = 0.0
+    for c, chart in enumerate(rpr3_map.charts):
+        reference = chart_truth(robot, functions, chart, X, free=False).mean() * volume
+        estimates = [a.w_measure for a in rpr3_map.plain_aspects if a.chart == c]
+        assert len(estimates) == 1  # one aspect per sign of det A, proven
+        assert abs(estimates[0] - reference) <= 0.02 * reference, (chart, estimates, reference)
+        inner, outer = next(a.w_measure_bounds for a in rpr3_map.plain_aspects if a.chart == c)
+        assert inner <= reference <= outer
+        total += estimates[0]
+    w = rpr3_map.workspace_measure[0]
+    assert abs(total - w) <= 0.01 * w
