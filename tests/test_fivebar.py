@@ -376,3 +376,57 @@ def test_constructor_rejects_bad_parameters():
         with pytest.raises(RobotDefinitionError) as info:
             FiveBar(**kwargs)
         assert isinstance(info.value, MoveplanError) and isinstance(info.value, ValueError)
+
+
+# ------------------------------------------------------------------------- joint limits
+LIMITS = [[-1.0, 2.5], [-2.0, 0.5]]
+
+
+def test_limited_joints_are_not_periodic_and_full_circles_are():
+    assert FiveBar(joint_limits=LIMITS).joint_periodic == (False, False)
+    assert FiveBar().joint_periodic == (True, True)
+    full = FiveBar(joint_limits=[[-np.pi, np.pi], [-np.pi, np.pi]])
+    assert full.joint_periodic == (True, True) and full.joint_limits is None
+    half = FiveBar(joint_limits=[[-np.pi, np.pi], [-1.0, 1.0]])
+    assert half.joint_periodic == (True, False)
+
+
+def test_reach_margin_is_continuous_across_a_joint_limit():
+    """The margin is the signed distance to the limit (l sin of the angle to it): it changes
+    sign at the limit without a jump (an angle difference wrapped into [-pi, pi) used to jump
+    there)."""
+    robot = FiveBar(joint_limits=LIMITS)
+    mode = (1, 1)
+    # poses along a circle around A1 at radius 9: theta1 sweeps past its lower limit -1
+    r = 9.0
+    phi = np.linspace(-2.5, 1.0, 2001)
+    X = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+    alpha = np.arccos((7.0**2 + r**2 - 7.0**2) / (2 * 7.0 * r))  # leg 1: L1 = L2 = 7
+    theta1 = phi + mode[0] * alpha
+    margin = robot.reach_margin(X, mode)[:, 0]
+    near = np.abs(theta1 - (-1.0)) < 0.2
+    assert near.any() and np.any(margin[near] > 0) and np.any(margin[near] < 0)
+    steps = np.abs(np.diff(margin[near]))
+    assert steps.max() < 0.05  # no jump (the poses are 0.016 rad apart along the circle)
+    crossing = np.flatnonzero(np.diff(np.sign(margin[near])) != 0)
+    assert crossing.size == 1
+    assert abs(theta1[near][crossing[0]] - (-1.0)) < 0.02
+
+
+def test_joint_space_of_a_limited_five_bar_stays_inside_its_limits():
+    from moveplan.aspects import free_aspects
+
+    robot = FiveBar(joint_limits=LIMITS)
+    amap = free_aspects(robot, depth=6)
+    tree = amap.q_trees[0]
+    assert not tree.periodic.any()
+    np.testing.assert_allclose(tree.box, np.array(LIMITS))
+    # every pose the map places in an aspect has its joints inside the limits
+    rng = np.random.default_rng(3)
+    box = robot.workspace_bounds
+    X = rng.uniform(box[:, 0], box[:, 1], size=(20_000, 2))
+    hits = amap.locate(X)
+    for k, aspect in enumerate(amap.aspects):
+        q, valid = robot.inverse(X[hits[:, k]], aspect.working_mode)
+        assert valid.all()
+        assert np.all((q >= np.array(LIMITS)[:, 0]) & (q <= np.array(LIMITS)[:, 1]))
