@@ -23,7 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-SCRIPTS = ("collision", "regions", "aspects", "joint_space", "certify", "planning")
+SCRIPTS = ("collision", "regions", "aspects", "joint_space", "intervals", "certified", "certify",
+           "planning")
 STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 
@@ -43,6 +44,70 @@ def _best(call, repeat: int = 3) -> float:
 
 def _median(call, repeat: int = 5) -> float:
     return statistics.median(_times(call, repeat))
+
+
+def _cpu_best_interleaved(calls: dict, repeat: int) -> dict:
+    """name -> least CPU (process) time over ``repeat`` rounds, each calling every one in turn:
+    side by side, so that a busy neighbour on a shared machine slows them alike."""
+    times = {name: [] for name in calls}
+    for _ in range(repeat):
+        for name, call in calls.items():
+            began = time.process_time()
+            call()
+            times[name].append(time.process_time() - began)
+    return {name: min(values) for name, values in times.items()}
+
+
+def _certified_rows(robot) -> list[tuple[str, str, str]]:
+    """The certified maps beside the corner-sampled ones and the baseline code
+    (benchmarks/certified.py measures them in full)."""
+    import json
+    import tempfile
+
+    from benchmarks.certified import BASELINE, TARGET_RATIO, TARGET_WIDTH, WORKER
+    from benchmarks.joint_space import baseline_tree, child
+    from moveplan.aspects import free_aspects
+    from moveplan.robots import load_robot
+
+    maps = {}
+
+    def demo(method):
+        maps[method] = free_aspects(robot, depth=10, q_depth=9, method=method)
+
+    best = _cpu_best_interleaved({m: (lambda m=m: demo(m)) for m in ("certified", "sampled")}, 3)
+    amap = maps["certified"]
+    w = amap.workspace_measure[0]
+    widths = [100 * (outer - inner) / w for _, inner, outer in
+              (amap.workspace_measure, amap.free_workspace_measure)]
+    rows = [("five-bar aspect map at the demo resolution (W depth 10, Q depth 9), certified vs "
+             "corner-sampled at the same finest cell (best of 3 interleaved, CPU; "
+             "benchmarks/certified.py)",
+             f"{best['certified']:.2f} s vs {best['sampled']:.2f} s "
+             f"({best['certified'] / best['sampled']:.1f}x)", f"<= {TARGET_RATIO:g}x"),
+            ("proven measure bounds at the demo resolution: outer - inner of W and W_F, % of W",
+             f"W {widths[0]:.2f} %, W_F {widths[1]:.2f} %", f"<= {TARGET_WIDTH:g} %")]
+    rpr3 = load_robot("rpr3")
+    with tempfile.TemporaryDirectory() as scratch:
+        old_root = baseline_tree(BASELINE, Path(scratch))
+
+        def old():  # a fresh process of the baseline code; its own CPU time of the build
+            answer = child(WORKER, old_root, json.dumps([["rpr3", {}]]))
+            times["baseline"].append(answer["results"][0]["cpu"])
+
+        times = {"certified": [], "sampled": [], "baseline": []}
+        for _ in range(2):  # interleaved rounds
+            for method in ("certified", "sampled"):
+                began = time.process_time()
+                free_aspects(rpr3, method=method)
+                times[method].append(time.process_time() - began)
+            old()
+    best = {name: min(values) for name, values in times.items()}
+    rows.append((f"3-RPR aspect map: W and Q, free and plain, default depth 6: certified / "
+                 f"corner-sampled / commit {BASELINE} (best of 2 interleaved, CPU; "
+                 "benchmarks/certified.py)",
+                 f"{best['certified']:.2f} s / {best['sampled']:.2f} s / "
+                 f"{best['baseline']:.2f} s", f"< 5 s, and no slower than {BASELINE}"))
+    return rows
 
 
 def headline() -> list[tuple[str, str, str]]:
@@ -68,6 +133,7 @@ def headline() -> list[tuple[str, str, str]]:
     evaluations = amap.w_tree.evaluations
     rows.append(("five-bar aspect map: 8 charts free + plain, W and Q at depth 9 (0.5 % measure "
                  "accuracy, benchmarks/aspects.py)", f"{seconds:.2f} s", "< 2 s"))
+    rows += _certified_rows(robot)
     rows.append(("workspace-tree predicate evaluations vs a uniform grid, depth 9",
                  f"{evaluations:,} vs {uniform:,} ({uniform / evaluations:.1f}x fewer)",
                  ">= 5x fewer"))
@@ -120,10 +186,6 @@ def headline() -> list[tuple[str, str, str]]:
                  "queries): the whole answer, worst query",
                  f"{max(whole) * 1e3:.1f} ms (planner time {ran * 1e3:.0f} ms)",
                  "no planner run"))
-    rpr3 = load_robot("rpr3")
-    seconds = _best(lambda: free_aspects(rpr3, depth=6), 2)
-    rows.append(("3-RPR aspect map: W and Q, free and plain, depth 6 "
-                 "(benchmarks/joint_space.py)", f"{seconds:.2f} s", "< 5 s"))
     return rows
 
 
