@@ -23,13 +23,17 @@ trust on a shared machine, and wall time. They print
 - the measure bounds (inner, outer) of W and W_F and their width as a % of W (proven for the
   certified map; for the sampled map they are the corner samples' guess);
 - per chart channel of the certified maps, the UNDECIDED volume (outer - inner) as a % of W
-  and of the chart's estimate, and the aspect count range.
+  and of the chart's estimate, and the aspect count range;
+- with ``--profile``, a cProfile summary (own time) of one more certified build of the demo map.
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
+import io
 import json
+import pstats
 import statistics
 import sys
 import tempfile
@@ -280,11 +284,31 @@ def undecided_table(runs: dict, configs) -> None:
                   f"{100.0 * (outer - inner) / estimate:7.2f}")
 
 
+def profile(robot, kwargs: dict, lines: int = 18) -> None:
+    """The functions with the most own time in one certified build."""
+    profiler = cProfile.Profile()
+    profiler.enable()
+    free_aspects(robot, **kwargs)
+    profiler.disable()
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(lines)
+    text = out.getvalue().splitlines()
+    start = next(i for i, line in enumerate(text) if line.strip().startswith("ncalls"))
+    print()
+    print(f"profile of one certified build, {CONFIGS[0][0]} (own time, top {lines}):")
+    root = str(Path(__file__).resolve().parents[1]) + "/"
+    for line in text[start:]:
+        if line.strip():
+            print("  " + line.replace(root, ""))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--baseline", default=BASELINE, help="git revision (default: %(default)s)")
     parser.add_argument("--no-baseline", action="store_true", help="skip the baseline code")
+    parser.add_argument("--profile", action="store_true",
+                        help="profile one more certified build of the demo map")
     args = parser.parse_args(argv)
     baseline = None if args.no_baseline else args.baseline
     started = time.perf_counter()
@@ -336,6 +360,8 @@ def main(argv=None) -> int:
         old = statistics.median(r["cpu"] for r in runs[rpr3, baseline])
         print(f"3-RPR preset map: certified {new:.2f} s vs {baseline} {old:.2f} s CPU "
               f"(target: no slower: {'met' if new <= old else 'MISSED'})")
+    if args.profile:
+        profile(robots[CONFIGS[0][1]], CONFIGS[0][2])
     print(f"total {time.perf_counter() - started:.0f} s")
     return 0
 
