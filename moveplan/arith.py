@@ -194,10 +194,9 @@ def take(x, rows):
         return Dual(take(x.value, rows), take(x.center, rows),
                     tuple(take(g, rows) for g in x.grad), tuple(take(r, rows) for r in x.radius))
     if is_interval(x):
-        lo, hi = np.asarray(x.lo), np.asarray(x.hi)
-        if lo.ndim == 0:
+        if np.ndim(x.lo) == 0:
             return x
-        return Interval(lo[rows], hi[rows])
+        return x[rows]  # (crival's own indexing: no re-validation of the ends)
     if np.ndim(x) == 0:
         return x
     return np.asarray(x)[rows]

@@ -127,12 +127,14 @@ class ChartClassifier:
         functions (None when a mode has more than 64 functions)."""
         if self.F > 64:
             return None
-        weights = np.left_shift(np.uint64(1), np.arange(self.F, dtype=np.uint64))
-        negative = np.bitwise_or.reduce(np.where(state == NEGATIVE, weights, np.uint64(0)),
-                                        axis=2)
-        unknown = np.bitwise_or.reduce(np.where(state == UNKNOWN, weights, np.uint64(0)),
-                                       axis=2)
-        return negative, unknown
+
+        def bits(mask: np.ndarray) -> np.ndarray:
+            packed = np.packbits(mask, axis=2, bitorder="little")  # (N, M, ceil(F / 8))
+            padded = np.zeros(packed.shape[:2] + (8,), dtype=np.uint8)
+            padded[..., : packed.shape[2]] = packed
+            return padded.view("<u8")[..., 0].astype(np.uint64)
+
+        return bits(state == NEGATIVE), bits(state == UNKNOWN)
 
     def _term_masks(self) -> list[np.uint64]:
         cached = getattr(self, "_masks", None)

@@ -36,6 +36,8 @@ def _cross(u, v):
 
 
 def _dot(u, v):
+    if u is v:  # a squared length: tight on intervals ([-1, 2]^2 is [0, 4], not [-2, 4])
+        return arith.sqr(u[0]) + arith.sqr(u[1])
     return u[0] * v[0] + u[1] * v[1]
 
 
