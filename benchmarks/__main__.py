@@ -23,7 +23,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-SCRIPTS = ("collision", "regions", "aspects", "joint_space", "certify", "planning")
+SCRIPTS = ("collision", "regions", "aspects", "joint_space", "certify", "planning", "scaling")
 STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 
