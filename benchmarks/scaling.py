@@ -148,13 +148,14 @@ def child(name: str, depth: int, min_depth: int, method: str, whole: bool) -> di
 
 
 def whole_projection(records: dict, name: str, depth: int, method: str):
-    """(wall s, bytes) the whole map at ``depth`` should take, or None without two levels."""
+    """(wall s, CPU s, bytes) the whole map at ``depth`` should take, from the records keyed
+    (robot, depth, method, whole); None without the two levels above it."""
     w, up = records.get((name, depth, method, False)), records.get((name, depth - 1, method, True))
     w_up, up2 = (records.get((name, depth - 1, method, False)),
                  records.get((name, depth - 2, method, True)))
     if not all(r is not None and "wall" in r for r in (w, up, w_up, up2)):
         return None
-    return (w["wall"] * up["wall"] / w_up["wall"],
+    return (w["wall"] * up["wall"] / w_up["wall"], w["cpu"] * up["cpu"] / w_up["cpu"],
             up["peak_bytes"] * up["peak_bytes"] / up2["peak_bytes"])
 
 
@@ -171,14 +172,15 @@ def run_all(robots, budget: float, max_depth: int | None) -> list[dict]:
                     projection = whole_projection(records, name, depth, method) if whole else None
                     free = available_memory()
                     if projection and (projection[0] > budget
-                                       or (free is not None and projection[1] > 0.8 * free)):
+                                       or (free is not None and projection[2] > 0.8 * free)):
                         records[key] = {"robot": name, "depth": depth, "min_depth": min_depth,
                                         "method": method, "whole": True,
                                         "skipped": {"wall": projection[0],
-                                                    "bytes": projection[1],
+                                                    "cpu": projection[1],
+                                                    "bytes": projection[2],
                                                     "budget": budget, "available": free}}
                         print(f"{name} depth {depth} {method} whole map: skipped (projected "
-                              f"{projection[0]:.0f} s, {projection[1] / 2**30:.1f} GB)",
+                              f"{projection[0]:.0f} s, {projection[2] / 2**30:.1f} GB)",
                               file=sys.stderr, flush=True)
                         continue
                     began = time.perf_counter()
@@ -261,7 +263,8 @@ def tables(records) -> list[str]:
         if "skipped" in r:
             s = r["skipped"]
             notes.append(f"- {label[0]} depth {label[1]} {label[2]}: skipped, projected "
-                         f"{s['wall']:.0f} s wall and {s['bytes'] / 2**30:.1f} GB peak (budget "
+                         f"{s['wall']:.0f} s wall ({_skipped_cpu(records, r):.0f} s CPU) and "
+                         f"{s['bytes'] / 2**30:.1f} GB peak (budget "
                          f"{s['budget']:.0f} s and 80 % of the "
                          f"{(s['available'] or 0) / 2**30:.1f} GB available then)")
             rows.append((*label, f"skipped ({len(notes)})", *[""] * 7))
@@ -306,22 +309,31 @@ def tables(records) -> list[str]:
             f"{FIT_DEPTHS} depths.", "", *_table(head, rows), ""]
 
     head = ("robot", "D", "at level", "projected leaves", "leaves", "ratio",
-            "projected tree s", "tree s", "ratio", "projected MiB", "peak - start MiB")
+            "projected tree s", "tree s", "ratio", "W alone s", "projected MiB",
+            "peak - start MiB", "s ratio of each projection, level by level")
     rows = []
     for r in sorted((r for r in records if not r["whole"] and r["method"] == "certified"
                      and r.get("estimates") and "wall" in r),
                     key=lambda r: (list(ROBOTS).index(r["robot"]), r["depth"])):
-        e = r["estimates"][0]
-        seconds, grown = e["elapsed"] + e["seconds"], r["peak_bytes"] - r["baseline_bytes"]
-        rows.append((ROBOTS[r["robot"]][0], r["depth"], e["level"], f"{e['leaves']:,}",
-                     f"{r['w_leaves']:,}", f"{e['leaves'] / r['w_leaves']:.2f}",
+        first = r["estimates"][0]
+        seconds, grown = first["elapsed"] + first["seconds"], r["peak_bytes"] - r["baseline_bytes"]
+        later = " ".join(f"{(e['elapsed'] + e['seconds']) / r['tree_seconds']:.2f}"
+                         for e in r["estimates"])
+        rows.append((ROBOTS[r["robot"]][0], r["depth"], first["level"], f"{first['leaves']:,}",
+                     f"{r['w_leaves']:,}", f"{first['leaves'] / r['w_leaves']:.2f}",
                      f"{seconds:.2f}", f"{r['tree_seconds']:.2f}",
-                     f"{seconds / r['tree_seconds']:.2f}", _mib(e["bytes"]), _mib(grown)))
+                     f"{seconds / r['tree_seconds']:.2f}", f"{r['wall']:.2f}",
+                     _mib(first["bytes"]), _mib(grown),
+                     later))
     out += ["### The certified build's projection after its second level vs what it cost", "",
-            "Projected tree s = wall time so far + Estimate.seconds (the tree build, "
-            "RegionTree.certify, wall clock); projected MiB = Estimate.bytes against the peak "
-            "resident memory of the W build above what the process held before it. The "
-            "projection covers the workspace tree only, not the joint-space trees.", "",
+            "Projected tree s = wall time so far + Estimate.seconds, against the wall time of "
+            "the tree build (RegionTree.certify) that made it; W alone s: the whole "
+            "workspace-tree build (tree, components, proven links; best time). Projected MiB = "
+            "Estimate.bytes against the peak resident memory of the W build above what the "
+            "process held before it. The projection covers the workspace tree only, not the "
+            "joint-space trees. The last column: projected / actual tree s of the projections "
+            "made after each level from the second (the one before the last level knows the leaves "
+            "exactly).", "",
             *_table(head, rows), ""]
     return out
 
@@ -334,6 +346,14 @@ def machine() -> str:
 
 
 # ------------------------------------------------------------------------------------ figure
+def _skipped_cpu(records, skipped) -> float:
+    """The projected CPU time of a skipped whole map (older records kept only its wall time)."""
+    if "cpu" in skipped["skipped"]:
+        return skipped["skipped"]["cpu"]
+    keyed = {(r["robot"], r["depth"], r["method"], r["whole"]): r for r in records}
+    return whole_projection(keyed, skipped["robot"], skipped["depth"], skipped["method"])[1]
+
+
 STYLE = {"fivebar": "tab:blue", "rpr3": "tab:red"}
 LINE = {"certified": "-", "sampled": "--"}
 
@@ -361,8 +381,9 @@ def figure(records, path: Path) -> None:
                 ax.plot(xs, ys, LINE[method], marker=marker, color=STYLE[name],
                         mfc="white" if field == "w_leaves" else STYLE[name],
                         label=f"{what}, {method}")
-        xs, ys = series(records, name, "certified", True, "q_evaluations")
-        ax.plot(xs, ys, "-", marker="^", color="tab:green", label="Q evaluations (whole map)")
+        xs, ys = series(records, name, "sampled", True, "q_evaluations")
+        ax.plot(xs, ys, "-", marker="^", color="tab:green",
+                label="Q evaluations (joint-space trees, sampled map)")
         xs, ys = series(records, name, "certified", False, "w_leaves")
         if xs:
             ref = [ys[-1] * 2.0 ** ((n - 1) * (x - xs[-1])) for x in d]
@@ -387,7 +408,7 @@ def figure(records, path: Path) -> None:
                     skipped = [r for r in records if r["robot"] == name and r["method"] == method
                                and r["whole"] == whole and "skipped" in r]
                     for r in skipped:
-                        value = (r["skipped"]["wall"] if field == "cpu"
+                        value = (_skipped_cpu(records, r) if field == "cpu"
                                  else r["skipped"]["bytes"] * scale)
                         ax.plot([r["depth"]], [value], marker="x", ms=9, color=STYLE[name],
                                 ls="none")
@@ -396,11 +417,11 @@ def figure(records, path: Path) -> None:
         ax.set_xlabel("depth D")
         ax.set_ylabel(unit)
         ax.grid(True, which="major", alpha=0.3)
-    axes[1, 0].set_title("time per build (one build, fresh process)")
+    axes[1, 0].set_title("CPU time per build (each build in a fresh process)")
     axes[1, 1].set_title("peak memory per build (ru_maxrss)")
     axes[1, 1].axhline(2048, color="0.4", ls=":", lw=1)
-    axes[1, 1].text(8.9, 2048 * 0.9, "issue 14 target: 3-RPR depth 8 < 2 GB", fontsize=8,
-                    color="0.3", ha="right", va="top")
+    axes[1, 1].text(4.0, 2048 * 1.1, "issue 14 target: 3-RPR depth 8 < 2 GB", fontsize=8,
+                    color="0.3", ha="left", va="bottom")
     handles = ([Line2D([], [], color=STYLE[n], lw=2, label=ROBOTS[n][0]) for n in ROBOTS]
                + [Line2D([], [], color="black", ls=LINE[m], label=m) for m in METHODS]
                + [Line2D([], [], color="black", marker="o", mfc="white", ls="none",
@@ -408,7 +429,7 @@ def figure(records, path: Path) -> None:
                   Line2D([], [], color="black", marker="s", ls="none", label="whole map (W + Q)"),
                   Line2D([], [], color="black", marker="x", ls="none",
                          label="whole map skipped: projection")])
-    axes[1, 0].legend(handles=handles, fontsize=8, loc="lower right")
+    axes[1, 0].legend(handles=handles, fontsize=8, loc="upper left")
     fig.tight_layout()
     with atomic_write(path, "wb") as handle:
         fig.savefig(handle, format="png", dpi=100)
