@@ -168,9 +168,12 @@ def _check_labels(out: object, n_points: int, what: str = "classify") -> np.ndar
 
 
 def _bit_counts(labels: np.ndarray, channels: int) -> np.ndarray:
-    """(L, k) bitmasks -> (L, C) uint8: how many of the k labels hold each channel."""
-    bits = (labels[:, :, None] >> np.arange(channels, dtype=np.int64)) & 1
-    return bits.sum(axis=1).astype(np.uint8)
+    """(L, k) bitmasks -> (L, C) uint8: how many of the k labels hold each channel (one channel
+    at a time: an (L, k, C) intermediate would dwarf the tree)."""
+    counts = np.empty((len(labels), channels), dtype=np.uint8)
+    for c in range(channels):
+        counts[:, c] = ((labels >> np.int64(c)) & 1).sum(axis=1)
+    return counts
 
 
 class RegionTree:
@@ -696,9 +699,11 @@ class RegionTree:
 def _project(history, level: int, max_depth: int, n: int, leaves: int, per_cell: int
              ) -> Estimate:
     """Extend the measured growth of the split cells to the last level."""
-    (_, split_before, _), (_, split_now, elapsed) = history[-2], history[-1]
-    growth = min(max(split_now / max(split_before, 1), 1.0), float(1 << n))
-    seconds_per_cell = elapsed / max(sum(h[0] for h in history), 1)
+    (_, split_before, elapsed_before), (cells_now, split_now, elapsed) = history[-2], history[-1]
+    # the boundary law: undecided cells grow by 2^(n-1) per level once the cells are smaller
+    # than the regions' features; coarse levels grow faster, so the factor is capped near it
+    growth = min(max(split_now / max(split_before, 1), 1.0), 1.25 * (1 << (n - 1)))
+    seconds_per_cell = (elapsed - elapsed_before) / max(cells_now, 1)
     total_cells, largest, split, future_leaves = 0, 0, split_now, leaves
     for lev in range(level + 1, max_depth + 1):
         cells = split * (1 << n)
