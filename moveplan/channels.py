@@ -130,7 +130,7 @@ class ChartClassifier:
 
         def bits(mask: np.ndarray) -> np.ndarray:
             packed = np.packbits(mask, axis=2, bitorder="little")  # (N, M, ceil(F / 8))
-            padded = np.zeros(packed.shape[:2] + (8,), dtype=np.uint8)
+            padded = np.zeros((*packed.shape[:2], 8), dtype=np.uint8)
             padded[..., : packed.shape[2]] = packed
             return padded.view("<u8")[..., 0].astype(np.uint64)
 
