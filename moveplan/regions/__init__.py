@@ -7,15 +7,8 @@ location, adjacency and connected components with what they prove
 """
 
 from moveplan.regions.components import Components
-from moveplan.regions.tree import (
-    BOUNDARY,
-    INSIDE,
-    OUTSIDE,
-    UNDECIDED,
-    BoxClassifier,
-    RegionTree,
-    direction_vectors,
-)
+from moveplan.regions.labels import BOUNDARY, INSIDE, OUTSIDE, UNDECIDED, direction_vectors
+from moveplan.regions.tree import BoxClassifier, Estimate, RegionTree
 
 __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Components",
-           "RegionTree", "direction_vectors"]
+           "Estimate", "RegionTree", "direction_vectors"]

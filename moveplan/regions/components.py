@@ -25,12 +25,16 @@ equal ends prove the count. A corner-sampled tree gives the same structures, wit
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from moveplan.regions.tree import INSIDE, UNDECIDED, RegionTree, direction_vectors
+from moveplan.regions.labels import INSIDE, UNDECIDED, direction_vectors
+
+if TYPE_CHECKING:  # the tree imports this module
+    from moveplan.regions.tree import RegionTree
 
 __all__ = ["Components", "components"]
 
@@ -233,7 +237,7 @@ def _merge_small(tree: RegionTree, inside: np.ndarray, raw: np.ndarray, count: i
     small = inner_raw < min_cells * cell * (1 - 1e-9)
     label_of = np.full(tree.n_leaves, -1, dtype=np.int64)
     label_of[inside] = raw
-    lo, hi, _ = tree._face_edges()
+    lo, hi, _ = tree.face_edges()
     b = np.concatenate([lo, hi])
     c = label_of[np.concatenate([hi, lo])]
     sel = (outer_labels[b] >= 0) & (label_of[b] < 0) & (c >= 0)  # an undecided leaf

@@ -25,7 +25,6 @@ bit ``i`` of ``k`` along axis ``i``. Leaves are stored sorted by the key
 
 from __future__ import annotations
 
-import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,14 +34,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from moveplan.errors import FileFormatError, InputError
+from moveplan.regions.components import components as _components
+from moveplan.regions.labels import BOUNDARY, INSIDE, OUTSIDE, UNDECIDED, direction_vectors
 
 __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estimate",
            "RegionTree", "direction_vectors"]
 
-INSIDE, OUTSIDE, UNDECIDED = 1, 0, 2
 _SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
-#: the corner-sampled name of UNDECIDED (the corners of the leaf disagree)
-BOUNDARY = UNDECIDED
 
 _ARRAY_FIELDS = tuple(
     "box min_depth max_depth periodic evaluations certified level coords inside outside "
@@ -88,13 +86,6 @@ class Estimate:
     largest_level: int  # cells of the largest level still to classify
     seconds: float  # still to spend
     bytes: int  # peak memory of the build and its components (about)
-
-
-def direction_vectors(n: int) -> np.ndarray:
-    """The candidate slide directions of an n-D tree: every nonzero vector of {-1, 0, 1}^n,
-    (3^n - 1, n) int64 (8 in 2-D, 26 in 3-D)."""
-    vectors = [v for v in itertools.product((-1, 0, 1), repeat=n) if any(v)]
-    return np.array(vectors, dtype=np.int64).reshape(-1, n)
 
 
 def _level_offset(level: int, n: int) -> int:
@@ -523,7 +514,7 @@ class RegionTree:
         return result
 
     # ------------------------------------------------------------------ adjacency
-    def _face_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def face_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unique face-adjacent pairs (i < j) and the measure of their shared face."""
         if self._edges is None:
             src_all, dst_all, dim_all = [], [], []
@@ -599,7 +590,7 @@ class RegionTree:
     def adjacency(self) -> sp.csr_matrix:
         """Return (L, L) symmetric boolean csr_matrix of face adjacency between leaves."""
         if self._adjacency is None:
-            lo, hi, _ = self._face_edges()
+            lo, hi, _ = self.face_edges()
             rows, cols = np.concatenate([lo, hi]), np.concatenate([hi, lo])
             L = self.n_leaves
             self._adjacency = sp.csr_matrix(
@@ -612,12 +603,10 @@ class RegionTree:
         """The :class:`~moveplan.regions.components.Components` of one channel (cached).
 
         ``links``: pairs of INSIDE leaves known to lie in one region component (merged)."""
-        from moveplan.regions.components import components
-
         links = tuple(tuple(int(i) for i in pair) for pair in links)
         key = (self._check_channel(channel), int(min_cells), links)
         if key not in self._components:
-            self._components[key] = components(self, key[0], key[1], links)
+            self._components[key] = _components(self, key[0], key[1], links)
         return self._components[key]
 
     # ------------------------------------------------------------------ persistence
