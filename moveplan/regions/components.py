@@ -25,7 +25,6 @@ equal ends prove the count. A corner-sampled tree gives the same structures, wit
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -33,8 +32,8 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from moveplan.regions.labels import INSIDE, UNDECIDED, direction_vectors
 
-if TYPE_CHECKING:  # the tree imports this module
-    from moveplan.regions.tree import RegionTree
+# The functions take the tree (a moveplan.regions.tree.RegionTree) as their first argument;
+# the tree module imports this one, not the other way round.
 
 __all__ = ["Components", "components"]
 
@@ -108,7 +107,7 @@ def _order_by_volume(raw: np.ndarray, count: int, nodes: np.ndarray, vol: np.nda
     return rank[raw]
 
 
-def components(tree: RegionTree, channel: int, min_cells: int = 0, links=()) -> Components:
+def components(tree, channel: int, min_cells: int = 0, links=()) -> Components:
     """The :class:`Components` of ``channel`` (use :meth:`RegionTree.components`, cached).
 
     ``min_cells`` (corner-sampled trees only): inner components of fewer finest cells are below
@@ -227,7 +226,7 @@ def _nearest_inner(adjacency: sp.csr_matrix, region: np.ndarray, inside: np.ndar
     return owner
 
 
-def _merge_small(tree: RegionTree, inside: np.ndarray, raw: np.ndarray, count: int,
+def _merge_small(tree, inside: np.ndarray, raw: np.ndarray, count: int,
                  outer_labels: np.ndarray, vol: np.ndarray, min_cells: int):
     """Corner-sampled trees: inner components under ``min_cells`` finest cells join their
     largest neighbour across an undecided leaf, or are dropped when they touch none and their
@@ -270,7 +269,7 @@ def _merge_small(tree: RegionTree, inside: np.ndarray, raw: np.ndarray, count: i
     return labels[keep], int(keep_group.sum()), keep
 
 
-def _slides(tree: RegionTree, channel: int, cls: np.ndarray):
+def _slides(tree, channel: int, cls: np.ndarray):
     """UNDECIDED leaves whose region points are proven to reach an INSIDE leaf.
 
     A leaf qualifies through a direction v of its ``directions`` bitmask (the region only grows
