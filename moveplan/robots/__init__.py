@@ -1,12 +1,15 @@
 """Robot models, presets and robot files.
 
-A robot is named by a preset (``"fivebar"``, ``"rpr3"``) or by the path of a JSON robot file::
+A robot is named by a preset (``"fivebar"``, ``"rpr3"``, ``"delta"``) or by the path of a JSON
+robot file::
 
     {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
      "obstacles": [{"type": "circle", "center": [4.5, 0.0], "radius": 1.0}]}
 
 Unknown keys, unknown types, malformed numbers and obstacles are errors
-(:class:`moveplan.errors.RobotDefinitionError`).
+(:class:`moveplan.errors.RobotDefinitionError`). Planar robots take planar obstacles (circle,
+polygon), spatial robots (the Delta) 3-D ones (box, sphere, cylinder, mesh:
+:mod:`moveplan.robots.obstacles3d`).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from typing import Any
 
 from moveplan.errors import RobotDefinitionError
 from moveplan.files import read_json
-from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
 
 __all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "load_robot", "robot_from_dict",
@@ -32,6 +35,9 @@ def _robot_types() -> dict[str, type[ParallelManipulator]]:
         pass
     else:
         types["rpr3"] = RPR3
+    from moveplan.robots.delta import Delta
+
+    types["delta"] = Delta
     return types
 
 
@@ -51,8 +57,9 @@ def _point(value: Any, what: str) -> tuple[float, float]:
     return (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
 
 
-def parse_obstacle(data: Any, index: int) -> Obstacle:
-    """One obstacle from its JSON form: a circle {center, radius} or a polygon {points}."""
+def parse_obstacle(data: Any, index: int, base_dir: str | None = None) -> Obstacle:
+    """One obstacle from its JSON form: a circle {center, radius} or a polygon {points}, or a
+    3-D one (box, sphere, cylinder, mesh; mesh files are read relative to ``base_dir``)."""
     where = f"obstacles[{index}]"
     if not isinstance(data, dict):
         raise RobotDefinitionError(f"{where} must be an object with a 'type'; got {data!r}")
@@ -60,6 +67,10 @@ def parse_obstacle(data: Any, index: int) -> Obstacle:
     name = data.get("name", f"obstacle{index + 1}")
     if not isinstance(name, str) or not name:
         raise RobotDefinitionError(f"{where}.name must be a non-empty string; got {name!r}")
+    if kind in SPATIAL_OBSTACLES:
+        from moveplan.robots.obstacles3d import parse_spatial_obstacle
+
+        return parse_spatial_obstacle(data, index, name, base_dir)
     if kind == "circle":
         _only(data, {"type", "center", "radius", "name"}, where)
         if "center" not in data or "radius" not in data:
@@ -84,7 +95,8 @@ def parse_obstacle(data: Any, index: int) -> Obstacle:
             )
         return Obstacle("polygon", points=vertices, name=name)
     raise RobotDefinitionError(
-        f"{where}.type must be 'circle' or 'polygon'; got {kind!r}"
+        f"{where}.type must be 'circle' or 'polygon' (planar robots), or 'box', 'sphere', "
+        f"'cylinder' or 'mesh' (spatial robots); got {kind!r}"
     )
 
 
@@ -97,8 +109,9 @@ def _only(data: dict, allowed: set[str], where: str) -> None:
         )
 
 
-def robot_from_dict(data: Any) -> ParallelManipulator:
-    """Build and validate a robot from the contents of a robot file."""
+def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulator:
+    """Build and validate a robot from the contents of a robot file (mesh files named in it are
+    read relative to ``base_dir``)."""
     if not isinstance(data, dict):
         raise RobotDefinitionError("a robot file must hold a JSON object with a 'type' key")
     kind = data.get("type")
@@ -117,7 +130,15 @@ def robot_from_dict(data: Any) -> ParallelManipulator:
     obstacles = params.pop("obstacles", [])
     if not isinstance(obstacles, list):
         raise RobotDefinitionError(f"obstacles must be a list; got {obstacles!r}")
-    params["obstacles"] = tuple(parse_obstacle(o, i) for i, o in enumerate(obstacles))
+    params["obstacles"] = tuple(parse_obstacle(o, i, base_dir) for i, o in enumerate(obstacles))
+    spatial = bool(getattr(cls, "spatial", False))
+    for i, obstacle in enumerate(params["obstacles"]):
+        if obstacle.spatial != spatial:
+            allowed = "box, sphere, cylinder, mesh" if spatial else "circle, polygon"
+            raise RobotDefinitionError(
+                f"obstacles[{i}]: a {kind} is a {'spatial' if spatial else 'planar'} robot and "
+                f"takes {'3-D' if spatial else 'planar'} obstacles ({allowed}); got "
+                f"{obstacle.kind!r}")
     for key, value in params.items():
         if isinstance(value, bool) or (isinstance(value, (int, float)) and not math.isfinite(
                 value)):
@@ -150,7 +171,7 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
     >>> load_robot("sixbar")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
-    moveplan.errors.RobotDefinitionError: no robot 'sixbar': give a preset (fivebar, rpr3) or ...
+    moveplan.errors.RobotDefinitionError: no robot 'sixbar': give a preset (fivebar, ...) or ...
     """
     if isinstance(spec, ParallelManipulator):
         return spec
@@ -164,4 +185,4 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
             f"no robot {text!r}: give a preset ({', '.join(PRESETS)}) or a robot file path"
         )
     data = read_json(text, "robot file", RobotDefinitionError)
-    return robot_from_dict(data)
+    return robot_from_dict(data, base_dir=os.path.dirname(os.path.abspath(text)))

@@ -18,8 +18,8 @@ import numpy as np
 from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
-__all__ = ["Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch", "chart_label",
-           "format_mode"]
+__all__ = ["SPATIAL_OBSTACLES", "Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch",
+           "chart_label", "format_mode"]
 
 
 @dataclass(frozen=True)
@@ -31,8 +31,10 @@ class Body:
     name:
         Unique name, e.g. ``"leg1.proximal"``, ``"base"``, ``"platform"``.
     kind:
-        ``"segment"`` (vertices (N, 2, d)), ``"point"`` (vertices (N, 1, d)) or ``"polygon"``
-        (vertices (N, k, d), a convex polygon in order).
+        ``"segment"`` (vertices (N, 2, d)), ``"point"`` (vertices (N, 1, d)), ``"polygon"``
+        (vertices (N, k, d), a convex polygon in order); spatial only: ``"boxes"`` (a union of
+        oriented boxes, (N, 4 m, 3): per box its centre and three orthogonal half-axis
+        vectors) and ``"triangle"`` (vertices (N, 3, 3), a triangle of a mesh surface).
     vertices:
         Vertex coordinates: an (N, k, d) float array with d = 2 (planar) or 3 (spatial), or, in
         the coordinate form that :meth:`ParallelManipulator.chart_terms` returns, a tuple of k
@@ -113,22 +115,51 @@ class ChartTerms:
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A fixed obstacle: ``"circle"`` (center, radius) or ``"polygon"`` (points, (k, 2))."""
+    """A fixed obstacle.
+
+    Planar kinds: ``"circle"`` (center, radius) and ``"polygon"`` (points, (k, 2)). Spatial
+    kinds (:mod:`moveplan.robots.obstacles3d`): ``"sphere"`` (center, radius), ``"box"``
+    (center, size: full edge lengths, rotation: 3x3 rows or empty for axis-aligned),
+    ``"cylinder"`` (center, radius, height, axis, sides of the circumscribed prism that models
+    it) and ``"mesh"`` (vertices (k, 3), triangles (m, 3) vertex indices; source: the STL/OBJ
+    file they were read from, if any).
+    """
 
     kind: str
     center: tuple[float, ...] = ()
     radius: float = 0.0
     points: tuple[tuple[float, ...], ...] = ()
     name: str = "obstacle"
+    size: tuple[float, ...] = ()
+    rotation: tuple[tuple[float, ...], ...] = ()
+    height: float = 0.0
+    axis: tuple[float, ...] = ()
+    sides: int = 0
+    vertices: tuple[tuple[float, ...], ...] = ()
+    triangles: tuple[tuple[int, ...], ...] = ()
+    source: str = ""
+
+    @property
+    def spatial(self) -> bool:
+        """A 3-D obstacle (for spatial robots) rather than a planar one."""
+        return self.kind in SPATIAL_OBSTACLES
 
     def to_json(self) -> dict:
         if self.kind == "circle":
             data = {"type": "circle", "center": list(self.center), "radius": self.radius}
-        else:
+        elif self.kind == "polygon":
             data = {"type": "polygon", "points": [list(p) for p in self.points]}
+        else:
+            from moveplan.robots.obstacles3d import obstacle_json
+
+            data = obstacle_json(self)
         if self.name != "obstacle":  # keep a given name through a robot file round trip
             data["name"] = self.name
         return data
+
+
+#: the obstacle kinds of spatial robots
+SPATIAL_OBSTACLES = ("box", "sphere", "cylinder", "mesh")
 
 
 def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
