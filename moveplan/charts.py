@@ -40,11 +40,17 @@ def _ccw(points):
 
 def obstacle_bodies(obstacles: tuple[Obstacle, ...], names: list[str]) -> list[list[Body]]:
     """Each obstacle as fixed convex bodies: a circle is a disk, a polygon its triangles (one
-    piece when it is convex), all counter-clockwise."""
+    piece when it is convex), all counter-clockwise; a 3-D obstacle the primitives of
+    :func:`moveplan.robots.obstacles3d.obstacle_pieces`."""
     import shapely
 
     out = []
     for obstacle, name in zip(obstacles, names):
+        if obstacle.spatial:
+            from moveplan.robots.obstacles3d import obstacle_pieces
+
+            out.append(obstacle_pieces(obstacle, name))
+            continue
         if obstacle.kind == "circle":
             out.append([Body(name, "point", (tuple(float(c) for c in obstacle.center),),
                              float(obstacle.radius), frozenset(), fixed=True)])
