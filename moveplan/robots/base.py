@@ -200,6 +200,8 @@ class ParallelManipulator(ABC):
     joint_periodic: tuple[bool, ...] = ()
     #: largest number of assembly modes (direct kinematic solutions) for one q
     max_assembly_modes: int = 1
+    #: bodies and obstacles are 3-D (checked by moveplan.collision3d)
+    spatial: bool = False
 
     def __init__(self, obstacles: tuple[Obstacle, ...] = ()) -> None:
         self.obstacles = tuple(obstacles)

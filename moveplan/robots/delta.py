@@ -458,10 +458,29 @@ class Delta(ParallelManipulator):
         (kind ``plate``: the six corners of the core hexagon, radius half the thickness),
         ``leg{i}.arm`` and ``leg{i}.forearm`` (capsules, kind ``segment``)."""
         X = np.asarray(X, dtype=float)
+        N = len(X)
         J = self.elbows(q)
-        P = (X[:, 0], X[:, 1], X[:, 2])
-        elbows = [(J[:, i, 0], J[:, i, 1], J[:, i, 2]) for i in range(3)]
-        return [b.as_arrays(len(X)) for b in self._body_list(P, elbows)]
+        e = np.stack([np.array(_LEG_COS), np.array(_LEG_SIN), np.zeros(3)], axis=1)
+        C = X[:, None, :] + self.r * e[None]
+        A = self.R * e
+        base = np.broadcast_to(np.array(hexagon_plate((0.0, 0.0, 0.5 * self.base_thickness),
+                                                      self.base_radius, self.base_thickness)),
+                               (N, 6, 3))
+        plate = np.array(hexagon_plate((0.0, 0.0, 0.0), self.platform_radius,
+                                       self.platform_thickness))
+        out = [Body("base", "plate", base, 0.5 * self.base_thickness,
+                    frozenset({"A1", "A2", "A3"}), fixed=True)]
+        for i in range(3):
+            arm = np.empty((N, 2, 3))
+            arm[:, 0], arm[:, 1] = A[i], J[:, i]
+            forearm = np.stack([J[:, i], C[:, i]], axis=1)
+            out.append(Body(f"leg{i + 1}.arm", "segment", arm, self.arm_radius,
+                            frozenset({f"A{i + 1}", f"J{i + 1}"})))
+            out.append(Body(f"leg{i + 1}.forearm", "segment", forearm, self.forearm_radius,
+                            frozenset({f"J{i + 1}", f"C{i + 1}"})))
+        out.append(Body("platform", "plate", X[:, None, :] + plate[None],
+                        0.5 * self.platform_thickness, frozenset({"C1", "C2", "C3"})))
+        return out
 
     def _body_list(self, P, elbows) -> list[Body]:
         """The bodies in coordinate form from P and the elbows J_i (coordinate triples)."""
