@@ -304,6 +304,9 @@ class CollisionReport:
 class CollisionChecker:
     """Vectorized planar collision checking for one robot and its obstacles.
 
+    For a spatial robot (``robot.spatial``) the constructor returns a
+    :class:`moveplan.collision3d.SpatialCollisionChecker`, which has the same interface.
+
     Parameters
     ----------
     robot:
@@ -311,6 +314,14 @@ class CollisionChecker:
     tolerance:
         Contact tolerance (default 1e-12 x the robot's length scale).
     """
+
+    def __new__(cls, robot: ParallelManipulator, tolerance: float | None = None):
+        # a spatial robot (3-D bodies and obstacles) is checked by moveplan.collision3d
+        if cls is CollisionChecker and getattr(robot, "spatial", False):
+            from moveplan.collision3d import SpatialCollisionChecker
+
+            return SpatialCollisionChecker(robot, tolerance)
+        return super().__new__(cls)
 
     def __init__(self, robot: ParallelManipulator, tolerance: float | None = None) -> None:
         self.robot = robot
