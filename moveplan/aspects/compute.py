@@ -47,8 +47,8 @@ def default_min_depth(dof: int) -> int:
 
 
 def _check_depths(robot, depth, min_depth, q_depth):
-    if depth is None:
-        depth = default_depth(robot.dof)
+    if depth is None:  # a robot may choose its own (the Delta's maps are slower per cell)
+        depth = getattr(robot, "aspect_depth", None) or default_depth(robot.dof)
     if min_depth is None and isinstance(depth, (int, np.integer)):
         min_depth = min(default_min_depth(robot.dof), depth)
     for name, value in (("depth", depth), ("min_depth", min_depth)):
