@@ -13,7 +13,8 @@ HELP = "free aspects, W/Q measures and figures"
 def add_arguments(parser) -> None:
     parser.add_argument("robot", metavar="ROBOT")
     parser.add_argument("--depth", type=int, default=None,
-                        help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF)")
+                        help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF, "
+                        "5 for the Delta)")
     parser.add_argument("--min-depth", type=int, default=None,
                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
     parser.add_argument("--q-depth", type=int, default=None,

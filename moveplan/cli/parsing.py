@@ -30,24 +30,31 @@ def _parse_number(token: str, what: str) -> float:
     return value
 
 
-def parse_point(text: str, dim: int, what: str = "point") -> np.ndarray:
-    """Parse ``"x,y"`` (or ``"x,y,phi"``; angles may be written ``30deg``) into a (dim,) array."""
+def parse_point(text: str, dim: int, what: str = "point",
+                names: tuple[str, ...] | None = None) -> np.ndarray:
+    """Parse ``"x,y"`` (or ``"x,y,phi"``, ``"x,y,z"``; angles may be written ``30deg``) into a
+    (dim,) array; ``names`` (the robot's pose names) word the error message."""
     parts = [p for p in str(text).split(",")]
     if len(parts) != dim or any(not p.strip() for p in parts):
-        names = "x,y" if dim == 2 else "x,y,phi" if dim == 3 else ",".join(["v"] * dim)
+        if names is not None and len(names) == dim:
+            names = ",".join(names)
+        else:
+            names = "x,y" if dim == 2 else "x,y,phi" if dim == 3 else ",".join(["v"] * dim)
         raise InputError(f"{what} must be {dim} comma-separated numbers ({names}); got {text!r}")
     return np.array([_parse_number(p, what) for p in parts])
 
 
-def parse_path(text: str, dim: int) -> np.ndarray:
+def parse_path(text: str, dim: int, names: tuple[str, ...] | None = None) -> np.ndarray:
     """Parse space-separated points ``"x,y x,y ..."`` into an (N, dim) array."""
     tokens = str(text).split()
     if not tokens:
         raise InputError("the path is empty: give at least one point, e.g. --path \"4,6 5,6\"")
-    return np.stack([parse_point(t, dim, f"path point {i + 1}") for i, t in enumerate(tokens)])
+    return np.stack([parse_point(t, dim, f"path point {i + 1}", names)
+                     for i, t in enumerate(tokens)])
 
 
-def read_path_file(path: str | os.PathLike, dim: int) -> np.ndarray:
+def read_path_file(path: str | os.PathLike, dim: int,
+                   names: tuple[str, ...] | None = None) -> np.ndarray:
     """Read a CSV path file: one point per line, ``dim`` columns; ``#`` comments and a header
     line of names are allowed."""
     try:
@@ -61,7 +68,7 @@ def read_path_file(path: str | os.PathLike, dim: int) -> np.ndarray:
             continue
         if not rows and any(c.isalpha() for c in text.replace("deg", "")):
             continue  # a header line
-        rows.append(parse_point(text, dim, f"{path}:{number}"))
+        rows.append(parse_point(text, dim, f"{path}:{number}", names))
     if not rows:
         raise InputError(f"path file {str(path)!r} holds no point")
     return np.stack(rows)

@@ -31,9 +31,9 @@ def run(args) -> None:
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
-    start = parse_point(args.start, robot.dof, "--start")
-    goal = parse_point(args.goal, robot.dof, "--goal")
-    via = [parse_point(v, robot.dof, "--via") for v in args.via]
+    start = parse_point(args.start, robot.dof, "--start", robot.pose_names)
+    goal = parse_point(args.goal, robot.dof, "--goal", robot.pose_names)
+    via = [parse_point(v, robot.dof, "--via", robot.pose_names) for v in args.via]
     amap = None
     if args.aspects:
         from moveplan.aspects import AspectMap

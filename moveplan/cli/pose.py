@@ -11,8 +11,11 @@ HELP = "all configurations at a pose"
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("robot", metavar="ROBOT", help="preset name (fivebar, rpr3) or robot file")
-    parser.add_argument("--X", required=True, metavar="x,y", help="the pose (angles: 30deg)")
+    parser.add_argument("robot", metavar="ROBOT",
+                        help="preset name (fivebar, rpr3, delta) or robot file")
+    parser.add_argument("--X", required=True, metavar="x,y",
+                        help="the pose: x,y (fivebar), x,y,phi (rpr3), x,y,z (delta); "
+                        "angles: 30deg")
 
 
 def _fmt(values, digits: int = 4) -> str:
@@ -26,7 +29,7 @@ def run(args) -> None:
     from moveplan.robots.base import format_mode
 
     robot = load_robot(args.robot)
-    X = parse_point(args.X, robot.dof, "--X")
+    X = parse_point(args.X, robot.dof, "--X", robot.pose_names)
     configs = configurations_at(robot, X)
     write_answer(args, {"command": "pose", "robot": robot.to_json(), "X": X.tolist(),
                         "configurations": [c.to_json() for c in configs]})
