@@ -202,6 +202,8 @@ class ParallelManipulator(ABC):
     max_assembly_modes: int = 1
     #: bodies and obstacles are 3-D (checked by moveplan.collision3d)
     spatial: bool = False
+    #: finest level of its aspect maps by default (None: moveplan.aspects.default_depth)
+    aspect_depth: int | None = None
 
     def __init__(self, obstacles: tuple[Obstacle, ...] = ()) -> None:
         self.obstacles = tuple(obstacles)
