@@ -75,6 +75,10 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
     from matplotlib.figure import Figure
 
     robot = amap.robot
+    if getattr(robot, "spatial", False):  # 3-D figures: moveplan.plot.spatial
+        from moveplan.plot.spatial import spatial_aspect_figures
+
+        return spatial_aspect_figures(amap, out_dir, dpi)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     three_d = robot.dof == 3

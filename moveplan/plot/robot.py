@@ -24,8 +24,18 @@ def _inflated(vertices: np.ndarray, radius: float) -> np.ndarray:
 
 
 def _obstacle_shapes(robot: ParallelManipulator) -> list[np.ndarray]:
-    return [_circle(o.center, o.radius) if o.kind == "circle" else np.asarray(o.points)[:, :2]
-            for o in robot.obstacles]
+    """Planar outlines of the obstacles (3-D ones: the hull of their (x, y) footprint)."""
+    shapes = []
+    for o in robot.obstacles:
+        if o.kind == "circle":
+            shapes.append(_circle(o.center, o.radius))
+        elif o.kind == "polygon":
+            shapes.append(np.asarray(o.points)[:, :2])
+        else:
+            from moveplan.plot.spatial import footprint
+
+            shapes.append(footprint(o))
+    return shapes
 
 
 def plot_obstacles(robot: ParallelManipulator, ax=None, color=_OBSTACLE) -> list:
