@@ -16,8 +16,8 @@ from moveplan.plot._style import _OBSTACLE, _PALETTE, _lighter, aspect_color
 from moveplan.regions import INSIDE
 from moveplan.robots.base import ParallelManipulator, format_mode
 
-__all__ = ["footprint", "plot_aspects_3d", "plot_obstacles_3d", "plot_robot_3d", "plot_motion_3d",
-           "save_animation_3d", "spatial_aspect_figures", "aspect_voxels"]
+__all__ = ["aspect_voxels", "footprint", "plot_aspects_3d", "plot_motion_3d", "plot_obstacles_3d",
+           "plot_robot_3d", "plot_sections", "save_animation_3d", "spatial_aspect_figures"]
 
 _BASE = "0.35"
 
@@ -99,6 +99,90 @@ def footprint(obstacle) -> np.ndarray:
         points = np.concatenate(_obstacle_faces(obstacle, obstacle.name))[:, :2]
     hull = shapely.MultiPoint(points).convex_hull
     return np.asarray(hull.exterior.coords)[:-1]
+
+
+def _section(faces: list[np.ndarray], axis: int, value: float) -> np.ndarray | None:
+    """The section of a convex solid (given by its faces) by the plane coordinate[axis] ==
+    value, as a polygon in the two other coordinates, or None when the plane misses it."""
+    import shapely
+
+    others = [d for d in range(3) if d != axis]
+    points = []
+    for face in faces:
+        for a, b in zip(face, np.roll(face, -1, axis=0)):
+            da, db = a[axis] - value, b[axis] - value
+            if da == 0:
+                points.append(a[others])
+            if da * db < 0:
+                points.append((a + (b - a) * da / (da - db))[others])
+    if len(points) < 3:
+        return None
+    hull = shapely.MultiPoint(np.array(points)).convex_hull
+    return np.asarray(hull.exterior.coords)[:-1] if hull.geom_type == "Polygon" else None
+
+
+def _solids(robot: ParallelManipulator) -> list[list[np.ndarray]]:
+    """Each obstacle as convex solids given by their faces (a mesh: none), and the base."""
+    from moveplan.robots.obstacles3d import obstacle_pieces
+
+    solids = []
+    for obstacle in robot.obstacles:
+        if obstacle.kind == "sphere":
+            continue
+        if obstacle.kind == "cylinder":
+            solids.append(_obstacle_faces(obstacle, obstacle.name))
+            continue
+        if obstacle.kind == "box":
+            for piece in obstacle_pieces(obstacle, obstacle.name):
+                v = piece.array(1)[0]
+                solids.append(_box_faces(v[0], v[1:4]))
+    return solids
+
+
+def plot_sections(robot: ParallelManipulator, ax, axis: int = 2,
+                  value: float | None = None) -> list:
+    """On a 2-D view of the workspace (the coordinates other than ``axis``), the obstacles
+    and the fixed bodies cut by the plane coordinate[axis] == ``value`` (grey), or, for a
+    projection (``value=None``), their outlines seen along ``axis``."""
+    from matplotlib.collections import PolyCollection
+
+    others = [d for d in range(3) if d != axis]
+    polygons, bases = [], []
+    solids = _solids(robot)
+    spheres = [o for o in robot.obstacles if o.kind == "sphere"]
+    zeros = np.zeros((1, robot.dof))
+    fixed = []
+    for body in robot.bodies(zeros, zeros):
+        if body.fixed and body.kind in ("plate", "triangle"):
+            v = np.asarray(body.vertices, dtype=float)[0]
+            fixed.append(_prism_faces(_plate_outline(v, body.radius), body.radius))
+    for group, target in ((solids, polygons), (fixed, bases)):
+        for faces in group:
+            if value is None:
+                import shapely
+
+                points = np.concatenate(faces)[:, others]
+                hull = shapely.MultiPoint(points).convex_hull
+                target.append(np.asarray(hull.exterior.coords)[:-1])
+            else:
+                section = _section(faces, axis, value)
+                if section is not None:
+                    target.append(section)
+    angle = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    for sphere in spheres:
+        centre = np.asarray(sphere.center)
+        offset = 0.0 if value is None else value - centre[axis]
+        if abs(offset) < sphere.radius:
+            r = np.sqrt(sphere.radius ** 2 - offset ** 2)
+            polygons.append(centre[others] + r * np.column_stack([np.cos(angle), np.sin(angle)]))
+    artists = []
+    for shapes, face, label in ((polygons, _OBSTACLE, "obstacles"), (bases, _BASE, "base")):
+        if shapes:
+            collection = PolyCollection(shapes, facecolors=face, edgecolors="0.3",
+                                        linewidths=0.8, zorder=4, label=label)
+            ax.add_collection(collection)
+            artists.append(collection)
+    return artists
 
 
 def plot_obstacles_3d(robot: ParallelManipulator, ax=None, color=_OBSTACLE,
