@@ -33,7 +33,7 @@ def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
     measure = (amap.free_workspace_measure if free else amap.workspace_measure)[0]
     name = "Free workspace W_F" if free else "Workspace W"
     _w_frame(ax, amap, axis)
-    artists += _base_hint(robot, ax)
+    artists += _base_hint(robot, ax, axis, value)
     ax.set_title(f"{name} ({_measure_word(tree.n)} {measure:.4g})"
                  f"{_view_text(tree, robot.pose_names, axis, value)}")
     return artists
@@ -113,7 +113,7 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     artists += plot_components(tree, amap.layout.chart_channel(chart), components, ax, colors,
                                labels=tags, axis=axis,
                                value=value, tags=tags)
-    artists += _base_hint(robot, ax)
+    artists += _base_hint(robot, ax, axis, value)
     word = _measure_word(tree.n)
     handles = [Patch(color=aspect_color(a.id), label=f"A{a.id} ({word} {a.w_measure:.3g})")
                for a in aspects]

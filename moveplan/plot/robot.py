@@ -127,8 +127,14 @@ def plot_robot(robot: ParallelManipulator, X, q, ax=None, color=None, alpha: flo
     return artists
 
 
-def _base_hint(robot: ParallelManipulator, ax) -> list:
-    """The base bodies (fixed joints) and the obstacles: where the robot stands in W."""
+def _base_hint(robot: ParallelManipulator, ax, axis: int = 2, value: float | None = None
+               ) -> list:
+    """The base bodies (fixed joints) and the obstacles: where the robot stands in W (a spatial
+    robot: their sections by the view's plane, :func:`moveplan.plot.spatial.plot_sections`)."""
+    if getattr(robot, "spatial", False):
+        from moveplan.plot.spatial import plot_sections
+
+        return plot_sections(robot, ax, axis, value)
     zeros = np.zeros((1, robot.dof))
     bases = [b for b in robot.bodies(zeros, zeros) if b.name.startswith("base")]
     artists = plot_obstacles(robot, ax)
