@@ -109,6 +109,28 @@ def headline() -> list[tuple[str, str, str]]:
     infeasible = max(plan(robot, a, b, aspect_map=plan_map).planner_time_s for a, b in bad)
     rows.append(("'infeasible' answers (start and goal in no common aspect): planner time",
                  f"{infeasible * 1e3:.1f} ms", "no planner run"))
+    rows += _delta_rows()
+    return rows
+
+
+def _delta_rows() -> list[tuple[str, str, str]]:
+    """The Delta: collision throughput with two boxes, and its certified map at depth 5."""
+    from benchmarks.collision import DELTA_TWO_BOXES, configurations
+    from moveplan.aspects import free_aspects
+    from moveplan.collision import CollisionChecker
+    from moveplan.robots import load_robot
+
+    robot = load_robot(DELTA_TWO_BOXES)
+    X, q = configurations(robot, 2**16)
+    checker = CollisionChecker(robot)
+    seconds = _best(lambda: checker.collision_free(X, q))
+    rows = [("Delta collision checks, preset + 2 boxes, 65,536 configurations (numpy)",
+             f"{len(X) / seconds:.2g} / s", ">= 10^5 / s")]
+    began = time.perf_counter()
+    amap = free_aspects(robot, joint_space=False)
+    rows.append(("Delta certified aspect map, preset + 2 boxes, depth 5, W only "
+                 f"({len(amap.aspects)} free aspects)", f"{time.perf_counter() - began:.0f} s",
+                 "~60 s (the Delta's default depth)"))
     return rows
 
 

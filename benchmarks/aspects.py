@@ -14,7 +14,11 @@ min(d, 10)) it prints
 
 then the first depth at which every one of those errors is under 0.5 %, with its time and
 evaluation ratio (docs/design.md target: under 2 s and at least 5x fewer evaluations than the grid).
-Last, the 3-RPR octree at depth 5..7 (workspace only), if ``load_robot("rpr3")`` works.
+Then the 3-RPR octree at depth 5..7 (workspace only), if ``load_robot("rpr3")`` works. Last,
+the Delta (preset, and with the two boxes of benchmarks/collision.py): its certified octree over
+(x, y, z) at depths 4 and 5 (its default; workspace only, then with Q at depth 5) and the sampled
+one at depths 5 and 6, with the free-aspect counts per chart: the time behind the Delta's
+default depth.
 """
 
 from __future__ import annotations
@@ -187,10 +191,39 @@ def rpr3() -> None:
               f"{amap.free_workspace_measure[0]:10.2f}")
 
 
+def delta() -> None:
+    from benchmarks.collision import DELTA_TWO_BOXES
+
+    print()
+    head = (f"{'robot':<16}{'method':<10}{'d':>2} {'leaves':>8} {'evals':>8} {'wall s':>7} "
+            f"{'cpu s':>6}  {'free aspects (chart: count)':<40} {'W':>7} {'W_F':>7}")
+    print("Delta: octree over (x, y, z)")
+    print(head)
+    print("-" * len(head))
+    for name, spec in (("preset", "delta"), ("2 boxes", DELTA_TWO_BOXES)):
+        robot = load_robot(spec)
+        runs = [("certified", 4, False), ("certified", 5, False), ("certified", 5, True),
+                ("sampled", 5, False), ("sampled", 6, False)]
+        for method, depth, joints in runs:
+            wall, cpu, amap = timed(lambda method=method, depth=depth, joints=joints, robot=robot:
+                                    free_aspects(robot, depth=depth, method=method,
+                                                 joint_space=joints), 1)
+            counts = ", ".join(f"{'+' if m[0] > 0 else '-'}{'+' if m[1] > 0 else '-'}"
+                               f"{'+' if m[2] > 0 else '-'}/{'+' if s > 0 else '-'}: {c}"
+                               for (m, s), c in amap.counts().items() if c)
+            label = method + ("+Q" if joints else "")
+            print(f"{name:<16}{label:<10}{depth:2d} {amap.w_tree.n_leaves:8d} "
+                  f"{amap.w_tree.evaluations:8d} {wall:7.1f} {cpu:6.1f}  {counts or '-':<40} "
+                  f"{amap.workspace_measure[0]:7.3f} {amap.free_workspace_measure[0]:7.3f}",
+                  flush=True)
+    print("(mode/det sign: count; the certified counts are proven exact at depth 5)")
+
+
 def main() -> None:
     start = time.perf_counter()
     fivebar()
     rpr3()
+    delta()
     print(f"\ntotal {time.perf_counter() - start:.0f} s")
 
 

@@ -1,19 +1,22 @@
 """Benchmark of moveplan.collision: throughput of the numpy and python-fcl backends.
 
-Run as ``python benchmarks/collision.py`` (about a minute). For the paper's five-bar, and for the
+Run as ``python benchmarks/collision.py`` (a few minutes). For the paper's five-bar, for the
 same five-bar with link and platform radii and two obstacles (a circle and a non-convex polygon),
+and for the preset Delta with two box obstacles (moveplan.collision3d: capsules, plates, boxes),
 it times
 
 - ``CollisionChecker.collision_free`` (the verdict that aspects and planning use) on
   N = 10^3 ... 10^6 random valid configurations, fed in batches of at most ``BATCH`` (one call
   on 10^6 configurations needs several GB of temporaries and runs 2-3x slower), best of a few
   runs for the small N;
-- ``FCLCollisionChecker.check`` on 10^3 configurations, best of 2 (fcl has no batch interface,
-  so it loops in Python and its cost per configuration does not depend on N),
+- ``FCLCollisionChecker.check`` (``FCLCollisionChecker3D.check`` for the Delta: two collision
+  managers, objects moved by transforms) on 10^3 configurations, best of 2 (fcl has no batch
+  interface, so it loops in Python and its cost per configuration does not depend on N),
 
 and prints configurations per second with the ratio numpy / fcl side by side. At N = 10^3 it
 also counts the pair verdicts on which the two backends agree (pairs within 1e-6 of contact are
-left out). docs/design.md section 6 target: 10^6 configurations in a few seconds.
+left out). docs/design.md section 6 target: 10^6 configurations in a few seconds; issue 15:
+>= 10^5 Delta configurations per second with two box obstacles.
 """
 
 from __future__ import annotations
@@ -38,11 +41,21 @@ def robots():
         Obstacle("polygon", points=((6.0, 3.0), (10.0, 3.0), (10.0, 7.0), (9.0, 7.0),
                                     (9.0, 4.0), (6.0, 4.0)), name="wall"),
     )
+    from moveplan.robots import load_robot
+
     return {
         "preset": FiveBar.preset(),
         "radii + 2 obstacles": FiveBar(link_radius=0.3, platform_radius=0.5,
                                        obstacles=obstacles),
+        "delta + 2 boxes": load_robot(DELTA_TWO_BOXES),
     }
+
+
+#: the preset Delta with two box obstacles in its lower workspace (one rotated)
+DELTA_TWO_BOXES = {"type": "delta", "obstacles": [
+    {"type": "box", "name": "crate", "center": [0.0, -0.05, -0.93], "size": [0.16, 0.3, 0.2]},
+    {"type": "box", "name": "shelf", "center": [-0.3, 0.25, -0.8], "size": [0.2, 0.2, 0.3],
+     "rotation": [[0.8, -0.6, 0.0], [0.6, 0.8, 0.0], [0.0, 0.0, 1.0]]}]}
 
 
 def configurations(robot, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -52,7 +65,7 @@ def configurations(robot, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray
     modes = robot.working_modes()
     X_out, q_out, have = [], [], 0
     while have < n:
-        X = rng.uniform(bounds[:, 0], bounds[:, 1], size=(2 * n, 2))
+        X = rng.uniform(bounds[:, 0], bounds[:, 1], size=(2 * n, len(bounds)))
         pick = rng.integers(0, len(modes), len(X))
         q = np.full_like(X, np.nan)
         for k, mode in enumerate(modes):
@@ -83,6 +96,7 @@ def batched(function, X: np.ndarray, q: np.ndarray) -> np.ndarray:
 def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from moveplan.collision import CollisionChecker, FCLCollisionChecker
+    from moveplan.collision3d import FCLCollisionChecker3D
 
     header = (f"{'robot':<21}{'pairs':>6}{'N':>10}{'numpy /s':>12}{'fcl /s':>10}"
               f"{'numpy/fcl':>11}{'free':>9}{'fcl agrees':>16}")
@@ -94,7 +108,7 @@ def main() -> int:
         X_all, q_all = configurations(robot, max(SIZES))
         checker.collision_free(X_all[:10], q_all[:10])  # plan the pairs outside the timing
 
-        fcl_checker = FCLCollisionChecker(robot)
+        fcl_checker = (FCLCollisionChecker3D if robot.spatial else FCLCollisionChecker)(robot)
         X_f, q_f = X_all[:N_FCL], q_all[:N_FCL]
         seconds, hits = best_time(lambda check=fcl_checker.check, X=X_f, q=q_f: check(X, q), 2)
         fcl_rate = N_FCL / seconds
