@@ -9,7 +9,7 @@ usual lower working mode (-,-,-), det A < 0), plans pick -> place -> pick with O
 and certifies the motion (proven: no singularity, no collision, within the joint limits). The
 straight pick-to-place line is certified infeasible, with the place where it first fails: it
 runs into the crate. Figures: the cycle in 3-D, a z-slice of the aspect with both paths, and an
-animated GIF of the motion.
+animated GIF of the motion, and the free aspects as voxels.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from moveplan.certify import certify_path
 from moveplan.files import atomic_write
 from moveplan.planning import plan
 from moveplan.plot import plot_w_aspects
-from moveplan.plot.spatial import plot_motion_3d, save_animation_3d
+from moveplan.plot.spatial import plot_aspects_3d, plot_motion_3d, save_animation_3d
 from moveplan.robots import load_robot
 
 matplotlib.use("Agg")
@@ -58,6 +58,13 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     robot = load_robot(ROBOT)
     amap = free_aspects(robot, joint_space=False)
     print(amap.summary().splitlines()[3])
+    figure = Figure(figsize=(12, 6), layout="constrained")
+    for column, azimuth in enumerate((-60.0, 30.0)):
+        ax = figure.add_subplot(1, 2, column + 1, projection="3d")
+        ax.view_init(elev=18.0, azim=azimuth)
+        plot_aspects_3d(amap, ax=ax)
+    figure.suptitle("Free W-aspects of the Delta with conveyors and a crate (proven cells)")
+    _save(figure, out / "delta_aspects_3d.png")
     ends = np.array([PICK, PLACE])
     common = set(amap.aspect_ids(ends[:1])[0]) & set(amap.aspect_ids(ends[1:])[0])
     print(f"free aspects holding the pick and the place positions: {sorted(common)}")
@@ -99,10 +106,10 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     right.plot(line[:, 0], line[:, 2], ":", color="k", lw=1.5, label="straight line")
     right.plot([v.X[0]], [v.X[2]], "x", color="C3", ms=10, mew=2)
     right.annotate(f"{v.reason}\nt = {v.t:.2f}", (v.X[0], v.X[2]), textcoords="offset points",
-                   xytext=(8, 18), fontsize="small")
+                   xytext=(-70, 28), fontsize="small", color="C3")
     right.set_aspect("equal")
     right.set_ylim(-1.12, -0.35)
-    right.legend(loc="lower left", fontsize="small")
+    right.legend(loc="upper right", fontsize="x-small")
     _save(figure, out / "delta_pick_and_place.png")
     gif = save_animation_3d(robot, result.X, result.q, out / "delta_pick_and_place.gif",
                             frames=36, azimuth=-72.0, elevation=16.0)
