@@ -156,12 +156,20 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
 
     figure = Figure(figsize=(12, 5))
     left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.55})
-    if result.solved:
+    if result.solved and getattr(robot, "spatial", False):  # the motion in 3-D
+        from moveplan.plot.spatial import plot_motion_3d
+
+        left.remove()
+        left = figure.add_subplot(1, 2, 1, projection="3d")
+        plot_motion_3d(robot, result.X, result.q, ax=left)
+        left.set_title(f"Planned motion in free aspect A{result.aspect}")
+    elif result.solved:
         if aspect_map is not None:
             plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left)
         plot_motion(robot, result.X, result.q, ax=left)
         left.set_title(f"Planned motion in free aspect A{result.aspect}")
         left.set_aspect("equal")
+    if result.solved:
         steps = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X, axis=0),
                                                                 axis=1))])
         for j, name in enumerate(robot.joint_names):
