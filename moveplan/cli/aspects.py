@@ -19,7 +19,8 @@ def add_arguments(parser) -> None:
                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
     parser.add_argument("--q-depth", type=int, default=None,
                         help="finest joint-space level (default: --depth)")
-    parser.add_argument("--out", metavar="DIR", help="write figures, aspects.npz, GeoJSON")
+    parser.add_argument("--out", metavar="DIR",
+                        help="write figures, aspects.npz, GeoJSON (2-DOF robots)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -37,9 +38,11 @@ def run(args) -> None:
 
         out = Path(args.out)
         amap.save(out / "aspects.npz")
-        write_geojson(out / "aspects.geojson", amap)
-        document["files"] = [str(p) for p in plot.aspect_figures(amap, out)] + [
-            str(out / "aspects.npz"), str(out / "aspects.geojson")]
+        files = [str(out / "aspects.npz")]
+        if robot.dof == 2:  # GeoJSON polygons exist for planar workspaces only
+            write_geojson(out / "aspects.geojson", amap)
+            files.append(str(out / "aspects.geojson"))
+        document["files"] = [str(p) for p in plot.aspect_figures(amap, out)] + files
     write_answer(args, document)
     if human(args):
         print(amap.summary())
