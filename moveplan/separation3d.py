@@ -10,13 +10,13 @@ The primitives, and why each list is exact:
 
 - ``point`` (a sphere of the body's radius) and ``segment`` (a capsule): two of them are
   disjoint when the squared distance of their cores exceeds (r_a + r_b)^2. The distance of two
-  segments is written as the least of five candidates, each the distance of some pair of points
-  of the segments (so never below the true distance): the four endpoint-to-segment distances
-  and the distance of the points of the two lines closest to each other, each parameter
-  clamped to [0, 1]. The closest pair of the segments has an endpoint, or else lies inside both
-  segments, where it is the lines' closest pair: one candidate is exact. Parallel segments
-  (where the lines' parameters are 0 / 0) always have a closest pair with an endpoint, so that
-  candidate may be anything in [0, 1] there.
+  segments is Ericson's clamped closest pair written without branches (s from the lines' closest
+  points, clamped; t the best for that s, clamped; s the best for that t, clamped): every step
+  keeps a pair of points of the segments, and the last two reach the closest pair (parallel
+  segments, where the lines' parameter is 0 / 0, reach it from any s in [0, 1]). Its value is
+  raised to three projection lower bounds (along the differences of the segments' ends and
+  midpoints), which changes no value but keeps enclosures tight where both segments' ends move
+  together (the Delta's forearms, closest at their platform ends).
 - ``boxes`` (a union of oriented boxes, each a centre c and three orthogonal half-axis vectors;
   radius 0): a segment is disjoint from a box exactly when one of the 6 axes a_k, d x a_k
   separates their projections (the separating-axis theorem: these are the facet normals of the
@@ -26,13 +26,26 @@ The primitives, and why each list is exact:
   the box's is inside a face, the segment is parallel to that face, and sliding along it
   reaches an endpoint or a point above an edge at the same distance. A sphere's distance to a
   box is the clamp formula. A union is disjoint from a body when each of its boxes is.
-- ``triangle`` (one triangle of a mesh surface, radius 0): a capsule misses T + ball(r)
-  exactly when its axis misses the prism T x [-r, r] n (separating axes n, n x e_k, d x e_k,
-  d x n) and the three edge capsules (segment distances > r); a sphere likewise with the prism's
-  five faces; a box when one of the 13 axes a_k, n, a_k x e_j separates them.
+- ``plate`` (a flat, centrally symmetric convex polygon, vertex i + k/2 opposite vertex i,
+  swept by a sphere of the body's radius: the Delta's base and platform) and ``triangle`` (a
+  triangle of a mesh surface, radius 0) are flat convex polygons P with a radius. Another body
+  is more than R = r_a + r_b from P exactly when it misses the prism P x [-R, R] n (the
+  separating axes of the two convex polytopes: their face normals and the cross products of
+  their edge directions; a plate's opposite edges give the same axes) and every edge of P is a
+  capsule of radius R clear of it (P + ball(R) is that prism and those edge capsules). A
+  segment or a sphere is then one more segment- or point-to-edge distance; a box the capsule-box
+  test per edge; another polygon the same test for each of its edges against P.
 
-Not covered (a ``ValueError``): boxes or triangles with a radius, and pairs of two fixed
-environment pieces (never checked).
+Every pair of primitives is guarded by their bounding balls (see :func:`_lazy`): where those
+are proven apart, the functions are not computed and take a positive stand-in, so separation
+functions must be read by their sign, never by their value.
+
+Discs and cylinders are not primitives: a segment's distance to a circle is a root of a
+quartic, with no closed form over these operations. Spatial robots model them with plates and
+circumscribed prisms (:mod:`moveplan.robots.delta`, :mod:`moveplan.robots.obstacles3d`).
+
+Not covered (a ``ValueError``): boxes with a radius, and pairs of two fixed environment pieces
+(never checked).
 """
 
 from __future__ import annotations
