@@ -34,7 +34,9 @@ class Body:
         ``"segment"`` (vertices (N, 2, d)), ``"point"`` (vertices (N, 1, d)), ``"polygon"``
         (vertices (N, k, d), a convex polygon in order); spatial only: ``"boxes"`` (a union of
         oriented boxes, (N, 4 m, 3): per box its centre and three orthogonal half-axis
-        vectors) and ``"triangle"`` (vertices (N, 3, 3), a triangle of a mesh surface).
+        vectors), ``"plate"`` (vertices (N, k, 3): a flat, centrally symmetric convex polygon,
+        swept by a sphere of the body's radius) and ``"triangle"`` (vertices (N, 3, 3), a
+        triangle of a mesh surface).
     vertices:
         Vertex coordinates: an (N, k, d) float array with d = 2 (planar) or 3 (spatial), or, in
         the coordinate form that :meth:`ParallelManipulator.chart_terms` returns, a tuple of k
