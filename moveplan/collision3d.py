@@ -386,8 +386,13 @@ class SpatialCollisionChecker:
 
     def _clearance(self, bodies: list[Body], count: int, p: int,
                    rows: np.ndarray | None = None) -> np.ndarray:
+        if rows is not None and rows.size == count:  # every row: no copies
+            threshold_only = True
+        else:
+            threshold_only = False
+
         def pick(body):
-            if rows is None:
+            if rows is None or threshold_only:
                 return body
             return Body(body.name, body.kind, body.array(count)[rows], body.radius, body.joints,
                         body.layer, body.thickness, body.fixed)
