@@ -135,8 +135,9 @@ class Delta(ParallelManipulator):
     joint_periodic = (False, False, False)
     max_assembly_modes = 2
     spatial = True
-    #: a certified map of depth 5 (cells of 4 x 4 x 7 cm) takes about a minute here; depth 6
-    #: several (every cell evaluates 16 charts' capsule, plate and box separations)
+    #: a certified map of depth 5 (cells of 4 x 4 x 7 cm) takes 30-60 s here, depth 6 about
+    #: 90 s for the workspace alone (every cell evaluates 16 charts' capsule, plate and box
+    #: separations over intervals)
     aspect_depth = 5
     PARAMETERS = frozenset(
         {"R", "r", "L_a", "L_b", "joint_limits", "arm_radius", "forearm_radius", "base_radius",
