@@ -24,8 +24,18 @@ def _inflated(vertices: np.ndarray, radius: float) -> np.ndarray:
 
 
 def _obstacle_shapes(robot: ParallelManipulator) -> list[np.ndarray]:
-    return [_circle(o.center, o.radius) if o.kind == "circle" else np.asarray(o.points)[:, :2]
-            for o in robot.obstacles]
+    """Planar outlines of the obstacles (3-D ones: the hull of their (x, y) footprint)."""
+    shapes = []
+    for o in robot.obstacles:
+        if o.kind == "circle":
+            shapes.append(_circle(o.center, o.radius))
+        elif o.kind == "polygon":
+            shapes.append(np.asarray(o.points)[:, :2])
+        else:
+            from moveplan.plot.spatial import footprint
+
+            shapes.append(footprint(o))
+    return shapes
 
 
 def plot_obstacles(robot: ParallelManipulator, ax=None, color=_OBSTACLE) -> list:
@@ -117,8 +127,14 @@ def plot_robot(robot: ParallelManipulator, X, q, ax=None, color=None, alpha: flo
     return artists
 
 
-def _base_hint(robot: ParallelManipulator, ax) -> list:
-    """The base bodies (fixed joints) and the obstacles: where the robot stands in W."""
+def _base_hint(robot: ParallelManipulator, ax, axis: int = 2, value: float | None = None
+               ) -> list:
+    """The base bodies (fixed joints) and the obstacles: where the robot stands in W (a spatial
+    robot: their sections by the view's plane, :func:`moveplan.plot.spatial.plot_sections`)."""
+    if getattr(robot, "spatial", False):
+        from moveplan.plot.spatial import plot_sections
+
+        return plot_sections(robot, ax, axis, value)
     zeros = np.zeros((1, robot.dof))
     bases = [b for b in robot.bodies(zeros, zeros) if b.name.startswith("base")]
     artists = plot_obstacles(robot, ax)
