@@ -11,6 +11,7 @@ the representative nearest to the state being projected, so interpolation never 
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -148,11 +149,19 @@ class ConstrainedProblem:
     def state(self, vector: np.ndarray):
         """A new OMPL state holding the 2n-vector (checked length and finiteness)."""
         vector = np.asarray(vector, dtype=float)
-        if vector.shape != (2 * self.n,) or not np.all(np.isfinite(vector)):
+        if vector.shape != (2 * self.n,):
             raise PlanningError(f"a state needs {2 * self.n} finite numbers; got {vector!r}")
         s = self.space.allocState()
-        s.copy(vector.tolist())
+        self.write(s, vector.tolist())
         return s
+
+    def write(self, state, values) -> None:
+        """Write the 2n numbers ``values`` (a list of floats) into an existing OMPL state of this
+        space, checked first: OMPL's copy does not check the length, and a wrong one corrupts
+        memory. Scalar checks on purpose: samplers call it once per state from C++."""
+        if len(values) != 2 * self.n or not all(map(math.isfinite, values)):
+            raise PlanningError(f"a state needs {2 * self.n} finite numbers; got {values!r}")
+        state.copy(values)
 
     def anchor(self, state) -> None:
         """Atlas and tangent-bundle spaces need charts at the start and goal."""
