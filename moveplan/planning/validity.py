@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan.regions import INSIDE, UNDECIDED
+from moveplan.planning._cache import cached
+from moveplan.planning.cells import ACCEPT, EXACT, REJECT, aspect_cells
 
 __all__ = ["AspectValidity", "ExactValidity"]
 
@@ -21,18 +22,20 @@ class ExactValidity:
     """Validity in one chart (working mode, det sign), evaluated from scratch per pose with the
     chart's watched functions (:class:`~moveplan.charts.ChartFunctions`, floating point)."""
 
-    def __init__(self, robot, working_mode, det_sign: int, collisions: bool = True) -> None:
+    def __init__(self, robot, working_mode, det_sign: int, collisions: bool = True,
+                 functions=None) -> None:
         from moveplan.charts import ChartFunctions
 
         self.robot = robot
         self.mode = np.asarray(working_mode, dtype=int)
         self.det_sign = int(det_sign)
         self.collisions = collisions
-        self.functions = ChartFunctions(robot, collisions=collisions)
+        self.functions = ChartFunctions(robot, collisions=collisions) if functions is None \
+            else functions
         self._mode_index = self.functions.modes.index(tuple(int(m) for m in self.mode))
         self._watched = self.functions.chart_functions(self.det_sign, collisions)
-        #: spacing of the poses checked along a straight segment
-        self.step = 1e-3 * robot.length_scale
+        #: largest step, per pose coordinate, between the poses checked along a segment
+        self.step = np.full(robot.dof, 1e-3 * robot.length_scale)
         self.calls = 0
 
     def valid(self, X: np.ndarray) -> np.ndarray:
@@ -42,10 +45,15 @@ class ExactValidity:
         values = self.functions.point_values(X, self._mode_index, self.collisions)
         return np.all(values[self._watched] > 0, axis=0)
 
+    def valid_pose(self, x) -> bool:
+        """Whether one pose, n Python floats, is valid (OMPL's per-state check)."""
+        return bool(self.valid(np.array([x], dtype=float))[0])
+
     def segment(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the straight segment from pose a to pose b is valid, checked as one batch
-        of poses ``step`` apart (the constrained motion keeps X on this segment)."""
-        count = max(int(np.ceil(np.linalg.norm(b - a) / self.step)) + 1, 2)
+        of poses no more than ``step`` apart in any coordinate (the constrained motion keeps X
+        on this segment)."""
+        count = max(int(np.ceil(np.max(np.abs(b - a) / self.step))) + 1, 2)
         w = np.linspace(0.0, 1.0, count)[:, None]
         return bool(self.valid(a + w * (b - a)).all())
 
@@ -58,28 +66,30 @@ class ExactValidity:
 
 
 class AspectValidity(ExactValidity):
-    """Validity in one free aspect of an :class:`~moveplan.aspects.AspectMap`."""
+    """Validity in one free aspect of an :class:`~moveplan.aspects.AspectMap`.
+
+    What does not change between plans (the chart functions, the aspect's leaf masks) is built
+    once per map and aspect; each instance has its own counters and ``exact_everywhere``.
+    """
 
     def __init__(self, aspect_map, aspect) -> None:
+        from moveplan.charts import ChartFunctions
+
         chart = aspect_map.charts[aspect.chart]
+        robot = aspect_map.robot
         # a plain aspect (collisions ignored) lives in the plain channels of the map
-        super().__init__(aspect_map.robot, chart.working_mode, chart.det_sign,
-                         collisions=aspect.free)
-        channel = aspect_map.chart_channel(aspect)
+        functions = cached(aspect_map, ("chart functions", aspect.free),
+                           lambda: ChartFunctions(robot, collisions=aspect.free))
+        super().__init__(robot, chart.working_mode, chart.det_sign, collisions=aspect.free,
+                         functions=functions)
         self.map = aspect_map
         self.aspect = aspect
         tree = aspect_map.w_tree
-        components = aspect_map.components(channel)
-        cls = tree.leaf_class(channel)
-        self._tree = tree
-        # half a finest cell: no leaf of the map is stepped over
-        self.step = float(np.min(tree.box[:, 1] - tree.box[:, 0])) / 2 ** (tree.max_depth + 1)
+        # half a finest cell along every axis: no leaf of the map is stepped over
+        self.step = (tree.box[:, 1] - tree.box[:, 0]) / 2 ** (tree.max_depth + 1)
         # the whole outer component of the aspect: its cells proven inside are accepted from
-        # the map, its undecided cells are evaluated pose by pose (on a certified map the
-        # other aspects of the chart lie in other outer components)
-        outer = components.outer_of[aspect.component]
-        self._inside = (cls == INSIDE) & (components.outer_labels == outer)
-        self._boundary = (cls == UNDECIDED) & (components.outer_labels == outer)
+        # the map, its undecided cells are evaluated pose by pose
+        self.cells = aspect_cells(aspect_map, aspect)
         self.exact_calls = 0
         #: evaluate poses in "inside" leaves exactly too (set once a path built on the map's
         #: word failed certification: a leaf judged from samples can hide a small collision)
@@ -87,14 +97,24 @@ class AspectValidity(ExactValidity):
 
     def valid(self, X: np.ndarray) -> np.ndarray:
         X = np.asarray(X, dtype=float)
-        leaves = self._tree.locate(self.robot.wrap_poses(X))
-        found = leaves >= 0
-        safe = np.where(found, leaves, 0)
-        ok = found & self._inside[safe]
-        doubtful = self._boundary[safe] | (self.exact_everywhere & self._inside[safe])
-        check = np.flatnonzero(found & doubtful)
+        codes = self.cells.codes(X)
+        ok = codes == ACCEPT
+        doubtful = (codes == EXACT) | (ok & self.exact_everywhere)
+        check = np.flatnonzero(doubtful)
         if len(check):
             self.exact_calls += len(check)
             ok[check] = super().valid(X[check])
+            self.calls -= len(check)  # counted once, below
         self.calls += len(X)
         return ok
+
+    def valid_pose(self, x) -> bool:
+        code = self.cells.code(x)
+        self.calls += 1
+        if code == REJECT:
+            return False
+        if code == ACCEPT and not self.exact_everywhere:
+            return True
+        self.exact_calls += 1
+        self.calls -= 1  # counted by the exact evaluation
+        return bool(ExactValidity.valid(self, np.array([x], dtype=float))[0])
