@@ -2,21 +2,28 @@
 
 The inside leaves of an aspect and their face adjacency form a graph; its shortest path
 (scipy.sparse.csgraph.dijkstra, leaf centres as nodes) is a route from start to goal that stays
-in the aspect as far as the map can tell. The planner uses it when OMPL alone does not connect
-two poses in time: OMPL then plans the short legs between route waypoints, and everything is
-certified afterwards as usual.
+in the aspect as far as the map can tell. The planner uses it twice: the aspect sampler draws
+part of its states from the route's leaves (the corridor), so that thin passages on the way are
+sampled as often as wide halls; and when OMPL alone does not connect two poses in time, OMPL
+plans the short legs between route waypoints. Everything is certified afterwards as usual.
+
+The graph (leaves, centres, edge weights) is built once per map and aspect; a route costs one
+Dijkstra search.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from moveplan.angles import wrap_to_pi
+from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE
 
-__all__ = ["aspect_route"]
+__all__ = ["Route", "aspect_corridor", "aspect_route"]
 
 
 def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
@@ -25,39 +32,71 @@ def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class Route:
+    """A route through an aspect: ``points`` (M, n), start, leaf centres, goal (periodic
+    coordinates unwrapped continuously from the start), and ``leaves`` (M - 2,), the map's
+    leaf index of every centre."""
+
+    points: np.ndarray
+    leaves: np.ndarray
+
+
+class _Graph:
+    """The inside leaves of one aspect's inner component and their weighted adjacency."""
+
+    def __init__(self, aspect_map, aspect) -> None:
+        robot = aspect_map.robot
+        tree = aspect_map.w_tree
+        channel = aspect_map.chart_channel(aspect)
+        components = aspect_map.components(channel)
+        self.inside = np.flatnonzero((tree.leaf_class(channel) == INSIDE)
+                                     & (components.labels == aspect.component))
+        self.periodic = np.asarray(robot.pose_periodic, dtype=bool)
+        self.side = tree.box[:, 1] - tree.box[:, 0]
+        self.centers = tree.leaf_boxes()[self.inside].mean(axis=2)
+        graph = tree.adjacency()[self.inside][:, self.inside].tocoo()
+        steps = _wrapped(self.centers[graph.row] - self.centers[graph.col],
+                         self.periodic) / self.side
+        weights = np.sqrt(np.einsum("ki,ki->k", steps, steps))
+        self.matrix = sp.csr_matrix((weights, (graph.row, graph.col)),
+                                    shape=(len(self.inside),) * 2)
+
+
+def aspect_corridor(aspect_map, aspect, start, goal) -> Route | None:
+    """The :class:`Route` from ``start`` to ``goal`` through the inside leaves of ``aspect``,
+    or None when the map does not connect them."""
+    robot = aspect_map.robot
+    key = ("route graph", aspect.chart, aspect.component, aspect.free)
+    graph = cached(aspect_map, key,
+                   lambda: _Graph(aspect_map, aspect))
+    if not len(graph.inside):
+        return None
+    periodic = graph.periodic
+    ends = np.stack([np.asarray(start, float), np.asarray(goal, float)])
+    # the nearest inside leaf of the aspect to each end (the end itself may be in a boundary
+    # leaf): the first and last legs are short
+    gaps = _wrapped(graph.centers[None] - robot.wrap_poses(ends)[:, None], periodic) / graph.side
+    source, target = np.argmin(np.einsum("eki,eki->ek", gaps, gaps), axis=1)
+    distance, predecessor = dijkstra(graph.matrix, indices=source, return_predecessors=True)
+    if not np.isfinite(distance[target]):
+        return None
+    chain = [target]
+    while chain[-1] != source:
+        chain.append(predecessor[chain[-1]])
+    chain = np.array(chain[::-1])
+    points = np.vstack([ends[:1], graph.centers[chain], ends[1:]])
+    # continuous periodic coordinates: accumulate wrapped increments from the start
+    increments = _wrapped(np.diff(points, axis=0), periodic)
+    points = np.vstack([points[:1], points[:1] + np.cumsum(increments, axis=0)])
+    return Route(points=points, leaves=graph.inside[chain])
+
+
 def aspect_route(aspect_map, aspect, start, goal) -> np.ndarray | None:
     """A polyline (M, n) from ``start`` to ``goal`` through the inside leaves of ``aspect``.
 
     Periodic coordinates are unwrapped along the route (continuous from ``start``), so the last
     vertex is ``goal`` up to multiples of 2 pi. None when the map does not connect them.
     """
-    robot = aspect_map.robot
-    tree = aspect_map.w_tree
-    channel = aspect_map.chart_channel(aspect)
-    components = aspect_map.components(channel)
-    inside = np.flatnonzero((tree.leaf_class(channel) == INSIDE)
-                            & (components.labels == aspect.component))
-    if not len(inside):
-        return None
-    periodic = np.asarray(robot.pose_periodic, dtype=bool)
-    side = tree.box[:, 1] - tree.box[:, 0]
-    centers = tree.leaf_boxes()[inside].mean(axis=2)
-    ends = np.stack([np.asarray(start, float), np.asarray(goal, float)])
-    # the nearest inside leaf of the aspect to each end (the end itself may be in a boundary
-    # leaf): the first and last legs are short
-    gaps = _wrapped(centers[None] - robot.wrap_poses(ends)[:, None], periodic) / side
-    source, target = np.argmin(np.einsum("eki,eki->ek", gaps, gaps), axis=1)
-    graph = tree.adjacency()[inside][:, inside].tocoo()
-    steps = _wrapped(centers[graph.row] - centers[graph.col], periodic) / side
-    weights = np.sqrt(np.einsum("ki,ki->k", steps, steps))
-    matrix = sp.csr_matrix((weights, (graph.row, graph.col)), shape=(len(inside),) * 2)
-    distance, predecessor = dijkstra(matrix, indices=source, return_predecessors=True)
-    if not np.isfinite(distance[target]):
-        return None
-    chain = [target]
-    while chain[-1] != source:
-        chain.append(predecessor[chain[-1]])
-    points = np.vstack([ends[:1], centers[chain[::-1]], ends[1:]])
-    # continuous periodic coordinates: accumulate wrapped increments from the start
-    increments = _wrapped(np.diff(points, axis=0), periodic)
-    return np.vstack([points[:1], points[:1] + np.cumsum(increments, axis=0)])
+    route = aspect_corridor(aspect_map, aspect, start, goal)
+    return None if route is None else route.points
