@@ -4,9 +4,11 @@
 :class:`PlanningProblem`, so the wiring is written once: the validity of a state is the validity
 of its pose X (q follows from X in the chart's working mode), an edge is checked as the straight
 segment in X in one batch (the closed-form projection keeps X), start and goal are single
-states (anchored for atlas and tangent-bundle spaces), and exceptions raised in a callback are
-kept and re-raised in Python instead of crossing into C++. This module also names OMPL's
-planners and seeds its random number generator.
+states (anchored for atlas and tangent-bundle spaces), valid states are drawn from the aspect's
+leaves and KPIECE's grid is over X (:mod:`moveplan.planning.sampler`, unless
+``sampler="uniform"``), and exceptions raised in a callback are kept and re-raised in Python
+instead of crossing into C++. This module also names OMPL's planners and seeds its random
+number generator.
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ import numpy as np
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.space import ConstrainedProblem, ompl_modules
 
-__all__ = ["PlanningProblem", "ompl_seed", "planner_class", "planner_names", "seed_ompl"]
+__all__ = ["PlanningProblem", "check_sampler", "ompl_seed", "planner_class", "planner_names",
+           "seed_ompl"]
 
 _SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
+#: share of the aspect sampler's states drawn from the route's corridor when one is given
+CORRIDOR_SHARE = 0.75
 
 
 def planner_names() -> list[str]:
@@ -88,6 +93,15 @@ def _edge_validator_class():
     return EdgeValidator
 
 
+def check_sampler(name) -> str:
+    """``name`` when it is a sampler :class:`PlanningProblem` knows; PlanningError otherwise."""
+    from moveplan.planning.sampler import SAMPLERS
+
+    if name not in SAMPLERS:
+        raise PlanningError(f"unknown sampler {name!r}; allowed: {', '.join(SAMPLERS)}")
+    return name
+
+
 class PlanningProblem:
     """A configured OMPL problem inside one chart, ready to solve or to benchmark.
 
@@ -109,6 +123,15 @@ class PlanningProblem:
         Name of an ``ompl.geometric`` planner, or None to set one later.
     name:
         Names the problem in error messages (and a benchmark experiment).
+    sampler:
+        ``"aspect"`` (default): the space information allocates
+        :class:`~moveplan.planning.sampler.AspectSampler` valid-state samplers (drawing from
+        the leaves of ``validity``'s aspect, which must be an AspectValidity) and the space's
+        default projection is the pose X with cells sized from the map's leaves. ``"uniform"``:
+        OMPL's own valid-state sampler and default projection.
+    corridor:
+        Leaves of the map (e.g. a route's, :func:`~moveplan.planning.route.aspect_corridor`)
+        from which the aspect sampler draws ``CORRIDOR_SHARE`` of its states.
 
     Attributes: ``setup`` (the ``og.SimpleSetup``), ``constrained`` (the
     :class:`~moveplan.planning.space.ConstrainedProblem`), ``si``. Every callback lives as long
@@ -116,7 +139,8 @@ class PlanningProblem:
     """
 
     def __init__(self, robot, working_mode, validity, start, goal, space: str = "projected",
-                 planner: str | None = None, name: str = "") -> None:
+                 planner: str | None = None, name: str = "", sampler: str = "aspect",
+                 corridor=None) -> None:
         _, og, _ = ompl_modules()
         self.robot = robot
         self.n = n = robot.dof
@@ -126,10 +150,14 @@ class PlanningProblem:
         self.errors: list[BaseException] = []
         errors = self.errors
 
+        # called once per state from C++: a pose as Python floats, no numpy on the way
+        valid_pose = getattr(validity, "valid_pose", None) or (
+            lambda x: bool(validity.valid(np.array([x]))[0]))
+        indices = range(n)
+
         def is_valid(state) -> bool:
             try:
-                X = np.array([[state[i] for i in range(n)]])
-                return bool(validity.valid(X)[0])
+                return valid_pose([state[i] for i in indices])
             except BaseException as error:  # an exception must not cross into C++
                 errors.append(error)
                 return False
@@ -139,6 +167,11 @@ class PlanningProblem:
         self._motion = _edge_validator_class()(si, n, validity, errors)
         si.setStateValidityChecker(is_valid)
         si.setMotionValidator(self._motion)
+        self.sampler = check_sampler(sampler)
+        self.samplers: list = []  # every sampler OMPL allocated, kept alive with the problem
+        if sampler == "aspect":
+            self._aspect_sampling(validity, np.asarray(start, float), np.asarray(goal, float),
+                                  corridor)
         self.setup = og.SimpleSetup(si)
         self._start = self.constrained.state(start)
         self._goal = self.constrained.state(goal)
@@ -149,6 +182,41 @@ class PlanningProblem:
         self.setup.setStartAndGoalStates(self._start, self._goal)
         if planner is not None:
             self.set_planner(planner)
+
+    def _aspect_sampling(self, validity, start: np.ndarray, goal: np.ndarray,
+                         corridor) -> None:
+        """Valid states drawn from the aspect's leaves, and KPIECE's grid over X."""
+        from moveplan.planning.sampler import AspectSampler, aspect_region, pose_projection
+
+        _, _, ou = ompl_modules()
+        if getattr(validity, "map", None) is None or getattr(validity, "aspect", None) is None:
+            raise PlanningError("sampler 'aspect' needs the validity of an aspect of a map (an "
+                                "AspectValidity); use sampler='uniform' for any other validity")
+        n = self.n
+        region = aspect_region(validity.map, validity.aspect)
+        space = self.constrained.space
+        bounds = self.constrained.ambient.getBounds()
+        low = [bounds.low[i] for i in range(n)]
+        high = [bounds.high[i] for i in range(n)]
+        self._projection = pose_projection(space, n, region.cell_sizes, low, high)
+        space.registerDefaultProjection(self._projection)
+        if region.empty:  # no leaf to draw from: OMPL's own valid-state sampler stays
+            return
+        ends = np.stack([start[:n], goal[:n]])
+        shift = region.lift_shift(start[:n], start[n:])
+        seed = ou.RNG().uniformInt(1, 2**30)  # follows OMPL's seed
+        errors = self.errors
+        write = self.constrained.write
+        samplers = self.samplers
+        lane = None if corridor is None else region.corridor(corridor)
+
+        def allocate(si):
+            sampler = AspectSampler(si, region, validity, write, ends, shift,
+                                    seed + len(samplers), errors, lane, CORRIDOR_SHARE)
+            samplers.append(sampler)
+            return sampler
+
+        self.si.setValidStateSamplerAllocator(allocate)
 
     @property
     def si(self):
