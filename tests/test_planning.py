@@ -18,6 +18,7 @@ from moveplan.certify import certify_path
 from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError, MoveplanError, PlanningError
 from moveplan.planning import plan, planner_names
+from moveplan.planning.motion import DEFAULT_PLANNER
 from moveplan.robots.base import Obstacle
 from moveplan.robots.fivebar import FiveBar
 
@@ -327,7 +328,7 @@ def test_json(robot, amap):
                 "time_s"):
         assert key in doc
     assert doc["status"] == "solved"
-    assert doc["planner"] == "RRTConnect"
+    assert doc["planner"] == DEFAULT_PLANNER and doc["sampler"] == "aspect"
     assert doc["working_mode"] == list(res.working_mode)
     assert len(doc["path"]) == len(res.X)
     for vertex, x, q in zip(doc["path"], res.X, res.q):

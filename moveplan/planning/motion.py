@@ -8,9 +8,11 @@ the certified map proves). When every chart is ruled out the answer is ``infeasi
 ``invalid_start`` / ``invalid_goal`` when that pose is proven outside every chart), with
 ``proof: true`` and the reason for each chart, and no planner runs. Otherwise it plans with
 OMPL in the constrained (X, q) space of the remaining charts, accepting the map's proven-inside
-cells and evaluating every other pose exactly, copies the path out of OMPL and certifies it
-with :func:`moveplan.certify.certify_path`: a path that fails certification is never returned
-as solved. When no path is found the status is ``timeout`` if the poses are proven to lie in
+cells and evaluating every other pose exactly, drawing valid states from the aspect's leaves
+(most of them along the map's route between the poses; the default planner, PRM, builds its
+roadmap from them), copies the path out of OMPL and certifies it with
+:func:`moveplan.certify.certify_path`: a path that fails certification is never returned as
+solved. When no path is found the status is ``timeout`` if the poses are proven to lie in
 one aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing
 is proven either way).
 """
@@ -25,14 +27,18 @@ import numpy as np
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
-from moveplan.planning.problem import PlanningProblem, planner_class, seed_ompl
+from moveplan.planning.problem import PlanningProblem, check_sampler, planner_class, seed_ompl
 from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["STATUSES", "PlanResult", "plan"]
+__all__ = ["DEFAULT_PLANNER", "STATUSES", "PlanResult", "plan"]
 
 STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal")
+#: PRM draws its milestones from the valid-state sampler, so it plans with the aspect sampler
+#: (RRTConnect and most other planners draw from OMPL's uniform state sampler, which the
+#: Python bindings cannot replace)
+DEFAULT_PLANNER = "PRM"
 
 
 @dataclass
@@ -55,6 +61,7 @@ class PlanResult:
     q: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     planner: str = ""
     space: str = ""
+    sampler: str = ""
     time_s: float = 0.0
     planner_time_s: float = 0.0
     certificate: list[dict] = field(default_factory=list)
@@ -96,7 +103,7 @@ class PlanResult:
                 "det_sign": self.det_sign,
                 "path": [{"X": x.tolist(), "q": q.tolist()} for x, q in zip(self.X, self.q)],
                 "path_length": self.path_length(), "planner": self.planner,
-                "space": self.space, "time_s": self.time_s,
+                "space": self.space, "sampler": self.sampler, "time_s": self.time_s,
                 "planner_time_s": self.planner_time_s, "certificate": self.certificate,
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
@@ -120,9 +127,9 @@ def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
 
 
 def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
-         planner: str = "RRTConnect", space: str = "projected", time: float = 2.0,
+         planner: str = DEFAULT_PLANNER, space: str = "projected", time: float = 2.0,
          seed: int | None = None, attempts: int = 3, simplify: bool = True,
-         collisions: bool = True) -> PlanResult:
+         collisions: bool = True, sampler: str = "aspect") -> PlanResult:
     """Plan a motion from pose ``start`` to pose ``goal`` (through ``via`` poses, in order).
 
     Parameters
@@ -147,6 +154,12 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     collisions:
         Plan in the free aspects (default). ``False`` plans in the plain aspects, free of
         singularities only, for robots whose bodies are known not to meet.
+    sampler:
+        ``"aspect"`` (default): valid states drawn from the aspect's leaves proven inside,
+        three quarters of them from the leaves along the map's route between the two poses
+        (:mod:`moveplan.planning.sampler`), and KPIECE's grid over X; used by the planners
+        that draw valid states (PRM, PRMstar, BKPIECE1) and project states (KPIECE1,
+        BKPIECE1, LBKPIECE1). ``"uniform"``: OMPL's own sampler and projection.
 
     Returns
     -------
@@ -178,12 +191,13 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
+    check_sampler(sampler)
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
         aspect_map = free_aspects(robot, joint_space=False)
-    result = PlanResult(status="", reason="", planner=planner, space=space, seed=seed,
-                        reproducible=reproducible)
+    result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
+                        seed=seed, reproducible=reproducible)
     plain = not collisions
     aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
     kind = "free aspect" if collisions else "aspect (collisions ignored)"
@@ -220,7 +234,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     for k in candidates:
         aspect = aspects[k]
         outcome = _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time,
-                                  attempts, simplify, result)
+                                  attempts, simplify, sampler, result)
         if outcome is not None:
             last_reason = outcome
             continue
@@ -271,7 +285,7 @@ def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, l
 
 
 def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limit, attempts,
-                    simplify, result: PlanResult) -> str | None:
+                    simplify, sampler, result: PlanResult) -> str | None:
     """Plan every leg inside one aspect; fills ``result`` and returns None on success, else a
     reason."""
     from moveplan.certify import certify_path
@@ -288,8 +302,9 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
         if not (ok_a[0] and ok_b[0]):
             return "a point is not reachable in the aspect's working mode"
         qa = qa[0] if end is None else unwrap_near(qa[0], end[1], periodic)
-        path = _leg(robot, aspect_map, aspect, chart, validity, a, qa, points[leg + 1], qb[0],
-                    planner, space, time_limit, attempts, simplify, result)
+        path, cert = _leg(robot, aspect_map, aspect, chart, validity, a, qa, points[leg + 1],
+                          qb[0], planner, space, time_limit, attempts, simplify, sampler,
+                          result)
         if path is None:
             return f"no certified path found in aspect A{aspect.id} within {attempts} attempts"
         legs_X.append(path[:, : robot.dof] if leg == 0 else path[1:, : robot.dof])
@@ -297,8 +312,9 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
         end = (path[-1, : robot.dof], path[-1, robot.dof :])
     X = np.concatenate(legs_X)
     q = np.concatenate(legs_q)
-    cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)],
-                        collisions=aspect.free)
+    if len(legs_X) > 1:  # one leg: its certificate is the path's
+        cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)],
+                            collisions=aspect.free)
     if not cert.feasible:
         return "the assembled path failed certification"
     residual = float(np.abs(robot.constraint(X, q)).max())
@@ -314,24 +330,28 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
 
 
 def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, space, time_limit,
-         attempts, simplify, result: PlanResult) -> np.ndarray | None:
-    """A certified (M, 2n) path from (a, qa) to b: OMPL directly, then, if that fails, OMPL
-    along the coarse route the aspect map gives (short legs between route waypoints)."""
+         attempts, simplify, sampler, result: PlanResult):
+    """A certified (M, 2n) path from (a, qa) to b and its certificate, or (None, None): OMPL
+    directly, then, if that fails, OMPL along the coarse route the aspect map gives (short
+    legs between route waypoints)."""
     from moveplan.certify import certify_path
-    from moveplan.planning.route import aspect_route
+    from moveplan.planning.route import aspect_corridor
 
     periodic = np.asarray(robot.joint_periodic, dtype=bool)
 
-    def certified(path) -> bool:
+    def certified(path):
         cert = certify_path(robot, path[:, : robot.dof], collisions=aspect.free,
                             charts=[(chart.working_mode, chart.det_sign)])
         if not cert.feasible:
             validity.exact_everywhere = True  # the map misjudged a leaf: stop trusting it
-        return cert.feasible
+            return None
+        return cert
 
     # The route through the map says how the motion winds around periodic coordinates, so
     # the goal is given in the representative (b + 2 pi k) that the motion actually reaches.
-    route = aspect_route(aspect_map, aspect, a, b)
+    corridor = aspect_corridor(aspect_map, aspect, a, b)
+    route = None if corridor is None else corridor.points
+    lane = None if corridor is None else corridor.leaves
     goal_X, goal_q = b, unwrap_near(qb, qa, periodic)
     if route is not None:
         along, ok = robot.inverse(route, chart.working_mode)
@@ -342,14 +362,15 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
             goal_X, goal_q = route[-1], along[-1]
     for _ in range(attempts):
         path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, planner,
-                                   space, time_limit, simplify)
+                                   space, time_limit, simplify, sampler, lane)
         result.planner_time_s += elapsed
-        if path is not None and certified(path):
-            return path
+        cert = None if path is None else certified(path)
+        if cert is not None:
+            return path, cert
         if path is None:
             break  # out of time: the route will help more than another identical run
     if route is None:
-        return None
+        return None, None
     waypoints = route[np.unique(np.linspace(0, len(route) - 1, min(len(route), 16))
                                 .round().astype(int))]
     pieces = [np.concatenate([a, qa])[None]]
@@ -357,24 +378,27 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
         here = pieces[-1][-1]
         q_target, ok = robot.inverse(target[None], chart.working_mode)
         if not ok[0]:
-            return None
+            return None, None
         piece, elapsed = _solve_leg(robot, chart, validity, here[: robot.dof],
                                     here[robot.dof :], target,
                                     unwrap_near(q_target[0], here[robot.dof :], periodic),
-                                    planner, space, time_limit, simplify)
+                                    planner, space, time_limit, simplify, sampler)
         result.planner_time_s += elapsed
         if piece is None:
-            return None
+            return None, None
         pieces.append(piece[1:])
     path = np.concatenate(pieces)
     result.route_waypoints = len(waypoints)
-    return path if certified(path) else None
+    cert = certified(path)
+    return (None, None) if cert is None else (path, cert)
 
 
-def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify):
+def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify,
+               sampler, corridor=None):
     """One planner run between configurations (a, qa) and (b, qb); returns ((M, 2n), secs)."""
     problem = PlanningProblem(robot, chart.working_mode, validity, np.concatenate([a, qa]),
-                              np.concatenate([b, qb]), space=space, planner=planner)
+                              np.concatenate([b, qb]), space=space, planner=planner,
+                              sampler=sampler, corridor=corridor)
     n = robot.dof
     exact, elapsed = problem.solve(time_limit)
     if not exact:
