@@ -51,6 +51,7 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
     from moveplan.planning import plan
+    from moveplan.planning.motion import DEFAULT_PLANNER
     from moveplan.plot import save_path_figure, save_plan_figure
     from moveplan.robots import load_robot
 
@@ -76,7 +77,7 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
                                     f"{'feasible' if cert.feasible else 'infeasible'}")
         figures.append((target, _trajectory_caption(name, cert)))
 
-    _say(quiet, "[3/4] planning a motion inside an aspect (OMPL RRTConnect)")
+    _say(quiet, f"[3/4] planning a motion inside an aspect (OMPL {DEFAULT_PLANNER})")
     result = plan(robot, PLANNED_MOTION["start"], PLANNED_MOTION["goal"], aspect_map=amap,
                   seed=1, time=2.0)
     planned = result.to_json()

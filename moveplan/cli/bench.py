@@ -25,6 +25,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="dask.distributed scheduler address (needs moveplan[distributed])")
     parser.add_argument("--seed", type=int, default=1, help="OMPL seed per cell process (1)")
+    parser.add_argument("--sampler", default="aspect", choices=("aspect", "uniform"),
+                        help="valid states from the aspect's leaves and KPIECE's grid over X "
+                             "(aspect, default) or OMPL's own (uniform)")
 
 
 def _list(text: str | None, default) -> list[str] | tuple[str, ...]:
@@ -41,7 +44,7 @@ def run(args) -> None:
                        planners=_list(args.planners, PLANNERS),
                        spaces=_list(args.spaces, SPACES), runs=args.runs, time=args.time,
                        out_dir=args.out, jobs=args.jobs, scheduler=args.scheduler,
-                       seed=args.seed)
+                       seed=args.seed, sampler=args.sampler)
     write_answer(args, {"command": "bench", **result.to_json()})
     if human(args):
         print(result.summary())

@@ -14,7 +14,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--goal", required=True, metavar="x,y")
     parser.add_argument("--via", action="append", default=[], metavar="x,y",
                         help="a via point (repeat for several, in order)")
-    parser.add_argument("--planner", default="RRTConnect", help="any ompl.geometric planner")
+    parser.add_argument("--planner", default=None,
+                        help="any ompl.geometric planner (default: plan()'s, PRM, which draws "
+                             "from the aspect sampler)")
+    parser.add_argument("--sampler", default="aspect", choices=("aspect", "uniform"),
+                        help="valid states from the aspect's leaves (aspect, default) or OMPL's "
+                             "uniform sampling")
     parser.add_argument("--space", default="projected",
                         choices=("projected", "atlas", "tangent"))
     parser.add_argument("--time", type=float, default=2.0, help="seconds per attempt (2)")
@@ -28,6 +33,7 @@ def add_arguments(parser) -> None:
 def run(args) -> None:
     from moveplan.cli.parsing import parse_point
     from moveplan.planning import plan
+    from moveplan.planning.motion import DEFAULT_PLANNER
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
@@ -39,9 +45,10 @@ def run(args) -> None:
         from moveplan.aspects import AspectMap
 
         amap = AspectMap.load(args.aspects)
-    result = plan(robot, start, goal, via=via, aspect_map=amap, planner=args.planner,
+    result = plan(robot, start, goal, via=via, aspect_map=amap,
+                  planner=args.planner or DEFAULT_PLANNER,
                   space=args.space, time=args.time, seed=args.seed,
-                  collisions=not args.ignore_collisions)
+                  collisions=not args.ignore_collisions, sampler=args.sampler)
     document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
     if args.plot:
         from moveplan.plot import save_plan_figure

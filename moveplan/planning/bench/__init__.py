@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.errors import InputError
+from moveplan.errors import InputError, MoveplanError
 from moveplan.files import atomic_write
 from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
 from moveplan.planning.bench.report import (
@@ -106,7 +106,7 @@ def _positive(value, what: str, whole: bool):
 
 def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int = 5,
               time: float = 1.0, out_dir="bench", jobs: int = 1, scheduler=None,
-              seed: int = 1, max_mem: float = 4096.0) -> BenchResult:
+              seed: int = 1, max_mem: float = 4096.0, sampler: str = "aspect") -> BenchResult:
     """Benchmark ``planners`` in every state space on every problem; returns a BenchResult.
 
     Parameters
@@ -131,8 +131,11 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         OMPL seed, applied once in each cell's process before any setup (a local run gives every
         cell a fresh process; see ``cells[i]['fresh_seed']``). Runs end on a time limit, so
         results are seeded, not bit-reproducible.
+    sampler:
+        ``"aspect"`` (default: valid states drawn from the aspect's leaves, KPIECE's grid over
+        X) or ``"uniform"`` (OMPL's own), see :class:`~moveplan.planning.PlanningProblem`.
     """
-    from moveplan.planning.problem import planner_names
+    from moveplan.planning.problem import check_sampler, planner_names
     from moveplan.robots import load_robot
 
     robot = load_robot(robot)
@@ -143,6 +146,10 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     jobs = _positive(jobs, "jobs", True)
     seed = _positive(seed, "seed", True)
     max_mem = _positive(max_mem, "max_mem", False)
+    try:
+        sampler = check_sampler(sampler)
+    except MoveplanError as error:
+        raise InputError(str(error)) from None
     problems = load_problems(problems, robot)
     robot_json = robot.to_json()
     for problem in problems:  # fail early, in the caller, on an unsolvable problem
@@ -151,7 +158,7 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     out.mkdir(parents=True, exist_ok=True)
     tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
               "space": space, "planners": planners, "runs": runs, "time": time,
-              "max_mem": max_mem, "seed": seed}
+              "max_mem": max_mem, "seed": seed, "sampler": sampler}
              for problem in problems for space in spaces]
     cells = run_local(tasks, jobs) if scheduler is None else run_dask(tasks, scheduler)
     logs = []

@@ -23,9 +23,10 @@ from moveplan.planning.bench.problems import choose_aspect, problem_robot
 from moveplan.planning.problem import PlanningProblem, ompl_seed, seed_ompl
 
 
-def cell_problem(robot, amap, aspect, problem: dict, space: str,
-                 name: str = "") -> PlanningProblem:
-    """The OMPL problem of one benchmark problem inside ``aspect``, without a planner."""
+def cell_problem(robot, amap, aspect, problem: dict, space: str, name: str = "",
+                 sampler: str = "aspect") -> PlanningProblem:
+    """The OMPL problem of one benchmark problem inside ``aspect``, without a planner
+    (``sampler``: see :class:`~moveplan.planning.problem.PlanningProblem`)."""
     from moveplan.planning.validity import AspectValidity
 
     chart = amap.charts[aspect.chart]
@@ -38,7 +39,7 @@ def cell_problem(robot, amap, aspect, problem: dict, space: str,
     qb = unwrap_near(qb[0], qa[0], np.asarray(robot.joint_periodic, dtype=bool))
     return PlanningProblem(robot, chart.working_mode, AspectValidity(amap, aspect),
                            np.concatenate([start, qa[0]]), np.concatenate([goal, qb]),
-                           space=space, name=name)
+                           space=space, name=name, sampler=sampler)
 
 
 def verify(problem: PlanningProblem, chart, planners, runs: int, time_limit: float) -> list:
@@ -81,7 +82,8 @@ def run_cell(task: dict) -> dict:
     robot = problem_robot(task["robot"], problem)
     amap, aspect = choose_aspect(robot, problem)
     chart = amap.charts[aspect.chart]
-    ompl_problem = cell_problem(robot, amap, aspect, problem, space, name=task["cell"])
+    ompl_problem = cell_problem(robot, amap, aspect, problem, space, name=task["cell"],
+                                sampler=task.get("sampler", "aspect"))
     bench = ot.Benchmark(ompl_problem.setup, task["cell"])
     ompl_names = {}  # the log names a planner by getName(), e.g. BITstar is "kBITstar"
     for name in task["planners"]:
@@ -100,7 +102,8 @@ def run_cell(task: dict) -> dict:
     records = verify(ompl_problem, chart, task["planners"], task["runs"], task["time"])
     return {"cell": task["cell"], "problem": problem["name"], "space": space,
             "aspect": aspect.id, "working_mode": list(chart.working_mode),
-            "det_sign": chart.det_sign, "fresh_seed": fresh_seed, "ompl_names": ompl_names,
+            "det_sign": chart.det_sign, "sampler": task.get("sampler", "aspect"),
+            "fresh_seed": fresh_seed, "ompl_names": ompl_names,
             "log_text": text, "verification": records}
 
 
