@@ -169,6 +169,7 @@ class PlanningProblem:
         si.setMotionValidator(self._motion)
         self.sampler = check_sampler(sampler)
         self.samplers: list = []  # every sampler OMPL allocated, kept alive with the problem
+        self.projection = None
         if sampler == "aspect":
             self._aspect_sampling(validity, np.asarray(start, float), np.asarray(goal, float),
                                   corridor)
@@ -180,6 +181,12 @@ class PlanningProblem:
         # one goal state: a goal region with several states makes PRM sample it from a second
         # thread, which deadlocks on the GIL held by solve()
         self.setup.setStartAndGoalStates(self._start, self._goal)
+        if self.projection is not None:
+            # a wrapper space's setup replaces its projections by a wrapper of the ambient
+            # space's: set the space up first, then make the pose projection its default
+            # (planners read it in their own setup)
+            si.setup()
+            self.constrained.space.registerDefaultProjection(self.projection)
         if planner is not None:
             self.set_planner(planner)
 
@@ -198,8 +205,7 @@ class PlanningProblem:
         bounds = self.constrained.ambient.getBounds()
         low = [bounds.low[i] for i in range(n)]
         high = [bounds.high[i] for i in range(n)]
-        self._projection = pose_projection(space, n, region.cell_sizes, low, high)
-        space.registerDefaultProjection(self._projection)
+        self.projection = pose_projection(space, n, region.cell_sizes, low, high)
         if region.empty:  # no leaf to draw from: OMPL's own valid-state sampler stays
             return
         ends = np.stack([start[:n], goal[:n]])
