@@ -9,6 +9,10 @@ can therefore go from one to the other without crossing a parallel singularity: 
 that motion with OMPL inside the aspect (collisions ignored, as in the classical analysis),
 certifies that det A keeps its sign along the whole path, and draws the motion and its joint
 trajectory, which starts and ends at the same rho.
+
+The planner is plan()'s default, PRM, drawing its milestones from the aspect sampler (poses from
+the map's leaves proven inside the aspect, most of them along the map's route between the two
+assembly modes). The script exits with status 1 when no certified motion is found.
 """
 
 from __future__ import annotations
@@ -33,20 +37,25 @@ START = (14.674, -3.013, np.radians(122.2))
 GOAL = (-5.496, -13.935, np.radians(-2.7))
 
 
-def main(out_dir: str = "rpr3-assembly-mode-change") -> None:
+def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
     robot = load_robot("rpr3")
     amap = free_aspects(robot, depth=7, joint_space=False)
     rho = robot.inverse(np.array([START, GOAL]), robot.working_modes()[0])[0]
     print(f"rho at the two poses: {np.round(rho, 3).tolist()}")
     _, valid = robot.direct(rho[:1])
     print(f"{int(valid.sum())} assembly modes for that rho")
-    result = plan(robot, START, GOAL, aspect_map=amap, seed=1, collisions=False)
+    result = plan(robot, START, GOAL, aspect_map=amap, seed=1, collisions=False,
+                  sampler="aspect")
     print(f"plan: {result.status}: {result.reason} ({len(result.X)} states, "
-          f"{result.time_s:.1f} s)")
+          f"{result.time_s:.1f} s, planner {result.planner} with the {result.sampler} sampler)")
     if not result.solved:
-        return
+        print(f"no certified motion found: {result.reason}", file=sys.stderr)
+        return 1
     cert = certify_path(robot, result.X, charts=[(result.working_mode, result.det_sign)],
                         collisions=False)
+    if not (cert.feasible and cert.proof):
+        print("the planned motion failed an independent certification", file=sys.stderr)
+        return 1
     det = robot.det_A(result.X, result.q)
     print(f"certified: {cert.feasible}; det A in [{det.min():.4g}, {det.max():.4g}] "
           f"(sign {result.det_sign:+d} throughout); max |F| = "
@@ -69,7 +78,8 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> None:
     with atomic_write(out / "assembly_mode_change.png", "wb") as handle:
         figure.savefig(handle, format="png", dpi=110, bbox_inches="tight")
     print(f"wrote {out / 'assembly_mode_change.png'}")
+    return 0
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:2])
+    sys.exit(main(*sys.argv[1:2]))
