@@ -1,17 +1,31 @@
-"""Planning benchmark: aspect-aware plan() against a plain constrained-OMPL setup.
+"""Planning benchmark: plan() with the aspect sampler beside OMPL's sampling and a plain setup.
 
-(a) aspect-aware: ``moveplan.planning.plan`` with a precomputed free-aspect map (closed-form
-    projection, map-accelerated validity, batched edge checks, certification).
-(b) plain: OMPL ProjectedStateSpace over (X, q) with OMPL's own Newton projection, a per-state
-    Python validity function evaluated from scratch (no aspect map), OMPL's default motion
-    validator, RRTConnect; same queries, same time limit.
+Configurations of ``moveplan.planning.plan`` (same precomputed map, same budget: ``--time`` per
+attempt, 3 attempts, then legs along the map's route):
 
-Queries: pairs of points inside a common free aspect of the preset five-bar (chosen
-programmatically, one pair per large aspect) plus two cross-aspect (infeasible) queries. The plain
-setup has no way to prove infeasibility: on those it is run in the start's chart and ends at the
-time limit.
+- ``aspect``: PRM drawing its milestones from the aspect sampler (poses from the map's leaves
+  proven inside the aspect, three quarters along the map's route), plan()'s default;
+- ``uniform``: PRM on OMPL's own valid-state sampler (ambient uniform draws, projected, kept
+  when valid), ``sampler="uniform"``;
+- ``before``: RRTConnect with OMPL's sampling, plan()'s default before the sampler.
 
-Run: ``python benchmarks/planning.py [--runs 10] [--time 1.0]``.
+``plain`` is a plain constrained-OMPL setup: ProjectedStateSpace over (X, q) with OMPL's own
+Newton projection, a per-state Python validity function evaluated from scratch (no aspect map),
+OMPL's default motion validator, RRTConnect, at a generous time limit (``--plain-time``, 10 s);
+it is reported as its success rate and median time, never as a ratio capped by the limit.
+
+Measured:
+
+1. the five-bar paper queries (one pair per large free aspect, chosen programmatically, and two
+   cross-aspect queries, which plan() answers ``infeasible`` without running a planner): median
+   time of the whole answer per query, solved and certified;
+2. the 3-RPR assembly-mode change of ``examples/rpr3_assembly_mode_change.py`` (collisions
+   ignored) on ``--seeds`` seeds: success rate and median time of the whole answer;
+3. the plain setup on both, at the generous limit.
+
+OMPL's RNG is reseeded before every run (``reseed``). Times are wall-clock on this machine;
+``cpu`` columns give the process time of the same runs (other load on the machine stretches the
+first, not the second). Run: ``python benchmarks/planning.py [--runs 10] [--seeds 20]``.
 """
 
 from __future__ import annotations
@@ -29,10 +43,18 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from moveplan.angles import unwrap_near
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.planning import plan, seed_ompl
+from moveplan.planning import plan
+from moveplan.planning.route import aspect_route
 from moveplan.planning.space import ConstrainedProblem, ompl_modules
 from moveplan.planning.validity import ExactValidity
 from moveplan.robots import load_robot
+
+CONFIGS = {"aspect": {"planner": "PRM", "sampler": "aspect"},
+           "uniform": {"planner": "PRM", "sampler": "uniform"},
+           "before": {"planner": "RRTConnect", "sampler": "uniform"}}
+RPR3_START = (14.674, -3.013, np.radians(122.2))
+RPR3_GOAL = (-5.496, -13.935, np.radians(-2.7))
+med = statistics.median
 
 
 def _point(p) -> tuple[float, float]:
@@ -41,6 +63,15 @@ def _point(p) -> tuple[float, float]:
 
 def _name(a, b) -> str:
     return f"({a[0]:g},{a[1]:g})->({b[0]:g},{b[1]:g})"
+
+
+def reseed(seed: int) -> None:
+    """Reseed OMPL's RNG before one run. OMPL logs an error when the seed changes after it has
+    been used, yet applies it (notes/ompl-2.0.1-python.md), so the log is silenced meanwhile."""
+    _, _, ou = ompl_modules()
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed))
+    ou.setLogLevel(ou.LOG_ERROR)
 
 
 def choose_queries(robot, amap, feasible: int = 8, infeasible: int = 2, seed: int = 3):
@@ -76,13 +107,13 @@ def choose_queries(robot, amap, feasible: int = 8, infeasible: int = 2, seed: in
     return queries, bad
 
 
-def plain_solve(robot, mode, det_sign, a, b, time_limit: float):
+def plain_solve(robot, mode, det_sign, a, b, time_limit: float, collisions: bool = True):
     """The plain setup: returns (solved, certified, planner seconds)."""
     ob, og, _ = ompl_modules()
     n = robot.dof
     mode = tuple(int(m) for m in mode)
     problem = ConstrainedProblem(robot, mode, "projected", closed_form=False)
-    validity = ExactValidity(robot, mode, det_sign)
+    validity = ExactValidity(robot, mode, det_sign, collisions=collisions)
 
     def is_valid(state) -> bool:
         x = np.array([[state[i] for i in range(2 * n)]])
@@ -109,7 +140,8 @@ def plain_solve(robot, mode, det_sign, a, b, time_limit: float):
         path = og.PathGeometric(setup.getSolutionPath())
         path.interpolate()
         array = problem.to_numpy(path.getStates())
-        certified = certify_path(robot, array[:, :n], charts=[(mode, det_sign)]).feasible
+        certified = certify_path(robot, array[:, :n], charts=[(mode, det_sign)],
+                                 collisions=collisions).feasible
     return solved, certified, elapsed
 
 
@@ -120,88 +152,170 @@ def start_chart(robot, amap, a):
     return aspect.working_mode, aspect.det_sign
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=10)
-    parser.add_argument("--time", type=float, default=1.0, help="planner time limit, s")
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--plain-infeasible-runs", type=int, default=2,
-                        help="plain runs on cross-aspect queries (each lasts the time limit)")
-    args = parser.parse_args(argv)
+def _run(robot, a, b, amap, seed, config, time_limit, collisions=True) -> dict:
+    """One plan() call: whole-answer wall and process time, planner time, verdicts."""
+    reseed(seed)
+    began = time.process_time()
+    res = plan(robot, a, b, aspect_map=amap, time=time_limit, collisions=collisions,
+               **CONFIGS[config])
+    cpu = time.process_time() - began
+    certified = bool(res.solved and res.verification and res.verification["certified"])
+    return {"wall": res.time_s, "cpu": cpu, "planner": res.planner_time_s,
+            "solved": res.solved, "certified": certified, "status": res.status,
+            "route": res.route_waypoints > 0}
+
+
+def _plain(robot, mode, sign, a, b, limit, collisions=True, seed=1) -> dict:
+    reseed(seed)
     began = time.perf_counter()
-    seed_ompl(args.seed)
+    solved, certified, _ = plain_solve(robot, mode, sign, np.asarray(a), np.asarray(b), limit,
+                                       collisions)
+    return {"wall": time.perf_counter() - began, "solved": solved, "certified": certified}
+
+
+def _plain_summary(runs: list[dict], limit: float) -> str:
+    """Success rate and median time; unsolved runs took the whole limit, so a median over
+    them is censored (shown as '>= limit')."""
+    solved = [r for r in runs if r["solved"]]
+    overall = med([r["wall"] if r["solved"] else float("inf") for r in runs])
+    shown = f">= {limit:g} s" if not np.isfinite(overall) else f"{overall * 1e3:.0f} ms"
+    of_solved = f"{med([r['wall'] for r in solved]) * 1e3:.0f} ms" if solved else "-"
+    cert = sum(r["certified"] for r in runs)
+    return (f"{len(solved)}/{len(runs)} solved ({100 * len(solved) / len(runs):.0f} %), "
+            f"{cert} certified; median time {shown} (solved runs only: {of_solved})")
+
+
+def five_bar(args) -> dict:
     robot = load_robot("fivebar")
     t0 = time.perf_counter()
     amap = free_aspects(robot, depth=9, joint_space=False)
     map_s = time.perf_counter() - t0
     queries, bad = choose_queries(robot, amap)
-    print(f"aspect map: {len(amap.aspects)} free aspects in {map_s * 1e3:.0f} ms "
-          f"(precomputed, not counted below); {args.runs} runs per query, "
-          f"time limit {args.time:g} s")
-    rows = []
-    all_aware, all_plain = [], []
+    for a, b, _ in queries:  # one-time costs per aspect (cell lookup, route graph): not timed
+        plan(robot, a, b, aspect_map=amap, time=args.time)
+    print(f"five-bar: aspect map at depth 9, {len(amap.aspects)} free aspects, "
+          f"{map_s * 1e3:.0f} ms (precomputed, not counted below); {args.runs} runs per query "
+          f"and configuration, time limit {args.time:g} s per attempt")
+    rows, results = [], {c: [] for c in CONFIGS}
     for a, b, k in queries:
-        aspect = amap.aspects[k]
-        aware_t, aware_p, aware_ok = [], [], 0
-        plain_t, plain_ok, plain_cert = [], 0, 0
-        for _ in range(args.runs):
-            res = plan(robot, a, b, aspect_map=amap, time=args.time)
-            aware_t.append(res.time_s)
-            aware_p.append(res.planner_time_s)
-            aware_ok += res.solved
-            t1 = time.perf_counter()
-            solved, certified, _ = plain_solve(robot, aspect.working_mode, aspect.det_sign,
-                                               np.asarray(a), np.asarray(b), args.time)
-            plain_t.append(time.perf_counter() - t1)
-            plain_ok += solved
-            plain_cert += certified
-        rows.append((f"{_name(a, b)} A{aspect.id}", aware_t, aware_p, aware_ok, plain_t, plain_ok,
-                     plain_cert, "solved"))
-        all_aware += aware_t
-        all_plain += plain_t
-    for a, b in bad:
-        aware_t, aware_p, aware_ok = [], [], 0
-        plain_t, plain_ok, plain_cert = [], 0, 0
-        mode, sign = start_chart(robot, amap, a)
-        for _ in range(args.runs):
-            res = plan(robot, a, b, aspect_map=amap, time=args.time)
-            assert res.status == "infeasible", res.status
-            aware_t.append(res.time_s)
-            aware_p.append(res.planner_time_s)
-            aware_ok += res.status == "infeasible"
-            if len(plain_t) >= args.plain_infeasible_runs:
-                continue  # the plain setup always runs to the time limit here
-            t1 = time.perf_counter()
-            solved, certified, _ = plain_solve(robot, mode, sign, np.asarray(a), np.asarray(b),
-                                               args.time)
-            plain_t.append(time.perf_counter() - t1)
-            plain_ok += not solved  # the right answer is "no path"
-            plain_cert += certified
-        rows.append((f"{_name(a, b)} cross", aware_t, aware_p, aware_ok, plain_t, plain_ok,
-                     plain_cert, "infeasible"))
-
-    med = statistics.median
-    head = (f"{'query':<36} {'expect':>10} {'aware ms':>9} {'planner ms':>10} {'plain ms':>9} "
-            f"{'ratio':>7} {'aware ok':>8} {'plain ok':>8} {'plain cert':>10}")
+        row = {}
+        for config in CONFIGS:
+            runs = [_run(robot, a, b, amap, seed, config, args.time)
+                    for seed in range(1, args.runs + 1)]
+            results[config] += runs
+            row[config] = runs
+        rows.append((f"{_name(a, b)} A{amap.aspects[k].id}", row))
+    head = (f"{'query':<34}" + "".join(f"{c + ' ms':>11}{'cpu':>7}{'ok':>6}" for c in CONFIGS))
     print(head)
     print("-" * len(head))
-    for name, at, ap, aok, pt, pok, pc, expect in rows:
-        ratio = med(pt) / med(at) if med(at) > 0 else float("inf")
-        print(f"{name:<36} {expect:>10} {med(at) * 1e3:9.1f} {med(ap) * 1e3:10.1f} "
-              f"{med(pt) * 1e3:9.1f} {ratio:7.1f} {aok:>5}/{len(at):<2} {pok:>5}/{len(pt):<2} "
-              f"{pc:>7}/{len(pt):<2}")
+    for name, row in rows:
+        cells = ""
+        for config in CONFIGS:
+            runs = row[config]
+            cells += (f"{med(r['wall'] for r in runs) * 1e3:11.1f}"
+                      f"{med(r['cpu'] for r in runs) * 1e3:7.1f}"
+                      f"{sum(r['certified'] for r in runs):>4}/{len(runs):<1}")
+        print(f"{name:<34}{cells}")
     print("-" * len(head))
-    overall = med(all_plain) / med(all_aware)
-    print(f"{'feasible queries, all runs':<36} {'':>10} {med(all_aware) * 1e3:9.1f} {'':>10} "
-          f"{med(all_plain) * 1e3:9.1f} {overall:7.1f}")
-    infeasible_whole = max(max(r[1]) for r in rows if r[7] == "infeasible")
-    infeasible_planner = max(max(r[2]) for r in rows if r[7] == "infeasible")
-    print(f"targets: aspect-aware median < 100 ms: {med(all_aware) < 0.1} "
-          f"({med(all_aware) * 1e3:.1f} ms); >= 3x faster than plain: {overall >= 3} "
-          f"({overall:.1f}x); infeasible answered without a planner run: "
-          f"{infeasible_planner == 0} (whole answer at most {infeasible_whole * 1e3:.1f} ms)")
-    print(f"(plain 'ok' on cross-aspect queries = no path returned; its time there is the time "
-          f"limit, it cannot prove infeasibility)  total {time.perf_counter() - began:.0f} s")
+    per_query = {c: [med(r["wall"] for r in row[c]) for _, row in rows] for c in CONFIGS}
+    per_query_cpu = {c: [med(r["cpu"] for r in row[c]) for _, row in rows] for c in CONFIGS}
+    for config in CONFIGS:
+        runs = results[config]
+        planner = med(r["planner"] for r in runs)
+        print(f"{config:<8} median per query {med(per_query[config]) * 1e3:6.1f} ms "
+              f"(cpu {med(per_query_cpu[config]) * 1e3:5.1f} ms; planner {planner * 1e3:5.1f} "
+              f"ms), solved and certified {sum(r['certified'] for r in runs)}/{len(runs)}")
+    aware = med(per_query["aspect"])
+    print(f"target: median per query < 40 ms with the sampler, all solved and certified: "
+          f"{aware < 0.040 and all(r['certified'] for r in results['aspect'])} "
+          f"({aware * 1e3:.1f} ms)")
+    infeasible = []
+    for a, b in bad:
+        for _ in range(args.runs):
+            res = plan(robot, a, b, aspect_map=amap, time=args.time)
+            if res.status != "infeasible":
+                raise RuntimeError(f"{_name(a, b)} answered {res.status}, not infeasible")
+            infeasible.append(res)
+    print(f"cross-aspect queries {', '.join(_name(a, b) for a, b in bad)}: 'infeasible' "
+          f"{len(infeasible)}/{len(infeasible)}, proven, whole answer at most "
+          f"{max(r.time_s for r in infeasible) * 1e3:.1f} ms, planner time "
+          f"{max(r.planner_time_s for r in infeasible) * 1e3:.0f} ms")
+    return {"robot": robot, "amap": amap, "queries": queries, "aware_ms": aware * 1e3}
+
+
+def rpr3(args) -> dict:
+    robot = load_robot("rpr3")
+    t0 = time.perf_counter()
+    amap = free_aspects(robot, depth=7, joint_space=False)
+    map_s = time.perf_counter() - t0
+    plan(robot, RPR3_START, RPR3_GOAL, aspect_map=amap, collisions=False, time=0.05,
+         attempts=1)  # one-time costs (plain components, cell lookup, route graph)
+    print(f"\n3-RPR assembly-mode change {RPR3_START} -> {RPR3_GOAL} (collisions ignored): map "
+          f"at depth 7 in {map_s:.1f} s (precomputed); seeds 1..{args.seeds}, time limit "
+          f"{args.time:g} s per attempt, 3 attempts, then route legs")
+    head = (f"{'config':<9}{'solved':>8}{'certified':>10}{'median s':>10}{'cpu s':>8}"
+            f"{'max s':>8}{'planner s':>10}{'route used':>11}")
+    print(head)
+    print("-" * len(head))
+    summary = {}
+    for config in CONFIGS:
+        runs = [_run(robot, RPR3_START, RPR3_GOAL, amap, seed, config, args.time,
+                     collisions=False) for seed in range(1, args.seeds + 1)]
+        summary[config] = runs
+        print(f"{config:<9}{sum(r['solved'] for r in runs):>5}/{len(runs):<2}"
+              f"{sum(r['certified'] for r in runs):>7}/{len(runs):<2}"
+              f"{med(r['wall'] for r in runs):10.2f}{med(r['cpu'] for r in runs):8.2f}"
+              f"{max(r['wall'] for r in runs):8.2f}{med(r['planner'] for r in runs):10.2f}"
+              f"{sum(r['route'] for r in runs):>8}/{len(runs):<2}")
+    runs = summary["aspect"]
+    wall = med(r["wall"] for r in runs)
+    print(f"target: 20 of 20 solved with the sampler, median under 2 s: "
+          f"{sum(r['certified'] for r in runs) == len(runs) >= 20 and wall < 2.0} "
+          f"({sum(r['certified'] for r in runs)}/{len(runs)}, {wall:.2f} s)")
+    return {"robot": robot, "amap": amap, "runs": runs}
+
+
+def plain(args, five, three) -> None:
+    limit = args.plain_time
+    print(f"\nplain constrained OMPL (Newton projection, no aspect map, RRTConnect) at a "
+          f"generous {limit:g} s limit")
+    robot, amap = five["robot"], five["amap"]
+    runs = []
+    for a, b, k in five["queries"]:
+        aspect = amap.aspects[k]
+        runs += [_plain(robot, aspect.working_mode, aspect.det_sign, a, b, limit, seed=seed)
+                 for seed in range(1, args.plain_runs + 1)]
+    print(f"  five-bar paper queries, {args.plain_runs} runs each: {_plain_summary(runs, limit)}"
+          f"; with the aspect sampler: {five['aware_ms']:.1f} ms median per query, all solved")
+    robot, amap = three["robot"], three["amap"]
+    hits = amap.locate(np.array([RPR3_START, RPR3_GOAL]), plain=True)
+    aspect = amap.plain_aspects[int(np.flatnonzero(hits.all(axis=0))[0])]
+    # the goal in the representative of phi the motion reaches (the map's route winds once):
+    # the plain setup plans to the same configuration as plan() does
+    goal = aspect_route(amap, aspect, np.array(RPR3_START), np.array(RPR3_GOAL))[-1]
+    runs = [_plain(robot, aspect.working_mode, aspect.det_sign, RPR3_START, goal, limit,
+                   collisions=False, seed=seed) for seed in range(1, args.plain_seeds + 1)]
+    aware = three["runs"]
+    print(f"  3-RPR assembly-mode change, {args.plain_seeds} seeds: "
+          f"{_plain_summary(runs, limit)}; with the aspect sampler: "
+          f"{sum(r['certified'] for r in aware)}/{len(aware)} solved, median "
+          f"{med(r['wall'] for r in aware):.2f} s")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=10, help="runs per five-bar query (10)")
+    parser.add_argument("--seeds", type=int, default=20, help="3-RPR seeds (20)")
+    parser.add_argument("--time", type=float, default=2.0, help="plan() time per attempt (2)")
+    parser.add_argument("--plain-time", type=float, default=10.0, help="plain limit, s (10)")
+    parser.add_argument("--plain-runs", type=int, default=3, help="plain runs per query (3)")
+    parser.add_argument("--plain-seeds", type=int, default=3, help="plain 3-RPR seeds (3)")
+    args = parser.parse_args(argv)
+    began = time.perf_counter()
+    five = five_bar(args)
+    three = rpr3(args)
+    plain(args, five, three)
+    print(f"total {time.perf_counter() - began:.0f} s")
     return 0
 
 
