@@ -47,7 +47,14 @@ def _median(call, repeat: int = 5) -> float:
 
 def headline() -> list[tuple[str, str, str]]:
     """(what, measured, target) rows, all measured in this process."""
-    from benchmarks.planning import choose_queries, plain_solve
+    from benchmarks.planning import (
+        CONFIGS,
+        RPR3_GOAL,
+        RPR3_START,
+        choose_queries,
+        plain_solve,
+        reseed,
+    )
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
     from moveplan.collision import CollisionChecker
@@ -95,21 +102,55 @@ def headline() -> list[tuple[str, str, str]]:
                  f"{_median(lambda: certify_path(robot, walk)) * 1e3:.0f} ms", "< 50 ms"))
     plan_map = free_aspects(robot, depth=9, joint_space=False)
     queries, bad = choose_queries(robot, plan_map)
-    aware, plain = [], []
+    for a, b, _ in queries:  # one-time costs per aspect (cell lookup, route graph)
+        plan(robot, a, b, aspect_map=plan_map)
+    per_query, uniform, before, plain, certified = [], [], [], [], 0
     for a, b, k in queries:
+        times = {"aspect": [], "uniform": [], "before": []}
+        for seed in range(1, 6):
+            for config, options in CONFIGS.items():
+                reseed(seed)
+                res = plan(robot, a, b, aspect_map=plan_map, time=2.0, **options)
+                times[config].append(res.time_s)
+                if config == "aspect":
+                    certified += bool(res.solved and res.verification["certified"])
+        per_query.append(statistics.median(times["aspect"]))
+        uniform.append(statistics.median(times["uniform"]))
+        before.append(statistics.median(times["before"]))
         aspect = plan_map.aspects[k]
-        for _ in range(5):
-            aware.append(plan(robot, a, b, aspect_map=plan_map, time=1.0).time_s)
-        for _ in range(2):
-            began = time.perf_counter()
-            plain_solve(robot, aspect.working_mode, aspect.det_sign, np.asarray(a),
-                        np.asarray(b), 1.0)
-            plain.append(time.perf_counter() - began)
-    aware_ms, plain_ms = statistics.median(aware) * 1e3, statistics.median(plain) * 1e3
-    rows.append((f"planning inside one aspect, {len(queries)} paper queries, RRTConnect "
-                 "(median per query, certified)", f"{aware_ms:.0f} ms", "< 100 ms"))
-    rows.append(("... against a plain constrained-OMPL setup (Newton projection, no aspect map)",
-                 f"{plain_ms:.0f} ms ({plain_ms / aware_ms:.1f}x slower)", ">= 3x slower"))
+        reseed(1)
+        began = time.perf_counter()
+        solved, _, _ = plain_solve(robot, aspect.working_mode, aspect.det_sign, np.asarray(a),
+                                   np.asarray(b), 10.0)
+        plain.append(time.perf_counter() - began if solved else float("inf"))
+    aware_ms = statistics.median(per_query) * 1e3
+    rows.append((f"planning inside one aspect, {len(queries)} paper queries, PRM on the aspect "
+                 "sampler (median per query; solved and certified)",
+                 f"{aware_ms:.0f} ms ({certified}/{5 * len(queries)})", "< 40 ms, 100 %"))
+    rows.append(("... the same with OMPL's sampling: PRM on its uniform sampler; RRTConnect "
+                 "(the previous default)", f"{statistics.median(uniform) * 1e3:.0f} ms; "
+                 f"{statistics.median(before) * 1e3:.0f} ms", "side by side"))
+    solved = [t for t in plain if np.isfinite(t)]
+    plain_median = statistics.median(plain)
+    shown = f"{plain_median:.2f} s" if np.isfinite(plain_median) else ">= 10 s"
+    rows.append(("... a plain constrained-OMPL setup (Newton projection, no aspect map, "
+                 "RRTConnect), 10 s limit, one run per query",
+                 f"{len(solved)}/{len(plain)} solved, median {shown}",
+                 "success rate, median"))
+    rpr3 = load_robot("rpr3")
+    rpr3_map = free_aspects(rpr3, depth=7, joint_space=False)
+    plan(rpr3, RPR3_START, RPR3_GOAL, aspect_map=rpr3_map, collisions=False, time=0.05,
+         attempts=1)  # one-time costs
+    changes = []
+    for seed in range(1, 21):
+        reseed(seed)
+        changes.append(plan(rpr3, RPR3_START, RPR3_GOAL, aspect_map=rpr3_map, time=2.0,
+                            collisions=False))
+    done = sum(bool(r.solved and r.verification["certified"]) for r in changes)
+    rows.append(("3-RPR assembly-mode change (examples/rpr3_assembly_mode_change.py), 20 "
+                 "seeds, PRM on the aspect sampler: solved and certified, median",
+                 f"{done}/20, {statistics.median(r.time_s for r in changes):.2f} s",
+                 "20/20, < 2 s"))
     answers = [plan(robot, a, b, aspect_map=plan_map) for a, b in bad]
     if any(answer.status != "infeasible" for answer in answers):
         raise RuntimeError("a cross-aspect query was not answered 'infeasible': "
@@ -120,7 +161,6 @@ def headline() -> list[tuple[str, str, str]]:
                  "queries): the whole answer, worst query",
                  f"{max(whole) * 1e3:.1f} ms (planner time {ran * 1e3:.0f} ms)",
                  "no planner run"))
-    rpr3 = load_robot("rpr3")
     seconds = _best(lambda: free_aspects(rpr3, depth=6), 2)
     rows.append(("3-RPR aspect map: W and Q, free and plain, depth 6 "
                  "(benchmarks/joint_space.py)", f"{seconds:.2f} s", "< 5 s"))
