@@ -70,6 +70,9 @@ class AspectCells:
         self._width = (self.high - self.low).tolist()
         self._periodic = self.periodic.tolist()
         self._strides = [self.side ** (n - 1 - i) for i in range(n)]
+        self._stride_array = np.asarray(self._strides, dtype=np.int64)
+        self._width_array = self.high - self.low
+        self._any_periodic = bool(self.periodic.any())
 
     def _fill(self, tree) -> np.ndarray:
         """(side^n,) codes per finest cell, C order over the axes: refined level by level, each
@@ -87,23 +90,32 @@ class AspectCells:
 
     def cells(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Finest-lattice cells (N, n) of poses X (N, n) and whether each is in the box, exactly
-        as :meth:`RegionTree.locate` computes them."""
+        as :meth:`RegionTree.locate` computes them (the same operations in the same order)."""
         with np.errstate(invalid="ignore"):
-            t = (X - self.low) / (self.high - self.low) * self.side
-            t = np.where(self.periodic, np.mod(t, self.side), t)
-        ok = np.all(np.where(self.periodic, np.isfinite(X),
-                             (X >= self.low) & (X <= self.high)), axis=1)
-        u = np.clip(np.floor(np.where(ok[:, None], t, 0.0)), 0, self.side - 1).astype(np.int64)
+            t = (X - self.low) / self._width_array * self.side
+            if self._any_periodic:
+                t[:, self.periodic] = np.mod(t[:, self.periodic], self.side)
+                ok = np.isfinite(X[:, self.periodic]).all(axis=1)
+                bounded = X[:, ~self.periodic]
+                ok &= ((bounded >= self.low[~self.periodic])
+                       & (bounded <= self.high[~self.periodic])).all(axis=1)
+            else:
+                ok = ((X >= self.low) & (X <= self.high)).all(axis=1)
+            t[~ok] = 0.0
+            np.floor(t, out=t)
+        u = np.clip(t, 0, self.side - 1, out=t).astype(np.int64)
         return u, ok
 
     def codes(self, X: np.ndarray) -> np.ndarray:
         """(N,) uint8 code of every pose of X (N, n)."""
+        X = np.asarray(X, dtype=float)
         if not self.lattice:
             leaves = self.tree.locate(X)
             return np.where(leaves >= 0, self.leaf_codes[np.maximum(leaves, 0)], REJECT)
         u, ok = self.cells(X)
-        flat = u @ np.asarray(self._strides, dtype=np.int64)
-        return np.where(ok, self._codes[flat], REJECT).astype(np.uint8)
+        codes = self._codes[u @ self._stride_array]
+        codes[~ok] = REJECT
+        return codes
 
     def code(self, x) -> int:
         """The code of one pose given as n Python floats (the per-state path from OMPL)."""
