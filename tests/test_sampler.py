@@ -181,12 +181,12 @@ def test_pose_projection_is_the_space_default_after_setup(amap, space):
     sizes = [projection.getCellSizes(i) for i in range(2)]
     np.testing.assert_allclose(sizes, region.cell_sizes)
     assert np.all(np.isfinite(sizes)) and min(sizes) > 0
-    # the sides of the leaf that holds the median of the inside volume: between the finest
-    # and the coarsest leaves
+    # a multiple of the side of a leaf of the tree: between its finest cell and its box
     tree = amap.w_tree
     side = tree.box[:, 1] - tree.box[:, 0]
-    assert np.all(region.cell_sizes >= side / 2**tree.max_depth)
-    assert np.all(region.cell_sizes <= side / 2**tree.min_depth)
+    levels = np.log2(side / region.cell_sizes)
+    np.testing.assert_allclose(levels, np.round(levels), atol=1e-12)
+    assert np.all(levels >= 0) and np.all(levels <= tree.max_depth)
     state = problem.si.allocState()
     problem.constrained.write(state, [5.0, 8.0, 0.3, 1.4])
     out = np.zeros(2)

@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import functools
 import math
+import random
 
 import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
-from moveplan.angles import TWO_PI, turn_shift, unwrap_near
+from moveplan.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near
 from moveplan.planning._cache import cached
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.space import ompl_modules
@@ -41,7 +42,12 @@ __all__ = ["SAMPLERS", "AspectRegion", "AspectSampler", "aspect_region", "pose_p
 
 SAMPLERS = ("aspect", "uniform")
 _BATCH = 256  # poses drawn per refill: one numpy batch, then one list pop per OMPL call
-_NEAR_TRIES = 32  # candidate poses per sampleNear call
+_NEAR_TRIES = 16  # candidate poses per sampleNear call
+#: KPIECE's cell side over the typical inside leaf's (three tree levels coarser). Measured with
+#: moveplan bench, projected space: BKPIECE1 on the 3-RPR set takes 0.9-1.4 s with the leaf's
+#: side, 0.15-0.24 s with 4x, 0.03-0.06 s with 8x (OMPL's projection: 0.4-0.7 s); on the
+#: five-bar set 8x is as fast as OMPL's projection (2-6 ms) and 16x no better.
+PROJECTION_CELLS = 8.0
 
 
 def aspect_region(aspect_map, aspect, undecided: bool = False) -> AspectRegion:
@@ -66,8 +72,9 @@ class AspectRegion:
     lift : (K, n) joints of the chart's working mode at each leaf centre, lifted continuously
         over the leaves (periodic joints unwrapped leaf to leaf); NaN where the centre of an
         undecided leaf has none and no neighbour gave one.
-    cell_sizes : (n,) a typical side per axis of the leaves proven inside: the side of the leaf
-        that holds the median of their volume (small boundary leaves are many, but hold little).
+    cell_sizes : (n,) KPIECE's cells: ``PROJECTION_CELLS`` times the side, per axis, of the
+        leaf that holds the median of the inside volume (small boundary leaves are many, but
+        hold little).
     """
 
     def __init__(self, aspect_map, aspect, undecided: bool = False) -> None:
@@ -92,8 +99,8 @@ class AspectRegion:
         total = float(weight.sum())
         self.inside_volume = float(volume[inside].sum())
         self._cdf = np.cumsum(weight) / total if total > 0 else np.zeros(0)
-        self.cell_sizes = _typical_side(self.width[inside], volume[inside]) if inside.any() \
-            else (robot.workspace_bounds[:, 1] - robot.workspace_bounds[:, 0]) / 20
+        self.cell_sizes = PROJECTION_CELLS * _typical_side(self.width[inside], volume[inside]) \
+            if inside.any() else (robot.workspace_bounds[:, 1] - robot.workspace_bounds[:, 0]) / 20
         self.lift = self._lift(tree, boxes)
         self._index = np.full(tree.n_leaves, -1, dtype=np.int64)
         self._index[leaves] = np.arange(len(leaves))
@@ -220,8 +227,9 @@ def _sampler_class():
             self.errors = errors
             self.n = robot.dof
             self.rng = np.random.default_rng(seed)
+            self.scalar_rng = random.Random(seed)
             self.pose_periodic = np.asarray(robot.pose_periodic, dtype=bool)
-            self.joint_periodic = np.asarray(robot.joint_periodic, dtype=bool)
+            self.periodic_list = [bool(p) for p in robot.joint_periodic]
             self.span = _pose_span(robot, ends)
             self.joint_shift = joint_shift
             self.corridor = corridor
@@ -271,23 +279,28 @@ def _sampler_class():
                 return False
 
         def sampleNear(self, state, near, distance) -> bool:
+            # one candidate at a time in plain Python: most are valid near a valid state, and
+            # the scalar checks cost microseconds where a numpy batch costs a tenth of a ms
             try:
                 n = self.n
-                centre = np.array([near[i] for i in range(2 * n)])
+                centre = [near[i] for i in range(2 * n)]
+                pose, joints = centre[:n], centre[n:]
                 step = float(distance) / math.sqrt(n)
-                X = centre[:n] + self.rng.uniform(-step, step, (_NEAR_TRIES, n))
-                keep = np.flatnonzero(self.validity.valid(X))
-                if not keep.size:
-                    return False
-                X = X[keep[:1]]
-                q, ok = self.region.robot.inverse(self.region.robot.wrap_poses(X),
-                                                  self.region.working_mode)
-                if not ok[0]:
-                    return False
-                q = unwrap_near(q, centre[n:], self.joint_periodic)
-                self.writer(state, np.hstack([X[0], q[0]]).tolist())
-                self.drawn += 1
-                return True
+                uniform = self.scalar_rng.uniform
+                robot = self.region.robot
+                for _ in range(_NEAR_TRIES):
+                    X = [c + uniform(-step, step) for c in pose]
+                    if not self.validity.valid_pose(X):
+                        continue
+                    q = robot.inverse_one(X, self.region.working_mode)
+                    if q is None:
+                        continue
+                    q = [nearest_turn(value, reference) if periodic else value
+                         for value, reference, periodic in zip(q, joints, self.periodic_list)]
+                    self.writer(state, X + q)
+                    self.drawn += 1
+                    return True
+                return False
             except Exception as error:
                 self.errors.append(error)
                 return False
