@@ -276,3 +276,16 @@ def test_plan_with_uniform_sampling_still_works(robot, amap):
     assert result.status == "solved" and result.sampler == "uniform"
     with pytest.raises(PlanningError, match="unknown sampler"):
         plan(robot, (4, 6), (10, 4), aspect_map=amap, sampler="nope")
+
+
+def test_a_sampler_that_cannot_be_built_fails_the_solve_not_the_process(amap, monkeypatch):
+    import moveplan.planning.sampler as sampler_module
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("no sampler today")
+
+    monkeypatch.setattr(sampler_module, "AspectSampler", broken)
+    left, right = _horns(amap)
+    problem = _problem(amap, amap.aspects[CRESCENT], left, right, planner="PRM")
+    with pytest.raises(PlanningError, match="no sampler today"):
+        problem.solve(0.2)

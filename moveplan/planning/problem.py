@@ -195,7 +195,7 @@ class PlanningProblem:
         """Valid states drawn from the aspect's leaves, and KPIECE's grid over X."""
         from moveplan.planning.sampler import AspectSampler, aspect_region, pose_projection
 
-        _, _, ou = ompl_modules()
+        ob, _, ou = ompl_modules()
         if getattr(validity, "map", None) is None or getattr(validity, "aspect", None) is None:
             raise PlanningError("sampler 'aspect' needs the validity of an aspect of a map (an "
                                 "AspectValidity); use sampler='uniform' for any other validity")
@@ -217,8 +217,14 @@ class PlanningProblem:
         lane = None if corridor is None else region.corridor(corridor)
 
         def allocate(si):
-            sampler = AspectSampler(si, region, validity, write, ends, shift,
-                                    seed + len(samplers), errors, lane, CORRIDOR_SHARE)
+            try:
+                sampler = AspectSampler(si, region, validity, write, ends, shift,
+                                        seed + len(samplers), errors, lane, CORRIDOR_SHARE)
+            except BaseException as error:  # an exception must not cross into C++
+                errors.append(error)
+                # OMPL's uniform valid-state sampler (a ConstrainedValidStateSampler made in
+                # Python aborts the process when OMPL uses it)
+                sampler = ob.UniformValidStateSampler(si)
             samplers.append(sampler)
             return sampler
 
