@@ -222,6 +222,7 @@ class RegionTree:
             directions, dtype=np.int64)[order]
         self._levels_present = np.unique(self.level).astype(np.int64)
         self._edges: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._boxes: np.ndarray | None = None
         self._adjacency: sp.csr_matrix | None = None
         self._classes: dict[int, np.ndarray] = {}
         self._components: dict = {}
@@ -423,9 +424,13 @@ class RegionTree:
         return int(bits)
 
     def leaf_boxes(self) -> np.ndarray:
-        """Return (L, n, 2) lower/upper bounds of every leaf, in box units."""
-        lower, upper = _cell_bounds(self.box, self.coords, self.level.astype(np.int64))
-        return np.stack([lower, upper], axis=-1)
+        """Return (L, n, 2) lower/upper bounds of every leaf, in box units (cached,
+        read-only)."""
+        if self._boxes is None:
+            lower, upper = _cell_bounds(self.box, self.coords, self.level.astype(np.int64))
+            self._boxes = np.stack([lower, upper], axis=-1)
+            self._boxes.setflags(write=False)
+        return self._boxes
 
     def leaf_volume(self) -> np.ndarray:
         """Return (L,) volume of every leaf: prod of its side lengths in box units."""
