@@ -27,8 +27,8 @@ def _load_path(args, robot):
     if (args.path is None) == (args.path_file is None):
         raise InputError("give exactly one of --path \"x,y x,y ...\" and --path-file F.csv")
     if args.path is not None:
-        return parse_path(args.path, robot.dof)
-    return read_path_file(args.path_file, robot.dof)
+        return parse_path(args.path, robot)
+    return read_path_file(args.path_file, robot)
 
 
 def run(args) -> None:

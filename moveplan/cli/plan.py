@@ -31,9 +31,9 @@ def run(args) -> None:
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
-    start = parse_point(args.start, robot.dof, "--start")
-    goal = parse_point(args.goal, robot.dof, "--goal")
-    via = [parse_point(v, robot.dof, "--via") for v in args.via]
+    start = parse_point(args.start, robot, "--start")
+    goal = parse_point(args.goal, robot, "--goal")
+    via = [parse_point(v, robot, "--via") for v in args.via]
     amap = None
     if args.aspects:
         from moveplan.aspects import AspectMap

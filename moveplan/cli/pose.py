@@ -26,7 +26,7 @@ def run(args) -> None:
     from moveplan.robots.base import format_mode
 
     robot = load_robot(args.robot)
-    X = parse_point(args.X, robot.dof, "--X")
+    X = parse_point(args.X, robot, "--X")
     configs = configurations_at(robot, X)
     write_answer(args, {"command": "pose", "robot": robot.to_json(), "X": X.tolist(),
                         "configurations": [c.to_json() for c in configs]})

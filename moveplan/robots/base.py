@@ -118,6 +118,24 @@ class ParallelManipulator(ABC):
     #: largest number of assembly modes (direct kinematic solutions) for one q
     max_assembly_modes: int = 1
 
+    @property
+    def pose_angles(self) -> tuple[bool, ...]:
+        """Which pose coordinates are angles, in radians (the others are lengths).
+
+        The command line accepts ``deg`` on these only. Default: the periodic coordinates; a
+        robot with a bounded, non-periodic angle overrides it.
+        """
+        return tuple(bool(p) for p in self.pose_periodic)
+
+    @property
+    def joint_angles(self) -> tuple[bool, ...]:
+        """Which joints are angles (revolute), in radians; the others are lengths (prismatic).
+
+        Default: the periodic joints; a robot whose revolute joints may be limited (and then
+        stop being periodic) overrides it.
+        """
+        return tuple(bool(p) for p in self.joint_periodic)
+
     def __init__(self, obstacles: tuple[Obstacle, ...] = ()) -> None:
         self.obstacles = tuple(obstacles)
 
