@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.files import atomic_write, write_json
+from moveplan.files import atomic_write, is_stdout, write_json
 from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
@@ -97,7 +97,7 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     _write_index(out / "index.html", amap, trajectories, result, figures)
     if json_path:
         write_json(json_path, report)
-    if json_path != "-":
+    if not (json_path and is_stdout(json_path)):
         print(amap.summary())
         for name, verdict in trajectories.items():
             chosen = f"in aspect A{verdict['aspect']}" if verdict["feasible"] else ""

@@ -3,7 +3,9 @@
 One module per subcommand (pose, aspects, certify, plan, demo, bench), each with ``NAME``,
 ``HELP``, ``add_arguments(parser)`` and ``run(args)``: it parses its arguments, calls the public
 API, writes one JSON document with ``--json`` and prints the result's summary (unless the JSON
-goes to stdout). The commands hold no logic of their own.
+goes to stdout). The commands hold no logic of their own. A command that writes files beside
+``--json`` names them in ``OUTPUTS`` (argument name -> ``file``, ``figure`` or ``dir``): every
+output path is checked before the command starts any work.
 
 Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one line on stderr),
 1 for an internal error.
@@ -16,7 +18,7 @@ import os
 import sys
 
 from moveplan.cli import aspects, bench, certify, demo, plan, pose
-from moveplan.cli.common import Parser, UsageError, add_json_option
+from moveplan.cli.common import Parser, UsageError, add_json_option, check_outputs
 from moveplan.errors import MoveplanError
 
 __all__ = ["COMMANDS", "build_parser", "entry", "main"]
@@ -38,7 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
         sub = commands.add_parser(command.NAME, help=command.HELP)
         command.add_arguments(sub)
         add_json_option(sub)
-        sub.set_defaults(run=command.run)
+        sub.set_defaults(run=command.run,
+                         outputs={"json": "file", **getattr(command, "OUTPUTS", {})})
     return parser
 
 
@@ -47,6 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        check_outputs(args, args.outputs)
         args.run(args)
     except UsageError as error:
         print(str(error), file=sys.stderr)

@@ -8,6 +8,7 @@ from moveplan.cli.common import human, write_answer
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
+OUTPUTS = {"out": "dir"}
 
 
 def add_arguments(parser) -> None:
@@ -22,25 +23,50 @@ def add_arguments(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _check_measures(amap, depth) -> None:
+    """Refuse a map whose W (or Q) has zero measure: no free aspect, no ratio to report."""
+    from moveplan.errors import InputError
+
+    spaces = [("workspace W", amap.workspace_measure[0])]
+    if amap.q_trees:
+        spaces.append(("joint space Q", amap.joint_space_measure[0]))
+    for name, measure in spaces:
+        if not measure > 0:
+            raise InputError(
+                f"the {name} of this robot has zero measure at depth {depth}: no pose is "
+                "reachable and non-singular in any working mode on the tree's grid; check its "
+                "lengths and joint limits, or give a larger --depth")
+
+
 def run(args) -> None:
-    from moveplan.aspects import free_aspects
+    from moveplan.aspects import default_depth, free_aspects
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)
+    _check_measures(amap, args.depth or default_depth(robot.dof))
     document = {"command": "aspects", **amap.to_json()}
+    notes = []
     if args.out:
         from moveplan import plot
-        from moveplan.geojson import write_geojson
 
         out = Path(args.out)
         amap.save(out / "aspects.npz")
-        write_geojson(out / "aspects.geojson", amap)
-        document["files"] = [str(p) for p in plot.aspect_figures(amap, out)] + [
-            str(out / "aspects.npz"), str(out / "aspects.geojson")]
+        files = [str(p) for p in plot.aspect_figures(amap, out)] + [str(out / "aspects.npz")]
+        if robot.dof == 2:
+            from moveplan.geojson import write_geojson
+
+            write_geojson(out / "aspects.geojson", amap)
+            files.append(str(out / "aspects.geojson"))
+        else:
+            notes.append(f"no GeoJSON: its polygons are for 2-D workspaces, this robot has "
+                         f"{robot.dof} DOF")
+        document["files"] = files
+        document["notes"] = notes
     write_answer(args, document)
     if human(args):
         print(amap.summary())
         if args.out:
-            print(f"wrote {len(document['files'])} files to {args.out}")
+            print(f"wrote {len(document['files'])} files to {args.out}"
+                  + "".join(f" ({note})" for note in notes))

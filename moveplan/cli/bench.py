@@ -6,6 +6,7 @@ from moveplan.cli.common import human, write_answer
 
 NAME = "bench"
 HELP = "benchmark OMPL planners (logs, Planner Arena db)"
+OUTPUTS = {"out": "dir"}
 
 
 def add_arguments(parser) -> None:

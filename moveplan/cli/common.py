@@ -1,13 +1,19 @@
-"""What every subcommand shares: the parser with one-line usage errors and the --json answer."""
+"""What every subcommand shares: the parser with one-line usage errors, the --json answer, and
+the check of every output path before any work starts."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
+import stat
+import tempfile
+from pathlib import Path
 
-from moveplan.files import write_json
+from moveplan.errors import InputError
+from moveplan.files import is_stdout, write_json
 
-__all__ = ["Parser", "UsageError", "add_json_option", "human", "write_answer"]
+__all__ = ["Parser", "UsageError", "add_json_option", "check_outputs", "human", "write_answer"]
 
 
 class UsageError(Exception):
@@ -40,4 +46,90 @@ def write_answer(args, document: dict) -> None:
 
 def human(args) -> bool:
     """Whether to print the human summary: always, unless the JSON goes to stdout."""
-    return args.json != "-"
+    return not (args.json and is_stdout(args.json))
+
+
+# ------------------------------------------------------------------------- output paths
+def _probe_directory(directory: Path, option: str, given: str) -> None:
+    """Raise InputError unless a file can be created in ``directory`` (tried, not guessed:
+    permissions, read-only file systems and /proc all answer)."""
+    try:
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as error:
+        raise InputError(f"{option}: cannot write into {str(directory)!r} (for {given!r}): "
+                         f"{error.strerror or error}") from None
+
+
+def _existing_ancestor(path: Path, option: str, given: str) -> Path:
+    """The nearest existing ancestor of a path that does not exist yet; it must be a directory
+    that can be written into (the missing levels are created when the output is written)."""
+    ancestor = path.parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise InputError(f"{option}: cannot create {given!r}: {str(ancestor)!r} is not a "
+                         "directory")
+    _probe_directory(ancestor, option, given)
+    return ancestor
+
+
+def check_output_file(given: str, option: str, figure: bool = False) -> None:
+    """Check that ``given`` can receive an output file; InputError saying why not."""
+    if is_stdout(given):
+        return
+    if figure:
+        from moveplan.plot.files import figure_format
+
+        try:
+            figure_format(given)
+        except InputError as error:
+            raise InputError(f"{option}: {error}") from None
+    through = given.startswith(("/dev/", "/proc/"))  # written through, never replaced
+    path = Path(given)
+    if os.path.islink(given) and not through:
+        path = Path(os.path.realpath(given))  # the link's target is what gets written
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        _existing_ancestor(path.absolute(), option, given)
+        return
+    except OSError as error:
+        raise InputError(f"{option}: cannot use {given!r}: {error.strerror or error}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError(f"{option}: {given!r} is a directory; give a file name")
+    if stat.S_ISREG(info.st_mode) and not through:
+        _probe_directory(path.absolute().parent, option, given)  # replaced beside itself
+    elif not os.access(path, os.W_OK):
+        raise InputError(f"{option}: {given!r} is not writable")
+
+
+def check_output_dir(given: str, option: str) -> None:
+    """Check that ``given`` is, or can become, a directory that receives output files."""
+    path = Path(given)
+    if path.exists():
+        if not path.is_dir():
+            raise InputError(f"{option}: {given!r} exists and is not a directory; give a "
+                             "directory (it is created when missing)")
+        _probe_directory(path, option, given)
+        return
+    _existing_ancestor(path.absolute(), option, given)
+
+
+def check_outputs(args, outputs: dict[str, str]) -> None:
+    """Check every output path of a command before it starts any work.
+
+    ``outputs`` maps an argument name to its kind: ``file``, ``figure`` (a file whose extension
+    names a figure format) or ``dir``.
+    """
+    for name, kind in outputs.items():
+        given = getattr(args, name, None)
+        if given is None:
+            continue
+        option = "--" + name.replace("_", "-")
+        if not str(given).strip():
+            raise InputError(f"{option}: the path is empty")
+        if kind == "dir":
+            check_output_dir(str(given), option)
+        else:
+            check_output_file(str(given), option, figure=kind == "figure")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 NAME = "demo"
 HELP = "the paper's whole analysis, end to end"
+OUTPUTS = {"out": "dir"}
 
 
 def add_arguments(parser) -> None:

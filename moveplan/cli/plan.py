@@ -6,6 +6,7 @@ from moveplan.cli.common import human, write_answer
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
+OUTPUTS = {"plot": "figure"}
 
 
 def add_arguments(parser) -> None:

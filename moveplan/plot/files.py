@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.errors import InputError
 from moveplan.files import atomic_write
 from moveplan.plot._style import _DPI
 from moveplan.plot.aspects import (
@@ -54,11 +55,8 @@ def _mode_tag(mode) -> str:
 
 
 def _save(fig, path: Path, dpi: int) -> Path:
-    from moveplan.files import atomic_write
-
     with atomic_write(path, "wb") as out:
         fig.savefig(out, format="png", dpi=dpi)
-    os.chmod(path, 0o644)  # the temporary file was private
     return path
 
 
@@ -118,9 +116,29 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
     return written
 
 
+#: the figure formats a file name may ask for by its extension (no extension: png)
+FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
+
+
+def figure_format(filename) -> str:
+    """The figure format that ``filename``'s extension asks for (``png`` without one).
+
+    Raises InputError for a directory-like name or an extension outside FIGURE_FORMATS.
+    """
+    text = os.fspath(filename)
+    target = Path(text)
+    if not target.name or text.endswith(("/", os.sep)):
+        raise InputError(f"{text!r} is a directory name; give a figure file such as motion.png")
+    suffix = target.suffix.lstrip(".").lower() or "png"
+    if suffix not in FIGURE_FORMATS:
+        raise InputError(f"{text!r}: unknown figure format {target.suffix!r}; allowed "
+                         f"extensions: {', '.join(FIGURE_FORMATS)}")
+    return suffix
+
+
 def _save_figure(figure, filename) -> Path:
     target = Path(filename)
-    suffix = target.suffix.lstrip(".") or "png"
+    suffix = figure_format(target)
     with atomic_write(target, "wb") as out:
         figure.savefig(out, format=suffix, dpi=110, bbox_inches="tight")
     return target

@@ -1,0 +1,245 @@
+"""Outputs (moveplan.files and the CLI's output checks): regular files are replaced atomically
+and durably, links are followed and kept, special files are written through, and every output
+path of every command is checked before any work starts.
+
+Nothing here writes to a device node other than ``/dev/full`` (which any writer may try) or
+through ``/dev/stdout``: the old behaviour replaced such paths with regular files, which as
+root would destroy them, so the tests that must fail without the fix use FIFOs and links in a
+temporary directory.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import stat
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from moveplan import files
+from moveplan.cli import main
+from moveplan.errors import InputError
+
+ROOT = Path(__file__).resolve().parents[1]
+POSE = ["pose", "fivebar", "--X", "4,6"]
+
+
+def _one_line_error(capsys) -> str:
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("moveplan: error: "), captured.err
+    return lines[0]
+
+
+# ------------------------------------------------------------------ links and special files
+def test_json_through_a_symlink_replaces_the_target_and_keeps_the_link(tmp_path):
+    target = tmp_path / "answers" / "pose.json"
+    target.parent.mkdir()
+    target.write_text("old\n")
+    link = tmp_path / "latest.json"
+    link.symlink_to(target)
+    assert main([*POSE, "--json", str(link)]) == 0
+    assert link.is_symlink() and os.readlink(link) == str(target)
+    assert json.loads(target.read_text())["command"] == "pose"
+    assert sorted(p.name for p in target.parent.iterdir()) == ["pose.json"]  # no temporary
+
+
+def test_a_dangling_symlink_gets_its_target_created(tmp_path):
+    link = tmp_path / "latest.json"
+    link.symlink_to(tmp_path / "made.json")
+    files.write_json(link, {"a": 1})
+    assert link.is_symlink() and json.loads((tmp_path / "made.json").read_text()) == {"a": 1}
+
+
+def test_json_to_a_fifo_is_written_through(tmp_path):
+    fifo = tmp_path / "answer.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_text()), daemon=True)
+    reader.start()
+    assert main([*POSE, "--json", str(fifo)]) == 0
+    reader.join(timeout=30)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)  # still a FIFO, not a regular file
+    assert json.loads(received[0])["command"] == "pose"
+
+
+def test_atomic_path_writes_through_to_a_fifo(tmp_path):
+    fifo = tmp_path / "data.fifo"
+    os.mkfifo(fifo)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    with files.atomic_path(fifo) as temporary:
+        Path(temporary).write_bytes(b"\x00payload")
+    reader.join(timeout=30)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and received == [b"\x00payload"]
+
+
+def test_dev_full_is_a_clear_error(capsys):
+    assert main([*POSE, "--json", "/dev/full"]) == 2
+    line = _one_line_error(capsys)
+    assert "/dev/full" in line and "No space left" in line
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def test_dev_stdout_gets_only_the_json_document():
+    done = subprocess.run([sys.executable, "-m", "moveplan", *POSE, "--json", "/dev/stdout"],
+                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert done.returncode == 0 and done.stderr == ""
+    assert json.loads(done.stdout)["command"] == "pose"  # one document, no summary around it
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash for process substitution")
+def test_process_substitution():
+    script = (f'"{sys.executable}" -m moveplan pose fivebar --X 4,6 '
+              '--json >(cat >&2) > /dev/null')
+    done = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=60,
+                          cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stderr)["command"] == "pose"
+
+
+# ------------------------------------------------------------------- atomic, durable writes
+def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
+    target = tmp_path / "kept.txt"
+    target.write_text("old\n")
+    with pytest.raises(RuntimeError):
+        with files.atomic_write(target) as out:
+            out.write("new")
+            raise RuntimeError("the writer failed")
+    assert target.read_text() == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["kept.txt"]
+
+
+def test_the_file_and_its_directory_are_fsynced(tmp_path, monkeypatch):
+    synced = []
+    real_fsync = os.fsync
+
+    def fsync(descriptor):
+        synced.append(stat.S_IFMT(os.fstat(descriptor).st_mode))
+        real_fsync(descriptor)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    with files.atomic_path(tmp_path / "by_name.bin") as temporary:
+        Path(temporary).write_bytes(b"data")
+    assert stat.S_IFREG in synced and stat.S_IFDIR in synced
+    synced.clear()
+    with files.atomic_write(tmp_path / "by_handle.txt") as out:
+        out.write("data")
+    assert stat.S_IFREG in synced and stat.S_IFDIR in synced
+
+
+def test_the_mode_comes_from_the_umask_without_changing_it(tmp_path, monkeypatch):
+    mask = os.umask(0o027)  # the test sets a known umask; the library must only read it
+    try:
+        files._umask.cache_clear()
+        assert files._umask() == 0o027
+
+        def forbidden(*_):
+            raise AssertionError("os.umask called: it races with other threads")
+
+        monkeypatch.setattr(os, "umask", forbidden)
+        files.write_json(tmp_path / "mode.json", {})
+        assert stat.S_IMODE(os.stat(tmp_path / "mode.json").st_mode) == 0o640
+    finally:
+        monkeypatch.undo()
+        os.umask(mask)
+        files._umask.cache_clear()
+
+
+def test_the_umask_fallback_measures_it(monkeypatch):
+    real_open = open
+
+    def no_proc(path, *args, **kwargs):
+        if str(path) == "/proc/self/status":
+            raise FileNotFoundError(path)
+        return real_open(path, *args, **kwargs)
+
+    mask = os.umask(0o077)
+    try:
+        files._umask.cache_clear()
+        monkeypatch.setattr("builtins.open", no_proc)
+        assert files._umask() == 0o077
+    finally:
+        monkeypatch.undo()
+        os.umask(mask)
+        files._umask.cache_clear()
+
+
+# ------------------------------------------------------- output paths checked before work
+@pytest.fixture
+def no_work(monkeypatch):
+    """Make any command fail the test as soon as it starts working."""
+    def started(*_, **__):
+        raise AssertionError("the command started working before checking its outputs")
+
+    monkeypatch.setattr("moveplan.robots.load_robot", started)
+    monkeypatch.setattr("moveplan.demo.run_demo", started)
+
+
+def _cases(tmp: Path):
+    (tmp / "a_file").write_text("x")
+    (tmp / "a_dir").mkdir()
+    read_only = "/proc/moveplan-output-test"  # no one can create files in /proc, not even root
+    plan = ["plan", "fivebar", "--start", "4,6", "--goal", "10,4"]
+    return [
+        ([*POSE, "--json", str(tmp / "a_dir")], "is a directory"),
+        ([*POSE, "--json", f"{read_only}/pose.json"], "cannot write into"),
+        ([*POSE, "--json", str(tmp / "a_file" / "pose.json")], "not a directory"),
+        ([*POSE, "--json", ""], "empty"),
+        (["aspects", "fivebar", "--out", str(tmp / "a_file")], "not a directory"),
+        (["aspects", "fivebar", "--out", read_only], "cannot write into"),
+        (["aspects", "fivebar", "--json", str(tmp / "a_dir"), "--out", str(tmp / "o")],
+         "is a directory"),
+        (["certify", "fivebar", "--path", "4,6", "--json", str(tmp / "a_dir")], "directory"),
+        ([*plan, "--plot", str(tmp / "a_dir")], "is a directory"),
+        ([*plan, "--plot", str(tmp) + "/"], "directory"),
+        ([*plan, "--plot", str(tmp / "motion.xyz")], "unknown figure format"),
+        ([*plan, "--plot", f"{read_only}/motion.png"], "cannot write into"),
+        (["bench", "fivebar", "--out", str(tmp / "a_file")], "not a directory"),
+        (["bench", "fivebar", "--out", read_only], "cannot write into"),
+        (["demo", "--out", str(tmp / "a_file")], "not a directory"),
+        (["demo", "--out", read_only, "--quick"], "cannot write into"),
+    ]
+
+
+@pytest.mark.parametrize("index", range(16))
+def test_every_output_path_is_checked_before_any_work(tmp_path, capsys, no_work, index):
+    argv, message = _cases(tmp_path)[index]
+    assert main(argv) == 2
+    assert message.lower() in _one_line_error(capsys).lower()
+    assert not (tmp_path / "o").exists()
+
+
+def test_figure_formats_the_check_accepts_can_be_written(tmp_path):
+    from matplotlib.figure import Figure
+
+    from moveplan.plot.files import FIGURE_FORMATS, _save_figure, figure_format
+
+    figure = Figure(figsize=(1, 1))
+    figure.subplots().plot([0, 1], [0, 1])
+    for suffix in FIGURE_FORMATS:
+        path = _save_figure(figure, tmp_path / f"f.{suffix}")
+        assert path.stat().st_size > 0
+    assert figure_format(tmp_path / "no_extension") == "png"
+    with pytest.raises(InputError, match="unknown figure format"):
+        figure_format("motion.pgf")
+
+
+def test_aspects_out_for_a_3dof_robot_writes_everything_but_geojson(tmp_path, capsys):
+    out = tmp_path / "d"
+    assert main(["aspects", "rpr3", "--depth", "4", "--min-depth", "3", "--quiet", "--out",
+                 str(out), "--json", str(tmp_path / "a.json")]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == "" and "no GeoJSON" in captured.out
+    document = json.loads((tmp_path / "a.json").read_text())
+    assert sorted(Path(p).name for p in document["files"]) == sorted(
+        p.name for p in out.iterdir())
+    assert "aspects.npz" in {p.name for p in out.iterdir()}
+    assert "workspace.png" in {p.name for p in out.iterdir()}
+    assert not (out / "aspects.geojson").exists() and document["notes"]
