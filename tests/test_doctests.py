@@ -14,10 +14,11 @@ from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
 from moveplan.planning import plan
 from moveplan.regions import RegionTree
-from moveplan.robots import load_robot
+from moveplan.robots import fingerprint, load_robot
 
 ENTRY_POINTS = {
     "moveplan.robots.load_robot": load_robot,
+    "moveplan.robots.fingerprint": fingerprint,
     "moveplan.regions.RegionTree.build": RegionTree.build,
     "moveplan.aspects.free_aspects": free_aspects,
     "moveplan.certify.certify_path": certify_path,

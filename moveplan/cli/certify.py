@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import human, load_aspect_map, write_answer
 
 NAME = "certify"
 HELP = "is a Cartesian path feasible?"
@@ -39,9 +39,7 @@ def run(args) -> None:
     path = _load_path(args, robot)
     amap = None
     if args.aspects:
-        from moveplan.aspects import AspectMap
-
-        amap = AspectMap.load(args.aspects)
+        amap = load_aspect_map(args.aspects, robot)
     cert = certify_path(robot, path, aspect_map=amap, collisions=not args.ignore_collisions)
     write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
                         **cert.to_json(samples=args.trajectory)})

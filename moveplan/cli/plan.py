@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import human, load_aspect_map, write_answer
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
@@ -37,9 +37,7 @@ def run(args) -> None:
     via = [parse_point(v, robot, "--via") for v in args.via]
     amap = None
     if args.aspects:
-        from moveplan.aspects import AspectMap
-
-        amap = AspectMap.load(args.aspects)
+        amap = load_aspect_map(args.aspects, robot)
     result = plan(robot, start, goal, via=via, aspect_map=amap, planner=args.planner,
                   space=args.space, time=args.time, seed=args.seed,
                   collisions=not args.ignore_collisions)

@@ -11,6 +11,8 @@ Unknown keys, unknown types, malformed numbers and obstacles are errors
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 from typing import Any
@@ -20,8 +22,8 @@ from moveplan.files import read_json
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
 
-__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "load_robot", "robot_from_dict",
-           "PRESETS", "ROBOT_TYPES"]
+__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "fingerprint", "load_robot",
+           "robot_from_dict", "PRESETS", "ROBOT_TYPES"]
 
 
 def _robot_types() -> dict[str, type[ParallelManipulator]]:
@@ -165,3 +167,38 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
         )
     data = read_json(text, "robot file", RobotDefinitionError)
     return robot_from_dict(data)
+
+
+def _canonical(value: Any) -> Any:
+    """Plain JSON values with every number a float (8 and 8.0 are one length; -0.0 is 0.0)."""
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    try:
+        return float(value) + 0.0
+    except (TypeError, ValueError):
+        return str(value)
+
+
+def fingerprint(robot: ParallelManipulator) -> str:
+    """The sha256 (hex) of the robot's canonical description: its robot file
+    (:meth:`~ParallelManipulator.to_json`) as JSON with sorted keys and every number a float
+    written by ``repr``. Two robots have the same fingerprint exactly when they have the same
+    type and parameters (obstacles included).
+
+    Examples
+    --------
+    >>> from moveplan.robots import fingerprint, load_robot
+    >>> fingerprint(load_robot("fivebar")) == fingerprint(load_robot({"type": "fivebar",
+    ...     "L0": 8, "L1": 7, "L2": 7.0, "L3": 5, "L4": 5}))
+    True
+    >>> fingerprint(load_robot("fivebar")) == fingerprint(load_robot({"type": "fivebar",
+    ...     "L0": 8, "L1": 7, "L2": 7.5, "L3": 5, "L4": 5}))
+    False
+    """
+    text = json.dumps(_canonical(robot.to_json()), sort_keys=True, separators=(",", ":"),
+                      allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
