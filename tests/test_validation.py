@@ -7,6 +7,7 @@ Tolerances: ``PI_ROUNDING = 1e-4`` rad, the documented slack for a printed round
 from __future__ import annotations
 
 import json
+import math
 
 import pytest
 
@@ -94,3 +95,102 @@ def test_a_map_for_the_same_robot_is_used(tmp_path, capsys, fivebar_map):
     robot = _robot_file(tmp_path)  # the preset's parameters, written as integers
     assert main(["certify", robot, "--path", "4,6 10,4", "--aspects", str(fivebar_map)]) == 0
     assert capsys.readouterr().err == ""
+
+
+# ------------------------------------------------------------------- the shared validation
+@pytest.mark.parametrize("call", ["certify_path", "plan", "locate", "inverse_check"])
+@pytest.mark.parametrize("value", ["4,6 10,4", "4,6", b"4,6", [["4", "6"]], [[4, 6], [3]],
+                                   [1j, 2], [True, False], [10**400, 1], {"x": 4}, None])
+def test_poses_that_are_not_numbers_raise_moveplan_errors(call, value):
+    from moveplan.aspects import free_aspects
+    from moveplan.certify import certify_path
+    from moveplan.errors import InputError
+    from moveplan.planning import plan
+    from moveplan.robots import load_robot
+
+    robot = load_robot("fivebar")
+    calls = {
+        "certify_path": lambda: certify_path(robot, value),
+        "plan": lambda: plan(robot, value, (10, 4), aspect_map=_small_map()),
+        "locate": lambda: _small_map().locate(value),
+        "inverse_check": lambda: robot.check_poses(value),
+    }
+    with pytest.raises(InputError):
+        calls[call]()
+    del free_aspects
+
+
+_MAP = []
+
+
+def _small_map():
+    from moveplan.aspects import free_aspects
+    from moveplan.robots import load_robot
+
+    if not _MAP:
+        _MAP.append(free_aspects(load_robot("fivebar"), depth=5, joint_space=False))
+    return _MAP[0]
+
+
+@pytest.mark.parametrize("spec", [None, 3, 2.5, ["fivebar"], b"fivebar", object()])
+def test_load_robot_of_a_non_robot_raises_a_moveplan_error(spec):
+    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import load_robot
+
+    with pytest.raises(RobotDefinitionError, match="preset name"):
+        load_robot(spec)
+
+
+@pytest.mark.parametrize("lengths, message", [
+    ((24, 7, 7, 5, 5), "single point"),  # L0 = L1 + L2 + L3 + L4: the legs touch stretched
+    ((24.0000000001, 7, 7, 5, 5), "single point"),  # a printed rounding of the same
+    ((5, 7, 1, 0.5, 0.5), "single point"),  # leg 2 only touches leg 1's inner circle
+    ((5, 0.5, 0.5, 7, 1), "single point"),  # and the other way round
+    ((25, 7, 7, 5, 5), "cannot close"),
+])
+def test_a_single_point_workspace_is_refused_with_the_reason(lengths, message, capsys,
+                                                             tmp_path):
+    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import FiveBar
+
+    with pytest.raises(RobotDefinitionError, match=message):
+        FiveBar(*lengths)
+    robot = tmp_path / "robot.json"
+    robot.write_text(json.dumps({"type": "fivebar",
+                                 **dict(zip(("L0", "L1", "L2", "L3", "L4"), lengths))}))
+    assert main(["aspects", str(robot), "--depth", "4", "--quiet"]) == 2
+    assert message in _one_line_error(capsys)
+
+
+def test_a_five_bar_whose_legs_overlap_a_little_is_accepted():
+    from moveplan.robots import FiveBar
+
+    robot = FiveBar(23.9, 7, 7, 5, 5)
+    assert robot.workspace_bounds[0, 1] - robot.workspace_bounds[0, 0] > 0
+
+
+PI_ROUNDING = 1e-4
+
+
+@pytest.mark.parametrize("printed", [3.14159, 3.1416, 3.141593, 3.14159265, math.pi])
+def test_joint_limits_at_a_printed_pi_are_taken_as_pi(printed):
+    from moveplan.robots import FiveBar, load_robot
+
+    robot = FiveBar(joint_limits=[[-printed, printed], [-printed, 0.5]])
+    assert robot.joint_limits.tolist() == [[-math.pi, math.pi], [-math.pi, 0.5]]
+    data = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+            "joint_limits": [[-printed, printed], [-printed, printed]]}
+    assert load_robot(data).joint_limits.max() == math.pi
+
+
+@pytest.mark.parametrize("limits", [
+    [[-math.pi - 2 * PI_ROUNDING, 3.0], [-3, 3]],
+    [[-3, math.pi + 2 * PI_ROUNDING], [-3, 3]],
+    [[3.14159, 3.1416], [-3, 3]],  # both are pi: an empty range
+])
+def test_joint_limits_beyond_pi_are_refused(limits):
+    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import FiveBar
+
+    with pytest.raises(RobotDefinitionError):
+        FiveBar(joint_limits=limits)

@@ -158,7 +158,13 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
         return spec
     if isinstance(spec, dict):
         return robot_from_dict(spec)
+    if not isinstance(spec, (str, os.PathLike)):
+        raise RobotDefinitionError(
+            f"a robot is a preset name ({', '.join(PRESETS)}), a robot file path, a dict or a "
+            f"robot; got {type(spec).__name__} {spec!r}"[:300])
     text = os.fspath(spec)
+    if not isinstance(text, str):  # a bytes path
+        text = os.fsdecode(text)
     if text in ROBOT_TYPES:
         return ROBOT_TYPES[text].preset()
     if not os.path.exists(text):

@@ -10,6 +10,7 @@ arrays, and results carry a leading N axis. Scalars in radians, lengths in the r
 from __future__ import annotations
 
 import itertools
+import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -85,19 +86,39 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     Raises
     ------
     InputError
-        When the shape is not (width,) or (N, width), or a value is NaN or infinite.
+        When ``values`` are not numbers (text, booleans, complex numbers, ragged lists), the
+        shape is not (width,) or (N, width), or a value is NaN or infinite.
     """
-    array = np.asarray(values, dtype=float)
+    if isinstance(values, (str, bytes)):
+        raise InputError(f"{what} must be numbers, shape ({width},) or (N, {width}); got the "
+                         f"text {values!r} (parse text first, e.g. with the command line)")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a ragged list or a lossy cast is not a pose
+            raw = np.asarray(values)
+            if raw.dtype.kind in "US":
+                raise TypeError("text values")
+            if raw.dtype.kind not in "iuf" and raw.dtype != object:
+                raise TypeError(f"{raw.dtype.name} values")
+            array = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError, Warning) as error:
+        raise InputError(f"{what} must be finite numbers, shape ({width},) or (N, {width}); "
+                         f"got {_short(values)} ({str(error).split('.')[0]})") from None
     single = array.ndim == 1
     if single:
         array = array[None, :]
     if array.ndim != 2 or array.shape[1] != width:
         raise InputError(
-            f"{what} must have shape ({width},) or (N, {width}); got shape {np.shape(values)}"
+            f"{what} must have shape ({width},) or (N, {width}); got shape {np.shape(raw)}"
         )
     if not np.all(np.isfinite(array)):
         raise InputError(f"{what} must be finite numbers; got NaN or infinity")
     return array, single
+
+
+def _short(values, limit: int = 60) -> str:
+    text = repr(values)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class ParallelManipulator(ABC):

@@ -22,9 +22,9 @@ import numpy as np
 from moveplan.angles import wrap_to_pi
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
+from moveplan.robots.params import annuli_overlap, length
 from moveplan.robots.params import cross2 as _cross
 from moveplan.robots.params import joint_limits as parse_limits
-from moveplan.robots.params import length
 
 __all__ = ["FiveBar"]
 
@@ -122,16 +122,9 @@ class FiveBar(ParallelManipulator):
 
     def _check_closable(self) -> None:
         # Each leg reaches an annulus around its base joint; the loop closes only where both
-        # annuli overlap.
-        inner = np.abs(self.proximal - self.distal)
-        outer = self.proximal + self.distal
-        gap = self.L0
-        if gap > outer[0] + outer[1] or gap + outer[1] < inner[0] or gap + outer[0] < inner[1]:
-            raise RobotDefinitionError(
-                "this five-bar cannot close: no point P is reachable by both legs "
-                f"(leg 1 reaches {inner[0]:g}..{outer[0]:g} from A1, leg 2 {inner[1]:g}.."
-                f"{outer[1]:g} from A2, with |A1A2| = {gap:g})"
-            )
+        # annuli overlap, in a region of positive area.
+        annuli_overlap(self.L0, np.abs(self.proximal - self.distal),
+                       self.proximal + self.distal)
 
     @classmethod
     def preset(cls) -> FiveBar:

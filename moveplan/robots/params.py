@@ -6,7 +6,13 @@ import numpy as np
 
 from moveplan.errors import RobotDefinitionError
 
-__all__ = ["cross2", "length", "joint_limits"]
+__all__ = ["ANGLE_ROUNDING", "annuli_overlap", "cross2", "length", "joint_limits"]
+
+#: angular joint limits within this of +-pi (radians) are a printed rounding of pi (3.14159,
+#: 3.1416) and are taken as +-pi; farther out they are refused
+ANGLE_ROUNDING = 1e-4
+#: relative tolerance under which two reach circles count as touching (a single point)
+_TOUCH = 1e-9
 
 
 def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -32,6 +38,9 @@ def joint_limits(value, n: int, kind: str) -> np.ndarray | None:
     """n pairs [low, high] with low < high; None means unlimited.
 
     ``kind`` is ``"angle"`` (radians within [-pi, pi]) or ``"length"`` (prismatic, low >= 0).
+    An angle within :data:`ANGLE_ROUNDING` (1e-4 rad) of +-pi is a printed rounding of pi
+    (3.14159, 3.1416, -3.1416) and is taken as exactly +-pi, so the limits are clamped to
+    [-pi, pi].
     """
     if value is None:
         return None
@@ -46,10 +55,50 @@ def joint_limits(value, n: int, kind: str) -> np.ndarray | None:
             f"joint_limits must be {n} pairs [low, high] of finite {unit}; got {value!r}")
     if np.any(limits[:, 0] >= limits[:, 1]):
         raise RobotDefinitionError(f"joint_limits need low < high for every joint; got {value!r}")
-    if kind == "angle" and (np.any(limits < -np.pi - 1e-9) or np.any(limits > np.pi + 1e-9)):
-        raise RobotDefinitionError(
-            f"angular joint_limits must lie in [-pi, pi] (radians); got {value!r}")
+    if kind == "angle":
+        if np.any(np.abs(limits) > np.pi + ANGLE_ROUNDING):
+            raise RobotDefinitionError(
+                f"angular joint_limits must lie in [-pi, pi] (radians; +-{ANGLE_ROUNDING:g} "
+                f"allowed for a printed pi such as 3.1416); got {value!r}")
+        # a printed rounding of pi (3.14159, 3.1416) means pi
+        limits = np.where(np.abs(np.abs(limits) - np.pi) <= ANGLE_ROUNDING,
+                          np.copysign(np.pi, limits), limits)
+        if np.any(limits[:, 0] >= limits[:, 1]):
+            raise RobotDefinitionError(
+                f"joint_limits need low < high for every joint; got {value!r}")
     if kind == "length" and np.any(limits[:, 0] < 0):
         raise RobotDefinitionError(
             f"joint_limits need 0 <= low < high for every leg; got {value!r}")
     return limits
+
+
+def annuli_overlap(gap: float, inner, outer, legs=("leg 1", "leg 2"),
+                   bases=("A1", "A2")) -> None:
+    """Refuse two planar legs whose reachable sets do not overlap in a region of positive area.
+
+    Leg i reaches the annulus inner[i] <= |P - base_i| <= outer[i]; the bases are ``gap``
+    apart. The open annuli meet exactly when outer[0] + outer[1] > gap, inner[0] < gap +
+    outer[1] and inner[1] < gap + outer[0]; when one of these holds with equality (up to a
+    relative 1e-9) the legs only touch and the workspace is a single point.
+    """
+    scale = gap + float(np.sum(outer))
+    tolerance = _TOUCH * scale
+    conditions = (
+        (outer[0] + outer[1] - gap,
+         f"{legs[0]} and {legs[1]} fully stretched reach {outer[0]:g} + {outer[1]:g} = "
+         f"{outer[0] + outer[1]:g} while |{bases[0]}{bases[1]}| = {gap:g}"),
+        (gap + outer[1] - inner[0],
+         f"{legs[1]} reaches at most {gap + outer[1]:g} from {bases[0]} while {legs[0]} "
+         f"cannot come closer than {inner[0]:g} to {bases[0]}"),
+        (gap + outer[0] - inner[1],
+         f"{legs[0]} reaches at most {gap + outer[0]:g} from {bases[1]} while {legs[1]} "
+         f"cannot come closer than {inner[1]:g} to {bases[1]}"),
+    )
+    for margin, reason in conditions:
+        if margin < -tolerance:
+            raise RobotDefinitionError(
+                f"this robot cannot close: no pose is reachable by both legs ({reason})")
+        if margin <= tolerance:
+            raise RobotDefinitionError(
+                f"the workspace of this robot is a single point: its legs only touch "
+                f"({reason}); make them overlap")
