@@ -1,9 +1,10 @@
 """``python -m benchmarks``: every benchmark, then the README's performance table.
 
-Each benchmark script runs in a fresh process (OMPL takes one seed per process) and its table is
-saved in benchmarks/RESULTS.md. The headline numbers are then measured side by side in this
-one process and written into README.md between the performance-table markers, so the table there
-can always be regenerated. ``--headline-only`` skips the full scripts.
+Each benchmark script runs in its own process and its table is saved in benchmarks/RESULTS.md; a
+script that fails makes the whole run exit 1 (after the others have run). The headline numbers
+are then measured side by side in this one process and written into README.md between the
+performance-table markers, so the table there can always be regenerated. ``--headline-only``
+skips the full scripts.
 """
 
 from __future__ import annotations
@@ -125,15 +126,18 @@ def main(argv=None) -> int:
     parser.add_argument("--headline-only", action="store_true")
     parser.add_argument("--no-readme", action="store_true", help="print, do not edit README")
     args = parser.parse_args(argv)
+    failed = []
     if not args.headline_only:
         sections = []
         for name in SCRIPTS:
             print(f"running benchmarks/{name}.py ...", file=sys.stderr, flush=True)
             run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{name}.py")],
                                  capture_output=True, text=True, cwd=ROOT)
-            output = "\n".join(line for line in run.stdout.splitlines()
-                               if not line.startswith(("nanobind", " - leaked")))
-            sections.append(f"## {name}\n\n```\n{output.strip()}\n```\n")
+            if run.returncode != 0:
+                failed.append(name)
+                print(f"benchmarks/{name}.py failed (exit {run.returncode}):\n{run.stderr}",
+                      file=sys.stderr, flush=True)
+            sections.append(f"## {name}\n\n```\n{run.stdout.strip()}\n```\n")
         with atomic_write(ROOT / "benchmarks" / "RESULTS.md") as handle:
             handle.write("# Benchmark results\n\nWritten by `python -m benchmarks`.\n\n"
                          + "\n".join(sections))
@@ -148,11 +152,11 @@ def main(argv=None) -> int:
             _, tail = rest.split(END, 1)
             with atomic_write(readme) as handle:
                 handle.write(f"{head}{START}\n{table}\n{END}{tail}")
-    sys.stdout.flush()
-    import os
-
-    os._exit(0)  # skip OMPL's nanobind shutdown report
+    if failed:
+        print(f"failed: {', '.join(failed)}", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

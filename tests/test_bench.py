@@ -8,6 +8,8 @@ import shutil
 import sqlite3
 import subprocess
 import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -86,7 +88,7 @@ def test_tiny_benchmark_files(tiny):
     assert all(r["runs"] == "2" and r["verify_runs"] == "2" for r in rows)
     text = tiny.summary_md.read_text(encoding="utf-8")
     assert "| lower_reach | projected | RRTConnect |" in text
-    assert tiny.cells[0]["fresh_seed"] is True
+    assert tiny.cells[0]["seed"] == 1
 
 
 def test_log_is_accepted_by_ompl_tools(tiny, tmp_path):
@@ -169,3 +171,45 @@ def test_dask_scheduler(tmp_path):
                            scheduler=cluster.scheduler_address, **TINY)
     assert {"experiments", "plannerConfigs", "runs"} <= _tables(result.database)
     assert [r["planner"] for r in result.rows] == list(PLANNERS)
+
+
+def test_dask_scheduler_that_does_not_answer(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("dask.distributed")
+    from moveplan.cli import main
+    from moveplan.planning.bench import worker
+
+    monkeypatch.setattr(worker, "SCHEDULER_TIMEOUT", 1.0)
+    began = time.perf_counter()
+    assert main(["bench", "fivebar", "--problems", str(_problems(tmp_path)), "--planners", "RRT",
+                 "--spaces", "projected", "--out", str(tmp_path / "out"), "--scheduler",
+                 "tcp://127.0.0.1:1"]) == 2
+    assert time.perf_counter() - began < 30
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "cannot reach the dask scheduler" in err
+    assert not (tmp_path / "out").exists()  # refused before any cell ran
+    with pytest.raises(MoveplanError, match="scheduler"):
+        benchmark("fivebar", out_dir=tmp_path / "out", scheduler="no-port-here", **TINY)
+
+
+class _Python310Executor(ProcessPoolExecutor):
+    """ProcessPoolExecutor with Python 3.10's signature (no max_tasks_per_child)."""
+
+    def __init__(self, max_workers=None, mp_context=None, initializer=None, initargs=()):
+        super().__init__(max_workers, mp_context, initializer, initargs)
+
+
+def test_more_cells_than_workers_on_python_3_10s_executor(tmp_path, monkeypatch):
+    """pyproject.toml claims Python 3.10, whose executor has no max_tasks_per_child; one reused
+    worker runs every cell, each reseeded, and gives what a worker running that cell alone
+    gives (RRTConnect solves these well within the time limit, so runs are seeded alike)."""
+    import concurrent.futures
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", _Python310Executor)
+    options = {**TINY, "planners": ("RRTConnect",), "runs": 1}
+    both = benchmark("fivebar", problems=_problems(tmp_path, ("lower_reach", "mid_arc")),
+                     out_dir=tmp_path / "both", jobs=1, **options)
+    alone = benchmark("fivebar", problems=_problems(tmp_path, ("mid_arc",)),
+                      out_dir=tmp_path / "alone", jobs=1, **options)
+    assert [c["problem"] for c in both.cells] == ["lower_reach", "mid_arc"]
+    assert both.cells[1]["verification"][0]["length"] == alone.cells[0]["verification"][0][
+        "length"]

@@ -29,12 +29,6 @@ OBSTACLE = Obstacle("circle", center=(10.0, 6.0), radius=0.5)
 DETOUR_START, DETOUR_GOAL = (5.5, 9.0), (12.0, 4.0)
 
 
-def _noise(line: str) -> bool:
-    """nanobind's reference-leak report at interpreter exit."""
-    return (line.startswith("nanobind") or line.startswith(" - ")
-            or line.startswith("See https://nanobind"))
-
-
 @pytest.fixture(scope="module")
 def obstacle_robot():
     return FiveBar(obstacles=(OBSTACLE,))
@@ -343,9 +337,10 @@ def _run_cli(*args):
 
 @pytest.fixture(scope="module")
 def cli_has_plan():
+    """A broken ``moveplan --help`` is a failure, never a reason to skip the CLI tests."""
     done = _run_cli("--help")
-    if done.returncode != 0 or not re.search(r"^\s+plan\b", done.stdout, re.MULTILINE):
-        pytest.skip("`moveplan plan` is not there yet")
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert re.search(r"^\s+plan\b", done.stdout, re.MULTILINE), done.stdout
 
 
 def _json_out(done):
@@ -376,7 +371,7 @@ def test_cli_infeasible(cli_has_plan):
 def test_cli_bad_input(cli_has_plan, args):
     done = _run_cli("plan", "fivebar", *args, "--json", "-")
     assert done.returncode == 2
-    lines = [ln for ln in done.stderr.splitlines() if ln.strip() and not _noise(ln)]
+    lines = done.stderr.splitlines()
     assert len(lines) == 1, done.stderr
     assert "Traceback" not in done.stderr
 

@@ -14,7 +14,6 @@ Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one lin
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 
 from moveplan.cli import aspects, bench, certify, demo, plan, pose
@@ -70,15 +69,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def entry() -> None:
-    """Console-script entry point: run, then exit with the status.
-
-    OMPL's nanobind bindings print "leaked instances" reports when the interpreter shuts down
-    (noise, not a result); once OMPL is loaded the process exits without that shutdown, after
-    flushing its output, so stderr stays the one-line contract.
-    """
-    status = main()
-    if "ompl" in sys.modules:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
-    sys.exit(status)
+    """Console-script entry point: run, then exit with the status."""
+    sys.exit(main())

@@ -50,7 +50,7 @@ class PlanResult:
     certificate: list[dict] = field(default_factory=list)
     verification: dict | None = None
     seed: int | None = None
-    reproducible: bool = True
+    reproducible: bool = False
     route_waypoints: int = 0
 
     @property
@@ -127,8 +127,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     time:
         Planner time limit per attempt and leg, seconds.
     seed:
-        Seed for OMPL's RNG (it takes one seed per process: later different seeds are not
-        applied and the result says ``reproducible=False``).
+        Seed for OMPL's RNG, 1 to 2^32 - 1, applied at the start of this call: the same seed
+        gives the same path, also twice in one process. None continues the RNG's stream and
+        the result says ``reproducible=False``.
     attempts:
         Planner runs per candidate aspect before giving up on it.
     collisions:

@@ -7,6 +7,9 @@ segment in X in one batch (the closed-form projection keeps X), start and goal a
 states (anchored for atlas and tangent-bundle spaces), and exceptions raised in a callback are
 kept and re-raised in Python instead of crossing into C++. This module also names OMPL's
 planners and seeds its random number generator.
+
+Callbacks catch ``Exception`` only: a KeyboardInterrupt (Ctrl-C) raised in a callback goes
+through OMPL's ``solve()`` at once and ends the program.
 """
 
 from __future__ import annotations
@@ -19,9 +22,11 @@ import numpy as np
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.space import ConstrainedProblem, ompl_modules
 
-__all__ = ["PlanningProblem", "ompl_seed", "planner_class", "planner_names", "seed_ompl"]
+__all__ = ["SEED_RANGE", "PlanningProblem", "check_seed", "planner_class", "planner_names",
+           "seed_ompl"]
 
-_SEED: list[int | None] = [None]  # OMPL's RNG takes one seed per process
+#: seeds OMPL takes: 32-bit, and 0 is ignored by ompl::RNG::setSeed
+SEED_RANGE = (1, 2**32 - 1)
 
 
 def planner_names() -> list[str]:
@@ -43,22 +48,34 @@ def planner_class(name: str):
     raise PlanningError(f"unknown planner {name!r}; allowed: {', '.join(planner_names())}")
 
 
+def check_seed(seed) -> int:
+    """``seed`` as an int within :data:`SEED_RANGE`; InputError otherwise."""
+    low, high = SEED_RANGE
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) \
+            or not low <= seed <= high:
+        raise InputError(f"seed must be a whole number from {low} to {high} (OMPL's seeds are "
+                         f"32-bit; 0 is ignored); got {seed!r}")
+    return int(seed)
+
+
 def seed_ompl(seed: int | None) -> bool:
-    """Seed OMPL's RNG once per process; returns whether ``seed`` is the seed in force."""
+    """Seed OMPL's RNG now (every planner made afterwards draws from it); returns whether a
+    seed was given, i.e. whether what follows is reproducible.
+
+    OMPL applies a new seed at any time, also after planners have run in this process
+    (tests/test_process.py checks it); it logs an error saying otherwise, which is silenced.
+    """
     if seed is None:
-        return _SEED[0] is None
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed <= 0:
-        raise InputError(f"seed must be a positive whole number; got {seed!r}")
-    if _SEED[0] is None:
-        _, _, ou = ompl_modules()
-        ou.RNG.setSeed(int(seed))
-        _SEED[0] = int(seed)
-    return _SEED[0] == int(seed)
-
-
-def ompl_seed() -> int | None:
-    """The seed :func:`seed_ompl` gave OMPL's RNG in this process (None: not seeded yet)."""
-    return _SEED[0]
+        return False
+    seed = check_seed(seed)
+    _, _, ou = ompl_modules()
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)  # "Random number generation already started": not so here
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(level)
+    return True
 
 
 @functools.cache
@@ -81,7 +98,7 @@ def _edge_validator_class():
                 a = np.array([s1[i] for i in range(n)])
                 b = np.array([s2[i] for i in range(n)])
                 return self.validity.segment(a, b)
-            except BaseException as error:  # an exception must not cross into C++
+            except Exception as error:  # an exception must not cross into C++
                 self.errors.append(error)
                 return False
 
@@ -123,14 +140,14 @@ class PlanningProblem:
         self.name = name
         self.validity = validity
         self.constrained = ConstrainedProblem(robot, working_mode, space)
-        self.errors: list[BaseException] = []
+        self.errors: list[Exception] = []
         errors = self.errors
 
         def is_valid(state) -> bool:
             try:
                 X = np.array([[state[i] for i in range(n)]])
                 return bool(validity.valid(X)[0])
-            except BaseException as error:  # an exception must not cross into C++
+            except Exception as error:  # an exception must not cross into C++
                 errors.append(error)
                 return False
 

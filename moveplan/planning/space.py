@@ -53,12 +53,12 @@ def _constraint_class():
             self.periodic = np.asarray(robot.joint_periodic, dtype=bool)
             self._periodic = tuple(bool(p) for p in robot.joint_periodic)
             self._mode = tuple(int(m) for m in self.mode)
-            self.error: BaseException | None = None
+            self.error: Exception | None = None
 
         def function(self, x, out):
             try:
                 out[:] = self.robot.constraint(x[None, : self.n], x[None, self.n :])[0]
-            except BaseException as error:  # never let an exception cross into C++
+            except Exception as error:  # never let an exception cross into C++
                 self.error = error
                 out[:] = np.inf
 
@@ -67,7 +67,7 @@ def _constraint_class():
                 A, B = self.robot.jacobians(x[None, : self.n], x[None, self.n :])
                 out[:, : self.n] = A[0]
                 out[:, self.n :] = np.diag(B[0])
-            except BaseException as error:
+            except Exception as error:
                 self.error = error
                 out[:] = 0.0
 
@@ -84,7 +84,7 @@ def _constraint_class():
                     # the representative nearest the state: interpolation never jumps a turn
                     x[n + j] = nearest_turn(q[j], values[n + j]) if self._periodic[j] else q[j]
                 return True
-            except BaseException as error:
+            except Exception as error:
                 self.error = error
                 return False
 

@@ -1,10 +1,10 @@
 """Benchmark OMPL planners on free-aspect problems: OMPL logs, a Planner Arena database, a table.
 
-Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in its own fresh process
-(``solve()`` holds the GIL, and OMPL's RNG takes one seed per process, before any setup). The
-cell's log is OMPL's benchmark log format; all logs are then loaded into the sqlite database
-that Planner Arena reads, with ``ompl.tools.readBenchmarkLog``. The summary table is read back
-from that database: there is no second format.
+Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in a worker process (``solve()``
+holds the GIL), seeded for itself before it builds anything. The cell's log is OMPL's benchmark
+log format; all logs are then loaded into the sqlite database that Planner Arena reads, with
+``ompl.tools.readBenchmarkLog``. The summary table is read back from that database: there is no
+second format.
 
 OMPL's benchmark does not keep the paths it finds, so each cell also re-runs every planner
 ``runs`` more times in the same process and certifies each returned path with
@@ -36,7 +36,7 @@ from moveplan.planning.bench.report import (
     summary_rows,
     write_summary,
 )
-from moveplan.planning.bench.worker import run_dask, run_local
+from moveplan.planning.bench.worker import connect, run_dask, run_local
 from moveplan.planning.space import SPACES
 
 __all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
@@ -49,8 +49,8 @@ class BenchResult:
     """The answer of :func:`benchmark`.
 
     ``rows`` holds one dict per (problem, space, planner) with the keys of ``SUMMARY_COLUMNS``;
-    ``cells`` one dict per (problem, space) with the aspect planned in, ``fresh_seed`` (the cell
-    ran in a process seeded just for it) and the re-verification records.
+    ``cells`` one dict per (problem, space) with the aspect planned in, ``seed`` (the seed
+    OMPL's RNG was set to just before the cell ran) and the re-verification records.
     """
 
     out_dir: Path
@@ -124,15 +124,18 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         Receives ``<problem>_<space>.log``, ``benchmark.db``, ``summary.md``, ``summary.csv``
         and ``times_<space>.png``.
     jobs:
-        Local worker processes (one fresh process per cell).
+        Local worker processes (reused across cells).
     scheduler:
-        Address of a dask.distributed scheduler (or a Client's cluster): run the cells there.
+        Address of a dask.distributed scheduler, a ``Client`` or a cluster: run the cells
+        there. An address that does not answer within ``worker.SCHEDULER_TIMEOUT`` (10 s) is
+        an InputError, raised before any cell runs.
     seed:
-        OMPL seed, applied once in each cell's process before any setup (a local run gives every
-        cell a fresh process; see ``cells[i]['fresh_seed']``). Runs end on a time limit, so
-        results are seeded, not bit-reproducible.
+        OMPL seed (1 to 2^32 - 1), applied at the start of every cell, before its setup. Runs
+        end on a time limit, so results are seeded, not bit-reproducible.
     """
-    from moveplan.planning.problem import planner_names
+    import contextlib
+
+    from moveplan.planning.problem import check_seed, planner_names
     from moveplan.robots import load_robot
 
     robot = load_robot(robot)
@@ -141,19 +144,29 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     runs = _positive(runs, "runs", True)
     time = _positive(time, "time", False)
     jobs = _positive(jobs, "jobs", True)
-    seed = _positive(seed, "seed", True)
+    seed = check_seed(seed)
     max_mem = _positive(max_mem, "max_mem", False)
     problems = load_problems(problems, robot)
-    robot_json = robot.to_json()
-    for problem in problems:  # fail early, in the caller, on an unsolvable problem
-        choose_aspect(problem_robot(robot_json, problem), problem)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
-              "space": space, "planners": planners, "runs": runs, "time": time,
-              "max_mem": max_mem, "seed": seed}
-             for problem in problems for space in spaces]
-    cells = run_local(tasks, jobs) if scheduler is None else run_dask(tasks, scheduler)
+    with contextlib.ExitStack() as stack:
+        client = None
+        if scheduler is not None:  # an unreachable scheduler fails before any work
+            client = connect(scheduler)
+            if client is not scheduler:
+                stack.enter_context(client)
+        robot_json = robot.to_json()
+        for problem in problems:  # fail early, in the caller, on an unsolvable problem
+            choose_aspect(problem_robot(robot_json, problem), problem)
+        out = Path(out_dir)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise InputError(f"cannot create the output directory {str(out)!r}: "
+                             f"{error.strerror or error}") from None
+        tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
+                  "space": space, "planners": planners, "runs": runs, "time": time,
+                  "max_mem": max_mem, "seed": seed}
+                 for problem in problems for space in spaces]
+        cells = run_local(tasks, jobs) if client is None else run_dask(tasks, client)
     logs = []
     for cell in cells:
         path = out / f"{cell['cell']}.log"

@@ -1,16 +1,15 @@
 """One benchmark cell, run in a worker process (local spawn pool or dask.distributed).
 
-Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in its own fresh process
-(``solve()`` holds the GIL, and OMPL's RNG takes one seed per process, before any setup).
-:func:`run_cell` is submitted by reference to spawned processes and dask workers, so it and
-the pool initializer stay module-level here.
+Every (problem, space) cell is one ``ompl.tools.Benchmark`` run in a worker process
+(``solve()`` holds the GIL, so parallel cells need processes). A worker may run several cells:
+each cell reseeds OMPL's RNG before it builds anything, which OMPL honours at any time, so a
+cell's runs do not depend on what ran before it in the same process. :func:`run_cell` is
+submitted by reference to spawned processes and dask workers, so it stays module-level here.
 """
 
 from __future__ import annotations
 
-import atexit
 import os
-import sys
 import tempfile
 import time as _time
 from pathlib import Path
@@ -18,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.angles import unwrap_near
-from moveplan.errors import MoveplanError, PlanningError
+from moveplan.errors import InputError, MoveplanError, PlanningError
 from moveplan.planning.bench.problems import choose_aspect, problem_robot
-from moveplan.planning.problem import PlanningProblem, ompl_seed, seed_ompl
+from moveplan.planning.problem import PlanningProblem, seed_ompl
 
 
 def cell_problem(robot, amap, aspect, problem: dict, space: str,
@@ -69,14 +68,11 @@ def verify(problem: PlanningProblem, chart, planners, runs: int, time_limit: flo
 
 
 def run_cell(task: dict) -> dict:
-    """Worker: one (problem, space) cell in a fresh process. Returns the log text and the
+    """Worker: one (problem, space) cell, seeded for itself. Returns the log text and the
     re-verification records (OMPL objects never leave the process)."""
     from ompl import tools as ot
 
-    # OMPL's RNG is seeded only in a process that has not seeded (or planned) yet: local cells
-    # always get such a process; a dask worker running several cells continues its RNG stream
-    fresh_seed = ompl_seed() is None
-    seed_ompl(task["seed"])
+    seed_ompl(task["seed"])  # before anything of the cell draws from OMPL's RNG
     problem, space = task["problem"], task["space"]
     robot = problem_robot(task["robot"], problem)
     amap, aspect = choose_aspect(robot, problem)
@@ -100,31 +96,22 @@ def run_cell(task: dict) -> dict:
     records = verify(ompl_problem, chart, task["planners"], task["runs"], task["time"])
     return {"cell": task["cell"], "problem": problem["name"], "space": space,
             "aspect": aspect.id, "working_mode": list(chart.working_mode),
-            "det_sign": chart.det_sign, "fresh_seed": fresh_seed, "ompl_names": ompl_names,
+            "det_sign": chart.det_sign, "seed": task["seed"], "ompl_names": ompl_names,
             "log_text": text, "verification": records}
 
 
-def _quiet_exit() -> None:
-    # nanobind reports "leaked instances" while the interpreter shuts down: noise, not a
-    # result (see moveplan.cli.entry); a finished local worker skips that shutdown
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
-
-
-def _init_worker() -> None:
-    atexit.register(_quiet_exit)
+#: seconds to wait for a dask scheduler to answer
+SCHEDULER_TIMEOUT = 10.0
 
 
 def run_local(tasks: list[dict], jobs: int) -> list[dict]:
+    """Run the cells in ``jobs`` spawned worker processes (reused: every cell reseeds)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
-
-    # one fresh process per cell: OMPL's RNG can be seeded only before the first setup
     from concurrent.futures.process import BrokenProcessPool
 
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                             max_tasks_per_child=1, initializer=_init_worker) as pool:
+    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)) or 1,
+                             mp_context=multiprocessing.get_context("spawn")) as pool:
         try:
             return list(pool.map(run_cell, tasks))
         except BrokenProcessPool as error:  # a crash inside OMPL kills the worker outright
@@ -132,13 +119,34 @@ def run_local(tasks: list[dict], jobs: int) -> list[dict]:
                                 "with jobs=1 to find the planner/space pair") from None
 
 
-def run_dask(tasks: list[dict], address) -> list[dict]:
+def connect(address, timeout: float | None = None):
+    """A dask.distributed Client for ``address`` (or ``address`` itself when it is a Client).
+
+    Raises MoveplanError when dask.distributed is missing, InputError when the address is
+    malformed or no scheduler answers within ``timeout`` seconds (default
+    :data:`SCHEDULER_TIMEOUT`).
+    """
+    timeout = SCHEDULER_TIMEOUT if timeout is None else float(timeout)
     try:
         from dask.distributed import Client
     except ImportError:
         raise MoveplanError("scheduler= needs dask.distributed, which is not installed: "
                             "pip install 'moveplan[distributed]'") from None
-    with Client(address) as client:
-        futures = [client.submit(run_cell, task, pure=False, key=f"moveplan-bench-{task['cell']}"
-                                 f"-{os.getpid()}-{_time.time_ns()}") for task in tasks]
-        return client.gather(futures)
+    if isinstance(address, Client):
+        return address
+    address = getattr(address, "scheduler_address", address)  # a cluster object
+    if not isinstance(address, str) or not address.strip():
+        raise InputError(f"scheduler must be an address such as tcp://host:8786; got "
+                         f"{address!r}")
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as error:
+        raise InputError(f"cannot reach the dask scheduler at {address!r} within {timeout:g} "
+                         f"s: {error}") from None
+
+
+def run_dask(tasks: list[dict], client) -> list[dict]:
+    """Run the cells on a dask.distributed cluster through ``client``."""
+    futures = [client.submit(run_cell, task, pure=False, key=f"moveplan-bench-{task['cell']}"
+                             f"-{os.getpid()}-{_time.time_ns()}") for task in tasks]
+    return client.gather(futures)

@@ -1,0 +1,185 @@
+"""Process hygiene: no leaked OMPL objects, no hidden exits, Ctrl-C at once, seeds that take.
+
+Each test that is about the process runs a fresh Python in a subprocess. Tolerance: ``FAST =
+10`` s, the most a Ctrl-C may take to end a 30 s solve (it takes well under one second).
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from moveplan.cli import main
+from moveplan.errors import InputError
+from moveplan.planning import plan
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = 10.0
+CLEAN_EXIT = "atexit handlers ran"
+#: a Python prelude that reports a normal interpreter exit (os._exit skips atexit handlers)
+PRELUDE = ("import atexit, sys\n"
+           f"atexit.register(lambda: print({CLEAN_EXIT!r}, file=sys.stderr))\n")
+
+
+def _python(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code)],
+                          capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+
+
+@pytest.fixture(scope="module")
+def map_file(tmp_path_factory):
+    from moveplan.aspects import free_aspects
+    from moveplan.robots import load_robot
+
+    path = tmp_path_factory.mktemp("map") / "fivebar.npz"
+    free_aspects(load_robot("fivebar"), depth=7, joint_space=False).save(path)
+    return path
+
+
+# ---------------------------------------------------------------------------------- leaks
+def test_repeated_plans_leak_no_ompl_object(map_file):
+    """nanobind prints "leaked instances" at a normal exit when OMPL objects outlive the
+    interpreter (reference cycles through the bindings); none may be left after many plans in
+    every state space."""
+    done = _python(f"""
+        from moveplan.aspects import AspectMap
+        from moveplan.planning import plan
+        amap = AspectMap.load({str(map_file)!r})
+        for space in ("projected", "atlas", "tangent"):
+            for seed in (1, 2, 3):
+                result = plan(amap.robot, (1, 6), (11, -2), aspect_map=amap, space=space,
+                              seed=seed, time=1.0)
+                assert result.solved, result.reason
+        print("planned 9 times")
+    """)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "planned 9 times\n"
+    assert "leaked" not in done.stderr and "nanobind" not in done.stderr, done.stderr
+    assert done.stderr == CLEAN_EXIT + "\n"
+
+
+# ----------------------------------------------------------------------- normal exits
+def test_the_cli_exits_normally_and_quietly(map_file):
+    done = _python(f"""
+        sys.argv = ["moveplan", "plan", "fivebar", "--start", "4,6", "--goal", "10,4",
+                    "--seed", "1", "--aspects", {str(map_file)!r}]
+        from moveplan.cli import entry
+        entry()
+    """)
+    assert done.returncode == 0
+    assert done.stderr == CLEAN_EXIT + "\n"  # atexit ran: no os._exit; nothing else on stderr
+    assert done.stdout.startswith("solved:")
+
+
+def test_the_console_script_prints_nothing_on_stderr(map_file):
+    script = Path(sys.executable).parent / "moveplan"
+    done = subprocess.run([str(script), "plan", "fivebar", "--start", "4,6", "--goal", "10,4",
+                           "--aspects", str(map_file)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0 and done.stderr == ""
+
+
+def test_bad_input_exits_2_normally():
+    done = _python("""
+        sys.argv = ["moveplan", "plan", "fivebar", "--start", "4,6", "--goal", "10,4",
+                    "--seed", "18446744073709551616"]
+        from moveplan.cli import entry
+        entry()
+    """)
+    assert done.returncode == 2
+    lines = done.stderr.splitlines()
+    assert lines[1:] == [CLEAN_EXIT] and "seed must be a whole number from 1" in lines[0]
+
+
+def test_no_hidden_exits_in_the_repository():
+    """os._exit skips interpreter shutdown, which hid leak reports and lost exit statuses."""
+    hits = []
+    for folder in ("moveplan", "tests", "benchmarks", "examples"):
+        for path in (ROOT / folder).rglob("*.py"):
+            if path.name == Path(__file__).name:
+                continue
+            for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+                if re.search(r"\bos\._exit\b", line):
+                    hits.append(f"{path.relative_to(ROOT)}:{number}")
+    assert hits == []
+
+
+# ------------------------------------------------------------------------------- Ctrl-C
+def test_ctrl_c_during_solve_exits_130_at_once(map_file):
+    """RRTstar runs to its 30 s limit; SIGINT in solve() must end the program at once with
+    status 130, not be kept as a failed callback and reported after the time limit."""
+    code = PRELUDE + textwrap.dedent(f"""
+        from moveplan.planning.problem import PlanningProblem
+        solve = PlanningProblem.solve
+        def announced(self, time_limit):
+            print("solving", flush=True)
+            return solve(self, time_limit)
+        PlanningProblem.solve = announced
+        from moveplan.cli import main
+        sys.exit(main(["plan", "fivebar", "--start", "4,6", "--goal", "10,4", "--planner",
+                       "RRTstar", "--time", "30", "--seed", "1", "--aspects",
+                       {str(map_file)!r}]))
+    """)
+    process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        assert process.stdout.readline() == "solving\n"
+        time.sleep(0.5)  # inside solve(), running callbacks
+        sent = time.perf_counter()
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=60)
+        elapsed = time.perf_counter() - sent
+    finally:
+        process.kill()
+    assert process.returncode == 130, err
+    assert elapsed < FAST
+    assert err == f"moveplan: interrupted\n{CLEAN_EXIT}\n"
+
+
+# ------------------------------------------------------------------------------- seeding
+def _crescent(amap, seed):
+    """A motion around the base in free aspect A1: the planner's path depends on the seed."""
+    robot = amap.robot
+    return plan(robot, (1, 6), (11, -2), aspect_map=amap, planner="RRT", simplify=False,
+                seed=seed, time=2.0)
+
+
+def test_the_same_seed_twice_in_one_process_gives_the_same_path(amap, capfd):
+    first = _crescent(amap, 5)
+    other = _crescent(amap, 7)
+    again = _crescent(amap, 5)
+    assert first.solved and other.solved and again.solved
+    assert first.reproducible and again.reproducible
+    assert np.array_equal(first.X, again.X)
+    assert first.X.shape != other.X.shape or not np.array_equal(first.X, other.X)
+    assert capfd.readouterr().err == ""  # OMPL's "changing seed" error is not printed
+
+
+def test_no_seed_is_not_reproducible(amap):
+    assert _crescent(amap, None).reproducible is False
+
+
+@pytest.mark.parametrize("seed", [0, -1, 2**32, 18446744073709551616, 1.5, True, "1"])
+def test_seeds_outside_ompls_range_are_refused(amap, seed):
+    with pytest.raises(InputError, match="seed must be a whole number from 1 to 4294967295"):
+        plan(amap.robot, (4, 6), (10, 4), aspect_map=amap, seed=seed)
+
+
+@pytest.mark.parametrize("command", [
+    ["plan", "fivebar", "--start", "4,6", "--goal", "10,4"],
+    ["bench", "fivebar", "--planners", "RRT", "--spaces", "projected"],
+])
+def test_a_huge_seed_exits_2_before_any_work(command, capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr("moveplan.aspects.free_aspects", lambda *a, **k: pytest.fail("work"))
+    out = ["--out", str(tmp_path / "bench")] if command[0] == "bench" else []
+    assert main([*command, *out, "--seed", "18446744073709551616"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "seed must be a whole number" in err
