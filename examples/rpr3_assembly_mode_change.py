@@ -9,6 +9,10 @@ can therefore go from one to the other without crossing a parallel singularity: 
 that motion with OMPL inside the aspect (collisions ignored, as in the classical analysis),
 certifies that det A keeps its sign along the whole path, and draws the motion and its joint
 trajectory, which starts and ends at the same rho.
+
+The planner stops on a time limit, so on a busy machine one run may end without a path: the
+example tries a few seeds with a generous time each, checks that the path it keeps is solved
+and certified, and exits with status 1 (saying why) when no seed gives one.
 """
 
 from __future__ import annotations
@@ -31,23 +35,40 @@ matplotlib.use("Agg")
 
 START = (14.674, -3.013, np.radians(122.2))
 GOAL = (-5.496, -13.935, np.radians(-2.7))
+SEEDS = (1, 2, 3, 4, 5)  # tried in turn until one gives a certified path
+TIME = 5.0  # seconds per planner run (plan() makes up to 3 runs per leg)
 
 
-def main(out_dir: str = "rpr3-assembly-mode-change") -> None:
+def _plan(robot, amap):
+    """A solved, certified plan from START to GOAL, or None after every seed failed."""
+    for seed in SEEDS:
+        result = plan(robot, START, GOAL, aspect_map=amap, seed=seed, time=TIME,
+                      collisions=False)
+        print(f"plan (seed {seed}): {result.status}: {result.reason} ({len(result.X)} states, "
+              f"{result.time_s:.1f} s)")
+        if result.solved and result.verification and result.verification["certified"]:
+            return result
+    return None
+
+
+def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
     robot = load_robot("rpr3")
     amap = free_aspects(robot, depth=7, joint_space=False)
     rho = robot.inverse(np.array([START, GOAL]), robot.working_modes()[0])[0]
     print(f"rho at the two poses: {np.round(rho, 3).tolist()}")
     _, valid = robot.direct(rho[:1])
     print(f"{int(valid.sum())} assembly modes for that rho")
-    result = plan(robot, START, GOAL, aspect_map=amap, seed=1, collisions=False)
-    print(f"plan: {result.status}: {result.reason} ({len(result.X)} states, "
-          f"{result.time_s:.1f} s)")
-    if not result.solved:
-        return
+    result = _plan(robot, amap)
+    if result is None:
+        print(f"no certified path with seeds {SEEDS} ({TIME:g} s per run): nothing drawn",
+              file=sys.stderr)
+        return 1
     cert = certify_path(robot, result.X, charts=[(result.working_mode, result.det_sign)],
                         collisions=False)
     det = robot.det_A(result.X, result.q)
+    if not cert.feasible or not np.all(np.sign(det) == result.det_sign):
+        print("the planned path failed its independent certification", file=sys.stderr)
+        return 1
     print(f"certified: {cert.feasible}; det A in [{det.min():.4g}, {det.max():.4g}] "
           f"(sign {result.det_sign:+d} throughout); max |F| = "
           f"{np.abs(robot.constraint(result.X, result.q)).max():.2e}")
@@ -69,7 +90,8 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> None:
     with atomic_write(out / "assembly_mode_change.png", "wb") as handle:
         figure.savefig(handle, format="png", dpi=110, bbox_inches="tight")
     print(f"wrote {out / 'assembly_mode_change.png'}")
+    return 0
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:2])
+    sys.exit(main(*sys.argv[1:2]))
