@@ -111,3 +111,23 @@ def test_degrees_on_a_length_exit_2_from_the_command_line(capsys):
     captured = capsys.readouterr()
     assert captured.out == ""
     assert len(captured.err.splitlines()) == 1 and "length" in captured.err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["aspects", "rpr3", "--depth", "1_0"], "'1_0' is not a whole number"),  # int() says 10
+    (["aspects", "fivebar", "--depth", "\u0663"], "is not a whole number"),  # an Arabic 3
+    (["plan", "fivebar", "--start", "4,6", "--goal", "10,4", "--time", "1_0"], "not a number"),
+    (["plan", "fivebar", "--start", "4,6", "--goal", "10,4", "--time", "inf"], "not a finite"),
+    (["bench", "fivebar", "--runs", "2.0"], "not a whole number"),
+])
+def test_option_numbers_are_written_as_programs_print_them(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and message in err
+
+
+def test_option_numbers_accept_signs_and_blanks():
+    from moveplan.cli.parsing import real_number, whole_number
+
+    assert whole_number(" +3 ") == 3 and whole_number("-1") == -1
+    assert real_number("1e-3") == 1e-3 and real_number("+.5") == 0.5

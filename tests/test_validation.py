@@ -194,3 +194,51 @@ def test_joint_limits_beyond_pi_are_refused(limits):
 
     with pytest.raises(RobotDefinitionError):
         FiveBar(joint_limits=limits)
+
+
+# ------------------------------------------------------------ found by tests/test_fuzz.py
+@pytest.mark.parametrize("data, message", [
+    ({"type": []}, "unknown robot type"),  # was: TypeError, unhashable list
+    ({"type": "fivebar", "L0": 10**400, "L1": 7, "L2": 7, "L3": 5, "L4": 5}, "finite"),
+    ({"type": "fivebar", "L0": 1e300, "L1": 1e300, "L2": 7, "L3": 5, "L4": 5}, "between"),
+    ({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 1e-300}, "between"),
+    ({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+      "obstacles": [{"type": "circle", "center": [1e300, 0], "radius": 1}]}, "at most"),
+    ({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+      "obstacles": [{"type": "circle", "center": [10**400, 0], "radius": 1}]}, "finite"),
+    ({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+      "joint_limits": [[0, 10**400], [0, 1]]}, "joint_limits"),
+    ({"type": "rpr3", "base": [[0, 0], [10**400, 0], [0, 10]]}, "base"),
+    ({"type": "rpr3", "joint_limits": [[1, 1e300]] * 3}, "at most"),
+])
+def test_robot_files_with_odd_values_raise_robot_definition_errors(data, message):
+    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import load_robot
+
+    with pytest.raises(RobotDefinitionError, match=message):
+        load_robot(data)
+
+
+def test_poses_too_large_for_the_arithmetic_are_refused(capsys):
+    from moveplan.certify import certify_path
+    from moveplan.errors import InputError
+    from moveplan.robots import load_robot
+
+    with pytest.raises(InputError, match="at most 1e\\+12"):
+        certify_path(load_robot("fivebar"), [[1e300, 0.0], [4.0, 6.0]])  # was: OverflowError
+    assert main(["certify", "fivebar", "--path", "1e300,0 4,6"]) == 2
+    assert "at most" in _one_line_error(capsys)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"time": 10**400}, "time must be a positive number"),  # was: TypeError in np.isfinite
+    ({"attempts": 0}, "attempts must be a whole number"),
+    ({"attempts": 1.5}, "attempts must be a whole number"),
+])
+def test_plan_options_are_checked(options, message):
+    from moveplan.errors import InputError
+    from moveplan.planning import plan
+
+    amap = _small_map()
+    with pytest.raises(InputError, match=message):
+        plan(amap.robot, (4, 6), (10, 4), aspect_map=amap, **options)

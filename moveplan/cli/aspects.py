@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from moveplan.cli.common import human, write_answer
+from moveplan.cli.parsing import whole_number
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
@@ -13,11 +14,11 @@ OUTPUTS = {"out": "dir"}
 
 def add_arguments(parser) -> None:
     parser.add_argument("robot", metavar="ROBOT")
-    parser.add_argument("--depth", type=int, default=None,
+    parser.add_argument("--depth", type=whole_number, default=None,
                         help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF)")
-    parser.add_argument("--min-depth", type=int, default=None,
+    parser.add_argument("--min-depth", type=whole_number, default=None,
                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
-    parser.add_argument("--q-depth", type=int, default=None,
+    parser.add_argument("--q-depth", type=whole_number, default=None,
                         help="finest joint-space level (default: --depth)")
     parser.add_argument("--out", metavar="DIR", help="write figures, aspects.npz, GeoJSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")

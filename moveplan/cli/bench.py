@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from moveplan.cli.common import human, write_answer
+from moveplan.cli.parsing import real_number, whole_number
 
 NAME = "bench"
 HELP = "benchmark OMPL planners (logs, Planner Arena db)"
@@ -19,13 +20,15 @@ def add_arguments(parser) -> None:
                              "KPIECE1,BKPIECE1,BITstar,RRTstar)")
     parser.add_argument("--spaces", metavar="S,...",
                         help="comma-separated state spaces: projected,atlas,tangent (default all)")
-    parser.add_argument("--runs", type=int, default=5, help="runs per planner and cell (5)")
-    parser.add_argument("--time", type=float, default=1.0, help="seconds per run (1.0)")
+    parser.add_argument("--runs", type=whole_number, default=5,
+                        help="runs per planner and cell (5)")
+    parser.add_argument("--time", type=real_number, default=1.0, help="seconds per run (1.0)")
     parser.add_argument("--out", metavar="DIR", default="bench", help="output directory (bench)")
-    parser.add_argument("--jobs", type=int, default=1, help="local worker processes (1)")
+    parser.add_argument("--jobs", type=whole_number, default=1, help="local worker processes (1)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="dask.distributed scheduler address (needs moveplan[distributed])")
-    parser.add_argument("--seed", type=int, default=1, help="OMPL seed per cell process (1)")
+    parser.add_argument("--seed", type=whole_number, default=1,
+                        help="OMPL seed, set at the start of every cell (1)")
 
 
 def _list(text: str | None, default) -> list[str] | tuple[str, ...]:

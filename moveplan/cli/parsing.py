@@ -7,6 +7,7 @@ angle coordinates (``robot.pose_angles``, e.g. the 3-RPR's phi) take ``deg``.
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import re
@@ -16,9 +17,10 @@ import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["parse_point", "parse_path", "read_path_file"]
+__all__ = ["parse_point", "parse_path", "read_path_file", "real_number", "whole_number"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+_WHOLE = re.compile(r"[+-]?\d+", re.ASCII)
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 
 
@@ -48,6 +50,30 @@ def _parse_number(token: str, what: str, angle: bool, name: str) -> float:
     if not math.isfinite(value):
         raise InputError(f"{what}: {token.strip()!r} is too large to be a finite number")
     return value
+
+
+def whole_number(text: str) -> int:
+    """argparse type: a whole number in decimal digits (``6``, ``-1``, ``+3``).
+
+    Python's ``int`` would also take ``1_0`` (ten) and non-ASCII digits; a command line takes
+    numbers as programs print them.
+    """
+    if not _WHOLE.fullmatch(str(text).strip()):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number (write e.g. 6)")
+    return int(text)
+
+
+def real_number(text: str) -> float:
+    """argparse type: a finite decimal number (``2``, ``0.5``, ``1e-3``), as paths take them."""
+    value = str(text).strip()
+    if _NON_FINITE.fullmatch(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    if not _NUMBER.fullmatch(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number (write e.g. 0.5 or 2)")
+    number = float(value)
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"{text!r} is too large to be a finite number")
+    return number
 
 
 def _coordinates(robot) -> tuple[tuple[str, ...], tuple[bool, ...]]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from moveplan.cli.common import human, load_aspect_map, write_answer
+from moveplan.cli.parsing import real_number, whole_number
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
@@ -18,8 +19,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--planner", default="RRTConnect", help="any ompl.geometric planner")
     parser.add_argument("--space", default="projected",
                         choices=("projected", "atlas", "tangent"))
-    parser.add_argument("--time", type=float, default=2.0, help="seconds per attempt (2)")
-    parser.add_argument("--seed", type=int, default=None, help="seed for OMPL's RNG")
+    parser.add_argument("--time", type=real_number, default=2.0, help="seconds per attempt (2)")
+    parser.add_argument("--seed", type=whole_number, default=None, help="seed for OMPL's RNG")
     parser.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="plan in the aspects with collisions ignored (singularities only)")

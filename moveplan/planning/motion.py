@@ -10,6 +10,7 @@ that fails certification is never returned as solved.
 
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import dataclass, field
 
@@ -91,6 +92,17 @@ class PlanResult:
                 "reproducible": self.reproducible}
 
 
+def _positive_number(value) -> bool:
+    """Whether ``value`` is a finite number > 0 (not a bool, not an int too large for a float)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(float(value)) and value > 0
+    except OverflowError:
+        return False
+
+
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
     poses, single = robot.check_poses(value, what)
     if not single:  # an (N, n) batch is not one pose: never keep just its first row
@@ -159,10 +171,11 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     started = _time.perf_counter()
     if space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
-    if isinstance(time, (bool, np.bool_)) or not (
-            isinstance(time, (int, float, np.integer, np.floating)) and np.isfinite(time)
-            and time > 0):
+    if not _positive_number(time):
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
+    if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
+            or attempts < 1:
+        raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
     points = _points(robot, start, goal, list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed

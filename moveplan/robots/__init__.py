@@ -21,6 +21,7 @@ from moveplan.errors import RobotDefinitionError
 from moveplan.files import read_json
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
+from moveplan.robots.params import LENGTH_RANGE, length
 
 __all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "fingerprint", "load_robot",
            "robot_from_dict", "PRESETS", "ROBOT_TYPES"]
@@ -41,16 +42,35 @@ ROBOT_TYPES = _robot_types()
 PRESETS = tuple(ROBOT_TYPES)
 
 
+def _finite(value: Any) -> bool:
+    """Whether ``value`` is a number (not a bool) that a float holds finitely."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
 def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RobotDefinitionError(f"{what} must be a finite number; got {value!r}")
+    if not _finite(value):
+        raise RobotDefinitionError(f"{what} must be a finite number; got {_short(value)}")
     return float(value)
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _point(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {value!r}")
-    return (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
+        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {_short(value)}")
+    point = (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
+    if max(abs(point[0]), abs(point[1])) > LENGTH_RANGE[1]:
+        raise RobotDefinitionError(f"{what}: coordinates must be at most {LENGTH_RANGE[1]:g} in "
+                                   f"size; got {_short(value)}")
+    return point
 
 
 def parse_obstacle(data: Any, index: int) -> Obstacle:
@@ -66,9 +86,7 @@ def parse_obstacle(data: Any, index: int) -> Obstacle:
         _only(data, {"type", "center", "radius", "name"}, where)
         if "center" not in data or "radius" not in data:
             raise RobotDefinitionError(f"{where}: a circle needs 'center' and 'radius'")
-        radius = _number(data["radius"], f"{where}.radius")
-        if radius <= 0:
-            raise RobotDefinitionError(f"{where}.radius must be > 0; got {radius!r}")
+        radius = length(f"{where}.radius", _number(data["radius"], f"{where}.radius"))
         return Obstacle("circle", center=_point(data["center"], f"{where}.center"),
                         radius=radius, name=name)
     if kind == "polygon":
@@ -104,9 +122,9 @@ def robot_from_dict(data: Any) -> ParallelManipulator:
     if not isinstance(data, dict):
         raise RobotDefinitionError("a robot file must hold a JSON object with a 'type' key")
     kind = data.get("type")
-    if kind not in ROBOT_TYPES:
+    if not isinstance(kind, str) or kind not in ROBOT_TYPES:
         raise RobotDefinitionError(
-            f"unknown robot type {kind!r}; allowed: {', '.join(ROBOT_TYPES)}"
+            f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
     cls = ROBOT_TYPES[kind]
     _only(data, set(cls.PARAMETERS) | {"type"}, "robot file")
@@ -121,12 +139,13 @@ def robot_from_dict(data: Any) -> ParallelManipulator:
         raise RobotDefinitionError(f"obstacles must be a list; got {obstacles!r}")
     params["obstacles"] = tuple(parse_obstacle(o, i) for i, o in enumerate(obstacles))
     for key, value in params.items():
-        if isinstance(value, bool) or (isinstance(value, (int, float)) and not math.isfinite(
-                value)):
-            raise RobotDefinitionError(f"{key} must be a finite number; got {value!r}")
+        if isinstance(value, bool) or (isinstance(value, (int, float)) and not _finite(value)):
+            raise RobotDefinitionError(f"{key} must be a finite number; got {_short(value)}")
     try:
         return cls(**params)
-    except TypeError as error:  # a parameter of the wrong kind
+    except RobotDefinitionError:
+        raise
+    except (TypeError, ValueError, OverflowError) as error:  # a parameter of the wrong kind
         raise RobotDefinitionError(f"invalid {kind} parameters: {error}") from None
 
 

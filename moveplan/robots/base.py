@@ -19,7 +19,8 @@ import numpy as np
 from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
-__all__ = ["Body", "Obstacle", "ParallelManipulator", "as_batch", "chart_label", "format_mode"]
+__all__ = ["MAX_COORDINATE", "Body", "Obstacle", "ParallelManipulator", "as_batch", "chart_label",
+           "format_mode"]
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,10 @@ class Obstacle:
         return data
 
 
+#: the largest coordinate a pose or joint vector may hold (robots.params.LENGTH_RANGE)
+MAX_COORDINATE = 1e12
+
+
 def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     """Return ``values`` as a finite float64 (N, width) array and whether it was a single row.
 
@@ -87,7 +92,8 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     ------
     InputError
         When ``values`` are not numbers (text, booleans, complex numbers, ragged lists), the
-        shape is not (width,) or (N, width), or a value is NaN or infinite.
+        shape is not (width,) or (N, width), a value is NaN or infinite, or larger in size than
+        :data:`MAX_COORDINATE` (1e12, the largest robot length: beyond, squares overflow).
     """
     if isinstance(values, (str, bytes)):
         raise InputError(f"{what} must be numbers, shape ({width},) or (N, {width}); got the "
@@ -113,6 +119,9 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
         )
     if not np.all(np.isfinite(array)):
         raise InputError(f"{what} must be finite numbers; got NaN or infinity")
+    if array.size and np.max(np.abs(array)) > MAX_COORDINATE:
+        raise InputError(f"{what}: coordinates must be at most {MAX_COORDINATE:g} in size "
+                         f"(the robots' lengths are); got {np.max(np.abs(array)):g}")
     return array, single
 
 

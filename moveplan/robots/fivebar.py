@@ -112,7 +112,7 @@ class FiveBar(ParallelManipulator):
                 raise RobotDefinitionError(f"layers: unknown body {name!r}; allowed: {allowed}")
             try:
                 out[name] = float(height)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise RobotDefinitionError(
                     f"layers[{name!r}] must be a number; got {height!r}"
                 ) from None

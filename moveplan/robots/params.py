@@ -6,7 +6,13 @@ import numpy as np
 
 from moveplan.errors import RobotDefinitionError
 
-__all__ = ["ANGLE_ROUNDING", "annuli_overlap", "cross2", "length", "joint_limits"]
+__all__ = ["ANGLE_ROUNDING", "LENGTH_RANGE", "annuli_overlap", "cross2", "length",
+           "joint_limits"]
+
+#: the lengths a robot may give, in any unit, when not zero: squares, products and sums of
+#: lengths stay far from float overflow and underflow (1e-12 to 1e12 spans a nanometre to a
+#: million kilometres in metres)
+LENGTH_RANGE = (1e-12, 1e12)
 
 #: angular joint limits within this of +-pi (radians) are a printed rounding of pi (3.14159,
 #: 3.1416) and are taken as +-pi; farther out they are refused
@@ -21,16 +27,20 @@ def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def length(name: str, value, allow_zero: bool = False) -> float:
-    """A finite length: > 0, or >= 0 with ``allow_zero`` (radii, thicknesses)."""
+    """A length within :data:`LENGTH_RANGE`, or 0 with ``allow_zero`` (radii, thicknesses)."""
     if isinstance(value, (str, bytes, bool)):
         raise RobotDefinitionError(f"{name} must be a number; got {value!r}")
     try:
         number = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise RobotDefinitionError(f"{name} must be a number; got {value!r}") from None
     if not np.isfinite(number) or number < 0 or (number == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise RobotDefinitionError(f"{name} must be a finite length {bound}; got {value!r}")
+    low, high = LENGTH_RANGE
+    if number != 0 and not low <= number <= high:
+        raise RobotDefinitionError(f"{name} must lie between {low:g} and {high:g} (any unit)"
+                                   f"{' or be 0' if allow_zero else ''}; got {value!r}")
     return number
 
 
@@ -47,7 +57,7 @@ def joint_limits(value, n: int, kind: str) -> np.ndarray | None:
     unit = "angles in radians" if kind == "angle" else "leg lengths"
     try:
         limits = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise RobotDefinitionError(
             f"joint_limits must be {n} pairs [low, high] of {unit}; got {value!r}") from None
     if limits.shape != (n, 2) or not np.all(np.isfinite(limits)):
@@ -69,6 +79,9 @@ def joint_limits(value, n: int, kind: str) -> np.ndarray | None:
     if kind == "length" and np.any(limits[:, 0] < 0):
         raise RobotDefinitionError(
             f"joint_limits need 0 <= low < high for every leg; got {value!r}")
+    if kind == "length" and np.any(limits > LENGTH_RANGE[1]):
+        raise RobotDefinitionError(
+            f"joint_limits: leg lengths must be at most {LENGTH_RANGE[1]:g}; got {value!r}")
     return limits
 
 

@@ -70,7 +70,7 @@ def _solve3(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 def _triangle(name: str, value) -> np.ndarray:
     try:
         points = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise RobotDefinitionError(
             f"{name} must be three points [[x, y], [x, y], [x, y]]; got {value!r}"
         ) from None
