@@ -234,6 +234,8 @@ def test_poses_too_large_for_the_arithmetic_are_refused(capsys):
     ({"time": 10**400}, "time must be a positive number"),  # was: TypeError in np.isfinite
     ({"attempts": 0}, "attempts must be a whole number"),
     ({"attempts": 1.5}, "attempts must be a whole number"),
+    ({"via": 5}, "via must be a sequence of poses"),  # was: TypeError, int is not iterable
+    ({"via": "5,6"}, "via must be a sequence of poses"),
 ])
 def test_plan_options_are_checked(options, message):
     from moveplan.errors import InputError
@@ -242,3 +244,10 @@ def test_plan_options_are_checked(options, message):
     amap = _small_map()
     with pytest.raises(InputError, match=message):
         plan(amap.robot, (4, 6), (10, 4), aspect_map=amap, **options)
+
+
+def test_plan_takes_no_via_points_as_none():
+    from moveplan.planning import plan
+
+    amap = _small_map()
+    assert plan(amap.robot, (4, 6), (10, 4), aspect_map=amap, via=None, seed=1).solved

@@ -111,6 +111,15 @@ def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
     return poses[0]
 
 
+def _via_list(via) -> list:
+    """The via poses as a list (None: none); InputError when ``via`` is not a sequence."""
+    if via is None:
+        return []
+    if isinstance(via, (str, bytes, dict)) or not hasattr(via, "__iter__"):
+        raise InputError(f"via must be a sequence of poses; got {type(via).__name__}")
+    return list(via)
+
+
 def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
     rows = [_pose(robot, start, "start")]
     rows += [_pose(robot, v, f"via point {i + 1}") for i, v in enumerate(via)]
@@ -176,7 +185,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
             or attempts < 1:
         raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
-    points = _points(robot, start, goal, list(via))
+    points = _points(robot, start, goal, _via_list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
     if aspect_map is None:
