@@ -251,3 +251,17 @@ def test_plan_takes_no_via_points_as_none():
 
     amap = _small_map()
     assert plan(amap.robot, (4, 6), (10, 4), aspect_map=amap, via=None, seed=1).solved
+
+
+def test_huge_coordinates_give_one_line_and_no_numpy_warning(tmp_path):
+    """Coordinates of 1e308 overflowed in the 3-RPR's triangle check: two RuntimeWarnings on
+    stderr before the error line."""
+    import subprocess
+    import sys
+
+    robot = tmp_path / "huge.json"
+    robot.write_text(json.dumps({"type": "rpr3", "base": [[0, 0], [1e308, 0], [0, 1e308]]}))
+    done = subprocess.run([sys.executable, "-m", "moveplan", "pose", str(robot), "--X", "1,2,3"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2
+    assert len(done.stderr.splitlines()) == 1 and "at most 1e+12" in done.stderr

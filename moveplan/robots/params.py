@@ -7,7 +7,7 @@ import numpy as np
 from moveplan.errors import RobotDefinitionError
 
 __all__ = ["ANGLE_ROUNDING", "LENGTH_RANGE", "annuli_overlap", "cross2", "length",
-           "joint_limits"]
+           "joint_limits", "points"]
 
 #: the lengths a robot may give, in any unit, when not zero: squares, products and sums of
 #: lengths stay far from float overflow and underflow (1e-12 to 1e12 spans a nanometre to a
@@ -42,6 +42,23 @@ def length(name: str, value, allow_zero: bool = False) -> float:
         raise RobotDefinitionError(f"{name} must lie between {low:g} and {high:g} (any unit)"
                                    f"{' or be 0' if allow_zero else ''}; got {value!r}")
     return number
+
+
+def points(name: str, value, shape: tuple[int, ...], form: str) -> np.ndarray:
+    """Coordinates of the given ``shape``, finite and at most ``LENGTH_RANGE[1]`` in size.
+
+    ``form`` says what is expected in messages, e.g. ``"three points [[x, y], ...]"``.
+    """
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise RobotDefinitionError(f"{name} must be {form}; got {value!r}") from None
+    if array.shape != shape or not np.all(np.isfinite(array)):
+        raise RobotDefinitionError(f"{name} must be {form} of finite numbers; got {value!r}")
+    if np.any(np.abs(array) > LENGTH_RANGE[1]):
+        raise RobotDefinitionError(f"{name}: coordinates must be at most {LENGTH_RANGE[1]:g} in "
+                                   f"size; got {value!r}")
+    return array
 
 
 def joint_limits(value, n: int, kind: str) -> np.ndarray | None:

@@ -29,6 +29,7 @@ from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.robots.params import cross2 as _cross
 from moveplan.robots.params import joint_limits as joint_limits_of
 from moveplan.robots.params import length
+from moveplan.robots.params import points as points_of
 
 __all__ = ["RPR3"]
 
@@ -68,16 +69,7 @@ def _solve3(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 
 def _triangle(name: str, value) -> np.ndarray:
-    try:
-        points = np.asarray(value, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise RobotDefinitionError(
-            f"{name} must be three points [[x, y], [x, y], [x, y]]; got {value!r}"
-        ) from None
-    if points.shape != (3, 2) or not np.all(np.isfinite(points)):
-        raise RobotDefinitionError(
-            f"{name} must be three points [[x, y], [x, y], [x, y]] of finite numbers; got {value!r}"
-        )
+    points = points_of(name, value, (3, 2), "three points [[x, y], [x, y], [x, y]]")
     size = np.max(np.linalg.norm(points[:, None] - points[None], axis=-1))
     if size == 0 or abs(_cross(points[1] - points[0], points[2] - points[0])) <= 1e-9 * size**2:
         raise RobotDefinitionError(
