@@ -1,0 +1,528 @@
+"""Fuzzing the public API and the command line (in process): every input, valid or not, ends
+with an answer, or with a MoveplanError (command line: exit 2 and exactly one stderr line);
+never another exception, exit 1, a hang, or a partial output file.
+
+Inputs are drawn from valid and invalid spaces: robot files (valid and broken JSON, unknown
+keys, wrong types, NaN, huge numbers), paths and path files, poses, options (numbers, units,
+seeds, depths, times) and aspect-map files (corrupt, truncated, empty, wrong metadata). Work is
+kept small (depths <= 5, planner time limits <= 0.05 s) so that no example hangs.
+
+Two hypothesis profiles: ``fuzz`` (the default, bounded and derandomized, a few seconds in the
+normal test run) and ``long`` (on demand, random, many more examples)::
+
+    HYPOTHESIS_PROFILE=long python -m pytest tests/test_fuzz.py
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import tempfile
+import warnings
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from moveplan.cli import main
+from moveplan.errors import MoveplanError
+
+_CHECKS = [HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
+           HealthCheck.data_too_large, HealthCheck.filter_too_much]
+settings.register_profile("fuzz", max_examples=12, deadline=None, derandomize=True,
+                          database=None, suppress_health_check=_CHECKS)
+settings.register_profile("long", max_examples=400, deadline=None,
+                          suppress_health_check=_CHECKS)
+PROFILE = settings.get_profile("long" if os.environ.get("HYPOTHESIS_PROFILE") == "long"
+                               else "fuzz")
+
+
+# ------------------------------------------------------------------------------ strategies
+HUGE = st.sampled_from([1e308, -1e308, 1e300, 5e-324, 10**400, -(10**400), 2**63, 2**64])
+NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                    st.integers(min_value=-10**6, max_value=10**6), HUGE)
+JUNK = st.one_of(st.none(), st.booleans(), NUMBERS, st.text(max_size=8),
+                 st.lists(NUMBERS, max_size=4), st.dictionaries(st.text(max_size=4), NUMBERS,
+                                                                max_size=2))
+
+
+def sometimes(valid, other=JUNK, one_in: int = 8):
+    """``valid``, or ``other`` about once in ``one_in`` draws."""
+    return st.integers(0, one_in - 1).flatmap(lambda k: other if k == 0 else valid)
+
+
+LENGTH = sometimes(st.floats(min_value=2, max_value=10))
+COORDINATE = sometimes(st.floats(-15, 15))
+POINT = sometimes(st.lists(COORDINATE, min_size=2, max_size=2))
+CIRCLE = st.fixed_dictionaries({"type": st.just("circle"), "center": POINT,
+                                "radius": sometimes(st.floats(0.1, 3))},
+                               optional={"name": sometimes(st.text(min_size=1, max_size=6))})
+POLYGON = st.fixed_dictionaries({"type": st.just("polygon"),
+                                 "points": sometimes(st.lists(POINT, min_size=3, max_size=5))})
+OBSTACLES = sometimes(st.lists(sometimes(st.one_of(CIRCLE, POLYGON)), max_size=2))
+ANGLE_LIMITS = sometimes(st.lists(sometimes(st.lists(st.floats(-3.2, 3.2), min_size=2,
+                                                     max_size=2).map(sorted)),
+                                  min_size=2, max_size=2))
+FIVEBAR = st.fixed_dictionaries(
+    {"type": st.just("fivebar"), "L0": sometimes(st.floats(1, 12)), "L1": LENGTH, "L2": LENGTH,
+     "L3": LENGTH, "L4": LENGTH},
+    optional={"link_radius": sometimes(st.floats(0, 0.5)),
+              "platform_radius": sometimes(st.floats(0, 0.5)), "joint_limits": ANGLE_LIMITS,
+              "obstacles": OBSTACLES, "thickness": sometimes(st.floats(0, 1)),
+              "layers": sometimes(st.dictionaries(st.sampled_from(
+                  ["base", "leg1.proximal", "platform", "nose"]), sometimes(st.floats(-1, 1)),
+                  max_size=2))})
+TRIANGLE = sometimes(st.lists(POINT, min_size=3, max_size=3))
+RPR3 = st.fixed_dictionaries(
+    {"type": st.just("rpr3")},
+    optional={"base": TRIANGLE, "platform": TRIANGLE,
+              "joint_limits": sometimes(st.lists(sometimes(st.lists(
+                  st.floats(0, 40), min_size=2, max_size=2).map(sorted)),
+                  min_size=3, max_size=3)),
+              "link_radius": sometimes(st.floats(0, 0.5)), "obstacles": OBSTACLES})
+
+
+@st.composite
+def robot_dicts(draw):
+    """A robot description, mostly well formed, sometimes with an unknown or missing key or
+    a type that is not a robot."""
+    data = dict(draw(st.one_of(FIVEBAR, RPR3)))
+    change = draw(sometimes(st.just("none"), st.sampled_from(["unknown", "drop", "type"]), 4))
+    if change == "unknown":
+        data[draw(st.text(min_size=1, max_size=6))] = draw(JUNK)
+    elif change == "drop" and len(data) > 1:
+        data.pop(draw(st.sampled_from(sorted(k for k in data if k != "type"))), None)
+    elif change == "type":
+        data["type"] = draw(JUNK)
+    return data
+
+
+@st.composite
+def robot_file_bytes(draw):
+    """The bytes of a robot file: JSON of a robot dict (NaN allowed), or broken JSON."""
+    text = json.dumps(draw(robot_dicts()), allow_nan=True)
+    damage = draw(sometimes(st.just("none"), st.sampled_from(["truncate", "garbage", "binary",
+                                                             "empty"]), 3))
+    if damage == "truncate":
+        text = text[: draw(st.integers(0, max(len(text) - 1, 0)))]
+    elif damage == "garbage":
+        at = draw(st.integers(0, len(text)))
+        text = text[:at] + draw(st.text(max_size=5)) + text[at:]
+    data = text.encode("utf-8")
+    if damage == "binary":
+        data = draw(st.binary(max_size=40))
+    elif damage == "empty":
+        data = b""
+    return data
+
+
+WEIRD_TEXT = st.one_of(st.sampled_from(
+    ["nan", "inf", "-inf", "1e999", "0x10", "1_0", "", " ", "4,", "e3", "deg", "1e-320", "--1",
+     "\u0663", "1e13", "10deg"]), st.text(alphabet="0123456789.eE+-deg ,", max_size=6))
+
+
+def number_text(low: float, high: float, angle: bool = False):
+    """Text of a number in [low, high] as people and programs write it, or odd text."""
+    plain = st.floats(low, high)
+    written = st.one_of(plain.map(repr), plain.map(lambda v: f"{v:.3e}"),
+                        plain.map(lambda v: f"{v:+.2f}"), st.integers(int(low), int(high)).map(
+                            str))
+    if angle:
+        written = st.one_of(written, st.floats(-180, 180).map(lambda v: f"{v:.1f}deg"))
+    return sometimes(written, WEIRD_TEXT, 6)
+
+
+@st.composite
+def point_text(draw, dim: int = 2):
+    """``x,y`` (``x,y,phi``) text, sometimes with the wrong number of coordinates."""
+    count = draw(sometimes(st.just(dim), st.sampled_from([1, dim + 1]), 8))
+    fields = [draw(number_text(-15, 15, angle=i == 2)) for i in range(count)]
+    return ",".join(fields)
+
+
+# --------------------------------------------------------------------------------- helpers
+def _run(argv: list[str], capfd, out_dir: Path, expect_json: bool = True) -> int:
+    """Run the command line in process and check the contract around its exit status."""
+    answer = out_dir / "answer.json"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # a warning would be printed: one more stderr line
+        status = main([*argv, "--json", str(answer)])
+    captured = capfd.readouterr()
+    noise = [f"{w.category.__name__}: {w.message} ({w.filename}:{w.lineno})" for w in caught]
+    assert noise == [], (argv, noise)
+    assert status in (0, 2), (argv, status, captured.err)
+    event(f"exit {status}")
+    if status == 2:
+        lines = captured.err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith(("moveplan: error: ", "moveplan ")), (
+            argv, captured.err)
+        assert not answer.exists(), argv
+    else:
+        assert captured.err == "", (argv, captured.err)  # an answer says nothing on stderr
+        if expect_json:
+            assert isinstance(json.loads(answer.read_text(encoding="utf-8")), dict)
+    leftovers = [p.name for p in out_dir.rglob(".*") if p.is_file()]
+    assert leftovers == [], (argv, leftovers)  # no temporary (partial) file is left behind
+    return status
+
+
+def _api(call):
+    """Call ``call()``; a MoveplanError is an answer too. Returns the result or the error."""
+    try:
+        result = call()
+    except MoveplanError as error:
+        assert str(error).strip() and "\n" not in str(error).strip()
+        event(f"{type(error).__name__}")
+        return error
+    event("answer")
+    return result
+
+
+@pytest.fixture(scope="module")
+def small_map(tmp_path_factory):
+    """A coarse five-bar aspect map (W only) and its file."""
+    from moveplan.aspects import free_aspects
+    from moveplan.robots import load_robot
+
+    amap = free_aspects(load_robot("fivebar"), depth=5, joint_space=False)
+    path = tmp_path_factory.mktemp("fuzz_map") / "fivebar.npz"
+    amap.save(path)
+    return amap, path
+
+
+# ------------------------------------------------------------------------------ robot files
+@PROFILE
+@given(data=robot_dicts())
+def test_load_robot_of_any_dict(data):
+    from moveplan.robots import ParallelManipulator, fingerprint, load_robot
+
+    robot = _api(lambda: load_robot(data))
+    if isinstance(robot, ParallelManipulator):
+        assert len(fingerprint(robot)) == 64
+        again = load_robot(json.loads(json.dumps(robot.to_json())))
+        assert fingerprint(again) == fingerprint(robot)  # the robot file round-trips
+
+
+@PROFILE
+@given(content=robot_file_bytes(), pose=st.sampled_from(["4,6", "4,6,0", "1,2,30deg", "x"]))
+def test_cli_pose_with_any_robot_file(content, pose, capfd):
+    with tempfile.TemporaryDirectory() as scratch:
+        robot = Path(scratch) / "robot.json"
+        robot.write_bytes(content)
+        _run(["pose", str(robot), "--X", pose], capfd, Path(scratch))
+
+
+# ------------------------------------------------------------------------- poses and paths
+def _pose_arrays(dim: int):
+    """Poses as the API takes them: mostly (n,) or (N, n) numbers, sometimes anything."""
+    coordinate = st.floats(-15, 15) if dim == 2 else st.floats(-30, 30)
+    rows = st.lists(coordinate, min_size=dim, max_size=dim)
+    odd = st.one_of(st.lists(NUMBERS, max_size=4),
+                    st.lists(st.lists(NUMBERS, min_size=1, max_size=4), max_size=3),
+                    JUNK, st.text(max_size=10))
+    return sometimes(st.one_of(rows, st.lists(rows, min_size=1, max_size=6)), odd, 4)
+
+
+def _certify(kind, value, collisions, max_step):
+    from moveplan.certify import Certificate, certify_path
+    from moveplan.robots import load_robot
+
+    robot = load_robot(kind)
+    result = _api(lambda: certify_path(robot, value, collisions=collisions, max_step=max_step))
+    if isinstance(result, Certificate):
+        assert isinstance(json.loads(json.dumps(result.to_json())), dict)
+        assert isinstance(result.summary(), str)
+
+
+@PROFILE
+@given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]), collisions=st.booleans(),
+       max_step=sometimes(st.one_of(st.none(), st.floats(0.05, 100)),
+                          st.sampled_from([0.0, -1.0, math.nan, math.inf]), 4))
+def test_certify_path_with_any_path(data, kind, collisions, max_step):
+    value = data.draw(_pose_arrays(2 if kind == "fivebar" else 3))
+    _certify(kind, value, collisions, max_step)
+
+
+@pytest.mark.xfail(strict=False, reason="certify.py (not this branch's): max_step is not "
+                   "bounded below (5e-324 or 1e-16 allocate petabytes or overflow) and a huge "
+                   "integer or a text max_step raises TypeError")
+@PROFILE
+@given(max_step=st.sampled_from([5e-324, 2.220446049250313e-16, 1e-12, 10**400, 2**64, "0.1"]))
+def test_certify_path_with_extreme_max_steps(max_step):
+    _certify("fivebar", [[0.0, 0.0], [0.0, 1.0]], False, max_step)
+
+
+@PROFILE
+@given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]))
+def test_poses_through_the_api(data, kind, small_map):
+    from moveplan.pose import configurations_at
+    from moveplan.robots import load_robot
+
+    robot = load_robot(kind)
+    value = data.draw(_pose_arrays(robot.dof))
+    _api(lambda: [c.to_json() for c in configurations_at(robot, value)])
+    _api(lambda: robot.check_poses(value))
+    if kind == "fivebar":
+        amap, _ = small_map
+        _api(lambda: amap.locate(value))
+        _api(lambda: amap.aspect_ids(value))
+
+
+@PROFILE
+@given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]),
+       extra=st.sampled_from([[], ["--ignore-collisions"], ["--trajectory"]]))
+def test_cli_certify_with_any_path_text(data, kind, extra, capfd):
+    points = data.draw(st.lists(point_text(2 if kind == "fivebar" else 3), max_size=4))
+    with tempfile.TemporaryDirectory() as scratch:
+        _run(["certify", kind, "--path", " ".join(points), *extra], capfd, Path(scratch))
+
+
+def path_lines(dim: int):
+    """Lines of a path file: points separated by commas, spaces or tabs, sometimes comments,
+    headers, blank lines or anything."""
+    point = st.tuples(point_text(dim), st.sampled_from([",", " ", "\t", ", "])).map(
+        lambda pair: pair[0].replace(",", pair[1]))
+    other = st.one_of(st.sampled_from(["x,y", "x y phi", "# a comment", "", "   ",
+                                       "4,6 # a point", "\x00", "é"]), st.text(max_size=12))
+    return sometimes(point, other, 5)
+
+
+@PROFILE
+@given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]),
+       encoding=sometimes(st.just("utf-8"), st.sampled_from(["utf-16", "latin-1"]), 6))
+def test_cli_certify_with_any_path_file(data, kind, encoding, capfd):
+    lines = data.draw(st.lists(path_lines(2 if kind == "fivebar" else 3), max_size=6))
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "path.csv"
+        path.write_bytes("\n".join(lines).encode(encoding, errors="replace"))
+        _run(["certify", kind, "--path-file", str(path)], capfd, Path(scratch))
+
+
+@PROFILE
+@given(path=st.lists(st.lists(st.floats(-15, 15), min_size=2, max_size=2), min_size=1,
+                     max_size=6),
+       delimiter=st.sampled_from([",", " ", "\t", ", "]), header=st.booleans(),
+       fmt=st.sampled_from(["%.18e", "%.6g", "%+.3f", "%r"]))
+def test_path_files_round_trip(path, delimiter, header, fmt):
+    """Any numbers written by numpy.savetxt read back as the same path."""
+    from moveplan.cli.parsing import read_path_file
+    from moveplan.robots import load_robot
+
+    array = np.array(path)
+    with tempfile.TemporaryDirectory() as scratch:
+        file = Path(scratch) / "path.txt"
+        buffer = io.StringIO()
+        if fmt == "%r":
+            buffer.write(("x,y\n" if header else "") + "\n".join(
+                delimiter.join(repr(float(v)) for v in row) for row in array) + "\n")
+        else:
+            np.savetxt(buffer, array, fmt=fmt, delimiter=delimiter,
+                       header="x y" if header else "")
+        file.write_text(buffer.getvalue())
+        back = read_path_file(file, load_robot("fivebar"))
+    tolerance = {"%.18e": 0.0, "%r": 0.0, "%.6g": 1e-5, "%+.3f": 5e-4}[fmt]
+    np.testing.assert_allclose(back, array, rtol=tolerance, atol=tolerance)
+
+
+# --------------------------------------------------------------------------------- options
+def option_text(valid):
+    """Command-line text of an option value: ``valid`` mostly, sometimes odd numbers or text."""
+    odd = st.one_of(WEIRD_TEXT, st.sampled_from(["18446744073709551616", "4294967296", "0",
+                                                 "-1", "1.5", "1e-9", "+3", " 4"]))
+    return sometimes(valid, odd, 4)
+
+
+@PROFILE
+@given(kind=sometimes(st.just("fivebar"), st.just("rpr3"), 3),
+       depth=option_text(st.integers(2, 5).map(str)),
+       min_depth=st.one_of(st.none(), option_text(st.integers(1, 4).map(str))),
+       q_depth=st.one_of(st.none(), option_text(st.integers(1, 4).map(str))),
+       out=st.booleans())
+def test_cli_aspects_with_any_depths(kind, depth, min_depth, q_depth, out, capfd):
+    # keep maps small (this tests the options, not the machine): valid depths above the
+    # limit, as the command line reads them, become the limit
+    limit = 3 if kind == "rpr3" else 5
+    depth, q_depth = (str(min(_whole(d), limit)) if _whole(d) is not None else d
+                      for d in (depth, q_depth))
+    argv = ["aspects", kind, "--depth", depth, "--quiet"]
+    argv += [] if min_depth is None else ["--min-depth", min_depth]
+    argv += [] if q_depth is None else ["--q-depth", q_depth]
+    with tempfile.TemporaryDirectory() as scratch:
+        argv += ["--out", str(Path(scratch) / "maps")] if out else []
+        _run(argv, capfd, Path(scratch))
+
+
+def _whole(text):
+    """The whole number the command line reads from ``text``, or None."""
+    from moveplan.cli.parsing import whole_number
+
+    try:
+        return None if text is None else whole_number(text)
+    except Exception:  # argparse.ArgumentTypeError: not a whole number
+        return None
+
+
+#: poses of the coarse five-bar map: in free aspects, and one in none (below the base)
+POSES = st.sampled_from(["4,6", "1,6", "10,4", "11,-2", "5,6", "4,-6", "4,0"])
+SMALL_TIME = st.sampled_from(["0.02", "0.05", "0.01"])
+
+
+@PROFILE
+@given(start=sometimes(POSES, point_text(2), 4), goal=sometimes(POSES, point_text(2), 4),
+       via=st.lists(sometimes(POSES, point_text(2), 4), max_size=2),
+       planner=sometimes(st.sampled_from(["RRTConnect", "RRT", "PRM", "KPIECE1", "BITstar"]),
+                         st.sampled_from(["NoSuchPlanner", "", "rrt"]), 6),
+       space=sometimes(st.sampled_from(["projected", "atlas", "tangent"]),
+                       st.sampled_from(["curved", ""]), 6),
+       time_limit=option_text(SMALL_TIME).filter(lambda t: _small_positive(t)),
+       seed=st.one_of(st.none(), option_text(st.integers(1, 2**32 - 1).map(str))),
+       ignore=st.booleans())
+def test_cli_plan_with_any_options(small_map, start, goal, via, planner, space, time_limit,
+                                   seed, ignore, capfd):
+    _, map_file = small_map
+    argv = ["plan", "fivebar", "--start", start, "--goal", goal, "--planner", planner,
+            "--space", space, "--time", time_limit, "--aspects", str(map_file)]
+    for point in via:
+        argv += ["--via", point]
+    argv += [] if seed is None else ["--seed", seed]
+    argv += ["--ignore-collisions"] if ignore else []
+    with tempfile.TemporaryDirectory() as scratch:
+        _run(argv, capfd, Path(scratch))
+
+
+def _small_positive(text: str) -> bool:
+    """Planner time limits that keep an example short (or are not a number at all)."""
+    try:
+        value = float(text)
+    except ValueError:
+        return True
+    return not (math.isfinite(value) and value > 0.05)
+
+
+API_POSES = st.sampled_from([(4.0, 6.0), (1.0, 6.0), (10.0, 4.0), (11.0, -2.0), (4.0, -6.0)])
+BAD_TIMES = st.one_of(st.sampled_from([0.0, -1.0, math.nan, math.inf, True, 10**400, "0.1"]),
+                      JUNK.filter(lambda v: not isinstance(v, (int, float))
+                                  or isinstance(v, bool) or not v > 0.05))
+
+
+@PROFILE
+@given(start=sometimes(API_POSES, _pose_arrays(2), 4),
+       goal=sometimes(API_POSES, _pose_arrays(2), 4),
+       via=sometimes(st.lists(API_POSES, max_size=2), JUNK, 6),
+       time_limit=sometimes(st.sampled_from([0.02, 0.05, 0.01]), BAD_TIMES, 4),
+       seed=st.one_of(st.none(), sometimes(st.integers(1, 2**32 - 1),
+                                           st.one_of(st.integers(-5, 2**65), JUNK), 4)),
+       attempts=sometimes(st.sampled_from([1, 2]), st.sampled_from([0, -1, 1.5, True, None]),
+                          4),
+       space=sometimes(st.sampled_from(["projected", "atlas", "tangent"]), JUNK, 8),
+       planner=sometimes(st.sampled_from(["RRTConnect", "RRT", "PRM"]), JUNK, 8),
+       collisions=st.booleans())
+def test_plan_with_any_arguments(small_map, start, goal, via, time_limit, seed, attempts,
+                                 space, planner, collisions):
+    from moveplan.planning import PlanResult, plan
+
+    amap, _ = small_map
+    result = _api(lambda: plan(amap.robot, start, goal, via=via, aspect_map=amap,
+                               time=time_limit, seed=seed, attempts=attempts, space=space,
+                               planner=planner, collisions=collisions))
+    if isinstance(result, PlanResult):
+        assert result.status in ("solved", "infeasible", "timeout", "invalid_start",
+                                 "invalid_goal")
+        from moveplan.files import to_jsonable
+
+        json.dumps(to_jsonable(result.to_json()), allow_nan=False)  # as the CLI writes it
+        assert isinstance(result.summary(), str)
+
+
+# ------------------------------------------------------------------------------- map files
+@st.composite
+def damaged_maps(draw, original: bytes, metadata: dict, arrays: dict):
+    kind = draw(st.sampled_from(["truncate", "flip", "metadata", "drop", "empty_npz", "zero",
+                                 "random"]))
+    if kind == "truncate":
+        return original[: draw(st.integers(0, len(original) - 1))]
+    if kind == "flip":
+        data = bytearray(original)
+        for _ in range(draw(st.integers(1, 8))):
+            at = draw(st.integers(0, len(data) - 1))
+            data[at] ^= draw(st.integers(1, 255))
+        return bytes(data)
+    buffer = io.BytesIO()
+    if kind == "empty_npz":
+        np.savez(buffer)
+        return buffer.getvalue()
+    if kind == "zero":
+        return b""
+    if kind == "random":
+        return draw(st.binary(max_size=200))
+    kept = dict(arrays)
+    meta = json.loads(json.dumps(metadata))
+    if kind == "drop":
+        kept.pop(draw(st.sampled_from(sorted(kept))))
+    else:
+        key = draw(st.sampled_from([*sorted(meta), "robot.type", "charts.0", "aspects.0"]))
+        head, _, tail = key.partition(".")
+        value = draw(JUNK)
+        if tail and isinstance(meta.get(head), (list, dict)) and meta[head]:
+            container = meta[head]
+            if isinstance(container, list):
+                container[0] = value
+            else:
+                container[tail] = value
+        elif draw(st.booleans()):
+            meta[head] = value
+        else:
+            meta.pop(head, None)
+        kept["metadata"] = np.array(json.dumps(meta, allow_nan=True))
+    np.savez(buffer, **kept)
+    return buffer.getvalue()
+
+
+@pytest.fixture(scope="module")
+def map_parts(small_map):
+    _, path = small_map
+    original = path.read_bytes()
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    metadata = json.loads(str(arrays["metadata"]))
+    with zipfile.ZipFile(path) as archive:
+        assert "metadata.npy" in archive.namelist()
+    return original, metadata, arrays
+
+
+@pytest.mark.xfail(strict=False, reason="AspectMap.load raises FileFormatError for corrupt and "
+                   "truncated files after the lead's aspects.py change; before it some damaged "
+                   "files raise BadZipFile, EOFError, JSONDecodeError or KeyError")
+@PROFILE
+@given(data=st.data())
+def test_load_any_damaged_map_file(map_parts, data):
+    from moveplan.aspects import AspectMap
+
+    original, metadata, arrays = map_parts
+    content = data.draw(damaged_maps(original, metadata, arrays))
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "map.npz"
+        path.write_bytes(content)
+        loaded = _api(lambda: AspectMap.load(path))
+        if isinstance(loaded, AspectMap):
+            _api(lambda: loaded.locate(np.array([[4.0, 6.0]])))
+
+
+@pytest.mark.xfail(strict=False, reason="as test_load_any_damaged_map_file: exit 2 once "
+                   "AspectMap.load raises FileFormatError for every damaged file")
+@PROFILE
+@given(data=st.data(), command=st.sampled_from(["certify", "plan"]))
+def test_cli_with_any_damaged_map_file(map_parts, data, command, capfd):
+    original, metadata, arrays = map_parts
+    content = data.draw(damaged_maps(original, metadata, arrays))
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "map.npz"
+        path.write_bytes(content)
+        task = (["--path", "4,6 10,4"] if command == "certify"
+                else ["--start", "4,6", "--goal", "10,4", "--time", "0.02"])
+        _run([command, "fivebar", *task, "--aspects", str(path)], capfd, Path(scratch))
