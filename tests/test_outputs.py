@@ -243,3 +243,28 @@ def test_aspects_out_for_a_3dof_robot_writes_everything_but_geojson(tmp_path, ca
     assert "aspects.npz" in {p.name for p in out.iterdir()}
     assert "workspace.png" in {p.name for p in out.iterdir()}
     assert not (out / "aspects.geojson").exists() and document["notes"]
+
+
+def test_plot_and_out_through_links(tmp_path):
+    """--plot through a link replaces the link's target; --out through a link to a directory
+    writes into that directory; the links stay links."""
+    from moveplan.aspects import free_aspects
+    from moveplan.robots import load_robot
+
+    amap_file = tmp_path / "map.npz"
+    free_aspects(load_robot("fivebar"), depth=6, joint_space=False).save(amap_file)
+    figure = tmp_path / "figures" / "motion.png"
+    figure.parent.mkdir()
+    figure.write_bytes(b"old")
+    plot_link = tmp_path / "latest.png"
+    plot_link.symlink_to(figure)
+    assert main(["plan", "fivebar", "--start", "4,6", "--goal", "10,4", "--seed", "1",
+                 "--aspects", str(amap_file), "--plot", str(plot_link)]) == 0
+    assert plot_link.is_symlink() and figure.read_bytes()[:4] == b"\x89PNG"
+    target = tmp_path / "maps"
+    target.mkdir()
+    out_link = tmp_path / "out"
+    out_link.symlink_to(target, target_is_directory=True)
+    assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out_link)]) == 0
+    assert out_link.is_symlink() and (target / "aspects.npz").is_file()
+    assert (target / "aspects.geojson").is_file()
