@@ -1,6 +1,6 @@
 """``python -m benchmarks``: every benchmark, then the README's performance table.
 
-Each benchmark script runs in a fresh process (OMPL takes one seed per process) and its table is
+Each benchmark script runs in its own process and its table is
 saved in benchmarks/RESULTS.md. The headline numbers are then measured side by side in this
 one process and written into README.md between the performance-table markers, so the table there
 can always be regenerated. ``--headline-only`` skips the full scripts.
@@ -297,10 +297,7 @@ def main(argv=None) -> int:
             _, tail = rest.split(END, 1)
             with atomic_write(readme) as handle:
                 handle.write(f"{head}{START}\n{table}\n{END}{tail}")
-    sys.stdout.flush()
-    import os
-
-    os._exit(0)  # skip OMPL's nanobind shutdown report
+    return 0
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ trajectory, which starts and ends at the same rho.
 
 The planner is plan()'s default, PRM, drawing its milestones from the aspect sampler (poses from
 the map's leaves proven inside the aspect, most of them along the map's route between the two
-assembly modes). The script exits with status 1 when no certified motion is found.
+assembly modes). The planner stops on a time limit, so the script tries a few seeds, keeps the
+first solved and certified path, and exits with status 1 (saying why) when none gives one.
 """
 
 from __future__ import annotations
@@ -35,6 +36,21 @@ matplotlib.use("Agg")
 
 START = (14.674, -3.013, np.radians(122.2))
 GOAL = (-5.496, -13.935, np.radians(-2.7))
+SEEDS = (1, 2, 3, 4, 5)  # tried in turn until one gives a certified path
+TIME = 5.0  # seconds per planner run (plan() makes up to 3 runs per leg)
+
+
+def _plan(robot, amap):
+    """A solved, certified plan from START to GOAL, or None after every seed failed."""
+    for seed in SEEDS:
+        result = plan(robot, START, GOAL, aspect_map=amap, seed=seed, time=TIME,
+                      collisions=False, sampler="aspect")
+        print(f"plan (seed {seed}): {result.status}: {result.reason} ({len(result.X)} states, "
+              f"{result.time_s:.1f} s, planner {result.planner} with the {result.sampler} "
+              "sampler)")
+        if result.solved and result.verification and result.verification["certified"]:
+            return result
+    return None
 
 
 def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
@@ -44,19 +60,17 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
     print(f"rho at the two poses: {np.round(rho, 3).tolist()}")
     _, valid = robot.direct(rho[:1])
     print(f"{int(valid.sum())} assembly modes for that rho")
-    result = plan(robot, START, GOAL, aspect_map=amap, seed=1, collisions=False,
-                  sampler="aspect")
-    print(f"plan: {result.status}: {result.reason} ({len(result.X)} states, "
-          f"{result.time_s:.1f} s, planner {result.planner} with the {result.sampler} sampler)")
-    if not result.solved:
-        print(f"no certified motion found: {result.reason}", file=sys.stderr)
+    result = _plan(robot, amap)
+    if result is None:
+        print(f"no certified path with seeds {SEEDS} ({TIME:g} s per run): nothing drawn",
+              file=sys.stderr)
         return 1
     cert = certify_path(robot, result.X, charts=[(result.working_mode, result.det_sign)],
                         collisions=False)
-    if not (cert.feasible and cert.proof):
-        print("the planned motion failed an independent certification", file=sys.stderr)
-        return 1
     det = robot.det_A(result.X, result.q)
+    if not (cert.feasible and cert.proof and np.all(np.sign(det) == result.det_sign)):
+        print("the planned path failed its independent certification", file=sys.stderr)
+        return 1
     print(f"certified: {cert.feasible}; det A in [{det.min():.4g}, {det.max():.4g}] "
           f"(sign {result.det_sign:+d} throughout); max |F| = "
           f"{np.abs(robot.constraint(result.X, result.q)).max():.2e}")

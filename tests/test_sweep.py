@@ -170,7 +170,7 @@ def test_paths_files_json_and_text(tmp_path):
     text_file.write_text("# the paper's paths\nEFG: 3,5 6,5 10,4\nCD: 4,6 10,4  # feasible\n",
                          encoding="utf-8")
     for source in (json_file, text_file, {"EFG": EFG, "CD": CD}):
-        paths = read_paths(source, 2)
+        paths = read_paths(source, load_robot("fivebar"))
         assert list(paths) == ["EFG", "CD"]
         assert paths["EFG"].tolist() == EFG and paths["CD"].tolist() == CD
 
@@ -185,7 +185,7 @@ def test_invalid_paths_files(tmp_path, content, message):
     path = tmp_path / "paths"
     path.write_text(content, encoding="utf-8")
     with pytest.raises(InputError, match=message):
-        read_paths(path, 2)
+        read_paths(path, load_robot("fivebar"))
 
 
 def test_path_names_must_not_clash_with_columns(tmp_path):

@@ -5,46 +5,71 @@ from __future__ import annotations
 from pathlib import Path
 
 from moveplan.cli.common import human, write_answer
+from moveplan.parsing import whole_number
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
+OUTPUTS = {"out": "dir"}
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("robot", metavar="ROBOT")
-    parser.add_argument("--depth", type=int, default=None,
+    parser.add_argument("--depth", type=whole_number, default=None,
                         help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF, "
                         "5 for the Delta)")
-    parser.add_argument("--min-depth", type=int, default=None,
+    parser.add_argument("--min-depth", type=whole_number, default=None,
                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
-    parser.add_argument("--q-depth", type=int, default=None,
+    parser.add_argument("--q-depth", type=whole_number, default=None,
                         help="finest joint-space level (default: --depth)")
     parser.add_argument("--out", metavar="DIR",
                         help="write figures, aspects.npz, GeoJSON (2-DOF robots)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _check_measures(amap, depth) -> None:
+    """Refuse a map whose W (or Q) has zero measure: no free aspect, no ratio to report."""
+    from moveplan.errors import InputError
+
+    spaces = [("workspace W", amap.workspace_measure[0])]
+    if amap.q_trees:
+        spaces.append(("joint space Q", amap.joint_space_measure[0]))
+    for name, measure in spaces:
+        if not measure > 0:
+            raise InputError(
+                f"the {name} of this robot has zero measure at depth {depth}: no pose is "
+                "reachable and non-singular in any working mode on the tree's grid; check its "
+                "lengths and joint limits, or give a larger --depth")
+
+
 def run(args) -> None:
-    from moveplan.aspects import free_aspects
+    from moveplan.aspects import default_depth, free_aspects
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)
+    _check_measures(amap, args.depth or default_depth(robot.dof))
     document = {"command": "aspects", **amap.to_json()}
+    notes = []
     if args.out:
         from moveplan import plot
-        from moveplan.geojson import write_geojson
 
         out = Path(args.out)
         amap.save(out / "aspects.npz")
-        files = [str(out / "aspects.npz")]
-        if robot.dof == 2:  # GeoJSON polygons exist for planar workspaces only
+        files = [str(p) for p in plot.aspect_figures(amap, out)] + [str(out / "aspects.npz")]
+        if robot.dof == 2:
+            from moveplan.geojson import write_geojson
+
             write_geojson(out / "aspects.geojson", amap)
             files.append(str(out / "aspects.geojson"))
-        document["files"] = [str(p) for p in plot.aspect_figures(amap, out)] + files
+        else:
+            notes.append(f"no GeoJSON: its polygons are for 2-D workspaces, this robot has "
+                         f"{robot.dof} DOF")
+        document["files"] = files
+        document["notes"] = notes
     write_answer(args, document)
     if human(args):
         print(amap.summary())
         if args.out:
-            print(f"wrote {len(document['files'])} files to {args.out}")
+            print(f"wrote {len(document['files'])} files to {args.out}"
+                  + "".join(f" ({note})" for note in notes))

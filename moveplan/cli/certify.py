@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import human, load_aspect_map, write_answer
 
 NAME = "certify"
 HELP = "is a Cartesian path feasible?"
@@ -21,14 +21,14 @@ def add_arguments(parser) -> None:
 
 
 def _load_path(args, robot):
-    from moveplan.cli.parsing import parse_path, read_path_file
     from moveplan.errors import InputError
+    from moveplan.parsing import parse_path, read_path_file
 
     if (args.path is None) == (args.path_file is None):
         raise InputError("give exactly one of --path \"x,y x,y ...\" and --path-file F.csv")
     if args.path is not None:
-        return parse_path(args.path, robot.dof, robot.pose_names)
-    return read_path_file(args.path_file, robot.dof, robot.pose_names)
+        return parse_path(args.path, robot)
+    return read_path_file(args.path_file, robot)
 
 
 def run(args) -> None:
@@ -39,9 +39,7 @@ def run(args) -> None:
     path = _load_path(args, robot)
     amap = None
     if args.aspects:
-        from moveplan.aspects import AspectMap
-
-        amap = AspectMap.load(args.aspects)
+        amap = load_aspect_map(args.aspects, robot)
     cert = certify_path(robot, path, aspect_map=amap, collisions=not args.ignore_collisions)
     write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
                         **cert.to_json(samples=args.trajectory)})

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import human, load_aspect_map, write_answer
+from moveplan.parsing import real_number, whole_number
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
+OUTPUTS = {"plot": "figure"}
 
 
 def add_arguments(parser) -> None:
@@ -22,8 +24,8 @@ def add_arguments(parser) -> None:
                              "uniform sampling")
     parser.add_argument("--space", default="projected",
                         choices=("projected", "atlas", "tangent"))
-    parser.add_argument("--time", type=float, default=2.0, help="seconds per attempt (2)")
-    parser.add_argument("--seed", type=int, default=None, help="seed for OMPL's RNG")
+    parser.add_argument("--time", type=real_number, default=2.0, help="seconds per attempt (2)")
+    parser.add_argument("--seed", type=whole_number, default=None, help="seed for OMPL's RNG")
     parser.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="plan in the aspects with collisions ignored (singularities only)")
@@ -31,20 +33,18 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> None:
-    from moveplan.cli.parsing import parse_point
+    from moveplan.parsing import parse_point
     from moveplan.planning import plan
     from moveplan.planning.motion import DEFAULT_PLANNER
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
-    start = parse_point(args.start, robot.dof, "--start", robot.pose_names)
-    goal = parse_point(args.goal, robot.dof, "--goal", robot.pose_names)
-    via = [parse_point(v, robot.dof, "--via", robot.pose_names) for v in args.via]
+    start = parse_point(args.start, robot, "--start")
+    goal = parse_point(args.goal, robot, "--goal")
+    via = [parse_point(v, robot, "--via") for v in args.via]
     amap = None
     if args.aspects:
-        from moveplan.aspects import AspectMap
-
-        amap = AspectMap.load(args.aspects)
+        amap = load_aspect_map(args.aspects, robot)
     result = plan(robot, start, goal, via=via, aspect_map=amap,
                   planner=args.planner or DEFAULT_PLANNER,
                   space=args.space, time=args.time, seed=args.seed,

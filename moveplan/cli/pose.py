@@ -23,13 +23,13 @@ def _fmt(values, digits: int = 4) -> str:
 
 
 def run(args) -> None:
-    from moveplan.cli.parsing import parse_point
+    from moveplan.parsing import parse_point
     from moveplan.pose import configurations_at
     from moveplan.robots import load_robot
     from moveplan.robots.base import format_mode
 
     robot = load_robot(args.robot)
-    X = parse_point(args.X, robot.dof, "--X", robot.pose_names)
+    X = parse_point(args.X, robot, "--X")
     configs = configurations_at(robot, X)
     write_answer(args, {"command": "pose", "robot": robot.to_json(), "X": X.tolist(),
                         "configurations": [c.to_json() for c in configs]})

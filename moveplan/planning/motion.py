@@ -19,6 +19,7 @@ is proven either way).
 
 from __future__ import annotations
 
+import math
 import time as _time
 from dataclasses import dataclass, field
 
@@ -67,7 +68,7 @@ class PlanResult:
     certificate: list[dict] = field(default_factory=list)
     verification: dict | None = None
     seed: int | None = None
-    reproducible: bool = True
+    reproducible: bool = False
     route_waypoints: int = 0
     proof: bool = False
     exclusions: list[dict] = field(default_factory=list)
@@ -111,12 +112,32 @@ class PlanResult:
                 "exclusions": self.exclusions}
 
 
+def _positive_number(value) -> bool:
+    """Whether ``value`` is a finite number > 0 (not a bool, not an int too large for a float)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return math.isfinite(float(value)) and value > 0
+    except OverflowError:
+        return False
+
+
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
     poses, single = robot.check_poses(value, what)
     if not single:  # an (N, n) batch is not one pose: never keep just its first row
         raise InputError(f"{what} must be one pose of {robot.dof} numbers; got shape "
                          f"{np.shape(value)}")
     return poses[0]
+
+
+def _via_list(via) -> list:
+    """The via poses as a list (None: none); InputError when ``via`` is not a sequence."""
+    if via is None:
+        return []
+    if isinstance(via, (str, bytes, dict)) or not hasattr(via, "__iter__"):
+        raise InputError(f"via must be a sequence of poses; got {type(via).__name__}")
+    return list(via)
 
 
 def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
@@ -147,8 +168,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     time:
         Planner time limit per attempt and leg, seconds.
     seed:
-        Seed for OMPL's RNG (it takes one seed per process: later different seeds are not
-        applied and the result says ``reproducible=False``).
+        Seed for OMPL's RNG, 1 to 2^32 - 1, applied at the start of this call: the same seed
+        gives the same path, also twice in one process. None continues the RNG's stream and
+        the result says ``reproducible=False``.
     attempts:
         Planner runs per candidate aspect before giving up on it.
     collisions:
@@ -184,11 +206,12 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     started = _time.perf_counter()
     if space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
-    if isinstance(time, (bool, np.bool_)) or not (
-            isinstance(time, (int, float, np.integer, np.floating)) and np.isfinite(time)
-            and time > 0):
+    if not _positive_number(time):
         raise InputError(f"time must be a positive number of seconds; got {time!r}")
-    points = _points(robot, start, goal, list(via))
+    if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
+            or attempts < 1:
+        raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
+    points = _points(robot, start, goal, _via_list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
     check_sampler(sampler)

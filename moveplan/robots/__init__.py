@@ -14,6 +14,8 @@ polygon), spatial robots (the Delta) 3-D ones (box, sphere, cylinder, mesh:
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 from typing import Any
@@ -22,9 +24,10 @@ from moveplan.errors import RobotDefinitionError
 from moveplan.files import read_json
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
 from moveplan.robots.fivebar import FiveBar
+from moveplan.robots.params import LENGTH_RANGE, length
 
-__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "load_robot", "robot_from_dict",
-           "PRESETS", "ROBOT_TYPES"]
+__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "fingerprint", "load_robot",
+           "robot_from_dict", "PRESETS", "ROBOT_TYPES"]
 
 
 def _robot_types() -> dict[str, type[ParallelManipulator]]:
@@ -45,16 +48,35 @@ ROBOT_TYPES = _robot_types()
 PRESETS = tuple(ROBOT_TYPES)
 
 
+def _finite(value: Any) -> bool:
+    """Whether ``value`` is a number (not a bool) that a float holds finitely."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
 def _number(value: Any, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RobotDefinitionError(f"{what} must be a finite number; got {value!r}")
+    if not _finite(value):
+        raise RobotDefinitionError(f"{what} must be a finite number; got {_short(value)}")
     return float(value)
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _point(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {value!r}")
-    return (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
+        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {_short(value)}")
+    point = (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
+    if max(abs(point[0]), abs(point[1])) > LENGTH_RANGE[1]:
+        raise RobotDefinitionError(f"{what}: coordinates must be at most {LENGTH_RANGE[1]:g} in "
+                                   f"size; got {_short(value)}")
+    return point
 
 
 def parse_obstacle(data: Any, index: int, base_dir: str | None = None) -> Obstacle:
@@ -75,9 +97,7 @@ def parse_obstacle(data: Any, index: int, base_dir: str | None = None) -> Obstac
         _only(data, {"type", "center", "radius", "name"}, where)
         if "center" not in data or "radius" not in data:
             raise RobotDefinitionError(f"{where}: a circle needs 'center' and 'radius'")
-        radius = _number(data["radius"], f"{where}.radius")
-        if radius <= 0:
-            raise RobotDefinitionError(f"{where}.radius must be > 0; got {radius!r}")
+        radius = length(f"{where}.radius", _number(data["radius"], f"{where}.radius"))
         return Obstacle("circle", center=_point(data["center"], f"{where}.center"),
                         radius=radius, name=name)
     if kind == "polygon":
@@ -115,9 +135,9 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
     if not isinstance(data, dict):
         raise RobotDefinitionError("a robot file must hold a JSON object with a 'type' key")
     kind = data.get("type")
-    if kind not in ROBOT_TYPES:
+    if not isinstance(kind, str) or kind not in ROBOT_TYPES:
         raise RobotDefinitionError(
-            f"unknown robot type {kind!r}; allowed: {', '.join(ROBOT_TYPES)}"
+            f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
     cls = ROBOT_TYPES[kind]
     _only(data, set(cls.PARAMETERS) | {"type"}, "robot file")
@@ -140,12 +160,13 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
                 f"takes {'3-D' if spatial else 'planar'} obstacles ({allowed}); got "
                 f"{obstacle.kind!r}")
     for key, value in params.items():
-        if isinstance(value, bool) or (isinstance(value, (int, float)) and not math.isfinite(
-                value)):
-            raise RobotDefinitionError(f"{key} must be a finite number; got {value!r}")
+        if isinstance(value, bool) or (isinstance(value, (int, float)) and not _finite(value)):
+            raise RobotDefinitionError(f"{key} must be a finite number; got {_short(value)}")
     try:
         return cls(**params)
-    except TypeError as error:  # a parameter of the wrong kind
+    except RobotDefinitionError:
+        raise
+    except (TypeError, ValueError, OverflowError) as error:  # a parameter of the wrong kind
         raise RobotDefinitionError(f"invalid {kind} parameters: {error}") from None
 
 
@@ -177,7 +198,13 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
         return spec
     if isinstance(spec, dict):
         return robot_from_dict(spec)
+    if not isinstance(spec, (str, os.PathLike)):
+        raise RobotDefinitionError(
+            f"a robot is a preset name ({', '.join(PRESETS)}), a robot file path, a dict or a "
+            f"robot; got {type(spec).__name__} {spec!r}"[:300])
     text = os.fspath(spec)
+    if not isinstance(text, str):  # a bytes path
+        text = os.fsdecode(text)
     if text in ROBOT_TYPES:
         return ROBOT_TYPES[text].preset()
     if not os.path.exists(text):
@@ -186,3 +213,38 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
         )
     data = read_json(text, "robot file", RobotDefinitionError)
     return robot_from_dict(data, base_dir=os.path.dirname(os.path.abspath(text)))
+
+
+def _canonical(value: Any) -> Any:
+    """Plain JSON values with every number a float (8 and 8.0 are one length; -0.0 is 0.0)."""
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    try:
+        return float(value) + 0.0
+    except (TypeError, ValueError):
+        return str(value)
+
+
+def fingerprint(robot: ParallelManipulator) -> str:
+    """The sha256 (hex) of the robot's canonical description: its robot file
+    (:meth:`~ParallelManipulator.to_json`) as JSON with sorted keys and every number a float
+    written by ``repr``. Two robots have the same fingerprint exactly when they have the same
+    type and parameters (obstacles included).
+
+    Examples
+    --------
+    >>> from moveplan.robots import fingerprint, load_robot
+    >>> fingerprint(load_robot("fivebar")) == fingerprint(load_robot({"type": "fivebar",
+    ...     "L0": 8, "L1": 7, "L2": 7.0, "L3": 5, "L4": 5}))
+    True
+    >>> fingerprint(load_robot("fivebar")) == fingerprint(load_robot({"type": "fivebar",
+    ...     "L0": 8, "L1": 7, "L2": 7.5, "L3": 5, "L4": 5}))
+    False
+    """
+    text = json.dumps(_canonical(robot.to_json()), sort_keys=True, separators=(",", ":"),
+                      allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()

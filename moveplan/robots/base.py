@@ -10,6 +10,7 @@ arrays, and results carry a leading N axis. Scalars in radians, lengths in the r
 from __future__ import annotations
 
 import itertools
+import warnings
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
@@ -18,8 +19,8 @@ import numpy as np
 from moveplan.angles import wrap_into
 from moveplan.errors import InputError
 
-__all__ = ["SPATIAL_OBSTACLES", "Body", "ChartTerms", "Obstacle", "ParallelManipulator", "as_batch",
-           "chart_label", "format_mode"]
+__all__ = ["MAX_COORDINATE", "SPATIAL_OBSTACLES", "Body", "ChartTerms", "Obstacle",
+           "ParallelManipulator", "as_batch", "chart_label", "format_mode"]
 
 
 @dataclass(frozen=True)
@@ -163,6 +164,9 @@ class Obstacle:
 #: the obstacle kinds of spatial robots
 SPATIAL_OBSTACLES = ("box", "sphere", "cylinder", "mesh")
 
+#: the largest coordinate a pose or joint vector may hold (robots.params.LENGTH_RANGE)
+MAX_COORDINATE = 1e12
+
 
 def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     """Return ``values`` as a finite float64 (N, width) array and whether it was a single row.
@@ -170,19 +174,43 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     Raises
     ------
     InputError
-        When the shape is not (width,) or (N, width), or a value is NaN or infinite.
+        When ``values`` are not numbers (text, booleans, complex numbers, ragged lists), the
+        shape is not (width,) or (N, width), a value is NaN or infinite, or larger in size than
+        :data:`MAX_COORDINATE` (1e12, the largest robot length: beyond, squares overflow).
     """
-    array = np.asarray(values, dtype=float)
+    if isinstance(values, (str, bytes)):
+        raise InputError(f"{what} must be numbers, shape ({width},) or (N, {width}); got the "
+                         f"text {values!r} (parse text first, e.g. with the command line)")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a ragged list or a lossy cast is not a pose
+            raw = np.asarray(values)
+            if raw.dtype.kind in "US":
+                raise TypeError("text values")
+            if raw.dtype.kind not in "iuf" and raw.dtype != object:
+                raise TypeError(f"{raw.dtype.name} values")
+            array = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError, Warning) as error:
+        raise InputError(f"{what} must be finite numbers, shape ({width},) or (N, {width}); "
+                         f"got {_short(values)} ({str(error).split('.')[0]})") from None
     single = array.ndim == 1
     if single:
         array = array[None, :]
     if array.ndim != 2 or array.shape[1] != width:
         raise InputError(
-            f"{what} must have shape ({width},) or (N, {width}); got shape {np.shape(values)}"
+            f"{what} must have shape ({width},) or (N, {width}); got shape {np.shape(raw)}"
         )
     if not np.all(np.isfinite(array)):
         raise InputError(f"{what} must be finite numbers; got NaN or infinity")
+    if array.size and np.max(np.abs(array)) > MAX_COORDINATE:
+        raise InputError(f"{what}: coordinates must be at most {MAX_COORDINATE:g} in size "
+                         f"(the robots' lengths are); got {np.max(np.abs(array)):g}")
     return array, single
+
+
+def _short(values, limit: int = 60) -> str:
+    text = repr(values)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class ParallelManipulator(ABC):
@@ -206,6 +234,24 @@ class ParallelManipulator(ABC):
     spatial: bool = False
     #: finest level of its aspect maps by default (None: moveplan.aspects.default_depth)
     aspect_depth: int | None = None
+
+    @property
+    def pose_angles(self) -> tuple[bool, ...]:
+        """Which pose coordinates are angles, in radians (the others are lengths).
+
+        The command line accepts ``deg`` on these only. Default: the periodic coordinates; a
+        robot with a bounded, non-periodic angle overrides it.
+        """
+        return tuple(bool(p) for p in self.pose_periodic)
+
+    @property
+    def joint_angles(self) -> tuple[bool, ...]:
+        """Which joints are angles (revolute), in radians; the others are lengths (prismatic).
+
+        Default: the periodic joints; a robot whose revolute joints may be limited (and then
+        stop being periodic) overrides it.
+        """
+        return tuple(bool(p) for p in self.joint_periodic)
 
     def __init__(self, obstacles: tuple[Obstacle, ...] = ()) -> None:
         self.obstacles = tuple(obstacles)

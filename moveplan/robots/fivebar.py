@@ -34,9 +34,9 @@ from moveplan import arith
 from moveplan.angles import wrap_to_pi
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
+from moveplan.robots.params import annuli_overlap, length
 from moveplan.robots.params import cross2 as _cross
 from moveplan.robots.params import joint_limits as parse_limits
-from moveplan.robots.params import length
 
 __all__ = ["FiveBar"]
 
@@ -132,7 +132,7 @@ class FiveBar(ParallelManipulator):
                 raise RobotDefinitionError(f"layers: unknown body {name!r}; allowed: {allowed}")
             try:
                 out[name] = float(height)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise RobotDefinitionError(
                     f"layers[{name!r}] must be a number; got {height!r}"
                 ) from None
@@ -142,16 +142,9 @@ class FiveBar(ParallelManipulator):
 
     def _check_closable(self) -> None:
         # Each leg reaches an annulus around its base joint; the loop closes only where both
-        # annuli overlap.
-        inner = np.abs(self.proximal - self.distal)
-        outer = self.proximal + self.distal
-        gap = self.L0
-        if gap > outer[0] + outer[1] or gap + outer[1] < inner[0] or gap + outer[0] < inner[1]:
-            raise RobotDefinitionError(
-                "this five-bar cannot close: no point P is reachable by both legs "
-                f"(leg 1 reaches {inner[0]:g}..{outer[0]:g} from A1, leg 2 {inner[1]:g}.."
-                f"{outer[1]:g} from A2, with |A1A2| = {gap:g})"
-            )
+        # annuli overlap, in a region of positive area.
+        annuli_overlap(self.L0, np.abs(self.proximal - self.distal),
+                       self.proximal + self.distal)
 
     @classmethod
     def preset(cls) -> FiveBar:

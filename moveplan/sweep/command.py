@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> None:
         from moveplan.robots import load_robot
         from moveplan.sweep.paths import read_paths
 
-        paths = list(read_paths(args.paths, load_robot(args.robot).dof))
+        paths = list(read_paths(args.paths, load_robot(args.robot)))
         parse_against(args.pareto_against, names, paths)
     result = sweep(args.robot, args.param, design=args.design, samples=args.samples,
                    seed=args.seed, paths=args.paths, depth=args.depth,

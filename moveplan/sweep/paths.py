@@ -24,16 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.cli.parsing import parse_path
 from moveplan.errors import InputError
+from moveplan.parsing import parse_path
 
 __all__ = ["read_paths"]
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
-def read_paths(source, dof: int) -> dict[str, np.ndarray]:
-    """Named paths, each an (N, dof) array, from a paths file or a {name: points} mapping."""
+def read_paths(source, robot) -> dict[str, np.ndarray]:
+    """Named paths, each an (N, dof) array, from a paths file or a {name: points} mapping;
+    ``robot`` gives the coordinates (their number, and which are angles that take ``deg``)."""
+    dof = robot.dof
     if source is None:
         return {}
     if isinstance(source, Mapping):
@@ -41,7 +43,7 @@ def read_paths(source, dof: int) -> dict[str, np.ndarray]:
         where = "paths"
     else:
         where = f"paths file {os.fspath(source)!r}"
-        raw = _read_file(Path(source), where)
+        raw = _read_file(Path(source), where, robot)
     if not raw:
         raise InputError(f"{where} holds no path")
     out = {}
@@ -62,7 +64,7 @@ def read_paths(source, dof: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _read_file(path: Path, where: str) -> dict:
+def _read_file(path: Path, where: str, robot) -> dict:
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
@@ -88,6 +90,5 @@ def _read_file(path: Path, where: str) -> dict:
             raise InputError(f"{where}:{number}: write NAME: x,y x,y ...; got {line.strip()!r}")
         if name in out:
             raise InputError(f"{where}:{number}: path {name!r} is given twice")
-        dof = len(points.split()[0].split(","))
-        out[name] = parse_path(points, dof).tolist()
+        out[name] = parse_path(points, robot).tolist()
     return out

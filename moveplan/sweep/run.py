@@ -239,7 +239,7 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     base_dict = base.to_json()
     plan = make_design(parameters, design, samples, seed)
     preset_values = {name: get_value(base_dict, name) for name in plan.names}
-    named_paths = read_paths(paths, base.dof)
+    named_paths = read_paths(paths, base)
     _check_names(plan.names, list(named_paths))
     settings = _settings(base, depth, min_depth, q_depth, joint_space)
     paths_list = {name: points.tolist() for name, points in named_paths.items()}
