@@ -25,7 +25,7 @@ from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
 from moveplan.files import atomic_write
 from moveplan.planning import plan
-from moveplan.plot import plot_w_aspects
+from moveplan.plot import draw_path, legend, plot_w_aspects
 from moveplan.plot.spatial import plot_aspects_3d, plot_motion_3d, save_animation_3d
 from moveplan.robots import load_robot
 
@@ -91,7 +91,7 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
           f"min |det A| = {np.abs(robot.det_A(result.X, result.q)).min():.3g}, "
           f"min clearance = {clearance:.3f} m")
 
-    figure = Figure(figsize=(13, 6))
+    figure = Figure(figsize=(13, 6), layout="constrained")
     left = figure.add_subplot(1, 2, 1, projection="3d")
     left.view_init(elev=16, azim=-72)
     plot_motion_3d(robot, result.X, result.q, ax=left, poses=5)
@@ -101,15 +101,25 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     left.set_title(f"Certified pick-and-place cycle in free aspect A{result.aspect}")
     right = figure.add_subplot(1, 2, 2)
     plot_w_aspects(amap, result.working_mode, result.det_sign, ax=right, axis=1,
-                   value=PICK[1])
-    right.plot(result.X[:, 0], result.X[:, 2], "-", color="C3", lw=2, label="planned cycle")
-    right.plot(line[:, 0], line[:, 2], ":", color="k", lw=1.5, label="straight line")
-    right.plot([v.X[0]], [v.X[2]], "x", color="C3", ms=10, mew=2)
-    right.annotate(f"{v.reason}\nt = {v.t:.2f}", (v.X[0], v.X[2]), textcoords="offset points",
-                   xytext=(-70, 28), fontsize="small", color="C3")
+                   value=PICK[1], show_legend=False,
+                   avoid=np.stack([result.X[:-1, [0, 2]], result.X[1:, [0, 2]]], axis=1))
+    right.plot(line[:, 0], line[:, 2], ":", color="k", lw=1.5, label="straight line", zorder=6)
+    place = int(np.argmin(np.linalg.norm(result.X - np.array(PLACE), axis=1)))
     right.set_aspect("equal")
     right.set_ylim(-1.12, -0.35)
-    right.legend(loc="upper right", fontsize="x-small")
+    draw_path(right, robot, result.X, labels={0: "pick", place: "place"}, violation=v,
+              dims=(0, 2))
+    for obstacle in ROBOT["obstacles"]:  # name the sections: the conveyors and the crate
+        x, _, z = obstacle["center"]
+        height = obstacle["size"][2]
+        below = obstacle["name"].startswith("conveyor")
+        right.text(x, z - 0.5 * height - 0.015 if below else z, obstacle["name"].replace("_", " "),
+                   ha="center", va="top" if below else "center", fontsize="small", color="0.15",
+                   zorder=6)
+    legend(right, outside=False, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4,
+           fontsize="small", frameon=False)
+    right.set_title(f"Slice y = {PICK[1]:g} m through free aspect A{result.aspect}:\n"
+                    "the planned cycle and the straight line, which fails")
     _save(figure, out / "delta_pick_and_place.png")
     gif = save_animation_3d(robot, result.X, result.q, out / "delta_pick_and_place.gif",
                             frames=36, azimuth=-72.0, elevation=16.0)

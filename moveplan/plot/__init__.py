@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from moveplan.plot._style import aspect_color
 from moveplan.plot.aspects import (
+                                   plot_aspect,
+                                   plot_end_aspects,
                                    plot_joint_space,
                                    plot_path,
                                    plot_q_aspects,
@@ -24,6 +26,7 @@ from moveplan.plot.aspects import (
                                    plot_workspace,
 )
 from moveplan.plot.files import aspect_figures, save_path_figure, save_plan_figure
+from moveplan.plot.paths import draw_path, legend
 from moveplan.plot.regions import (
                                    plot_components,
                                    plot_region,
@@ -38,7 +41,8 @@ from moveplan.plot.robot import (
                                    save_animation,
 )
 
-__all__ = ["aspect_color", "aspect_figures", "plot_components", "plot_joint_space",
+__all__ = ["aspect_color", "aspect_figures", "draw_path", "legend", "plot_aspect",
+           "plot_components", "plot_end_aspects", "plot_joint_space",
            "plot_motion", "plot_obstacles", "plot_path", "plot_q_aspects", "plot_region",
            "plot_region_projection", "plot_region_slice", "plot_robot", "plot_w_aspects",
            "plot_working_modes", "plot_workspace", "save_animation", "save_path_figure",

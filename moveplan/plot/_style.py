@@ -42,3 +42,31 @@ def _darker(color, amount: float = 0.35):
     return tuple(rgba)
 
 
+
+
+# coordinates whose name starts so are angles even when not periodic (limited joints, the Delta)
+_ANGLE_NAMES = ("theta", "phi", "psi", "alpha", "beta", "gamma")
+
+
+def coordinate_units(robot, joints: bool = False) -> tuple[str, ...]:
+    """The unit of each pose coordinate (or joint): "rad" for angles, else the robot's length
+    unit (``robot.length_unit``: "m" for the Delta, "length" when the robot gives none)."""
+    names = robot.joint_names if joints else robot.pose_names
+    periodic = robot.joint_periodic if joints else robot.pose_periodic
+    length = getattr(robot, "length_unit", "length")
+    return tuple("rad" if flag or name.startswith(_ANGLE_NAMES) else length
+                 for name, flag in zip(names, periodic))
+
+
+def axis_label(name: str, unit: str | None) -> str:
+    return f"{name} ({unit})" if unit else name
+
+
+def measure_unit(units) -> str:
+    """The unit of an area or volume over coordinates of these units: "m²", "rad²",
+    "length³", "length² rad"."""
+    counts: dict[str, int] = {}
+    for unit in units:
+        counts[unit] = counts.get(unit, 0) + 1
+    powers = {1: "", 2: "²", 3: "³"}
+    return " ".join(f"{unit}{powers[k]}" for unit, k in counts.items())

@@ -2,20 +2,55 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from moveplan.errors import InputError
-from moveplan.plot._style import _BACKGROUND, _PALETTE, _axes, aspect_color
-from moveplan.plot.regions import _draw_region, _frame, _view_text, plot_components
+from moveplan.plot._style import (
+    _BACKGROUND,
+    _PALETTE,
+    _axes,
+    _darker,
+    _lighter,
+    aspect_color,
+    coordinate_units,
+    measure_unit,
+)
+from moveplan.plot.paths import draw_path, legend, legend_proxy
+from moveplan.plot.regions import (
+    _add_polygons,
+    _draw_region,
+    _frame,
+    _outline,
+    _region_polygons,
+    _tag,
+    _view_axes,
+    _view_text,
+    plot_components,
+)
 from moveplan.plot.robot import _base_hint
-from moveplan.robots.base import format_mode
+from moveplan.regions import INSIDE, UNDECIDED
+from moveplan.robots.base import chart_label, format_mode
 
 
-def _measure_word(n: int) -> str:
-    return "area" if n == 2 else "volume"
+def _measure_text(value: float, units, n: int) -> str:
+    """"area 42.5" (unit omitted when it is the generic "length"), "area 2.36 rad²"."""
+    word = "area" if n == 2 else "volume"
+    unit = measure_unit(units)
+    return f"{word} {value:.3g}" + ("" if "length" in unit else f" {unit}")
+
+
+def _box_measure(tree) -> float:
+    return float(np.prod(tree.box[:, 1] - tree.box[:, 0]))
 
 
 def _w_frame(ax, amap, axis: int) -> None:
     robot = amap.robot
-    _frame(ax, amap.w_tree, robot.pose_names, robot.pose_periodic, axis)
+    _frame(ax, amap.w_tree, robot.pose_names, coordinate_units(robot), axis)
+
+
+def _q_frame(ax, amap, axis: int) -> None:
+    robot = amap.robot
+    _frame(ax, amap.q_trees[0], robot.joint_names, coordinate_units(robot, joints=True), axis)
 
 
 def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
@@ -34,7 +69,7 @@ def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
     name = "Free workspace W_F" if free else "Workspace W"
     _w_frame(ax, amap, axis)
     artists += _base_hint(robot, ax, axis, value)
-    ax.set_title(f"{name} ({_measure_word(tree.n)} {measure:.4g})"
+    ax.set_title(f"{name} ({_measure_text(measure, coordinate_units(robot), tree.n)})"
                  f"{_view_text(tree, robot.pose_names, axis, value)}")
     return artists
 
@@ -57,8 +92,10 @@ def plot_joint_space(amap, free: bool = False, ax=None, axis: int = 2,
     artists = _draw_region(tree, channel, ax, color, True, 0.8, None, axis, value)
     measure = (amap.free_joint_space_measure if free else amap.joint_space_measure)[0]
     name = "Free joint space Q_F" if free else "Joint space Q"
-    _frame(ax, tree, robot.joint_names, robot.joint_periodic, axis)
-    ax.set_title(f"{name} ({_measure_word(tree.n)} {measure:.4g} of {amap.joint_box_measure:.4g})"
+    units = coordinate_units(robot, joints=True)
+    _q_frame(ax, amap, axis)
+    ax.set_title(f"{name} ({_measure_text(measure, units, tree.n)}, "
+                 f"{100 * measure / amap.joint_box_measure:.3g} % of the joint box)"
                  f"{_view_text(tree, robot.joint_names, axis, value)}")
     return artists
 
@@ -73,53 +110,63 @@ def _chart_index(amap, working_mode, det_sign: int) -> int:
                      "be +1 or -1")
 
 
-def _chart_title(kind: str, working_mode, det_sign: int) -> str:
-    return (f"Free {kind}-aspects, working mode {format_mode(working_mode)}, "
+def _undecided_key(ax, bounds, box_measure: float, share: float = 0.01) -> None:
+    """A legend key for the lighter cells (undecided, owned by an aspect) when they are a
+    visible share of the drawn box: their measure, summed over the aspects, is ``share`` of
+    the box's or more."""
+    spread = sum(hi - lo for lo, hi in bounds if np.isfinite(hi - lo))
+    if box_measure > 0 and spread >= share * box_measure:
+        legend_proxy(ax, color=_lighter("0.45"), lw=6, label="lighter: undecided cells")
+
+
+def _chart_title(kind: str, working_mode, det_sign: int, plain: bool = False) -> str:
+    what = f"{kind}-aspects (collisions ignored)" if plain else f"free {kind}-aspects"
+    return (f"{what[0].upper()}{what[1:]} of {format_mode(working_mode)}, "
             f"det A {'>' if det_sign > 0 else '<'} 0")
 
 
-def _legend(ax, handles) -> list:
-    if not handles:
-        return []
-    # outside the axes, where it hides no region
-    return [ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0),
-                      borderaxespad=0.0, fontsize="small")]
-
-
 def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2,
-                   value: float | None = None) -> list:
-    """Draw the free W-aspects of one chart over W (light grey), one colour per aspect, with a
-    legend "A<id> (area ...)". 3-D maps: projection along ``axis`` or slice at ``value``.
+                   value: float | None = None, plain: bool = False,
+                   show_legend: bool = True, avoid=None) -> list:
+    """Draw the free W-aspects of one chart over W (light grey), one colour per aspect, each
+    tagged "A<id>" and listed in a legend "A<id> (area ...)" right of the axes. 3-D maps:
+    projection along ``axis`` or slice at ``value``. ``plain=True`` draws the chart's aspects
+    with collisions ignored instead; tags keep clear of the ``avoid`` segments ((M, 2, 2),
+    e.g. a path drawn on top).
 
     Returns
     -------
-    list of artists (background, aspects, base hint, legend).
+    list of artists (background, aspects, tags, base hint, legend).
     """
-    from matplotlib.patches import Patch
-
     ax = _axes(ax)
     chart = _chart_index(amap, working_mode, det_sign)
     tree, robot = amap.w_tree, amap.robot
     artists = _draw_region(tree, amap.layout.workspace, ax, _BACKGROUND, False, 1.0, None, axis,
                            value)
-    aspects = sorted((a for a in amap.aspects if a.chart == chart), key=lambda a: a.component)
-    components = amap.components(amap.layout.chart_channel(chart))
+    channel = amap.layout.chart_channel(chart, free=not plain)
+    pool = amap.plain_aspects if plain else amap.aspects
+    aspects = sorted((a for a in pool if a.chart == chart), key=lambda a: a.component)
+    components = amap.components(channel)
     colors = [_PALETTE[0]] * components.count
+    tags = [""] * components.count
+    names = [None] * components.count
+    units = coordinate_units(robot)
     for aspect in aspects:
         colors[aspect.component] = aspect_color(aspect.id)
-    tags = [""] * components.count
-    for aspect in aspects:
         tags[aspect.component] = f"A{aspect.id}"
-    artists += plot_components(tree, amap.layout.chart_channel(chart), components, ax, colors,
-                               labels=tags, axis=axis,
-                               value=value, tags=tags)
+        names[aspect.component] = (f"A{aspect.id} "
+                                   f"({_measure_text(aspect.w_measure, units, tree.n)})")
+    artists += plot_components(tree, channel, components, ax, colors, labels=names, axis=axis,
+                               value=value, tags=tags, avoid=avoid)
     artists += _base_hint(robot, ax, axis, value)
-    word = _measure_word(tree.n)
-    handles = [Patch(color=aspect_color(a.id), label=f"A{a.id} ({word} {a.w_measure:.3g})")
-               for a in aspects]
-    artists += _legend(ax, handles)
     _w_frame(ax, amap, axis)
-    ax.set_title(_chart_title("W", amap.charts[chart].working_mode, det_sign)
+    _undecided_key(ax, [a.w_measure_bounds for a in aspects], _box_measure(tree))
+    if show_legend:
+        artists += legend(ax)
+    count = amap.chart_count(chart, plain=plain)
+    low, high = count.count_range
+    ax.set_title(_chart_title("W", amap.charts[chart].working_mode, det_sign, plain)
+                 + ("" if count.exact else f" ({low} to {high} aspects)")
                  + _view_text(tree, robot.pose_names, axis, value))
     return artists
 
@@ -133,8 +180,6 @@ def plot_q_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     -------
     list of artists.
     """
-    from matplotlib.patches import Patch
-
     _require_q(amap)
     ax = _axes(ax)
     chart = _chart_index(amap, working_mode, det_sign)
@@ -143,26 +188,51 @@ def plot_q_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
                            axis, value)
     where = {k: (tree, channel) for tree, channels in zip(amap.q_trees, amap.q_channels)
              for channel, k in enumerate(channels)}
-    handles = []
-    word = _measure_word(first.n)
-    unit = " rad²" if first.n == 2 and all(robot.joint_periodic) else ""
+    units = coordinate_units(robot, joints=True)
     for index, aspect in enumerate(amap.aspects):
         if aspect.chart != chart or index not in where:
             continue
         tree, channel = where[index]
+        name = f"A{aspect.id} ({_measure_text(aspect.q_measure, units, first.n)})"
         artists += _draw_region(tree, channel, ax, aspect_color(aspect.id), True, 0.75,
-                                f"A{aspect.id}", axis, value, tag=f"A{aspect.id}")
-        handles.append(Patch(color=aspect_color(aspect.id),
-                             label=f"A{aspect.id} ({word} {aspect.q_measure:.3g}{unit})"))
-    artists += _legend(ax, handles)
-    _frame(ax, first, robot.joint_names, robot.joint_periodic, axis)
+                                name, axis, value, tag=f"A{aspect.id}")
+    _q_frame(ax, amap, axis)
+    shown = [a for a in amap.aspects if a.chart == chart]
+    _undecided_key(ax, [a.q_measure_bounds for a in shown], _box_measure(first))
+    artists += legend(ax)
     ax.set_title(_chart_title("Q", amap.charts[chart].working_mode, det_sign)
                  + _view_text(first, robot.joint_names, axis, value))
     return artists
 
 
+def plot_aspect(amap, aspect, ax=None, color=None, alpha: float = 0.6, label: str | None = None,
+                axis: int = 2, value: float | None = None, outline: bool = False,
+                avoid=None) -> list:
+    """Draw one (free or plain) W-aspect: its proven-inside cells and, lighter, the undecided
+    cells it owns, tagged "A<id>" (away from the ``avoid`` segments, (M, 2, 2), when given);
+    ``outline`` adds its boundary as a line, so that overlapping aspects stay apart.
+    Returns the collection, the outline and the tag."""
+    ax = _axes(ax)
+    tree = amap.w_tree
+    color = aspect_color(aspect.id) if color is None else color
+    channel = amap.layout.chart_channel(aspect.chart, free=aspect.free)
+    components = amap.components(channel)
+    classes = tree.leaf_class(channel)
+    inside = (classes == INSIDE) & (components.labels == aspect.component)
+    owned = (classes == UNDECIDED) & (components.owner == aspect.component)
+    polygons = [_region_polygons(tree, inside, axis, value),
+                _region_polygons(tree, owned, axis, value, minus=inside)]
+    faces = [color] * len(polygons[0]) + [_lighter(color)] * len(polygons[1])
+    artists = [_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha, label=label)]
+    if outline:
+        artists.append(_outline(ax, tree, inside | owned, _darker(color, 0.15), axis, value,
+                                linewidths=1.6, zorder=3))
+    span = float(np.max(tree.box[_view_axes(tree, axis), 1] - tree.box[_view_axes(tree, axis), 0]))
+    return artists + _tag(ax, polygons[0], f"A{aspect.id}", _darker(color), avoid,
+                          0.06 * span)
 
 
+# -------------------------------------------------------------------------------------- paths
 def _path_chart(certificate, working_mode, det_sign):
     """The chart a path figure is about: the given one, the certified one, or the one the path
     follows furthest before its first violation."""
@@ -178,12 +248,14 @@ def _path_chart(certificate, working_mode, det_sign):
 
 def plot_path(amap_or_robot, path, certificate=None, ax=None, working_mode=None,
               det_sign: int = 1, labels=None) -> list:
-    """Draw a Cartesian path (polyline, (N, n) poses; x and y shown) with its vertices labelled.
+    """Draw a Cartesian path (polyline, (N, n) poses; x and y shown) with its start, goal and
+    named vertices.
 
     Given an AspectMap, the path is drawn over the free W-aspects of the chart (working_mode,
     det_sign); without a working mode, the chart the certificate chose (or the one the path
     follows furthest) is used, else W_F. Given a certificate, the first violation of that
-    chart is marked with a red cross and its reason.
+    chart is marked with a red cross and its reason. The legend (right of the axes) lists the
+    aspects, the path, its ends and the violation.
 
     Returns
     -------
@@ -200,36 +272,67 @@ def plot_path(amap_or_robot, path, certificate=None, ax=None, working_mode=None,
     chart = _path_chart(certificate, working_mode, det_sign)
     artists = []
     if amap is not None and chart is not None:
-        artists += plot_w_aspects(amap, chart[0], chart[1], ax=ax)
+        artists += plot_w_aspects(amap, chart[0], chart[1], ax=ax, show_legend=False,
+                                  avoid=np.stack([poses[:-1, :2], poses[1:, :2]], axis=1))
     elif amap is not None:
         artists += plot_workspace(amap, free=True, ax=ax)
     else:
         artists += _base_hint(robot, ax)
-    artists += ax.plot(poses[:, 0], poses[:, 1], "-o", color="k", lw=2, ms=4, zorder=7,
-                       label="path")
-    for k, name in enumerate(labels or []):
-        if k < len(poses):
-            artists.append(ax.annotate(str(name), poses[k, :2], xytext=(5, 5),
-                                       textcoords="offset points", fontweight="bold", zorder=8))
     verdict = None
     if certificate is not None and chart is not None:
         verdict = next((c for c in certificate.candidates
                         if tuple(c.working_mode) == chart[0] and c.det_sign == chart[1]), None)
-    if verdict is not None and verdict.violation is not None:
-        v = verdict.violation
-        artists += ax.plot(v.X[0], v.X[1], "x", color="red", ms=14, mew=3, zorder=9,
-                           label="first violation")
-        artists.append(ax.annotate(f"{v.reason.replace('_', ' ')} (t = {v.t:.2f})", v.X[:2],
-                                   xytext=(8, -14), textcoords="offset points", color="red",
-                                   fontsize="small", zorder=9))
+    violation = verdict.violation if verdict is not None else None
+    artists += draw_path(ax, robot, poses, labels, violation)
     if chart is not None:
-        # keep the aspect figure's own title (it names the 3-D view), else name the chart
+        # an aspect figure keeps its own title (it names the 3-D view), else name the chart
         head = ax.get_title() if amap is not None else _chart_title("W", chart[0], chart[1])
-        if verdict is not None:
-            head += ": path feasible" if verdict.feasible else ": path infeasible"
+        if verdict is not None and verdict.feasible:
+            chosen = (certificate.aspect is not None and certificate.chart_index is not None
+                      and (tuple(certificate.working_mode), certificate.det_sign)
+                      == (tuple(chart[0]), chart[1]))
+            inside = f"A{certificate.aspect}" if chosen else "one free aspect"
+            head += f"\npath feasible: it stays in {inside}"
+        elif verdict is not None:
+            head += "\npath infeasible" + (f": {violation.reason.replace('_', ' ')} at t = "
+                                           f"{violation.t:.2f}" if violation else "")
         ax.set_title(head)
-    ax.set_aspect("equal")
-    ax.update_datalim(poses[:, :2])
-    ax.autoscale_view()
+    artists += legend(ax)
     return artists
 
+
+def plot_end_aspects(amap, path, certificate=None, ax=None, labels=None) -> list:
+    """Draw a path over the free aspects that hold its start and its goal (any chart,
+    translucent over W): the path is feasible exactly when one aspect holds both ends and the
+    path between. Returns the artists."""
+    ax = _axes(ax)
+    robot = amap.robot
+    poses, _ = robot.check_poses(path, "path")
+    if certificate is not None:
+        start, end = list(certificate.aspects_at_start), list(certificate.aspects_at_end)
+    else:
+        start, end = amap.aspect_ids(poses[[0, -1]])
+    names = list(labels or [])
+    first = names[0] if names else "start"
+    last = names[len(poses) - 1] if len(names) >= len(poses) else "goal"
+    artists = _draw_region(amap.w_tree, amap.layout.workspace, ax, _BACKGROUND, False, 1.0, None,
+                           2, None)
+    by_id = {a.id: a for a in amap.aspects}
+    segments = np.stack([poses[:-1, :2], poses[1:, :2]], axis=1)
+    for aspect_id in sorted(set(start) | set(end)):
+        aspect = by_id[aspect_id]
+        where = (f"{first} and {last}" if aspect_id in start and aspect_id in end
+                 else first if aspect_id in start else last)
+        label = f"A{aspect_id} {chart_label(aspect.working_mode, aspect.det_sign)}: holds {where}"
+        artists += plot_aspect(amap, aspect, ax=ax, alpha=0.4, label=label, outline=True,
+                               avoid=segments)
+    artists += _base_hint(robot, ax)
+    _w_frame(ax, amap, 2)
+    artists += draw_path(ax, robot, poses, labels)
+    common = sorted(set(start) & set(end))
+    ax.set_title(f"Free aspects at {first} (start) and {last} (goal)\n"
+                 + (f"{', '.join(f'A{i}' for i in common)} "
+                    f"{'holds' if len(common) == 1 else 'hold'} both ends" if common
+                    else "no free aspect holds both ends"))
+    artists += legend(ax)
+    return artists

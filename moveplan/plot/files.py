@@ -9,16 +9,18 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.files import atomic_write
-from moveplan.plot._style import _DPI
+from moveplan.plot._style import _DPI, coordinate_units
 from moveplan.plot.aspects import (
+    plot_end_aspects,
     plot_joint_space,
     plot_path,
     plot_q_aspects,
     plot_w_aspects,
     plot_workspace,
 )
+from moveplan.plot.paths import legend
 from moveplan.plot.robot import plot_motion, plot_working_modes
-from moveplan.robots.base import ParallelManipulator
+from moveplan.robots.base import ParallelManipulator, chart_label
 
 
 def _pose_in_every_mode(robot: ParallelManipulator) -> np.ndarray:
@@ -110,7 +112,14 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
     fig, axes = figure(columns, int(np.ceil(len(modes) / columns)))
     pose = _pose_in_every_mode(robot)
     plot_working_modes(robot, pose, axes=axes)
-    fig.suptitle(f"Working modes at X = ({', '.join(f'{v:.3g}' for v in pose)})")
+    # panels as tall as the robot's common view needs, so that rows leave no empty bands
+    (x0, x1), (y0, y1) = axes.flat[0].get_xlim(), axes.flat[0].get_ylim()
+    panel = 5.0  # inches a column; the tick labels take about 0.7 of them
+    rows = axes.shape[0]
+    fig.set_size_inches(panel * columns,
+                        rows * ((panel - 0.7) * (y1 - y0) / (x1 - x0) + 0.9) + 0.4)
+    fig.suptitle(f"The working modes at one pose X = ({', '.join(f'{v:.3g}' for v in pose)})"
+                 " (red star: the platform point)")
     written.append(_save(fig, out / "working_modes.png", dpi))
     for mode in modes:
         tag = _mode_tag(mode)
@@ -132,54 +141,118 @@ def _save_figure(figure, filename) -> Path:
 
 def save_path_figure(amap, path, certificate, filename, labels=None, title=None) -> Path:
     """A Cartesian path over the free W-aspects, with its verdict: left, the chart that holds
-    its start (or the one it follows furthest); right, W_F with the aspects of each end."""
+    its start (or the one it follows furthest) with the first violation; right, the free
+    aspects that hold each end (a path is feasible only when one aspect holds both)."""
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(12, 5))
-    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.5})
+    figure = Figure(figsize=(13, 5.6), layout="constrained")
+    left, right = figure.subplots(1, 2)
     plot_path(amap, path, certificate, ax=left, labels=labels)
-    plot_path(amap.robot, path, None, ax=right, labels=labels)
-    plot_workspace(amap, free=True, ax=right)
-    if certificate is not None:
-        start = ", ".join(f"A{i}" for i in certificate.aspects_at_start) or "none"
-        end = ", ".join(f"A{i}" for i in certificate.aspects_at_end) or "none"
-        right.set_title(f"W_F; free aspects at start: {start}; at end: {end}",
-                        fontsize="small")
+    plot_end_aspects(amap, path, certificate, ax=right, labels=labels)
     if title:
-        figure.suptitle(title)
+        figure.suptitle(title, fontsize="x-large")
     return _save_figure(figure, filename)
 
 
+def _plan_aspect(amap, result):
+    """The aspect of ``amap`` a plan ran in: the one of its id and chart, else the aspect of
+    its chart that holds its start (free first, then with collisions ignored)."""
+    chart = (tuple(result.working_mode), result.det_sign)
+    pool = list(amap.aspects) + list(amap.plain_aspects)
+    for aspect in pool:
+        if aspect.id == result.aspect and (aspect.working_mode, aspect.det_sign) == chart:
+            return aspect
+    for plain in (False, True):
+        aspects = amap.plain_aspects if plain else amap.aspects
+        hits = amap.locate(result.X[:1], plain=plain)[0]
+        for k in np.flatnonzero(hits):
+            if (aspects[k].working_mode, aspects[k].det_sign) == chart:
+                return aspects[k]
+    return None
+
+
+def _joint_axis_label(robot) -> str:
+    units = set(coordinate_units(robot, joints=True))
+    if units == {"rad"}:
+        return "joint angle (rad)"
+    if len(units) == 1:
+        return f"leg length ({units.pop()})"
+    return "joint value (rad or length)"
+
+
+def _draw_joint_trajectory(ax, robot, result) -> None:
+    """q(s) over the Cartesian path length s, with the start, the goal and the via points."""
+    steps = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X, axis=0),
+                                                            axis=1))])
+    for j, name in enumerate(robot.joint_names):
+        (line,) = ax.plot(steps, result.q[:, j], label=name, lw=1.8)
+        ax.plot(steps[[0]], result.q[:1, j], "o", ms=8, mfc="white", mec=line.get_color(),
+                mew=2, zorder=5)
+        ax.plot(steps[[-1]], result.q[-1:, j], "s", ms=7, color=line.get_color(), zorder=5)
+    for entry in result.certificate:
+        if entry["point"].startswith("via"):
+            k = int(np.argmin(np.linalg.norm(result.X - np.asarray(entry["X"]), axis=1)))
+            ax.axvline(steps[k], color="0.5", ls=":", lw=1)
+            ax.annotate(entry["point"], (steps[k], 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(3, -3), textcoords="offset points", ha="left", va="top",
+                        fontsize="small", color="0.3")
+    units = set(coordinate_units(robot))
+    ax.set_xlabel("path length s along X" + (f" ({units.pop()})" if len(units) == 1 else ""))
+    ax.set_ylabel(_joint_axis_label(robot))
+    ax.legend(fontsize="small", title="open circle: start, square: goal",
+              title_fontsize="x-small")
+    certified = bool(result.verification and result.verification.get("certified"))
+    ax.set_title("Joint trajectory q(s)" + (", certified" if certified else ", not certified"))
+
+
 def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
-    """A planned motion: the robot at a few poses over the aspect, and the joint trajectory."""
+    """A planned motion: left, the robot at a few poses (light to dark in time) over the
+    aspect it was planned in, with the path, its start, goal and via points; right, the joint
+    trajectory. A planar robot's figure needs the aspect map: without ``aspect_map`` it
+    computes plan()'s default one (``free_aspects(robot, joint_space=False)``)."""
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(12, 5))
-    left, right = figure.subplots(1, 2, gridspec_kw={"wspace": 0.55})
+    figure = Figure(figsize=(13, 5.4), layout="constrained")
+    left, right = figure.subplots(1, 2, gridspec_kw={"width_ratios": [1.3, 1.0]})
     if result.solved and getattr(robot, "spatial", False):  # the motion in 3-D
         from moveplan.plot.spatial import plot_motion_3d
 
         left.remove()
         left = figure.add_subplot(1, 2, 1, projection="3d")
         plot_motion_3d(robot, result.X, result.q, ax=left)
+        left.legend(loc="upper left", fontsize="small")
         left.set_title(f"Planned motion in free aspect A{result.aspect}")
     elif result.solved:
-        if aspect_map is not None:
-            plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left)
+        if aspect_map is None:
+            from moveplan.aspects import free_aspects
+
+            aspect_map = free_aspects(robot, joint_space=False)
+        aspect = _plan_aspect(aspect_map, result)
+        plain = aspect is not None and not aspect.free
+        plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left, plain=plain,
+                       show_legend=False,
+                       avoid=np.stack([result.X[:-1, :2], result.X[1:, :2]], axis=1))
         plot_motion(robot, result.X, result.q, ax=left)
-        left.set_title(f"Planned motion in free aspect A{result.aspect}")
-        left.set_aspect("equal")
+        _mark_vias(left, result)
+        legend(left)
+        kind = "aspect (collisions ignored)" if plain else "free aspect"
+        left.set_title(f"Motion planned in {kind} A{result.aspect}\n"
+                       f"{chart_label(result.working_mode, result.det_sign)}, "
+                       f"{len(result.X)} states, {result.planner}")
     if result.solved:
-        steps = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X, axis=0),
-                                                                axis=1))])
-        for j, name in enumerate(robot.joint_names):
-            right.plot(steps, result.q[:, j], label=name)
-        right.set_xlabel("path length")
-        right.set_ylabel("joint value")
-        right.legend()
-        right.set_title("Joint trajectory q(s) (certified)")
+        _draw_joint_trajectory(right, robot, result)
     else:
         left.text(0.5, 0.5, f"{result.status}: {result.reason}", ha="center", va="center",
                   wrap=True, transform=left.transAxes)
+        left.axis("off")
         right.axis("off")
     return _save_figure(figure, filename)
+
+
+def _mark_vias(ax, result) -> None:
+    for entry in result.certificate:
+        if entry["point"].startswith("via"):
+            x, y = entry["X"][:2]
+            ax.plot(x, y, "D", ms=8, mfc="white", mec="k", mew=1.8, zorder=8, label="via point")
+            ax.annotate(entry["point"], (x, y), xytext=(7, 7), textcoords="offset points",
+                        fontweight="bold", zorder=10)

@@ -12,6 +12,7 @@ from moveplan.plot._style import (
     _axes,
     _darker,
     _lighter,
+    axis_label,
 )
 from moveplan.regions import INSIDE, UNDECIDED, RegionTree
 
@@ -93,9 +94,11 @@ def _add_polygons(ax, polygons: np.ndarray, facecolors, **kwargs):
     return collection
 
 
-def _tag(ax, polygons: np.ndarray, text: str, color) -> list:
+def _tag(ax, polygons: np.ndarray, text: str, color, avoid: np.ndarray | None = None,
+         clearance: float = 0.0) -> list:
     """Write ``text`` on the region covered by ``polygons``: on the rectangle nearest to the
-    region's centroid, so that it lands inside even a non-convex region."""
+    region's centroid (so that it lands inside even a non-convex region) among those at least
+    ``clearance`` away from the ``avoid`` segments ((M, 2, 2), e.g. a path drawn later)."""
     if not len(polygons):
         return []
     from matplotlib import patheffects
@@ -104,25 +107,46 @@ def _tag(ax, polygons: np.ndarray, text: str, color) -> list:
     sides = polygons[:, 2] - polygons[:, 0]
     areas = np.abs(sides[:, 0] * sides[:, 1])
     centroid = (centres * areas[:, None]).sum(axis=0) / max(areas.sum(), 1e-300)
-    spot = centres[np.argmin(np.linalg.norm(centres - centroid, axis=1))]
+    order = np.argsort(np.linalg.norm(centres - centroid, axis=1))
+    spot = centres[order[0]]
+    if avoid is not None and len(avoid):
+        from moveplan.plot._labels import _segment_distance
+
+        clear = _segment_distance(centres[order], np.asarray(avoid, dtype=float)) >= clearance
+        if clear.any():
+            spot = centres[order[np.argmax(clear)]]
     outline = [patheffects.withStroke(linewidth=3, foreground="white")]
     return [ax.text(spot[0], spot[1], text, color=color, fontweight="bold", ha="center",
                     va="center", zorder=8, path_effects=outline)]
 
 
-def _frame(ax, tree: RegionTree, names, periodic, axis: int = 2) -> None:
+def _outline(ax, tree: RegionTree, mask: np.ndarray, color, axis: int = 2,
+             value: float | None = None, **kwargs):
+    """The boundary of the footprint of the leaves in ``mask`` as contour lines."""
+    grid = _footprint_grid(tree, mask, axis, value)
+    box = tree.box[_view_axes(tree, axis)]
+    side = grid.shape[0]
+    centres = [box[d, 0] + (np.arange(side) + 0.5) * (box[d, 1] - box[d, 0]) / side
+               for d in range(2)]
+    padded = np.pad(grid.astype(float), 1)  # closed outlines where the region meets the box
+    edges = [np.concatenate([[c[0] - (c[1] - c[0])], c, [c[-1] + (c[1] - c[0])]])
+             for c in centres]
+    contour = ax.contour(edges[0], edges[1], padded.T, levels=[0.5], colors=[color], **kwargs)
+    contour.set_in_layout(False)
+    return contour
+
+
+def _frame(ax, tree: RegionTree, names, units, axis: int = 2) -> None:
+    """Limits on the tree's box, axis labels with their units, equal scales when the two shown
+    coordinates share a unit."""
     dims = _view_axes(tree, axis)
     ax.set_xlim(*tree.box[dims[0]])
     ax.set_ylim(*tree.box[dims[1]])
     if names:
-        ax.set_xlabel(_axis_label(names, periodic, dims[0]))
-        ax.set_ylabel(_axis_label(names, periodic, dims[1]))
-    if periodic is None or periodic[dims[0]] == periodic[dims[1]]:
+        ax.set_xlabel(axis_label(names[dims[0]], units[dims[0]] if units else None))
+        ax.set_ylabel(axis_label(names[dims[1]], units[dims[1]] if units else None))
+    if units is None or units[dims[0]] == units[dims[1]]:
         ax.set_aspect("equal")
-
-
-def _axis_label(names, periodic, d: int) -> str:
-    return f"{names[d]} (rad)" if periodic is not None and periodic[d] else names[d]
 
 
 def _view_text(tree: RegionTree, names, axis: int, value: float | None) -> str:
@@ -132,7 +156,7 @@ def _view_text(tree: RegionTree, names, axis: int, value: float | None) -> str:
     shown = ", ".join(names[d] for d in _view_axes(tree, axis))
     if value is None:
         return f"\nprojection onto ({shown})"
-    return f"\nslice {names[axis]} = {value:g}"
+    return f"\nslice {names[axis]} = {value:.3g}"
 
 
 # ----------------------------------------------------------------------------------- regions
@@ -189,7 +213,7 @@ def _draw_region(tree, channel, ax, color, boundary, alpha, label, axis, value,
 
 def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=None,
                     labels=None, axis: int = 2, value: float | None = None,
-                    alpha: float = 0.85, tags=None) -> list:
+                    alpha: float = 0.85, tags=None, avoid=None) -> list:
     """Draw the connected components of one channel, one colour each.
 
     Component k is its INSIDE leaves (``components.labels == k``) plus, lighter, the BOUNDARY
@@ -202,6 +226,7 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
     colors : one colour per component (default: a qualitative palette).
     labels : optional legend label per component.
     tags : optional text written on each component (e.g. its aspect id).
+    avoid : optional (M, 2, 2) segments (a path drawn later) the tags keep clear of.
 
     Returns
     -------
@@ -216,6 +241,8 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
     if len(colors) < components.count:
         raise InputError(f"need {components.count} colours, one per component; got {len(colors)}")
     artists, written = [], []
+    dims = _view_axes(tree, axis)
+    span = float(np.max(tree.box[dims, 1] - tree.box[dims, 0]))
     for k in range(components.count):  # a handful of components, each drawn in one collection
         inside = components.labels == k
         owned = (classes == UNDECIDED) & (components.owner == k)
@@ -227,7 +254,8 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
         artists.append(_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha,
                                      label=None if labels is None else labels[k]))
         if tags is not None:
-            written.extend(_tag(ax, polygons[0], tags[k], _darker(colors[k])))
+            written.extend(_tag(ax, polygons[0], tags[k], _darker(colors[k]), avoid,
+                                0.06 * span))
     if not ax.get_xlabel():
         _frame(ax, tree, None, None, axis)
     return artists + written

@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.plot._style import _OBSTACLE, _axes, _lighter
+from moveplan.plot._style import _OBSTACLE, _axes, _lighter, axis_label, coordinate_units
+from moveplan.plot.paths import _expand_limits, _mark_ends, draw_path, legend_proxy
 from moveplan.robots.base import ParallelManipulator, format_mode
 
 
@@ -186,8 +187,9 @@ def plot_working_modes(robot: ParallelManipulator, X, axes=None) -> list:
         artists += ax.plot(*pose[0, :2], "*", color="C3", ms=10, zorder=6)
         det = "det A > 0" if sign > 0 else "det A < 0" if sign < 0 else "det A = 0"
         ax.set_title(f"{format_mode(mode)}, {det}" + ("" if free else " (collision)"))
-        ax.set_xlabel(robot.pose_names[0])
-        ax.set_ylabel(robot.pose_names[1])
+        units = coordinate_units(robot)
+        ax.set_xlabel(axis_label(robot.pose_names[0], units[0]))
+        ax.set_ylabel(axis_label(robot.pose_names[1], units[1]))
     # one common view, so that the modes compare at a glance
     used = axes[:len(reaching)]
     limits = np.array([[*ax.get_xlim(), *ax.get_ylim()] for ax in used])
@@ -209,10 +211,11 @@ def _motion(robot: ParallelManipulator, X_path, q_path) -> tuple[np.ndarray, np.
     return X_path, q_path
 
 
-def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int = 6,
+def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int = 5,
                 color=None) -> list:
-    """Draw the robot at ``poses`` evenly spaced configurations of a motion (fading from faint
-    to solid) and the trace of the platform.
+    """Draw the robot at ``poses`` evenly spaced configurations of a motion, from light (the
+    start) to dark (the goal), and the platform's path above them with its start and goal
+    marked; the view is widened to hold every drawn body.
 
     Parameters
     ----------
@@ -225,16 +228,32 @@ def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int 
     ax = _axes(ax)
     X_path, q_path = _motion(robot, X_path, q_path)
     picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(poses), 1)).round().astype(int))
+    base = "C0" if color is None else color
     artists = plot_obstacles(robot, ax)
     for rank, k in enumerate(picks):
-        alpha = min(1.0, 0.2 + 0.8 * (rank + 1) / len(picks))
-        artists += plot_robot(robot, X_path[k], q_path[k], ax=ax, color=color, alpha=alpha,
+        late = rank / max(len(picks) - 1, 1)
+        tint = _lighter(base, 0.72 * (1.0 - late))
+        artists += plot_robot(robot, X_path[k], q_path[k], ax=ax, color=tint,
                               show_obstacles=False)
-    artists += ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1.5, zorder=6,
-                       label="platform trace")
-    ax.set_xlabel(robot.pose_names[0])
-    ax.set_ylabel(robot.pose_names[1])
+        if rank in (0, len(picks) - 1) and len(picks) > 1:
+            artists.append(legend_proxy(ax, color=tint, lw=2.5, label="robot at the start"
+                                        if rank == 0 else "robot at the goal"))
+    units = coordinate_units(robot)
+    ax.set_xlabel(axis_label(robot.pose_names[0], units[0]))
+    ax.set_ylabel(axis_label(robot.pose_names[1], units[1]))
+    _expand_limits(ax, _swept_extent(robot, X_path[picks], q_path[picks]))
+    artists += draw_path(ax, robot, X_path)
     return artists
+
+
+def _swept_extent(robot: ParallelManipulator, X, q) -> np.ndarray:
+    """(2, 2) lower and upper (x, y) corners of the bodies at configurations (X, q), with
+    their radii, and of the obstacles."""
+    bodies = robot.bodies(X, q)
+    extent = np.concatenate([np.asarray(b.vertices[:, :, :2]).reshape(-1, 2) for b in bodies]
+                            + _obstacle_shapes(robot))
+    radius = max((b.radius for b in bodies), default=0.0)
+    return np.stack([extent.min(axis=0) - radius, extent.max(axis=0) + radius])
 
 
 def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames: int = 40,
@@ -251,17 +270,17 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     X_path, q_path = _motion(robot, X_path, q_path)
     picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(frames), 1)).round().astype(int))
     # fix the view on everything the motion sweeps and the obstacles, so frames do not jump
-    bodies = robot.bodies(X_path[picks], q_path[picks])
-    extent = np.concatenate([np.asarray(b.vertices[:, :, :2]).reshape(-1, 2) for b in bodies]
-                            + _obstacle_shapes(robot))
-    radius = max(b.radius for b in bodies)
-    low, high = extent.min(axis=0) - radius, extent.max(axis=0) + radius
+    low, high = _swept_extent(robot, X_path[picks], q_path[picks])
     pad = 0.06 * float(np.max(high - low)) + 1e-9
     ratio = float((high[1] - low[1] + 2 * pad) / (high[0] - low[0] + 2 * pad))
     fig = Figure(figsize=(6.0, float(np.clip(6.0 * ratio, 2.5, 8.0)) + 0.4), layout="constrained")
     ax = fig.add_subplot()
     plot_obstacles(robot, ax)
-    ax.plot(X_path[:, 0], X_path[:, 1], "--", color="C3", lw=1, zorder=6)
+    ax.plot(X_path[:, 0], X_path[:, 1], "-", color="k", lw=1.5, zorder=7)
+    _mark_ends(ax, X_path[:, :2])
+    units = coordinate_units(robot)
+    ax.set_xlabel(axis_label(robot.pose_names[0], units[0]))
+    ax.set_ylabel(axis_label(robot.pose_names[1], units[1]))
     from moveplan.files import atomic_path
 
     target = Path(filename)

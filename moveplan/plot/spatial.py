@@ -12,7 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.plot._style import _OBSTACLE, _PALETTE, _lighter, aspect_color
+from moveplan.plot._style import (
+    _OBSTACLE,
+    _PALETTE,
+    _lighter,
+    aspect_color,
+    axis_label,
+    coordinate_units,
+    measure_unit,
+)
 from moveplan.regions import INSIDE
 from moveplan.robots.base import ParallelManipulator, format_mode
 
@@ -253,7 +261,10 @@ def plot_robot_3d(robot: ParallelManipulator, X, q, ax=None, color=None, alpha: 
 
 
 def _frame(ax, robot: ParallelManipulator, box: np.ndarray | None = None) -> None:
-    """Equal scales on the three axes, over the robot's workspace box and its base."""
+    """Equal scales on the three axes, over ``box`` (default: the robot's workspace box and its
+    base), five ticks an axis, labels with units."""
+    from matplotlib.ticker import MaxNLocator
+
     if box is None:
         bounds = robot.workspace_bounds.copy()
         bounds[2, 1] = max(bounds[2, 1], 0.05)
@@ -263,10 +274,13 @@ def _frame(ax, robot: ParallelManipulator, box: np.ndarray | None = None) -> Non
     for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
         setter(c - half, c + half)
     ax.set_box_aspect((1, 1, 1))
-    names = robot.pose_names
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
-    ax.set_zlabel(names[2])
+    units = coordinate_units(robot)
+    for axis, setter, name, unit in zip((ax.xaxis, ax.yaxis, ax.zaxis),
+                                        (ax.set_xlabel, ax.set_ylabel, ax.set_zlabel),
+                                        robot.pose_names, units):
+        axis.set_major_locator(MaxNLocator(5))
+        setter(axis_label(name, unit))
+    ax.tick_params(labelsize="small")
 
 
 def _motion_box(robot, X_path, q_path) -> np.ndarray:
@@ -288,7 +302,7 @@ def _motion_box(robot, X_path, q_path) -> np.ndarray:
 def plot_motion_3d(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int = 5,
                    color=None) -> list:
     """The robot at ``poses`` evenly spaced configurations of a motion (fading in) and the
-    platform's trace."""
+    platform's path with its start (open circle) and goal (black square)."""
     ax = _axes3d(ax)
     X_path = np.asarray(X_path, dtype=float)
     q_path = np.asarray(q_path, dtype=float)
@@ -298,7 +312,11 @@ def plot_motion_3d(robot: ParallelManipulator, X_path, q_path, ax=None, poses: i
         alpha = min(1.0, 0.25 + 0.75 * (rank + 1) / len(picks))
         artists += plot_robot_3d(robot, X_path[k], q_path[k], ax=ax, color=color, alpha=alpha,
                                  show_obstacles=False)
-    artists += ax.plot(*X_path.T, "--", color="C3", lw=1.5, label="platform trace")
+    artists += ax.plot(*X_path.T, "-", color="k", lw=2.0, label="platform path")
+    artists.append(ax.scatter(*X_path[0], s=70, facecolors="white", edgecolors="k",
+                              linewidths=2, depthshade=False, label="start", zorder=10))
+    artists.append(ax.scatter(*X_path[-1], s=50, marker="s", color="k", depthshade=False,
+                              label="goal", zorder=10))
     _frame(ax, robot, _motion_box(robot, X_path, q_path))
     return artists
 
@@ -372,8 +390,10 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
     ax = _axes3d(ax)
     tree = amap.w_tree
     aspects = list(amap.aspects if aspects is None else aspects)
+    unit = measure_unit(coordinate_units(amap.robot))
     artists = []
     handles = []
+    low, high = np.full(3, np.inf), np.full(3, -np.inf)
     for aspect in aspects:
         filled = aspect_voxels(amap, aspect, level)
         side = filled.shape[0]
@@ -382,12 +402,24 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
         color = aspect_color(aspect.id)
         ax.voxels(x, y, z, filled, facecolors=_lighter(color, 0.15), edgecolors=color,
                   linewidth=0.15, alpha=alpha)
+        cells = np.argwhere(filled)
+        if len(cells):  # frame the drawn cells, not the whole box
+            low = np.minimum(low, [edges[d][cells[:, d].min()] for d in range(3)])
+            high = np.maximum(high, [edges[d][cells[:, d].max() + 1] for d in range(3)])
+        volume = f"{aspect.w_measure:.3g}" + ("" if "length" in unit else f" {unit}")
         handles.append(Patch(color=color, label=f"A{aspect.id} {format_mode(aspect.working_mode)}"
-                             f" det{'+' if aspect.det_sign > 0 else '-'} "
-                             f"(volume {aspect.w_measure:.3g})"))
+                             f" det{'+' if aspect.det_sign > 0 else '-'} (volume {volume})"))
     if handles:
         artists.append(ax.legend(handles=handles, loc="upper left", fontsize="small"))
-    _frame(ax, amap.robot, tree.box.copy())
+    else:
+        artists.append(ax.text2D(0.5, 0.5, "no free aspect proven at this depth\n(compute a "
+                                 "deeper map)", transform=ax.transAxes, ha="center",
+                                 va="center", color="0.3"))
+    box = tree.box.copy()
+    if np.all(np.isfinite(low)):
+        pad = 0.05 * float(np.max(high - low))
+        box = np.stack([low - pad, high + pad], axis=1)
+    _frame(ax, amap.robot, box)
     return artists
 
 
@@ -401,6 +433,17 @@ def _slice_heights(amap, aspect, count: int = 3) -> list[float]:
     cell = (high - low) / filled.shape[2]
     bottom, top = low + rows[0] * cell, low + (rows[-1] + 1) * cell
     return [float(bottom + (top - bottom) * (k + 1) / (count + 1)) for k in range(count)]
+
+
+def _workspace_heights(amap, count: int = 2) -> list[float]:
+    """``count`` heights across the cells proven inside W (the box's middle if none)."""
+    tree = amap.w_tree
+    inside = tree.leaf_class(amap.layout.workspace) == INSIDE
+    if not inside.any():
+        return [float(np.mean(tree.box[2]))]
+    boxes = tree.leaf_boxes()[inside, 2]
+    bottom, top = float(boxes[:, 0].min()), float(boxes[:, 1].max())
+    return [bottom + (top - bottom) * (k + 1) / (count + 1) for k in range(count)]
 
 
 def _inside_pose(amap, aspect) -> np.ndarray:
@@ -454,7 +497,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
                              dpi))
     # W and W_F at the middle height of each free aspect (at most four)
     heights = [_slice_heights(amap, a, 1)[0] for a in sorted(amap.aspects, key=lambda a: a.id)]
-    heights = sorted(heights)[:4] or [float(np.mean(amap.w_tree.box[2]))]
+    heights = sorted(heights)[:4] or _workspace_heights(amap)
     fig = Figure(figsize=(5.6 * len(heights), 9.6), layout="constrained")
     axes = fig.subplots(2, len(heights), squeeze=False)
     for column, z in enumerate(heights):
@@ -465,6 +508,9 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
     # the robot inside each free aspect, at the aspect's deepest proven cell
     shown = sorted(amap.aspects, key=lambda a: a.id)[:4]
     fig = Figure(figsize=(4.8 * max(len(shown), 1), 5.0), layout="constrained")
+    if not shown:
+        fig.text(0.5, 0.5, "no free aspect proven at this depth: no working mode to show\n"
+                 "(compute a deeper map)", ha="center", va="center", color="0.3")
     for k, aspect in enumerate(shown):
         ax = fig.add_subplot(1, len(shown), k + 1, projection="3d")
         pose = _inside_pose(amap, aspect)

@@ -202,6 +202,8 @@ class ParallelManipulator(ABC):
     joint_periodic: tuple[bool, ...] = ()
     #: largest number of assembly modes (direct kinematic solutions) for one q
     max_assembly_modes: int = 1
+    #: the unit of lengths, as figures label their axes ("length": the robot's own unit)
+    length_unit: str = "length"
     #: bodies and obstacles are 3-D (checked by moveplan.collision3d)
     spatial: bool = False
     #: finest level of its aspect maps by default (None: moveplan.aspects.default_depth)

@@ -112,23 +112,44 @@ def write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
 
 
 def plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) -> list[Path]:
+    """One figure per state space, ``times_<space>.png``: box plots of the solve times of every
+    planner, one panel per problem, on one shared log time axis so that problems compare;
+    each box is topped by its solved/runs count (the times of failed runs are the limit)."""
     from matplotlib.figure import Figure
 
     paths = []
     for space in spaces:
         row = [cell for cell in cells if cell["space"] == space]
-        fig = Figure(figsize=(3.2 * len(row) + 1, 3.6), layout="constrained")
-        axes = fig.subplots(1, len(row), squeeze=False)[0]
+        if not row:
+            continue
+        fig = Figure(figsize=(2.6 * len(row) + 1.4, 4.2), layout="constrained")
+        axes = fig.subplots(1, len(row), squeeze=False, sharey=True)[0]
         for ax, cell in zip(axes, row):
-            data = [[r[1] for r in runs_db.get((cell["cell"], cell["ompl_names"][p]), [])]
-                    for p in planners]
-            ax.boxplot([d if d else [np.nan] for d in data])
+            runs = [runs_db.get((cell["cell"], cell["ompl_names"][p]), []) for p in planners]
+            data = [[r[1] for r in rs if r[1] is not None] for rs in runs]
+            ax.boxplot([d if d else [np.nan] for d in data], widths=0.55,
+                       medianprops={"color": "C1", "lw": 2}, flierprops={"ms": 3})
             ax.set_xticks(range(1, len(planners) + 1), list(planners))
-            ax.set_title(cell["problem"], fontsize=9)
-            ax.tick_params(axis="x", labelrotation=60, labelsize=7)
+            ax.set_title(cell["problem"].replace("_", " "), fontsize=10)
+            ax.tick_params(axis="x", labelrotation=35, labelsize=8)
+            for tick in ax.get_xticklabels():
+                tick.set_horizontalalignment("right")
+                tick.set_rotation_mode("anchor")
             ax.set_yscale("log")
-        axes[0].set_ylabel("solve time (s)")
-        fig.suptitle(f"solve time per planner, {space} space", fontsize=10)
+            ax.grid(axis="y", which="major", color="0.9", lw=0.8)
+            for k, rs in enumerate(runs):
+                solved = sum(bool(r[0]) for r in rs)
+                ax.annotate(f"{solved}/{len(rs)}", (k + 1, 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(0, -3), textcoords="offset points", ha="center", va="top",
+                            fontsize=7, color="0.35" if solved == len(rs) else "C3")
+        times = np.array([r[1] for cell in row for p in planners
+                          for r in runs_db.get((cell["cell"], cell["ompl_names"][p]), [])
+                          if r[1] is not None and r[1] > 0], dtype=float)
+        if len(times):  # whole decades, and headroom for the counts
+            axes[0].set_ylim(10.0 ** np.floor(np.log10(times.min())), 3.0 * times.max())
+        axes[0].set_ylabel("solve time (s, log scale)")
+        fig.suptitle(f"Solve time per planner, {space} state space (one shared time axis; "
+                     "solved/runs above each box)", fontsize=10)
         path = out / f"times_{space}.png"
         with atomic_write(path, "wb") as handle:
             fig.savefig(handle, format="png", dpi=110)
