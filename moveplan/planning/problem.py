@@ -17,6 +17,7 @@ through OMPL's ``solve()`` at once and ends the program.
 from __future__ import annotations
 
 import functools
+import weakref
 import time as _time
 
 import numpy as np
@@ -228,14 +229,21 @@ class PlanningProblem:
         shift = region.lift_shift(start[:n], start[n:])
         seed = ou.RNG().uniformInt(1, 2**30)  # follows OMPL's seed
         errors = self.errors
-        write = self.constrained.write
-        samplers = self.samplers
         lane = None if corridor is None else region.corridor(corridor)
+        # the space information keeps this allocator: a strong reference from it back to the
+        # problem (which holds the space information) would be a cycle through C++ that
+        # Python's collector cannot see, and nanobind reports it as leaked at exit
+        owner = weakref.ref(self)
 
         def allocate(si):
+            problem = owner()
+            if problem is None:  # the problem is gone: OMPL's own sampler
+                return ob.UniformValidStateSampler(si)
+            samplers = problem.samplers
             try:
-                sampler = AspectSampler(si, region, validity, write, ends, shift,
-                                        seed + len(samplers), errors, lane, CORRIDOR_SHARE)
+                sampler = AspectSampler(si, region, validity, problem.constrained.write, ends,
+                                        shift, seed + len(samplers), errors, lane,
+                                        CORRIDOR_SHARE)
             except Exception as error:  # an exception must not cross into C++
                 errors.append(error)
                 # OMPL's uniform valid-state sampler (a ConstrainedValidStateSampler made in
