@@ -145,6 +145,42 @@ def _ids(ids) -> str:
     return ", ".join(f"A{i}" for i in ids) or "no aspect"
 
 
+# index.html's figure sections: (heading, file stems in order, whether each is a wide figure);
+# a working mode's W- and Q-aspects sit side by side so that they read together
+_MODE_TAGS = ("pp", "pm", "mp", "mm")
+_SECTIONS = (
+    ("The workspace and the joint space", ("workspace", "joint_space"), True),
+    ("The working modes", ("working_modes",), False),
+    ("Free aspects, working mode by working mode (left: in W, right: in Q)",
+     tuple(f"{space}_aspects_{tag}" for tag in _MODE_TAGS for space in ("w", "q")), False),
+    ("The paper's trajectories AB, CD and EFG",
+     ("trajectory_AB", "trajectory_CD", "trajectory_EFG"), True),
+    ("A planned motion", ("planned_motion", "planned_motion_gif"), True),
+)
+
+
+def _figure_sections(figures) -> str:
+    """The figures of ``figures`` ((path, caption) pairs) as index.html sections; a figure no
+    section names goes to a last one, so none is lost."""
+    by_stem = {p.stem if p.suffix != ".gif" else p.stem + "_gif": (p, c) for p, c in figures}
+    placed: set[str] = set()
+    parts = ["<h2>Figures</h2>"]
+    for heading, stems, wide in (*_SECTIONS, ("Other figures", tuple(by_stem), False)):
+        cards = []
+        for stem in stems:
+            if stem in placed or stem not in by_stem:
+                continue
+            placed.add(stem)
+            p, caption = by_stem[stem]
+            kind = ' class="wide"' if wide and p.suffix != ".gif" else ""
+            cards.append(f'<figure{kind}><img src="{html.escape(p.name)}" '
+                         f'alt="{html.escape(caption)}"><figcaption>{html.escape(caption)}'
+                         f"</figcaption></figure>")
+        if cards:
+            parts.append(f"<h3>{html.escape(heading)}</h3>" + "".join(cards))
+    return "\n".join(parts)
+
+
 def _write_index(path: Path, amap, trajectories, result, figures) -> None:
     rows = "".join(
         f"<tr><td>A{a.id}</td><td>{html.escape(str(a.working_mode))}</td>"
@@ -159,14 +195,13 @@ def _write_index(path: Path, amap, trajectories, result, figures) -> None:
         for name, v in trajectories.items())
     w, wf = amap.workspace_measure[0], amap.free_workspace_measure[0]
     q, qf = amap.joint_space_measure[0], amap.free_joint_space_measure[0]
-    cards = "".join(
-        f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(p.stem)}">'
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>" for p, caption in figures)
+    cards = _figure_sections(figures)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>moveplan demo: free aspects of the five-bar</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}}
-figure{{display:inline-block;width:560px;margin:0.5em;vertical-align:top}}
+figure{{display:inline-block;width:570px;margin:0.4em;vertical-align:top}}
+figure.wide{{width:940px}} figcaption{{margin-top:0.3em}} h3{{margin:1.2em 0 0.2em}}
 img{{width:100%;border:1px solid #ccc}} table{{border-collapse:collapse;margin:1em 0}}
 td,th{{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}}</style></head>
 <body><h1>Free aspects of the RR-RRR five-bar</h1>
@@ -181,7 +216,7 @@ A path is feasible exactly when one free aspect holds all of it.</p>
 <h2>Trajectories</h2><table><tr><th>path</th><th>verdict</th><th>aspect</th>
 <th>start in</th><th>end in</th></tr>{verdicts}</table>
 <p>Planned motion: {html.escape(result.status)}: {html.escape(result.reason)}.</p>
-<h2>Figures</h2>{cards}
+{cards}
 </body></html>
 """
     with atomic_write(path) as handle:

@@ -227,8 +227,9 @@ def test_the_design_example_loads(tmp_path):
     assert isinstance(robot, FiveBar)
     assert [o.kind for o in robot.obstacles] == ["circle", "polygon"]
     assert robot.obstacles[0].center == (4.5, 0.0) and robot.obstacles[0].radius == 1.0
-    # 3.14159 is a printed pi: taken as pi (robots.params.ANGLE_ROUNDING = 1e-4)
-    np.testing.assert_array_equal(robot.joint_limits, [[-np.pi, np.pi], [-np.pi, np.pi]])
+    # 3.14159 is a printed pi: taken as pi (robots.params.ANGLE_ROUNDING = 1e-4), so the limits
+    # span the full circle on both joints, which is no limit: the joints stay periodic
+    assert robot.joint_limits is None and robot.joint_periodic == (True, True)
     assert load_robot(str(path)).to_json() == robot.to_json()
 
 
