@@ -27,6 +27,8 @@ SCRIPTS = ("collision", "regions", "aspects", "joint_space", "intervals", "certi
            "planning", "scaling")
 STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
+# the Quick start's sentence on how long the README's two commands take
+TIMES_START, TIMES_END = "<!-- quick-start-times:start -->", "<!-- quick-start-times:end -->"
 
 
 def _times(call, repeat: int) -> list[float]:
@@ -255,6 +257,59 @@ def _delta_rows() -> list[tuple[str, str, str]]:
     return rows
 
 
+def _command_seconds(args: list[str], cwd: Path) -> float:
+    """Wall time of one fresh ``python -m moveplan ...`` process (a user's run: imports,
+    OMPL's start-up and the figures included); RuntimeError when it fails."""
+    began = time.perf_counter()
+    run = subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
+                         text=True, cwd=cwd)
+    seconds = time.perf_counter() - began
+    if run.returncode != 0:
+        raise RuntimeError(f"moveplan {' '.join(args)} failed: {run.stderr.strip()[-400:]}")
+    return seconds
+
+
+def demo_rows() -> list[tuple[str, str, str]]:
+    """``moveplan demo`` and ``moveplan demo --quick`` as a user runs them, in fresh processes
+    (best of 2, wall time)."""
+    import tempfile
+
+    rows = []
+    for extra, what in (([], "moveplan demo (the README's main command: map at depth 10, Q at "
+                             "depth 9, figures, three certificates, a planned motion, GIF)"),
+                        (["--quick"], "moveplan demo --quick (depth 8, Q depth 7)")):
+        with tempfile.TemporaryDirectory() as scratch:
+            seconds = min(_command_seconds(["demo", "--quiet", "--out", "out", *extra],
+                                           Path(scratch)) for _ in range(2))
+        rows.append((what + ", fresh process, best of 2", f"{seconds:.0f} s", "-"))
+    return rows
+
+
+def suite_seconds() -> float:
+    """Wall time of the README's test command, ``python -m pytest -q`` (one run)."""
+    began = time.perf_counter()
+    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"],
+                         capture_output=True, text=True, cwd=ROOT)
+    if run.returncode != 0:
+        raise RuntimeError("the test suite failed: " + run.stdout.strip()[-400:])
+    return time.perf_counter() - began
+
+
+def _quick_start_sentence(demo_s: float, suite_s: float | None, machine: str) -> str:
+    suite = "" if suite_s is None else (
+        f" and the test command about {suite_s / 60:.0f} minutes")
+    return (f"Measured by `python -m benchmarks`: `moveplan demo` takes about {demo_s:.0f} s"
+            f"{suite} on {machine}.")
+
+
+def _replace_between(text: str, start: str, end: str, body: str) -> str:
+    if start not in text or end not in text:
+        return text
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{start}\n{body}\n{end}{tail}"
+
+
 def _table(rows) -> str:
     lines = ["| what | measured | target |", "| --- | --- | --- |"]
     lines += [f"| {what} | {measured} | {target} |" for what, measured, target in rows]
@@ -286,17 +341,31 @@ def main(argv=None) -> int:
         with atomic_write(ROOT / "benchmarks" / "RESULTS.md") as handle:
             handle.write("# Benchmark results\n\nWritten by `python -m benchmarks`.\n\n"
                          + "\n".join(sections))
+    from benchmarks._machine import describe
+
+    suite_s = None
+    if not args.headline_only:
+        print("timing the test suite ...", file=sys.stderr, flush=True)
+        suite_s = suite_seconds()
     print("measuring the headline numbers ...", file=sys.stderr, flush=True)
-    table = _table(headline())
+    demo = demo_rows()
+    rows = headline() + demo
+    machine = describe()
+    table = (f"Measured on {machine} ({time.strftime('%Y-%m-%d')}).\n\n" + _table(rows))
     print(table)
     if not args.no_readme:
         readme = ROOT / "README.md"
-        text = readme.read_text()
-        if START in text and END in text:
-            head, rest = text.split(START, 1)
-            _, tail = rest.split(END, 1)
-            with atomic_write(readme) as handle:
-                handle.write(f"{head}{START}\n{table}\n{END}{tail}")
+        text = _replace_between(readme.read_text(), START, END, table)
+        if suite_s is None and TIMES_START in text:  # keep the suite's last measured time
+            old = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
+            minutes = old.split("the test command about ", 1)[1].split(" minutes", 1)[0] \
+                if "the test command about " in old else None
+            suite_s = 60 * float(minutes) if minutes and minutes.isdigit() else None
+        demo_s = float(demo[0][1].split()[0])
+        text = _replace_between(text, TIMES_START, TIMES_END,
+                                _quick_start_sentence(demo_s, suite_s, machine.split(";")[0]))
+        with atomic_write(readme) as handle:
+            handle.write(text)
     return 0
 
 

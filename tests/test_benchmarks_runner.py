@@ -21,3 +21,19 @@ def test_a_failing_script_fails_the_run():
     assert "benchmarks/no_such_script.py failed (exit status 2)" in run.stderr
     assert "No such file or directory" in run.stderr  # the script's own stderr is shown
     assert (results.read_bytes() if results.exists() else None) == before
+
+
+def test_the_readme_keeps_the_markers_the_runner_rewrites():
+    """The performance table and the Quick start's timings are written by the runner between
+    these markers; without them the README's numbers could not be regenerated."""
+    sys.path.insert(0, str(ROOT))
+    import benchmarks.__main__ as runner
+
+    text = (ROOT / "README.md").read_text()
+    for marker in (runner.START, runner.END, runner.TIMES_START, runner.TIMES_END):
+        assert text.count(marker) == 1, marker
+    rewritten = runner._replace_between(text, runner.TIMES_START, runner.TIMES_END,
+                                        runner._quick_start_sentence(31.0, 300.0, "a machine"))
+    assert "`moveplan demo` takes about 31 s and the test command about 5 minutes on a " \
+           "machine." in rewritten
+    assert rewritten.count(runner.TIMES_START) == 1
