@@ -1,0 +1,110 @@
+"""Regenerate every figure the README shows, from the code that draws them.
+
+Run from the project root as ``python docs/figures.py [--only NAME ...]``. Each part runs the
+project's own command or example in a scratch folder and copies what the README shows into
+docs/:
+
+- ``demo``: ``moveplan demo`` -> trajectory_EFG.png, workspace.png, joint_space.png,
+  planned_motion.png; and, when Debian's ``chromium`` is installed, screenshots of its
+  index.html (headless) -> screenshots/index_top.png, screenshots/index_aspects.png,
+  screenshots/index_trajectories.png;
+- ``rpr3``: examples/rpr3_assembly_mode_change.py -> rpr3_assembly_mode_change.png;
+- ``delta``: examples/delta_pick_and_place.py -> delta_pick_and_place.png, .gif and
+  delta_aspects_3d.png (about two minutes: a certified octree);
+- ``bench``: the README's ``moveplan bench`` command -> bench/summary.md and
+  bench/times_projected.png (a few minutes).
+
+examples/sweep_efg.py writes its own two figures into docs/ (a long sweep: run it by hand) and
+benchmarks/scaling.py writes docs/scaling.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+PARTS = ("demo", "rpr3", "delta", "bench")
+# (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
+# page's top (tables), the free aspects of two working modes, the trajectories
+SCREENSHOTS = (("index_top", 1500, 0), ("index_aspects", 1500, 2150),
+               ("index_trajectories", 1500, 4000))
+BENCH = ["bench", "fivebar", "--planners", "RRTConnect,RRT,PRM,BITstar,KPIECE1",
+         "--spaces", "projected,atlas,tangent", "--runs", "5", "--time", "0.5", "--jobs", "2"]
+
+
+def _run(args: list[str], cwd: Path) -> None:
+    print("$ " + " ".join(args), flush=True)
+    subprocess.run(args, cwd=cwd, check=True)
+
+
+def _copy(source: Path, target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(source, target)
+    print(f"wrote {target.relative_to(ROOT)}")
+
+
+def _screenshots(page: Path, scratch: Path) -> None:
+    browser = shutil.which("chromium") or shutil.which("chromium-browser")
+    if browser is None:
+        print("no chromium: index.html screenshots skipped")
+        return
+    for name, height, scroll in SCREENSHOTS:
+        # a tiny page that shows index.html scrolled to ``scroll`` (chromium's --screenshot
+        # takes the top of a page only)
+        frame = scratch / f"{name}.html"
+        frame.write_text(
+            "<!DOCTYPE html><html><body style='margin:0;overflow:hidden'>"
+            f"<iframe src='{page.as_uri()}' style='border:0;width:1280px;"
+            f"height:{scroll + height}px;margin-top:-{scroll}px'></iframe></body></html>")
+        shot = scratch / f"{name}.png"
+        subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
+                        "--hide-scrollbars", f"--window-size=1280,{height}",
+                        f"--screenshot={shot}", frame.as_uri()], check=True,
+                       capture_output=True, timeout=120)
+        _copy(shot, DOCS / "screenshots" / f"{name}.png")
+
+
+def demo(scratch: Path) -> None:
+    _run([sys.executable, "-m", "moveplan", "demo", "--quiet", "--out", "out"], scratch)
+    for name in ("trajectory_EFG", "workspace", "joint_space", "planned_motion"):
+        _copy(scratch / "out" / f"{name}.png", DOCS / f"{name}.png")
+    _screenshots(scratch / "out" / "index.html", scratch)
+
+
+def rpr3(scratch: Path) -> None:
+    _run([sys.executable, str(ROOT / "examples" / "rpr3_assembly_mode_change.py"), "out"],
+         scratch)
+    _copy(scratch / "out" / "assembly_mode_change.png", DOCS / "rpr3_assembly_mode_change.png")
+
+
+def delta(scratch: Path) -> None:
+    _run([sys.executable, str(ROOT / "examples" / "delta_pick_and_place.py"), "out"], scratch)
+    for name in ("delta_pick_and_place.png", "delta_pick_and_place.gif", "delta_aspects_3d.png"):
+        _copy(scratch / "out" / name, DOCS / name)
+
+
+def bench(scratch: Path) -> None:
+    _run([sys.executable, "-m", "moveplan", *BENCH, "--out", "out"], scratch)
+    for name in ("summary.md", "times_projected.png"):
+        _copy(scratch / "out" / name, DOCS / "bench" / name)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="+", choices=PARTS, default=list(PARTS),
+                        help="the parts to regenerate (default: all)")
+    args = parser.parse_args(argv)
+    for part in args.only:
+        with tempfile.TemporaryDirectory() as scratch:
+            globals()[part](Path(scratch))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
