@@ -180,7 +180,8 @@ def test_joint_limits_at_a_printed_pi_are_taken_as_pi(printed):
     assert robot.joint_limits.tolist() == [[-math.pi, math.pi], [-math.pi, 0.5]]
     data = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
             "joint_limits": [[-printed, printed], [-printed, printed]]}
-    assert load_robot(data).joint_limits.max() == math.pi
+    # both joints over the full circle: no limit at all (periodic joints)
+    assert load_robot(data).joint_limits is None
 
 
 @pytest.mark.parametrize("limits", [

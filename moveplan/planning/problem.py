@@ -17,8 +17,8 @@ through OMPL's ``solve()`` at once and ends the program.
 from __future__ import annotations
 
 import functools
-import weakref
 import time as _time
+import weakref
 
 import numpy as np
 
@@ -104,7 +104,7 @@ def _edge_validator_class():
                 b = np.array([s2[i] for i in range(n)])
                 return self.validity.segment(a, b)
             except Exception as error:  # an exception must not cross into C++
-                self.errors.append(error)
+                self.errors.append(error.with_traceback(None))
                 return False
 
     return EdgeValidator
@@ -176,7 +176,7 @@ class PlanningProblem:
             try:
                 return valid_pose([state[i] for i in indices])
             except Exception as error:  # an exception must not cross into C++
-                errors.append(error)
+                errors.append(error.with_traceback(None))
                 return False
 
         si = self.constrained.si
@@ -245,7 +245,7 @@ class PlanningProblem:
                                         shift, seed + len(samplers), errors, lane,
                                         CORRIDOR_SHARE)
             except Exception as error:  # an exception must not cross into C++
-                errors.append(error)
+                errors.append(error.with_traceback(None))
                 # OMPL's uniform valid-state sampler (a ConstrainedValidStateSampler made in
                 # Python aborts the process when OMPL uses it)
                 sampler = ob.UniformValidStateSampler(si)

@@ -275,7 +275,7 @@ def _sampler_class():
                     self._refill()
                 return False
             except Exception as error:  # an exception must not cross into C++
-                self.errors.append(error)
+                self.errors.append(error.with_traceback(None))
                 return False
 
         def sampleNear(self, state, near, distance) -> bool:
@@ -302,7 +302,7 @@ def _sampler_class():
                     return True
                 return False
             except Exception as error:
-                self.errors.append(error)
+                self.errors.append(error.with_traceback(None))
                 return False
 
     return _AspectSampler

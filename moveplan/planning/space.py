@@ -60,7 +60,7 @@ def _constraint_class():
             try:
                 out[:] = self.robot.constraint(x[None, : self.n], x[None, self.n :])[0]
             except Exception as error:  # never let an exception cross into C++
-                self.error = error
+                self.error = error.with_traceback(None)
                 out[:] = np.inf
 
         def jacobian(self, x, out):
@@ -69,7 +69,7 @@ def _constraint_class():
                 out[:, : self.n] = A[0]
                 out[:, self.n :] = np.diag(B[0])
             except Exception as error:
-                self.error = error
+                self.error = error.with_traceback(None)
                 out[:] = 0.0
 
         def project(self, x):
@@ -86,7 +86,7 @@ def _constraint_class():
                     x[n + j] = nearest_turn(q[j], values[n + j]) if self._periodic[j] else q[j]
                 return True
             except Exception as error:
-                self.error = error
+                self.error = error.with_traceback(None)
                 return False
 
     return _LoopClosure
