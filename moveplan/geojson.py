@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 
 import numpy as np
 
@@ -13,10 +14,12 @@ from moveplan.regions import INSIDE, UNDECIDED
 __all__ = ["aspect_polygons", "write_geojson"]
 
 
-def aspect_polygons(aspect_map, plain: bool = False) -> list[tuple[object, object]]:
+def aspect_polygons(aspect_map, plain: bool = False,
+                    progress: Callable[[int], object] | None = None) -> list[tuple[object, object]]:
     """Shapely (multi)polygons of the 2-D W-aspects: [(aspect, geometry), ...].
 
     Each aspect is the union of its inside leaves and of the boundary leaves it owns.
+    ``progress``, when given, is called with 1 after each aspect (a tqdm bar's ``update``).
     """
     import shapely
 
@@ -36,14 +39,17 @@ def aspect_polygons(aspect_map, plain: bool = False) -> list[tuple[object, objec
         cells = shapely.box(boxes[members, 0, 0], boxes[members, 1, 0], boxes[members, 0, 1],
                             boxes[members, 1, 1])
         out.append((aspect, shapely.union_all(cells, grid_size=grid)))
+        if progress is not None:
+            progress(1)
     return out
 
 
-def write_geojson(path, aspect_map) -> None:
-    """Write the free W-aspects of a 2-D aspect map as a GeoJSON FeatureCollection."""
+def write_geojson(path, aspect_map, progress: Callable[[int], object] | None = None) -> None:
+    """Write the free W-aspects of a 2-D aspect map as a GeoJSON FeatureCollection
+    (``progress``: called with 1 after each aspect)."""
     import shapely
 
     features = [{"type": "Feature", "geometry": json.loads(shapely.to_geojson(geometry)),
                  "properties": aspect.to_json()}
-                for aspect, geometry in aspect_polygons(aspect_map)]
+                for aspect, geometry in aspect_polygons(aspect_map, progress=progress)]
     write_json(path, {"type": "FeatureCollection", "features": features})

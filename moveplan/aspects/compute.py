@@ -24,6 +24,7 @@ from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.aspects.map import Aspect, AspectMap
 from moveplan.channels import ChannelLayout, ChartClassifier
 from moveplan.errors import InputError
+from moveplan.progress import progress_bar, stage
 from moveplan.regions import INSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator
 
@@ -116,7 +117,8 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     classifier = ChartClassifier(robot)
     layout: ChannelLayout = classifier.layout
-    bar = _progress_bar(progress, "workspace", "cells" if method == "certified" else "evals")
+    bar = progress_bar(progress, desc="aspects: workspace",
+                       unit="cells" if method == "certified" else "evals")
     update = bar.update if bar is not None else None
     if method == "certified":
         tree = RegionTree.certify(robot.workspace_bounds, classifier, min_depth=min_depth,
@@ -133,7 +135,8 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
         settings["min_cells"] = int(min_cells)
     amap = AspectMap(robot, layout, [], [], tree, settings=settings)
     if method == "certified":
-        amap.links = _prove_links(amap, classifier)
+        with stage(progress, "aspects: proving links between components"):
+            amap.links = _prove_links(amap, classifier)
     amap.aspects = _aspects_of(amap, free=True)
     amap.plain_aspects = _aspects_of(amap, free=False, first_id=len(amap.aspects))
     if joint_space:
@@ -351,14 +354,3 @@ def _budget(depth: int, bar):
                 f"(the estimate at level {estimate.level}: {estimate.leaves:,} leaves)")
 
     return check
-
-
-def _progress_bar(enabled: bool, what: str, unit: str):
-    if not enabled:
-        return None
-    import sys
-
-    from tqdm import tqdm
-
-    return tqdm(desc=f"aspects: {what}", unit=f" {unit}", file=sys.stderr, leave=False,
-                disable=not sys.stderr.isatty())

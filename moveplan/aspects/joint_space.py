@@ -12,6 +12,7 @@ import numpy as np
 
 from moveplan.aspects.map import AspectMap
 from moveplan.collision import CollisionChecker
+from moveplan.progress import progress_bar
 from moveplan.regions import INSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator
 
@@ -114,7 +115,8 @@ def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: boo
         bit_of = np.zeros(len(everything) + 1, dtype=np.int64)
         bit_of[chunk] = np.left_shift(np.int64(1), np.arange(len(chunk), dtype=np.int64))
         q_bits = (1 << len(chunk), 1 << (len(chunk) + 1)) if index == 0 else (0, 0)
-        bar = _progress_bar(progress, f"joint space {index + 1}/{len(chunks)}")
+        bar = progress_bar(progress, desc=f"aspects: joint space {index + 1}/{len(chunks)}",
+                           unit="evals")
 
         def classify_q(q: np.ndarray, bit_of=bit_of, q_bits=q_bits) -> np.ndarray:
             return labels(q, bit_of, q_bits)
@@ -136,14 +138,3 @@ def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: boo
         index = k if k < len(amap.aspects) else k - len(amap.aspects)
         old = target[index]
         target[index] = replace(old, q_measure=estimate, q_measure_bounds=(inner, outer))
-
-
-def _progress_bar(enabled: bool, what: str):
-    if not enabled:
-        return None
-    import sys
-
-    from tqdm import tqdm
-
-    return tqdm(desc=f"aspects: {what}", unit=" evals", file=sys.stderr, leave=False,
-                disable=not sys.stderr.isatty())

@@ -23,7 +23,7 @@ def add_arguments(parser) -> None:
                         help="finest joint-space level (default: --depth)")
     parser.add_argument("--out", metavar="DIR",
                         help="write figures, aspects.npz, GeoJSON (2-DOF robots)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
 
 
 def _check_measures(amap, depth) -> None:
@@ -53,14 +53,22 @@ def run(args) -> None:
     notes = []
     if args.out:
         from moveplan import plot
+        from moveplan.progress import progress_bar, stage
 
         out = Path(args.out)
         amap.save(out / "aspects.npz")
-        files = [str(p) for p in plot.aspect_figures(amap, out)] + [str(out / "aspects.npz")]
+        with stage(not args.quiet, "aspects: figures"):
+            files = [str(p) for p in plot.aspect_figures(amap, out)]
+        files.append(str(out / "aspects.npz"))
         if robot.dof == 2:
             from moveplan.geojson import write_geojson
 
-            write_geojson(out / "aspects.geojson", amap)
+            bar = progress_bar(not args.quiet, desc="aspects: GeoJSON", unit="aspects",
+                               total=len(amap.aspects))
+            write_geojson(out / "aspects.geojson", amap,
+                          progress=None if bar is None else bar.update)
+            if bar is not None:
+                bar.close()
             files.append(str(out / "aspects.geojson"))
         else:
             notes.append(f"no GeoJSON: its polygons are for 2-D workspaces, this robot has "

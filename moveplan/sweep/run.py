@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -14,6 +13,7 @@ import numpy as np
 
 from moveplan.errors import InputError, MoveplanError
 from moveplan.files import to_jsonable, write_json
+from moveplan.progress import progress_bar
 from moveplan.sweep.designs import Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
@@ -269,7 +269,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     workers = max(1, jobs)
     buffer: list[dict] = []
     last_flush = time.monotonic()
-    bar = _progress_bar(progress, len(todo_rows))
+    bar = progress_bar(progress, desc="sweep", unit="design", total=len(todo_rows),
+                       leave=True, smoothing=0.05)
     try:
         with executor(jobs, scheduler) as pool:
             workers = pool.workers
@@ -341,11 +342,3 @@ def _write_manifest(store: SweepStore, robot: dict, plan: Design, settings: dict
         document.update(computed=result.computed, reused=result.reused,
                         seconds=result.seconds, workers=result.workers)
     write_json(store.manifest_path, document)
-
-
-def _progress_bar(enabled: bool, total: int):
-    if not enabled or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="sweep", unit=" design", file=sys.stderr, smoothing=0.05)
