@@ -75,8 +75,8 @@ def test_tiny_benchmark_files(tiny):
     log = out / "lower_reach_projected.log"
     assert tiny.logs == [log] and log.exists()
     assert {p.name for p in out.iterdir()} == {
-        "lower_reach_projected.log", "benchmark.db", "summary.md", "summary.csv",
-        "times_projected.png"}
+        "lower_reach_projected.log", "lower_reach_projected.console", "benchmark.db",
+        "summary.md", "summary.csv", "times_projected.png"}
     assert {"experiments", "plannerConfigs", "runs"} <= _tables(tiny.database)
     with sqlite3.connect(tiny.database) as connection:
         assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
@@ -89,6 +89,34 @@ def test_tiny_benchmark_files(tiny):
     text = tiny.summary_md.read_text(encoding="utf-8")
     assert "| lower_reach | projected | RRTConnect |" in text
     assert tiny.cells[0]["seed"] == 1
+
+
+def test_the_cli_keeps_ompls_messages_off_stderr(tmp_path):
+    """A successful ``moveplan bench`` prints nothing on stderr (no terminal: no progress bar
+    either); OMPL's own messages ("Constraint Jacobian deviates ...", from its space checks in
+    the atlas space) go to each cell's ``.console`` file beside its log."""
+    out = tmp_path / "out"
+    done = subprocess.run(
+        [sys.executable, "-m", "moveplan", "bench", "fivebar", "--problems",
+         str(_problems(tmp_path)), "--planners", "RRTConnect", "--spaces", "atlas",
+         "--runs", "1", "--time", "0.3", "--out", str(out)],
+        capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""
+    assert "| lower_reach | atlas | RRTConnect |" in done.stdout
+    console = (out / "lower_reach_atlas.console").read_text(encoding="utf-8")
+    assert "Constraint Jacobian" in console
+
+
+def test_bench_help_names_each_robots_default_problems(capsys):
+    from moveplan.cli import main
+
+    with pytest.raises(SystemExit):  # argparse exits after --help
+        main(["bench", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for kind, names in (("fivebar", "upper_sweep, lower_reach"), ("rpr3", "left_lift"),
+                        ("delta", "sideways, dive, corner")):
+        assert f"{kind}: {names}" in text
 
 
 def test_log_is_accepted_by_ompl_tools(tiny, tmp_path):

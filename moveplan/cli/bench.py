@@ -14,7 +14,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("robot", metavar="ROBOT", help="preset name or robot file")
     parser.add_argument("--problems", metavar="FILE",
                         help="JSON problem set {\"problems\": [{name, start, goal, obstacles?}]} "
-                             "(default: the shipped five-bar set)")
+                             f"(default: the robot type's shipped set: {default_sets()})")
     parser.add_argument("--planners", metavar="A,B,...",
                         help="comma-separated OMPL planners (default: RRT,RRTConnect,PRM,"
                              "KPIECE1,BKPIECE1,BITstar,RRTstar)")
@@ -32,6 +32,29 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sampler", default="aspect", choices=("aspect", "uniform"),
                         help="valid states from the aspect's leaves and KPIECE's grid over X "
                              "(aspect, default) or OMPL's own (uniform)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+
+
+def default_sets() -> str:
+    """The shipped problem set of each robot type, as ``type: name, name, ...``.
+
+    Read from the package data that ``load_problems`` reads (``problems.json`` for the
+    five-bar, ``problems_<type>.json`` otherwise) without importing the planning package, which
+    would slow every command's start.
+    """
+    import json
+    from importlib import resources
+
+    from moveplan.robots import ROBOT_TYPES
+
+    folder = resources.files("moveplan").joinpath("planning")
+    sets = []
+    for kind in ROBOT_TYPES:
+        shipped = folder.joinpath("problems.json" if kind == "fivebar" else f"problems_{kind}.json")
+        if shipped.is_file():
+            names = [p["name"] for p in json.loads(shipped.read_text("utf-8"))["problems"]]
+            sets.append(f"{kind}: {', '.join(names)}")
+    return "; ".join(sets)
 
 
 def _list(text: str | None, default) -> list[str] | tuple[str, ...]:
@@ -48,7 +71,7 @@ def run(args) -> None:
                        planners=_list(args.planners, PLANNERS),
                        spaces=_list(args.spaces, SPACES), runs=args.runs, time=args.time,
                        out_dir=args.out, jobs=args.jobs, scheduler=args.scheduler,
-                       seed=args.seed, sampler=args.sampler)
+                       seed=args.seed, sampler=args.sampler, progress=not args.quiet)
     write_answer(args, {"command": "bench", **result.to_json()})
     if human(args):
         print(result.summary())

@@ -38,6 +38,7 @@ from moveplan.planning.bench.report import (
 )
 from moveplan.planning.bench.worker import connect, run_dask, run_local
 from moveplan.planning.space import SPACES
+from moveplan.progress import progress_bar
 
 __all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
 
@@ -61,10 +62,12 @@ class BenchResult:
     plots: list[Path]
     rows: list[dict]
     cells: list[dict] = field(default_factory=list)
+    consoles: list[Path] = field(default_factory=list)
 
     @property
     def files(self) -> list[Path]:
-        return [*self.logs, self.database, self.summary_md, self.summary_csv, *self.plots]
+        return [*self.logs, *self.consoles, self.database, self.summary_md, self.summary_csv,
+                *self.plots]
 
     def table(self) -> str:
         """The summary as a Markdown table."""
@@ -106,7 +109,8 @@ def _positive(value, what: str, whole: bool):
 
 def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int = 5,
               time: float = 1.0, out_dir="bench", jobs: int = 1, scheduler=None,
-              seed: int = 1, max_mem: float = 4096.0, sampler: str = "aspect") -> BenchResult:
+              seed: int = 1, max_mem: float = 4096.0, sampler: str = "aspect",
+              progress: bool = False) -> BenchResult:
     """Benchmark ``planners`` in every state space on every problem; returns a BenchResult.
 
     Parameters
@@ -121,7 +125,8 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         OMPL benchmark runs per planner and cell, and the time limit of one run (seconds);
         as many re-verification runs again.
     out_dir:
-        Receives ``<problem>_<space>.log``, ``benchmark.db``, ``summary.md``, ``summary.csv``
+        Receives ``<problem>_<space>.log`` (and ``.console``: OMPL's own messages during the
+        cell), ``benchmark.db``, ``summary.md``, ``summary.csv``
         and ``times_<space>.png``.
     jobs:
         Local worker processes (reused across cells).
@@ -135,6 +140,9 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     sampler:
         ``"aspect"`` (default: valid states drawn from the aspect's leaves, KPIECE's grid over
         X) or ``"uniform"`` (OMPL's own), see :class:`~moveplan.planning.PlanningProblem`.
+    progress:
+        Show cells done / total, with an estimate of the time left, on stderr (in a terminal
+        only).
     """
     import contextlib
 
@@ -173,17 +181,29 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
                   "space": space, "planners": planners, "runs": runs, "time": time,
                   "max_mem": max_mem, "seed": seed, "sampler": sampler}
                  for problem in problems for space in spaces]
-        cells = run_local(tasks, jobs) if client is None else run_dask(tasks, client)
-    logs = []
+        bar = progress_bar(progress, desc="bench", unit="cells", total=len(tasks), leave=True)
+        done = None if bar is None else bar.update
+        try:
+            cells = (run_local(tasks, jobs, done) if client is None
+                     else run_dask(tasks, client, done))
+        finally:
+            if bar is not None:
+                bar.close()
+    logs, consoles = [], []
     for cell in cells:
         path = out / f"{cell['cell']}.log"
         with atomic_write(path) as handle:
             handle.write(cell.pop("log_text"))
         logs.append(path)
+        path = out / f"{cell['cell']}.console"  # OMPL's own messages, never on stderr
+        with atomic_write(path) as handle:
+            handle.write(cell.pop("console_text"))
+        consoles.append(path)
     database = build_database(out / "benchmark.db", logs)
     runs_db = runs_from_database(database)
     rows = summary_rows(cells, planners, runs_db)
     md, table = write_summary(out, rows)
     plots = plot_times(out, spaces, cells, planners, runs_db)
     return BenchResult(out_dir=out, logs=logs, database=database, summary_md=md,
-                       summary_csv=table, plots=plots, rows=rows, cells=cells)
+                       summary_csv=table, plots=plots, rows=rows, cells=cells,
+                       consoles=consoles)

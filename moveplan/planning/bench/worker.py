@@ -9,9 +9,11 @@ submitted by reference to spawned processes and dask workers, so it stays module
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 import time as _time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,7 @@ from moveplan.angles import unwrap_near
 from moveplan.errors import InputError, MoveplanError, PlanningError
 from moveplan.planning.bench.problems import choose_aspect, problem_robot
 from moveplan.planning.problem import PlanningProblem, seed_ompl
+from moveplan.planning.space import ompl_modules
 
 
 def cell_problem(robot, amap, aspect, problem: dict, space: str, name: str = "",
@@ -68,9 +71,34 @@ def verify(problem: PlanningProblem, chart, planners, runs: int, time_limit: flo
     return records
 
 
+@contextlib.contextmanager
+def ompl_console(path: Path) -> Iterator[None]:
+    """Send OMPL's own messages (such as "Constraint Jacobian deviates from numerical
+    approximation") to the file ``path`` while the block runs, instead of the process's stderr,
+    at the level :func:`ompl_modules` sets; the previous handler comes back afterwards."""
+    _, _, ou = ompl_modules()
+    handler = ou.OutputHandlerFile(str(path))
+    ou.useOutputHandler(handler)
+    try:
+        yield
+    finally:
+        ou.restorePreviousOutputHandler()
+        del handler  # closes the file
+
+
 def run_cell(task: dict) -> dict:
-    """Worker: one (problem, space) cell, seeded for itself. Returns the log text and the
-    re-verification records (OMPL objects never leave the process)."""
+    """Worker: one (problem, space) cell, seeded for itself. Returns the log text, OMPL's
+    console messages and the re-verification records (OMPL objects never leave the
+    process)."""
+    with tempfile.TemporaryDirectory() as scratch:
+        console = Path(scratch) / f"{task['cell']}.console"
+        with ompl_console(console):
+            cell = _run_cell(task, Path(scratch))
+        cell["console_text"] = console.read_text(encoding="utf-8", errors="replace")
+    return cell
+
+
+def _run_cell(task: dict, scratch: Path) -> dict:
     from ompl import tools as ot
 
     seed_ompl(task["seed"])  # before anything of the cell draws from OMPL's RNG
@@ -91,10 +119,9 @@ def run_cell(task: dict) -> dict:
                          saveConsoleOutput=False)
     bench.benchmark(request)
     ompl_problem.check_callbacks()
-    with tempfile.TemporaryDirectory() as scratch:
-        log = Path(scratch) / f"{task['cell']}.log"
-        bench.saveResultsToFile(str(log))
-        text = log.read_text(encoding="utf-8")
+    log = scratch / f"{task['cell']}.log"
+    bench.saveResultsToFile(str(log))
+    text = log.read_text(encoding="utf-8")
     records = verify(ompl_problem, chart, task["planners"], task["runs"], task["time"])
     return {"cell": task["cell"], "problem": problem["name"], "space": space,
             "aspect": aspect.id, "working_mode": list(chart.working_mode),
@@ -107,16 +134,23 @@ def run_cell(task: dict) -> dict:
 SCHEDULER_TIMEOUT = 10.0
 
 
-def run_local(tasks: list[dict], jobs: int) -> list[dict]:
-    """Run the cells in ``jobs`` spawned worker processes (reused: every cell reseeds)."""
+def run_local(tasks: list[dict], jobs: int,
+              done: Callable[[int], object] | None = None) -> list[dict]:
+    """Run the cells in ``jobs`` spawned worker processes (reused: every cell reseeds); the
+    cells come back in the order of ``tasks``, ``done(1)`` is called as each one ends."""
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
     with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)) or 1,
                              mp_context=multiprocessing.get_context("spawn")) as pool:
         try:
-            return list(pool.map(run_cell, tasks))
+            futures = [pool.submit(run_cell, task) for task in tasks]
+            for future in as_completed(futures):
+                future.result()  # a failed cell fails the benchmark at once
+                if done is not None:
+                    done(1)
+            return [future.result() for future in futures]
         except BrokenProcessPool as error:  # a crash inside OMPL kills the worker outright
             raise PlanningError(f"a benchmark worker process died ({error}); rerun one cell "
                                 "with jobs=1 to find the planner/space pair") from None
@@ -148,8 +182,16 @@ def connect(address, timeout: float | None = None):
                          f"s: {error}") from None
 
 
-def run_dask(tasks: list[dict], client) -> list[dict]:
-    """Run the cells on a dask.distributed cluster through ``client``."""
+def run_dask(tasks: list[dict], client,
+             done: Callable[[int], object] | None = None) -> list[dict]:
+    """Run the cells on a dask.distributed cluster through ``client`` (in the order of
+    ``tasks``; ``done(1)`` as each one ends)."""
+    from dask.distributed import as_completed
+
     futures = [client.submit(run_cell, task, pure=False, key=f"moveplan-bench-{task['cell']}"
                              f"-{os.getpid()}-{_time.time_ns()}") for task in tasks]
+    for future in as_completed(futures):
+        future.result()
+        if done is not None:
+            done(1)
     return client.gather(futures)
