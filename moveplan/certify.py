@@ -55,6 +55,7 @@ from moveplan._path_search import Polyline, Search, seed_pieces
 from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
 from moveplan.charts import ChartFunctions
 from moveplan.errors import InputError
+from moveplan.fmt import number, vector
 from moveplan.robots.base import ParallelManipulator, as_batch, chart_label
 
 __all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path",
@@ -113,16 +114,26 @@ class ChartVerdict:
                 "violation": None if self.violation is None else self.violation.to_json(),
                 "min_abs_det_A": self.min_det, "min_clearance": self.min_clearance}
 
+    @property
+    def label(self) -> str:
+        """The chart as text: ``(+,-) det+``."""
+        return chart_label(self.working_mode, self.det_sign)
+
     def describe(self) -> str:
-        head = chart_label(self.working_mode, self.det_sign)
+        """The chart's verdict in one line: its margins, or where and why the path leaves it."""
         if self.feasible:
-            return f"{head}: feasible, proven (min |det A| {self.min_det:.4g}, " \
-                   f"min clearance {self.min_clearance:.4g})"
+            return f"{self.label}: feasible, proven (min |det A| {number(self.min_det)}, " \
+                   f"min clearance {number(self.min_clearance)})"
         v = self.violation
         kind = "contact, unproven" if v.contact and not self.proof else (
             "contact; a later violation is proven" if v.contact else "proven")
-        return f"{head}: {v.reason} at t={v.t:.4f} X={np.round(v.X, 4).tolist()} " \
+        return f"{self.label}: {_words(v.reason)} at t={number(v.t)} X={vector(v.X)} " \
                f"({v.detail}; {kind})"
+
+
+def _words(reason: str) -> str:
+    """A reason name as words: ``parallel singularity``."""
+    return reason.replace("_", " ")
 
 
 @dataclass
@@ -176,16 +187,41 @@ class Certificate:
     def det_sign(self) -> int | None:
         return None if self.chart_index is None else self.candidates[self.chart_index].det_sign
 
+    def headline(self) -> str:
+        """The verdict in one line: the chart (and aspect) that holds the path, and which other
+        charts fail and why, e.g. ``FEASIBLE in aspect A0 of chart (+,+) det+; the other
+        charts fail: collision in (-,+) det+; parallel singularity in (+,-) det-``."""
+        failing: dict[str, list[str]] = {}
+        for candidate in self.candidates:
+            if not candidate.feasible:
+                failing.setdefault(_words(candidate.violation.reason), []).append(candidate.label)
+        why = "; ".join(f"{reason} in {', '.join(labels)}" for reason, labels in failing.items())
+        if not self.feasible:
+            proven = "" if self.proof else " (not proven: a contact leaves a chart undecided)"
+            return f"INFEASIBLE{proven}: no chart holds the whole path; {why}"
+        chosen = self.candidates[self.chart_index]
+        where = f"chart {chosen.label}"
+        if self.aspect is not None:
+            where = f"aspect A{self.aspect} of {where}"
+        others = [c.label for k, c in enumerate(self.candidates)
+                  if c.feasible and k != self.chart_index]
+        text = f"FEASIBLE in {where}"
+        if others:
+            text += f"; it also holds in {', '.join(others)}"
+        if failing:
+            text += f"; the other charts fail: {why}"
+        return text
+
     def summary(self) -> str:
-        """The verdict in words: the chosen chart (and aspect), then one line per chart."""
-        verdict = "FEASIBLE" if self.feasible else "INFEASIBLE"
-        where = ""
-        if self.feasible:
-            where = f" in {chart_label(self.working_mode, self.det_sign)}"
-            if self.aspect is not None:
-                where += f", aspect A{self.aspect}"
-        lines = [f"{verdict}{where}: {self.vertices} vertices, length {self.path_length:.4f}"]
-        lines += ["  " + verdict_line.describe() for verdict_line in self.candidates]
+        """The verdict in words: the headline, the path's size, then one line per chart (the
+        chosen one first)."""
+        order = list(range(len(self.candidates)))
+        if self.chart_index is not None:
+            order.remove(self.chart_index)
+            order.insert(0, self.chart_index)
+        lines = [self.headline(),
+                 f"  path: {self.vertices} vertices, length {number(self.path_length)}"]
+        lines += ["  " + self.candidates[k].describe() for k in order]
         return "\n".join(lines)
 
     def __str__(self) -> str:

@@ -8,13 +8,14 @@ trajectories AB, CD and EFG, plans one motion inside an aspect, and writes ``rep
 from __future__ import annotations
 
 import html
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from moveplan.files import atomic_write, is_stdout, write_json
+from moveplan.fmt import interval, number, percent, vector
+from moveplan.progress import stage
 from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
@@ -36,11 +37,6 @@ TRAJECTORIES = {
 PLANNED_MOTION = {"start": [1.0, 6.0], "goal": [11.0, -2.0]}
 
 
-def _say(quiet: bool, text: str) -> None:
-    if not quiet:
-        print(text, file=sys.stderr, flush=True)
-
-
 def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
              json_path: str | None = None) -> dict:
     """Run the demo, write every file into ``out_dir`` and return the report."""
@@ -60,57 +56,57 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
     out.mkdir(parents=True, exist_ok=True)
     robot = load_robot("fivebar")
     depth, q_depth = (8, 7) if quick else (10, 9)
-    _say(quiet, f"[1/4] free aspects of the five-bar (depth {depth}, joint space {q_depth})")
-    amap = free_aspects(robot, depth=depth, q_depth=q_depth, progress=not quiet)
-    figures = [(p, _caption(p.name)) for p in plot.aspect_figures(amap, out)]
+    progress = not quiet
+    with stage(progress, f"demo [1/4]: free aspects of the five-bar (depth {depth}, joint "
+                         f"space {q_depth}) and their figures"):
+        amap = free_aspects(robot, depth=depth, q_depth=q_depth, progress=progress)
+        figures = [(p, _caption(p.name)) for p in plot.aspect_figures(amap, out)]
 
-    _say(quiet, "[2/4] trajectories AB, CD, EFG")
-    trajectories = {}
-    for name, spec in TRAJECTORIES.items():
-        path = np.array(spec["points"])
-        cert = certify_path(robot, path, aspect_map=amap)
-        trajectories[name] = {"points": spec["points"], "labels": spec["labels"],
-                              **cert.to_json(samples=False)}
-        target = out / f"trajectory_{name}.png"
-        save_path_figure(amap, path, cert, target, labels=spec["labels"],
-                              title=f"Trajectory {name}: "
-                                    f"{'feasible' if cert.feasible else 'infeasible'}")
-        figures.append((target, _trajectory_caption(name, cert)))
+    trajectories, certificates = {}, {}
+    with stage(progress, "demo [2/4]: trajectories AB, CD, EFG"):
+        for name, spec in TRAJECTORIES.items():
+            path = np.array(spec["points"])
+            cert = certify_path(robot, path, aspect_map=amap)
+            certificates[name] = cert
+            trajectories[name] = {"points": spec["points"], "labels": spec["labels"],
+                                  **cert.to_json(samples=False)}
+            target = out / f"trajectory_{name}.png"
+            save_path_figure(amap, path, cert, target, labels=spec["labels"],
+                                  title=f"Trajectory {name}: "
+                                        f"{'feasible' if cert.feasible else 'infeasible'}")
+            figures.append((target, _trajectory_caption(name, cert)))
 
-    _say(quiet, f"[3/4] planning a motion inside an aspect (OMPL {DEFAULT_PLANNER})")
-    result = plan(robot, PLANNED_MOTION["start"], PLANNED_MOTION["goal"], aspect_map=amap,
-                  seed=1, time=2.0)
-    planned = result.to_json()
-    if result.solved:
-        motion = out / "planned_motion.png"
-        save_plan_figure(robot, result, motion, aspect_map=amap)
-        gif = plot.save_animation(robot, result.X, result.q, out / "planned_motion.gif")
-        figures.append((motion, f"A motion planned by OMPL inside free aspect A{result.aspect} "
-                                f"and certified: {len(result.X)} states."))
-        figures.append((Path(gif), "The planned motion, animated."))
+    with stage(progress, f"demo [3/4]: planning a motion inside an aspect (OMPL "
+                         f"{DEFAULT_PLANNER}), its figure and animation"):
+        result = plan(robot, PLANNED_MOTION["start"], PLANNED_MOTION["goal"], aspect_map=amap,
+                      seed=1, time=2.0)
+        planned = result.to_json()
+        if result.solved:
+            motion = out / "planned_motion.png"
+            save_plan_figure(robot, result, motion, aspect_map=amap)
+            gif = plot.save_animation(robot, result.X, result.q, out / "planned_motion.gif")
+            figures.append((motion, f"A motion planned by OMPL inside free aspect "
+                                    f"A{result.aspect} and certified: {len(result.X)} states."))
+            figures.append((Path(gif), "The planned motion, animated."))
 
-    _say(quiet, "[4/4] report.json and index.html")
-    report = {"command": "demo", "quick": quick, "aspects": amap.to_json(),
-              "trajectories": trajectories, "planned_motion": planned,
-              "figures": [p.name for p, _ in figures],
-              "elapsed_s": time.perf_counter() - started}
-    write_json(out / "report.json", report)
-    _write_index(out / "index.html", amap, trajectories, result, figures)
+    with stage(progress, "demo [4/4]: report.json and index.html"):
+        report = {"command": "demo", "quick": quick, "aspects": amap.to_json(),
+                  "trajectories": trajectories, "planned_motion": planned,
+                  "figures": [p.name for p, _ in figures],
+                  "elapsed_s": time.perf_counter() - started}
+        write_json(out / "report.json", report)
+        _write_index(out / "index.html", amap, trajectories, result, figures)
     if json_path:
         write_json(json_path, report)
     if not (json_path and is_stdout(json_path)):
         print(amap.summary())
-        for name, verdict in trajectories.items():
-            chosen = f"in aspect A{verdict['aspect']}" if verdict["feasible"] else ""
-            reasons = sorted({c["violation"]["reason"] for c in verdict["candidates"]
-                              if c["violation"]})
-            print(f"trajectory {name}: {'FEASIBLE' if verdict['feasible'] else 'INFEASIBLE'}"
-                  f" {chosen} (chart violations: {', '.join(reasons) or 'none'})")
-        print(f"planned motion {PLANNED_MOTION['start']} -> {PLANNED_MOTION['goal']}: "
-              f"{result.status} ({result.reason}), {len(result.X)} states, "
-              f"{1000 * result.time_s:.0f} ms")
+        for name, cert in certificates.items():
+            print(f"trajectory {name}: {cert.headline()}")
+        print(f"planned motion {vector(PLANNED_MOTION['start'])} -> "
+              f"{vector(PLANNED_MOTION['goal'])}: {result.status} ({result.reason}), "
+              f"{len(result.X)} states, {number(1000 * result.time_s, 3)} ms")
         print(f"wrote {len(figures) + 2} files to {out} "
-              f"({time.perf_counter() - started:.1f} s); open {out / 'index.html'}")
+              f"({number(time.perf_counter() - started, 3)} s); open {out / 'index.html'}")
     return report
 
 
@@ -147,10 +143,10 @@ def _ids(ids) -> str:
 
 def _write_index(path: Path, amap, trajectories, result, figures) -> None:
     rows = "".join(
-        f"<tr><td>A{a.id}</td><td>{html.escape(str(a.working_mode))}</td>"
-        f"<td>{'+' if a.det_sign > 0 else '-'}</td><td>{a.w_measure:.3f}</td>"
-        f"<td>[{a.w_measure_bounds[0]:.3f}, {a.w_measure_bounds[1]:.3f}]</td>"
-        f"<td>{a.q_measure:.4f}</td></tr>" for a in amap.aspects)
+        f"<tr><td>A{a.id}</td><td>{html.escape(format_mode(a.working_mode))}</td>"
+        f"<td>{'+' if a.det_sign > 0 else '-'}</td><td>{number(a.w_measure)}</td>"
+        f"<td>{interval(*a.w_measure_bounds)}</td>"
+        f"<td>{number(a.q_measure)}</td></tr>" for a in amap.aspects)
     verdicts = "".join(
         f"<tr><td>{name}</td><td>{'feasible' if v['feasible'] else 'infeasible'}</td>"
         f"<td>{'-' if v['aspect'] is None else 'A' + str(v['aspect'])}</td>"
@@ -173,8 +169,8 @@ td,th{{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}}</style></hea
 <p>Chablat &amp; Wenger's moveability analysis (L0=8, L1=L2=7, L3=L4=5), computed by moveplan.
 A path is feasible exactly when one free aspect holds all of it.</p>
 <h2>Measures</h2><table><tr><th>W</th><th>W_F</th><th>Q</th><th>Q_F</th></tr>
-<tr><td>{w:.3f}</td><td>{wf:.3f} ({100 * wf / w:.2f} %)</td><td>{q:.3f}</td>
-<td>{qf:.3f} ({100 * qf / q:.1f} %)</td></tr></table>
+<tr><td>{number(w)}</td><td>{number(wf)} ({percent(wf, w)})</td><td>{number(q)}</td>
+<td>{number(qf)} ({percent(qf, q)})</td></tr></table>
 <h2>Free aspects ({len(amap.aspects)})</h2>
 <table><tr><th>id</th><th>working mode</th><th>det A</th><th>W area</th><th>bounds</th>
 <th>Q area</th></tr>{rows}</table>

@@ -30,6 +30,18 @@ def test_demo_runs_and_summarises(demo_dir):
         assert word in result.stdout
 
 
+def test_demo_words_and_numbers_read_well(demo_dir):
+    """Working modes as (+,-) in index.html, no fixed decimals, and a feasible trajectory that
+    names its chart and why the others fail (not "FEASIBLE ... (chart violations: ...)")."""
+    out, result = demo_dir
+    page = (out / "index.html").read_text()
+    assert "<td>(+,-)</td>" in page and "(1, -1)" not in page
+    assert not re.search(r"\d\.\d*000</td>", page)
+    assert "chart violations" not in result.stdout
+    assert re.search(r"trajectory CD: FEASIBLE in aspect A\d+ of chart \(\+,\+\) det\+; .*the "
+                     r"other charts fail: ", result.stdout)
+
+
 def test_demo_writes_every_file(demo_dir):
     out, _ = demo_dir
     expected = ["index.html", "report.json", "joint_space.png", "workspace.png",

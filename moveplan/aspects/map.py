@@ -30,6 +30,7 @@ import numpy as np
 from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.channels import ChannelLayout, Chart
 from moveplan.errors import FileFormatError
+from moveplan.fmt import interval, number, percent
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
@@ -491,17 +492,17 @@ class AspectMap:
         chart with their W and Q measures and, for certified maps, the proven count range."""
         unit = "area" if self.robot.dof == 2 else "volume"
         w, wf = self.workspace_measure, self.free_workspace_measure
-        share = f"({100 * wf[0] / w[0]:.2f} % of W)" if w[0] > 0 else "(W is empty)"
+        share = f"({percent(wf[0], w[0])} of W)" if w[0] > 0 else "(W is empty)"
         lines = [f"{self.robot.describe()}",
-                 f"W   {unit} {w[0]:10.4f}  [{w[1]:.4f}, {w[2]:.4f}]",
-                 f"W_F {unit} {wf[0]:10.4f}  [{wf[1]:.4f}, {wf[2]:.4f}]  {share}"]
+                 f"W   {unit} {number(w[0]):>10}  {interval(w[1], w[2])}",
+                 f"W_F {unit} {number(wf[0]):>10}  {interval(wf[1], wf[2])}  {share}"]
         if self.q_trees:
             q, qf = self.joint_space_measure, self.free_joint_space_measure
             box = self.joint_box_measure
-            lines.append(f"Q   {unit} {q[0]:10.4f}  [{q[1]:.4f}, {q[2]:.4f}]  "
-                         f"({100 * q[0] / box:.1f} % of the joint box; sampled)")
-            share = f"({100 * qf[0] / q[0]:.1f} % of Q)" if q[0] > 0 else "(Q is empty)"
-            lines.append(f"Q_F {unit} {qf[0]:10.4f}  [{qf[1]:.4f}, {qf[2]:.4f}]  {share}")
+            lines.append(f"Q   {unit} {number(q[0]):>10}  {interval(q[1], q[2])}  "
+                         f"({percent(q[0], box)} of the joint box; sampled)")
+            share = f"({percent(qf[0], q[0])} of Q)" if q[0] > 0 else "(Q is empty)"
+            lines.append(f"Q_F {unit} {number(qf[0]):>10}  {interval(qf[1], qf[2])}  {share}")
         verdict = ("certified: every count proven exact" if self.certified else
                    "certified labels; some counts are ranges" if self.w_tree.certified else
                    "corner-sampled (fast mode): nothing proven")
@@ -517,8 +518,8 @@ class AspectMap:
             if not free:
                 lines.append(head + "-")
             for a in free:
-                lines.append(f"{head}A{a.id:<3} {a.w_measure:9.4f} [{a.w_measure_bounds[0]:.3f}"
-                             f", {a.w_measure_bounds[1]:.3f}]  {a.q_measure:8.4f}")
+                lines.append(f"{head}A{a.id:<3} {number(a.w_measure):>9} "
+                             f"{interval(*a.w_measure_bounds):<20} {number(a.q_measure):>9}")
                 head = " " * 33
         return "\n".join(lines)
 

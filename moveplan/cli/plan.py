@@ -30,6 +30,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="plan in the aspects with collisions ignored (singularities only)")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path and the robot")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar on stderr (while the aspect map is built)")
 
 
 def run(args) -> None:
@@ -48,7 +50,8 @@ def run(args) -> None:
     result = plan(robot, start, goal, via=via, aspect_map=amap,
                   planner=args.planner or DEFAULT_PLANNER,
                   space=args.space, time=args.time, seed=args.seed,
-                  collisions=not args.ignore_collisions, sampler=args.sampler)
+                  collisions=not args.ignore_collisions, sampler=args.sampler,
+                  progress=not args.quiet)
     document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
     if args.plot:
         from moveplan.plot import save_plan_figure

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from moveplan.cli.common import human, write_answer
 
 NAME = "pose"
@@ -18,11 +16,8 @@ def add_arguments(parser) -> None:
                         "angles: 30deg")
 
 
-def _fmt(values, digits: int = 4) -> str:
-    return "(" + ", ".join(f"{v:.{digits}f}" for v in np.atleast_1d(values)) + ")"
-
-
 def run(args) -> None:
+    from moveplan.fmt import number, vector
     from moveplan.parsing import parse_point
     from moveplan.pose import configurations_at
     from moveplan.robots import load_robot
@@ -34,10 +29,11 @@ def run(args) -> None:
     write_answer(args, {"command": "pose", "robot": robot.to_json(), "X": X.tolist(),
                         "configurations": [c.to_json() for c in configs]})
     if human(args):
-        print(f"{robot.describe()}\npose X = {_fmt(X)}: {len(configs)} configuration(s)")
+        print(f"{robot.describe()}\npose X = {vector(X)}: {len(configs)} configuration(s)")
         if configs:
             names = ", ".join(robot.joint_names)
             print(f"  {'working mode':<13}{'q = (' + names + ')':<30}{'det A':>11}  collisions")
         for c in configs:
             hits = "; ".join(f"{a}/{b}" for a, b in c.collisions) or "none"
-            print(f"  {format_mode(c.working_mode):<13}{_fmt(c.q):<30}{c.det_A:>11.4g}  {hits}")
+            print(f"  {format_mode(c.working_mode):<13}{vector(c.q):<30}{number(c.det_A):>11}"
+                  f"  {hits}")

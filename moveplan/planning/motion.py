@@ -28,6 +28,7 @@ import numpy as np
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
+from moveplan.fmt import number, vector
 from moveplan.planning.problem import PlanningProblem, check_sampler, planner_class, seed_ompl
 from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
@@ -50,7 +51,8 @@ class PlanResult:
     ``proof`` says whether the status is proven: a solved path certified feasible, or no
     motion at all (infeasible, invalid_*), with the reason every chart is ruled out in
     ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
-    ``certificate`` maps every given point to the aspects that hold it.
+    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is
+    False when the plan ignored collisions (its aspects are then not free ones).
     """
 
     status: str
@@ -72,6 +74,7 @@ class PlanResult:
     route_waypoints: int = 0
     proof: bool = False
     exclusions: list[dict] = field(default_factory=list)
+    collisions: bool = True
 
     @property
     def solved(self) -> bool:
@@ -86,13 +89,14 @@ class PlanResult:
         """The answer in words: status and reason, the aspects of every given point and, when
         solved, the path's size, length and timings."""
         lines = [f"{self.status}: {self.reason}"]
+        kind = "free aspects" if self.collisions else "aspects (collisions ignored)"
         for entry in self.certificate:
             ids = ", ".join(f"A{i}" for i in entry["aspects"]) or "none"
-            lines.append(f"  {entry['point']:<8} X = {entry['X']}  free aspects: {ids}")
+            lines.append(f"  {entry['point']:<8} X = {vector(entry['X'])}  {kind}: {ids}")
         if self.solved:
-            lines.append(f"  {len(self.X)} states, length {self.path_length():.4f}, planner "
-                         f"{self.planner} ({self.space}), {1000 * self.planner_time_s:.1f} ms "
-                         f"planning, {1000 * self.time_s:.1f} ms total")
+            lines.append(f"  {len(self.X)} states, length {number(self.path_length())}, planner "
+                         f"{self.planner} ({self.space}), {number(1000 * self.planner_time_s, 3)}"
+                         f" ms planning, {number(1000 * self.time_s, 3)} ms total")
         return "\n".join(lines)
 
     def __str__(self) -> str:
@@ -109,7 +113,7 @@ class PlanResult:
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible, "proof": self.proof,
-                "exclusions": self.exclusions}
+                "collisions": self.collisions, "exclusions": self.exclusions}
 
 
 def _positive_number(value) -> bool:
@@ -150,7 +154,7 @@ def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
 def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
          planner: str = DEFAULT_PLANNER, space: str = "projected", time: float = 2.0,
          seed: int | None = None, attempts: int = 3, simplify: bool = True,
-         collisions: bool = True, sampler: str = "aspect") -> PlanResult:
+         collisions: bool = True, sampler: str = "aspect", progress: bool = False) -> PlanResult:
     """Plan a motion from pose ``start`` to pose ``goal`` (through ``via`` poses, in order).
 
     Parameters
@@ -182,6 +186,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         (:mod:`moveplan.planning.sampler`), and KPIECE's grid over X; used by the planners
         that draw valid states (PRM, PRMstar, BKPIECE1) and project states (KPIECE1,
         BKPIECE1, LBKPIECE1). ``"uniform"``: OMPL's own sampler and projection.
+    progress:
+        Show the progress of building the aspect map, when none is given, on stderr (in a
+        terminal only).
 
     Returns
     -------
@@ -218,12 +225,11 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
-        aspect_map = free_aspects(robot, joint_space=False)
+        aspect_map = free_aspects(robot, joint_space=False, progress=progress)
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
-                        seed=seed, reproducible=reproducible)
+                        seed=seed, reproducible=reproducible, collisions=bool(collisions))
     plain = not collisions
     aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
-    kind = "free aspect" if collisions else "aspect (collisions ignored)"
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
     hits, sure = aspect_map.locate(points, plain=plain, proven=True)
     result.certificate = [{"point": name, "X": p.tolist(),
@@ -263,7 +269,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
             continue
         result.status = "solved"
         result.proof = bool(result.verification and result.verification.get("proof", True))
-        result.reason = f"planned and certified inside {kind} A{aspect.id}"
+        result.reason = f"planned and certified inside {_aspect_words(aspect.id, collisions)}"
         result.aspect = aspect.id
         result.working_mode = aspect.working_mode
         result.det_sign = aspect.det_sign
@@ -271,8 +277,9 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     else:
         if proven_common:
             result.status = "timeout"
-            result.reason = (f"{last_reason}; the points are proven to lie in {kind} "
-                             f"A{aspects[proven_common[0]].id}, so a motion exists")
+            where = _aspect_words(aspects[proven_common[0]].id, collisions)
+            result.reason = (f"{last_reason}; the points are proven to lie in {where}, so a "
+                             "motion exists")
         else:
             open_labels = ", ".join(aspect_map.charts[c].label() for c in open_charts)
             result.status = "not_found"
@@ -280,6 +287,14 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
                              "may still hold every point (nothing proven either way)")
     result.time_s = _time.perf_counter() - started
     return result
+
+
+def _aspect_words(aspect_id: int, collisions: bool) -> str:
+    """``free aspect A1``, or ``aspect A19 (collisions ignored)``: an aspect of the charts
+    without the collision condition is not free."""
+    if collisions:
+        return f"free aspect A{aspect_id}"
+    return f"aspect A{aspect_id} (collisions ignored)"
 
 
 def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, list[dict]]:

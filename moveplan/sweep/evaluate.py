@@ -111,8 +111,7 @@ def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
         record[f"{name}_inner"], record[f"{name}_outer"] = _float(inner), _float(outer)
     for name, cert in certificates.items():
         record[name] = bool(cert.feasible)
-        record[f"{name}_charts"] = "; ".join(_chart_label(c) for c in cert.candidates
-                                             if c.feasible)
+        record[f"{name}_charts"] = "; ".join(c.label for c in cert.candidates if c.feasible)
         record[f"{name}_aspect"] = None if cert.aspect is None else int(cert.aspect)
         proof = getattr(cert, "proof", None)
         record[f"{name}_proof"] = None if proof is None else bool(proof)
@@ -147,9 +146,3 @@ def _float(value) -> float | None:
         return None
     number = float(value)
     return number if math.isfinite(number) else None
-
-
-def _chart_label(verdict) -> str:
-    from moveplan.robots.base import format_mode
-
-    return f"{format_mode(verdict.working_mode)} det{'+' if verdict.det_sign > 0 else '-'}"

@@ -13,6 +13,7 @@ import numpy as np
 
 from moveplan.errors import InputError, MoveplanError
 from moveplan.files import to_jsonable, write_json
+from moveplan.fmt import number
 from moveplan.progress import progress_bar
 from moveplan.sweep.designs import Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
@@ -97,18 +98,18 @@ class SweepResult:
                     else ""),
                  f"depth {self.settings.get('depth')} (q_depth {self.settings.get('q_depth')}"
                  f"{', joint space' if self.settings.get('joint_space') else ', no joint space'})"
-                 f", {self.workers} worker(s), {self.seconds:.1f} s"
-                 + (f" ({self.computed / self.seconds:.2f} designs/s)"
+                 f", {self.workers} worker(s), {number(self.seconds, 3)} s"
+                 + (f" ({number(self.computed / self.seconds, 3)} designs/s)"
                     if self.computed and self.seconds > 0 else "")]
 
         def where(row) -> str:
-            return ", ".join(f"{n}={row[n]:.4g}" for n in names)
+            return ", ".join(f"{n}={number(row[n])}" for n in names)
 
         best = self.best()
         if best is not None:
-            lines.append(f"largest free aspect {best['largest_free_aspect']:.4g} at "
+            lines.append(f"largest free aspect {number(best['largest_free_aspect'])} at "
                          f"{where(best)} ({best['free_aspects']} free aspects); preset "
-                         f"{where(self.preset)}: {self.preset['largest_free_aspect']:.4g} "
+                         f"{where(self.preset)}: {number(self.preset['largest_free_aspect'])} "
                          f"({self.preset['free_aspects']} free aspects)")
         for name in self.paths:
             verdicts = self.table.column(name).to_pylist()

@@ -20,6 +20,7 @@ options, runs the cells and assembles the :class:`BenchResult`.
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from moveplan.errors import InputError, MoveplanError
 from moveplan.files import atomic_write
 from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
 from moveplan.planning.bench.report import (
+    VERIFY_NOTE,
     build_database,
     markdown_table,
     plot_times,
@@ -74,9 +76,10 @@ class BenchResult:
         return markdown_table(self.rows)
 
     def summary(self) -> str:
-        """The summary table, then where the files went."""
-        return (f"{self.table()}wrote {len(self.files)} files to {self.out_dir} (Planner Arena "
-                f"database: {self.database})")
+        """The summary table, what its verify_* columns count, then where the files went."""
+        return (f"{self.table()}\n{textwrap.fill(VERIFY_NOTE, 100)}\n\nwrote "
+                f"{len(self.files)} files to {self.out_dir} (Planner Arena database: "
+                f"{self.database})")
 
     def __str__(self) -> str:
         return self.summary()

@@ -10,7 +10,16 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.files import atomic_path, atomic_write
+from moveplan.fmt import number
 from moveplan.planning.space import ompl_modules
+
+#: what the verify_* columns count, and why they can differ from success_rate
+VERIFY_NOTE = ("success_rate is the share of OMPL's benchmarked runs that found an exact "
+               "solution; verify_solved of verify_runs counts separate re-runs with the same "
+               "settings (OMPL's benchmark keeps no paths), whose paths are then certified by "
+               "certify_path, and invalid_caught the solved ones that failed certification. "
+               "They are other runs, so verify_solved / verify_runs can differ from "
+               "success_rate: a planner near its time limit solves some runs and not others.")
 
 SUMMARY_COLUMNS = ("problem", "space", "planner", "runs", "success_rate", "median_time_s",
                    "p90_time_s", "median_length", "verify_runs", "verify_solved",
@@ -78,7 +87,7 @@ def _cell_text(value) -> str:
     if value is None:
         return "-"
     if isinstance(value, float):
-        return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
+        return number(value, 3)
     return str(value)
 
 
@@ -96,11 +105,9 @@ def write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
     with atomic_write(md) as handle:
         handle.write("# Planner benchmark\n\nTimes in seconds over all runs (median, 90th "
                      "percentile), read from benchmark.db; median_length is OMPL's simplified "
-                     "solution length in the (X, q) state space over solved runs. The verify_* "
-                     "columns come from separate re-verification runs (same settings): "
-                     "invalid_caught counts exact solutions that failed certify_path, and "
-                     "verify_median_length_X is the median Cartesian length of the solved paths "
-                     "(certified or not).\n\n")
+                     "solution length in the (X, q) state space over solved runs. "
+                     f"{VERIFY_NOTE} verify_median_length_X is the median Cartesian length of "
+                     "the solved re-runs' paths (certified or not).\n\n")
         handle.write(markdown_table(rows))
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
