@@ -17,8 +17,8 @@ through OMPL's ``solve()`` at once and ends the program.
 from __future__ import annotations
 
 import functools
-import weakref
 import time as _time
+import weakref
 
 import numpy as np
 
