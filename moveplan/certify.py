@@ -131,6 +131,10 @@ class ChartVerdict:
                f"({v.detail}; {kind})"
 
 
+#: a headline names at most this many charts per reason, and counts beyond (the summary lists all)
+_NAMED = 4
+
+
 def _words(reason: str) -> str:
     """A reason name as words: ``parallel singularity``."""
     return reason.replace("_", " ")
@@ -195,7 +199,9 @@ class Certificate:
         for candidate in self.candidates:
             if not candidate.feasible:
                 failing.setdefault(_words(candidate.violation.reason), []).append(candidate.label)
-        why = "; ".join(f"{reason} in {', '.join(labels)}" for reason, labels in failing.items())
+        why = "; ".join(f"{reason} in {', '.join(labels)}" if len(labels) <= _NAMED
+                        else f"{reason} in {len(labels)} charts"
+                        for reason, labels in failing.items())
         if not self.feasible:
             proven = "" if self.proof else " (not proven: a contact leaves a chart undecided)"
             return f"INFEASIBLE{proven}: no chart holds the whole path; {why}"
