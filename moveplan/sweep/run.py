@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -14,6 +13,8 @@ import numpy as np
 
 from moveplan.errors import InputError, MoveplanError
 from moveplan.files import to_jsonable, write_json
+from moveplan.fmt import number
+from moveplan.progress import progress_bar
 from moveplan.sweep.designs import Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
@@ -97,18 +98,18 @@ class SweepResult:
                     else ""),
                  f"depth {self.settings.get('depth')} (q_depth {self.settings.get('q_depth')}"
                  f"{', joint space' if self.settings.get('joint_space') else ', no joint space'})"
-                 f", {self.workers} worker(s), {self.seconds:.1f} s"
-                 + (f" ({self.computed / self.seconds:.2f} designs/s)"
+                 f", {self.workers} worker(s), {number(self.seconds, 3)} s"
+                 + (f" ({number(self.computed / self.seconds, 3)} designs/s)"
                     if self.computed and self.seconds > 0 else "")]
 
         def where(row) -> str:
-            return ", ".join(f"{n}={row[n]:.4g}" for n in names)
+            return ", ".join(f"{n}={number(row[n])}" for n in names)
 
         best = self.best()
         if best is not None:
-            lines.append(f"largest free aspect {best['largest_free_aspect']:.4g} at "
+            lines.append(f"largest free aspect {number(best['largest_free_aspect'])} at "
                          f"{where(best)} ({best['free_aspects']} free aspects); preset "
-                         f"{where(self.preset)}: {self.preset['largest_free_aspect']:.4g} "
+                         f"{where(self.preset)}: {number(self.preset['largest_free_aspect'])} "
                          f"({self.preset['free_aspects']} free aspects)")
         for name in self.paths:
             verdicts = self.table.column(name).to_pylist()
@@ -269,7 +270,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     workers = max(1, jobs)
     buffer: list[dict] = []
     last_flush = time.monotonic()
-    bar = _progress_bar(progress, len(todo_rows))
+    bar = progress_bar(progress, desc="sweep", unit="design", total=len(todo_rows),
+                       leave=True, smoothing=0.05)
     try:
         with executor(jobs, scheduler) as pool:
             workers = pool.workers
@@ -341,11 +343,3 @@ def _write_manifest(store: SweepStore, robot: dict, plan: Design, settings: dict
         document.update(computed=result.computed, reused=result.reused,
                         seconds=result.seconds, workers=result.workers)
     write_json(store.manifest_path, document)
-
-
-def _progress_bar(enabled: bool, total: int):
-    if not enabled or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc="sweep", unit=" design", file=sys.stderr, smoothing=0.05)
