@@ -495,9 +495,6 @@ def map_parts(small_map):
     return original, metadata, arrays
 
 
-@pytest.mark.xfail(strict=False, reason="AspectMap.load raises FileFormatError for corrupt and "
-                   "truncated files after the lead's aspects.py change; before it some damaged "
-                   "files raise BadZipFile, EOFError, JSONDecodeError or KeyError")
 @PROFILE
 @given(data=st.data())
 def test_load_any_damaged_map_file(map_parts, data):
@@ -513,8 +510,6 @@ def test_load_any_damaged_map_file(map_parts, data):
             _api(lambda: loaded.locate(np.array([[4.0, 6.0]])))
 
 
-@pytest.mark.xfail(strict=False, reason="as test_load_any_damaged_map_file: exit 2 once "
-                   "AspectMap.load raises FileFormatError for every damaged file")
 @PROFILE
 @given(data=st.data(), command=st.sampled_from(["certify", "plan"]))
 def test_cli_with_any_damaged_map_file(map_parts, data, command, capfd):

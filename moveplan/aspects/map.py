@@ -22,20 +22,115 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
+import os
+import pickle
+import struct
+import tokenize
 import zipfile
+import zlib
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.channels import ChannelLayout, Chart
-from moveplan.errors import FileFormatError
+from moveplan.errors import FileFormatError, MoveplanError
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
 __all__ = ["Aspect", "AspectMap", "FORMAT_VERSION", "robot_digest"]
 
 FORMAT_VERSION = 2
+
+
+# What a damaged or foreign file can raise while it is parsed. MemoryError is not among them:
+# _read_arrays refuses an array larger than its file can hold before numpy allocates it.
+_DAMAGE = (OSError, EOFError, ValueError, KeyError, TypeError, IndexError, AttributeError,
+           OverflowError, RuntimeError, SyntaxError, struct.error, zlib.error,
+           zipfile.BadZipFile, pickle.UnpicklingError, tokenize.TokenError)
+_MAX_DEFLATE_RATIO = 1032  # deflate cannot expand its input more than about 1032-fold
+
+
+def _one_line(error) -> str:
+    """An exception's text on one line, shortened (it lands in a one-line CLI message)."""
+    text = " ".join(str(error).split()) or type(error).__name__
+    if isinstance(error, BaseException) and not isinstance(error, MoveplanError):
+        text = f"{type(error).__name__}: {text}"
+    return text if len(text) <= 160 else text[:157] + "..."
+
+
+def _index(value) -> int:
+    """A non-negative integer from JSON (an int, or the text of one as in a JSON key)."""
+    if isinstance(value, bool) or not isinstance(value, (int, str)):
+        raise TypeError(f"{value!r} is not an index")
+    number = int(value)
+    if number < 0:
+        raise ValueError(f"{value!r} is not an index")
+    return number
+
+
+def _sign(value) -> int:
+    if isinstance(value, bool) or value not in (1, -1):
+        raise ValueError(f"{value!r} is not a sign (1 or -1)")
+    return int(value)
+
+
+def _read_arrays(path, where: str) -> dict[str, np.ndarray]:
+    """The arrays of an ``.npz`` file; FileFormatError when it is not one, or is damaged.
+
+    The file is closed on every outcome (numpy's own loader leaks it when the zip directory is
+    broken), and no array is allocated larger than the file can hold (a damaged header could
+    otherwise ask for terabytes)."""
+    try:
+        handle = open(path, "rb")  # closed by the with block below
+    except OSError as error:
+        raise FileFormatError(f"cannot read aspect map {where}: "
+                              f"{error.strerror or _one_line(error)}") from None
+    with handle:
+        try:
+            size = os.fstat(handle.fileno()).st_size
+            arrays: dict[str, np.ndarray] = {}
+            with zipfile.ZipFile(handle) as archive:
+                for info in archive.infolist():
+                    name = info.filename
+                    if not name.endswith(".npy") or name[:-4] in arrays:
+                        raise FileFormatError(f"aspect map {where} holds an unexpected "
+                                              f"member {_one_line(repr(name))[:60]}")
+                    with archive.open(info) as member:
+                        arrays[name[:-4]] = _read_member(member, info, size, where)
+            return arrays
+        except FileFormatError:
+            raise
+        except _DAMAGE as error:
+            raise FileFormatError(f"aspect map {where} is damaged or not an aspect map "
+                                  f"({_one_line(error)})") from None
+
+
+def _read_member(member, info: zipfile.ZipInfo, size: int, where: str) -> np.ndarray:
+    """One ``.npy`` member, after checking that its header asks for no more bytes than the
+    member (and the file) can hold."""
+    from numpy.lib import format as npy
+
+    version = npy.read_magic(member)
+    read_header = {(1, 0): npy.read_array_header_1_0,
+                   (2, 0): npy.read_array_header_2_0}.get(version)
+    if read_header is None:
+        raise FileFormatError(f"aspect map {where}: {info.filename} is in .npy format "
+                              f"{version}, not 1.0 or 2.0")
+    shape, _, dtype = read_header(member)
+    needed = member.tell() + math.prod(shape) * dtype.itemsize
+    room = min(info.file_size, _MAX_DEFLATE_RATIO * max(size, 1))
+    if dtype.hasobject or needed > room:
+        raise FileFormatError(f"aspect map {where} is damaged: {info.filename} claims a "
+                              f"{dtype} array of shape {shape} ({needed} bytes) in "
+                              f"{info.file_size} bytes")
+    member.seek(0)
+    array = npy.read_array(member, allow_pickle=False)
+    if member.read(1):  # (reading to the end also checks the member's CRC)
+        raise FileFormatError(f"aspect map {where} is damaged: {info.filename} holds bytes "
+                              "after its array")
+    return array
 
 
 def robot_digest(robot: ParallelManipulator) -> str:
@@ -429,57 +524,113 @@ class AspectMap:
     @classmethod
     def load(cls, path) -> AspectMap:
         """Load a file written by :meth:`save`; refuses files of another format version and
-        files that are not whole (FileFormatError, with what was wrong)."""
-        from moveplan.errors import MoveplanError
+        files that are not whole (FileFormatError naming the file and what was wrong). The file
+        is closed on every outcome."""
         from moveplan.robots import robot_from_dict
 
         where = repr(str(path))
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {k: data[k] for k in data.files}
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
-            raise FileFormatError(f"cannot read aspect map {where}: {error}") from None
-        if "metadata" not in arrays:
+        arrays = _read_arrays(path, where)
+        text = arrays.pop("metadata", None)
+        if text is None:
             raise FileFormatError(f"{where} is not a moveplan aspect map (no metadata)")
+        if text.dtype.kind != "U" or text.ndim != 0:
+            raise FileFormatError(f"aspect map {where} has malformed metadata (a {text.dtype} "
+                                  f"array of shape {text.shape}, not a JSON text)")
         try:
-            meta = json.loads(str(arrays.pop("metadata")))
-        except (json.JSONDecodeError, UnicodeDecodeError) as error:
-            raise FileFormatError(f"aspect map {where} has unreadable metadata: {error}") from None
+            meta = json.loads(str(text))
+        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as error:
+            raise FileFormatError(f"aspect map {where} has unreadable metadata: "
+                                  f"{_one_line(error)}") from None
         if not isinstance(meta, dict):
-            raise FileFormatError(f"aspect map {where} has malformed metadata")
+            raise FileFormatError(f"aspect map {where} has malformed metadata (not a JSON object)")
         version = meta.get("format_version")
         if version != FORMAT_VERSION:
             raise FileFormatError(
-                f"aspect map {where} has format version {version!r}; this moveplan reads "
-                f"version {FORMAT_VERSION} only: recompute it with 'moveplan aspects'")
+                f"aspect map {where} has format version {_one_line(repr(version))[:40]}; this "
+                f"moveplan reads version {FORMAT_VERSION} only: recompute it with "
+                "'moveplan aspects'")
         try:
             robot = robot_from_dict(meta["robot"])
-            digest = meta.get("robot_sha256")
-            if digest is not None and digest != robot_digest(robot):
-                raise FileFormatError(f"aspect map {where} was edited: its robot does not "
-                                      "match the digest stored with it")
-            w_tree = RegionTree.from_arrays({k[2:]: v for k, v in arrays.items()
-                                             if k.startswith("w_")})
-            q_trees = [RegionTree.from_arrays({k[len(f"q{i}_"):]: v for k, v in arrays.items()
-                                               if k.startswith(f"q{i}_")})
-                       for i in range(len(meta["q_channels"]))]
-            layout = ChannelLayout(tuple(Chart(tuple(int(s) for s in m), int(sign))
-                                         for m, sign in meta["charts"]))
-            amap = cls(robot=robot, layout=layout,
-                       aspects=[Aspect.from_json(r) for r in meta["aspects"]],
-                       plain_aspects=[Aspect.from_json(r) for r in meta["plain_aspects"]],
-                       w_tree=w_tree, q_trees=q_trees, q_channels=meta["q_channels"],
-                       links={int(k): [tuple(p) for p in v]
-                              for k, v in meta.get("links", {}).items()},
-                       settings=meta.get("settings", {}))
-        except MoveplanError as error:
-            raise FileFormatError(f"aspect map {where} is not valid: {error}") from None
-        except (KeyError, TypeError, ValueError, IndexError) as error:
-            raise FileFormatError(f"aspect map {where} is malformed: {error!r}") from None
-        if w_tree.channels < layout.channels:
-            raise FileFormatError(f"aspect map {where} has {w_tree.channels} channels, its "
-                                  f"charts need {layout.channels}")
+        except _DAMAGE as error:
+            raise FileFormatError(f"aspect map {where} holds no valid robot: "
+                                  f"{_one_line(error)}") from None
+        digest = meta.get("robot_sha256")
+        if digest is not None and digest != robot_digest(robot):
+            raise FileFormatError(f"aspect map {where} was edited: its robot does not match the "
+                                  "digest stored with it")
+        try:
+            amap = cls._from_metadata(robot, meta, arrays)
+            problem = amap._inconsistency()
+        except _DAMAGE as error:
+            raise FileFormatError(f"aspect map {where} is malformed: {_one_line(error)}") from None
+        if problem:
+            raise FileFormatError(f"aspect map {where} is inconsistent: {problem}")
         return amap
+
+    @classmethod
+    def _from_metadata(cls, robot, meta: dict, arrays: dict) -> AspectMap:
+        """The map of checked metadata and tree arrays (TypeError, KeyError, ... when a part
+        has the wrong type or is missing)."""
+        for key, kind in (("charts", list), ("aspects", list), ("plain_aspects", list),
+                          ("q_channels", list), ("settings", dict), ("links", dict)):
+            if not isinstance(meta.get(key, {} if key == "links" else None), kind):
+                raise TypeError(f"metadata {key!r} is not a JSON {kind.__name__}")
+        q_channels = [[_index(k) for k in chunk] for chunk in meta["q_channels"]]
+        prefixes = {f"q{i}_" for i in range(len(q_channels))} | {"w_"}
+        stray = sorted(k for k in arrays if not any(k.startswith(p) for p in prefixes))
+        if stray:
+            raise KeyError(f"unexpected arrays {stray}")
+        w_tree = RegionTree.from_arrays({k[2:]: v for k, v in arrays.items()
+                                         if k.startswith("w_")})
+        q_trees = [RegionTree.from_arrays({k[len(f"q{i}_"):]: v for k, v in arrays.items()
+                                           if k.startswith(f"q{i}_")})
+                   for i in range(len(q_channels))]
+        layout = ChannelLayout(tuple(Chart(tuple(_sign(s) for s in m), _sign(sign))
+                                     for m, sign in meta["charts"]))
+        links = {_index(k): [(_index(a), _index(b)) for a, b in v]
+                 for k, v in meta.get("links", {}).items()}
+        return cls(robot=robot, layout=layout,
+                   aspects=[Aspect.from_json(r) for r in meta["aspects"]],
+                   plain_aspects=[Aspect.from_json(r) for r in meta["plain_aspects"]],
+                   w_tree=w_tree, q_trees=q_trees, q_channels=q_channels, links=links,
+                   settings=meta["settings"])
+
+    def _inconsistency(self) -> str:
+        """What makes a loaded map's parts disagree (empty when they agree): trees of the
+        robot's dimensions with the channels the layout needs, the robot's charts, aspects
+        that name an existing chart and component, links between existing leaves."""
+        robot, tree = self.robot, self.w_tree
+        if tree.box.shape[0] != robot.dof:
+            return f"its workspace tree is {tree.box.shape[0]}-D, the robot has {robot.dof} DOF"
+        if self.layout != ChannelLayout.of(robot):
+            return "its charts are not the robot's (working modes x det signs)"
+        if tree.channels < self.layout.channels:
+            return f"its workspace tree has {tree.channels} channels, its charts need " \
+                   f"{self.layout.channels}"
+        joints = robot.joint_bounds.shape[0]
+        everything = len(self.aspects) + len(self.plain_aspects)
+        for i, (q_tree, chunk) in enumerate(zip(self.q_trees, self.q_channels)):
+            need = len(chunk) + (2 if i == 0 else 0)
+            if q_tree.box.shape[0] != joints or q_tree.channels < need:
+                return f"joint-space tree {i} does not fit the robot or its aspects"
+            if any(k >= everything for k in chunk):
+                return f"joint-space tree {i} covers aspects the map does not hold"
+        min_cells = self.settings.get("min_cells", 0)
+        if isinstance(min_cells, bool) or not isinstance(min_cells, int) or min_cells < 0:
+            return f"setting min_cells = {min_cells!r} is not a count"
+        for channel, pairs in self.links.items():
+            if channel >= tree.channels or any(max(p) >= tree.n_leaves for p in pairs):
+                return f"its links of channel {channel} name leaves or channels it lacks"
+        for free, aspects in ((True, self.aspects), (False, self.plain_aspects)):
+            for a in aspects:
+                if a.free != free or not 0 <= a.chart < self.layout.n_charts:
+                    return f"aspect A{a.id} names no chart of the map"
+                chart = self.charts[a.chart]
+                if (a.working_mode, a.det_sign) != (chart.working_mode, chart.det_sign):
+                    return f"aspect A{a.id} disagrees with its chart {chart.label()}"
+                if not 0 <= a.component < self.components(self.chart_channel(a)).count:
+                    return f"aspect A{a.id} names component {a.component} its chart lacks"
+        return ""
 
     def with_aspects(self, aspects: list[Aspect], plain_aspects: list[Aspect]) -> AspectMap:
         """A copy with other aspect lists (the trees are shared)."""
