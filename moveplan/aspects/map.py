@@ -642,24 +642,25 @@ class AspectMap:
         chart with their W and Q measures and, for certified maps, the proven count range."""
         unit = "area" if self.robot.dof == 2 else "volume"
         w, wf = self.workspace_measure, self.free_workspace_measure
-        share = f"({100 * wf[0] / w[0]:.2f} % of W)" if w[0] > 0 else "(W is empty)"
         lines = [f"{self.robot.describe()}",
                  f"W   {unit} {w[0]:10.4f}  [{w[1]:.4f}, {w[2]:.4f}]",
-                 f"W_F {unit} {wf[0]:10.4f}  [{wf[1]:.4f}, {wf[2]:.4f}]  {share}"]
+                 f"W_F {unit} {wf[0]:10.4f}  [{wf[1]:.4f}, {wf[2]:.4f}]  "
+                 f"{_share(wf[0], w[0], 'W', 2)}"]
         if self.q_trees:
             q, qf = self.joint_space_measure, self.free_joint_space_measure
-            box = self.joint_box_measure
+            box = _share(q[0], self.joint_box_measure, "the joint box", 1)
             lines.append(f"Q   {unit} {q[0]:10.4f}  [{q[1]:.4f}, {q[2]:.4f}]  "
-                         f"({100 * q[0] / box:.1f} % of the joint box; sampled)")
-            share = f"({100 * qf[0] / q[0]:.1f} % of Q)" if q[0] > 0 else "(Q is empty)"
-            lines.append(f"Q_F {unit} {qf[0]:10.4f}  [{qf[1]:.4f}, {qf[2]:.4f}]  {share}")
+                         f"{box[:-1]}; sampled)")
+            lines.append(f"Q_F {unit} {qf[0]:10.4f}  [{qf[1]:.4f}, {qf[2]:.4f}]  "
+                         f"{_share(qf[0], q[0], 'Q', 1)}")
         verdict = ("certified: every count proven exact" if self.certified else
                    "certified labels; some counts are ranges" if self.w_tree.certified else
                    "corner-sampled (fast mode): nothing proven")
         lines.append(f"{len(self.robot.working_modes())} working mode(s); {len(self.aspects)} "
                      f"free aspect(s), {len(self.plain_aspects)} without collisions; {verdict}")
+        q_head = f"Q {unit}" if self.q_trees else "(Q not computed)"
         lines.append(f"  {'chart':<16}{'free':>7}{'plain':>7}   free aspects: id  W {unit} "
-                     f"[bounds]  Q {unit}")
+                     f"[bounds]  {q_head}")
         for index, chart in enumerate(self.charts):
             free = [a for a in self.aspects if a.chart == index]
             count, plain = self.chart_count(index), self.chart_count(index, plain=True)
@@ -668,13 +669,21 @@ class AspectMap:
             if not free:
                 lines.append(head + "-")
             for a in free:
+                q_text = f"{a.q_measure:8.4f}" if math.isfinite(a.q_measure) else f"{'-':>8}"
                 lines.append(f"{head}A{a.id:<3} {a.w_measure:9.4f} [{a.w_measure_bounds[0]:.3f}"
-                             f", {a.w_measure_bounds[1]:.3f}]  {a.q_measure:8.4f}")
+                             f", {a.w_measure_bounds[1]:.3f}]  {q_text}")
                 head = " " * 33
         return "\n".join(lines)
 
     def __str__(self) -> str:
         return self.summary()
+
+
+def _share(part: float, whole: float, of: str, digits: int) -> str:
+    """``(12.5 % of W)``, or what stands instead when ``whole`` has no (finite) measure."""
+    if not math.isfinite(whole) or whole <= 0:
+        return f"({of} has no measure)" if whole == 0 else f"({of}: measure {whole})"
+    return f"({100 * part / whole:.{digits}f} % of {of})"
 
 
 def _range_text(count: ChartCount) -> str:
