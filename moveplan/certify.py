@@ -47,6 +47,8 @@ proofs.
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,8 +59,12 @@ from moveplan.charts import ChartFunctions
 from moveplan.errors import InputError
 from moveplan.robots.base import ParallelManipulator, as_batch, chart_label
 
-__all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path",
+__all__ = ["Certificate", "ChartVerdict", "MAX_STEPS", "REASONS", "Violation", "certify_path",
            "unwrap_path"]
+
+#: most steps of length ``max_step`` a path may be cut into (a million steps of a five-bar
+#: path take about 30 s and 4 GB; ten million would not fit in memory)
+MAX_STEPS = 10**6
 
 #: the reasons a Violation can give, in the order they are checked
 REASONS = ("unreachable", "serial_singularity", "parallel_singularity", "collision")
@@ -238,7 +244,9 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
         Optional :class:`moveplan.aspects.AspectMap`, to name the aspect that holds the path.
     max_step:
         Longest first piece of the path, and longest step between the returned samples
-        (default: 1/200 of the workspace box diagonal).
+        (default: 1/200 of the workspace box diagonal, or path length / :data:`MAX_STEPS`
+        when that is longer). A finite positive real number (numpy scalars too), at least
+        path length / :data:`MAX_STEPS` (InputError otherwise).
     tolerance:
         Relative tolerance (a fraction of the path length) to which each chart's first
         violation is located, and below which an undecided piece is reported as a contact.
@@ -280,18 +288,30 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
                   for mode, sign in charts]
         if any(sign not in (1, -1) for _, sign in charts):
             raise InputError("det_sign must be +1 or -1")
+    tolerance = _real(tolerance, "tolerance")
     if not (0 < tolerance < 1e-2):
         raise InputError(f"tolerance must lie in (0, 0.01); got {tolerance!r}")
-    if not (isinstance(max_rounds, (int, np.integer)) and max_rounds >= 1):
+    if isinstance(max_rounds, (bool, np.bool_)) or not (
+            isinstance(max_rounds, (int, np.integer)) and max_rounds >= 1):
         raise InputError(f"max_rounds must be a positive integer; got {max_rounds!r}")
-    bounds = robot.workspace_bounds
-    if max_step is None:
-        max_step = float(np.linalg.norm(bounds[:, 1] - bounds[:, 0])) / 200
-    if not (max_step > 0 and np.isfinite(max_step)):
-        raise InputError(f"max_step must be a positive length; got {max_step!r}")
+    if max_step is not None:
+        max_step = _real(max_step, "max_step")
+        if not (max_step > 0 and math.isfinite(max_step)):
+            raise InputError(f"max_step must be a finite positive length; got {max_step!r}")
 
-    functions = ChartFunctions(robot, collisions=collisions)
     line = Polyline(unwrap_path(robot, poses))
+    if not math.isfinite(line.length):
+        raise InputError(f"the path's length overflows ({line.length}): give poses in the "
+                         "robot's workspace")
+    shortest = line.length / MAX_STEPS
+    if max_step is None:
+        bounds = robot.workspace_bounds
+        max_step = max(float(np.linalg.norm(bounds[:, 1] - bounds[:, 0])) / 200, shortest)
+    elif max_step < shortest:
+        raise InputError(f"max_step must lie in [{_round_up(shortest)}, inf) for this path: at "
+                         f"most {MAX_STEPS:,} steps along its length {line.length:.6g}; got "
+                         f"{max_step!r}")
+    functions = ChartFunctions(robot, collisions=collisions)
     search = Search(functions, line, charts, collisions, tolerance, max_step)
     pending, tails = seed_pieces(search, collisions)
     search.run(pending, max_rounds, tails)
@@ -386,6 +406,25 @@ def _describe(functions: ChartFunctions, watched: np.ndarray, status: np.ndarray
     if at_start:
         detail = "the path starts outside this chart: " + detail
     return reason, detail, bodies, functions.names[f]
+
+
+def _real(value, name: str) -> float:
+    """``value`` as a float: a real number (Python or numpy; not a bool, a text or an array)
+    that fits in one. InputError otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputError(f"{name} must be a real number; got {type(value).__name__} "
+                         f"{str(value)[:40]!r}")
+    try:
+        return float(value)
+    except OverflowError:
+        raise InputError(f"{name} must be a finite number; got an integer of "
+                         f"{int(value).bit_length()} bits") from None
+
+
+def _round_up(value: float) -> str:
+    """``value`` to 3 significant digits, rounded up (a bound that can be typed back)."""
+    text = f"{value:.3g}"
+    return text if float(text) >= value else f"{value * (1 + 1e-3):.3g}"
 
 
 # ------------------------------------------------------------------------- samples, margins

@@ -248,9 +248,6 @@ def test_certify_path_with_any_path(data, kind, collisions, max_step):
     _certify(kind, value, collisions, max_step)
 
 
-@pytest.mark.xfail(strict=False, reason="certify.py (not this branch's): max_step is not "
-                   "bounded below (5e-324 or 1e-16 allocate petabytes or overflow) and a huge "
-                   "integer or a text max_step raises TypeError")
 @PROFILE
 @given(max_step=st.sampled_from([5e-324, 2.220446049250313e-16, 1e-12, 10**400, 2**64, "0.1"]))
 def test_certify_path_with_extreme_max_steps(max_step):
