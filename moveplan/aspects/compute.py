@@ -114,6 +114,10 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     depth, min_depth, q_depth = _check_depths(robot, depth, min_depth, q_depth)
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    if isinstance(min_cells, (bool, np.bool_)) or not isinstance(min_cells, (int, np.integer)) \
+            or not 0 <= min_cells <= 2**62:  # (more cells than any tree has)
+        raise InputError(f"min_cells must be a whole number in [0, 2**62]; got "
+                         f"{str(min_cells)[:30]!r}")
     classifier = ChartClassifier(robot)
     layout: ChannelLayout = classifier.layout
     bar = _progress_bar(progress, "workspace", "cells" if method == "certified" else "evals")

@@ -35,7 +35,7 @@ import numpy as np
 
 from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.channels import ChannelLayout, Chart
-from moveplan.errors import FileFormatError, MoveplanError
+from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
@@ -296,9 +296,17 @@ class AspectMap:
         return {(c.working_mode, c.det_sign): sum(1 for a in aspects if a.chart == i)
                 for i, c in enumerate(self.charts)}
 
+    def _chart_index(self, chart) -> int:
+        """``chart`` checked: a whole number in [0, number of charts)."""
+        if isinstance(chart, (bool, np.bool_)) or not isinstance(chart, (int, np.integer)) \
+                or not 0 <= chart < self.layout.n_charts:
+            raise InputError(f"chart must be a whole number in [0, {self.layout.n_charts}); "
+                             f"got {chart!r}")
+        return int(chart)
+
     def chart_count(self, chart: int, plain: bool = False) -> ChartCount:
         """The aspect count of one chart with its proven range."""
-        channel = self.layout.chart_channel(chart, not plain)
+        channel = self.layout.chart_channel(self._chart_index(chart), not plain)
         comps = self.components(channel)
         lo, hi = comps.count_range()
         unattached = comps.unattached() if self.w_tree.certified else np.zeros(0, dtype=int)
@@ -451,7 +459,7 @@ class AspectMap:
         cell proven outside the chart or a pose outside the box."""
         poses, _ = self.robot.check_poses(X, "X")
         leaves = self.w_tree.locate(self.robot.wrap_poses(poses))
-        comps = self.components(self.layout.chart_channel(chart, not plain))
+        comps = self.components(self.layout.chart_channel(self._chart_index(chart), not plain))
         return np.where(leaves >= 0, comps.outer_labels[np.maximum(leaves, 0)], -1)
 
     # ------------------------------------------------------------------------------ output

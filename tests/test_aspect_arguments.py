@@ -1,0 +1,55 @@
+"""Number arguments of free_aspects and of AspectMap's chart queries (issue 12): a value of the
+wrong type or out of range is an InputError saying what is allowed, never a TypeError,
+ValueError or OverflowError from a conversion, and it is refused before any tree is built."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from moveplan.aspects import free_aspects
+from moveplan.errors import InputError
+from moveplan.robots import load_robot
+
+JUNK = [math.nan, math.inf, -1, 1.5, True, None, "3", [1], 1 + 0j, 10**400]
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("fivebar")
+
+
+@pytest.fixture(scope="module")
+def amap(robot):
+    return free_aspects(robot, depth=4, joint_space=False)
+
+
+@pytest.mark.parametrize("min_cells", JUNK)
+def test_min_cells_of_the_wrong_type_or_range_is_an_input_error(robot, min_cells):
+    with pytest.raises(InputError, match=r"min_cells must be a whole number in \[0, 2\*\*62\]"):
+        free_aspects(robot, depth=4, method="sampled", joint_space=False, min_cells=min_cells)
+
+
+@pytest.mark.parametrize("min_cells", [0, np.int64(4), 2**62])
+def test_whole_min_cells_are_accepted(robot, min_cells):
+    amap = free_aspects(robot, depth=4, method="sampled", joint_space=False,
+                        min_cells=min_cells)
+    assert amap.settings["min_cells"] == int(min_cells)
+
+
+@pytest.mark.parametrize("chart", [*JUNK, 8, -9])
+def test_chart_queries_take_a_chart_index_only(amap, chart):
+    assert len(amap.charts) == 8
+    with pytest.raises(InputError, match=r"chart must be a whole number in \[0, 8\)"):
+        amap.chart_count(chart)
+    with pytest.raises(InputError, match=r"chart must be a whole number in \[0, 8\)"):
+        amap.outer_component([[4.0, 6.0]], chart)
+
+
+def test_chart_queries_take_numpy_integers(amap):
+    numpy_count, count = amap.chart_count(np.int64(0)), amap.chart_count(0)
+    assert (numpy_count.count, numpy_count.count_range) == (count.count, count.count_range)
+    assert np.array_equal(amap.outer_component([[4.0, 6.0]], np.int32(7)),
+                          amap.outer_component([[4.0, 6.0]], 7))
