@@ -572,7 +572,7 @@ class AspectMap:
         except _DAMAGE as error:
             raise FileFormatError(f"aspect map {where} is malformed: {_one_line(error)}") from None
         if problem:
-            raise FileFormatError(f"aspect map {where} is inconsistent: {problem}")
+            raise FileFormatError(f"aspect map {where} is inconsistent: {_one_line(problem)}")
         return amap
 
     @classmethod
@@ -624,8 +624,9 @@ class AspectMap:
             if any(k >= everything for k in chunk):
                 return f"joint-space tree {i} covers aspects the map does not hold"
         min_cells = self.settings.get("min_cells", 0)
-        if isinstance(min_cells, bool) or not isinstance(min_cells, int) or min_cells < 0:
-            return f"setting min_cells = {min_cells!r} is not a count"
+        if isinstance(min_cells, bool) or not isinstance(min_cells, int) \
+                or not 0 <= min_cells <= 2**62:
+            return f"setting min_cells = {str(min_cells)[:30]!r} is not a count"
         for channel, pairs in self.links.items():
             if channel >= tree.channels or any(max(p) >= tree.n_leaves for p in pairs):
                 return f"its links of channel {channel} name leaves or channels it lacks"
