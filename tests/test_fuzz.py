@@ -248,9 +248,6 @@ def test_certify_path_with_any_path(data, kind, collisions, max_step):
     _certify(kind, value, collisions, max_step)
 
 
-@pytest.mark.xfail(strict=False, reason="certify.py (not this branch's): max_step is not "
-                   "bounded below (5e-324 or 1e-16 allocate petabytes or overflow) and a huge "
-                   "integer or a text max_step raises TypeError")
 @PROFILE
 @given(max_step=st.sampled_from([5e-324, 2.220446049250313e-16, 1e-12, 10**400, 2**64, "0.1"]))
 def test_certify_path_with_extreme_max_steps(max_step):
@@ -495,9 +492,6 @@ def map_parts(small_map):
     return original, metadata, arrays
 
 
-@pytest.mark.xfail(strict=False, reason="AspectMap.load raises FileFormatError for corrupt and "
-                   "truncated files after the lead's aspects.py change; before it some damaged "
-                   "files raise BadZipFile, EOFError, JSONDecodeError or KeyError")
 @PROFILE
 @given(data=st.data())
 def test_load_any_damaged_map_file(map_parts, data):
@@ -513,8 +507,6 @@ def test_load_any_damaged_map_file(map_parts, data):
             _api(lambda: loaded.locate(np.array([[4.0, 6.0]])))
 
 
-@pytest.mark.xfail(strict=False, reason="as test_load_any_damaged_map_file: exit 2 once "
-                   "AspectMap.load raises FileFormatError for every damaged file")
 @PROFILE
 @given(data=st.data(), command=st.sampled_from(["certify", "plan"]))
 def test_cli_with_any_damaged_map_file(map_parts, data, command, capfd):
