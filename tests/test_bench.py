@@ -146,7 +146,7 @@ def test_two_jobs_give_the_same_files(tiny, tmp_path):
                                     {"time": -1.0}, {"jobs": 0}])
 def test_bad_options_raise(option, tmp_path):
     arguments = {**TINY, **option}
-    with pytest.raises(MoveplanError, match=r"allowed|positive"):
+    with pytest.raises(MoveplanError, match=r"allowed|positive|seconds in"):
         benchmark("fivebar", out_dir=tmp_path, **arguments)
 
 

@@ -397,3 +397,17 @@ def test_validity_evaluates_undecided_cells_and_never_trusts_a_wrong_leaf():
     assert not validity.valid(X)[0]
     validity.exact_everywhere = True
     assert not validity.valid(X)[0]
+
+
+@pytest.mark.parametrize("limit", [1e300, 1e7, 10**400, float("nan")])
+def test_time_limits_beyond_ompl_s_timer_are_refused(limit):
+    """OMPL's timed termination condition overflows on huge limits and stops at once: plan()
+    answered 'timeout' for time=1e300 without planning. Limits above MAX_TIME are an error
+    whose message stays one short line."""
+    from moveplan.errors import InputError
+    from moveplan.planning.problem import MAX_TIME
+    from moveplan.robots import load_robot
+
+    with pytest.raises(InputError, match=r"time must be a number of seconds in \(0, ") as info:
+        plan(load_robot("fivebar"), (4, 6), (10, 4), time=limit)
+    assert len(str(info.value)) < 120 and MAX_TIME == 1e6

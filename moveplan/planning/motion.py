@@ -19,7 +19,6 @@ is proven either way).
 
 from __future__ import annotations
 
-import math
 import time as _time
 from dataclasses import dataclass, field
 
@@ -29,7 +28,13 @@ from moveplan.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
 from moveplan.fmt import number, vector
-from moveplan.planning.problem import PlanningProblem, check_sampler, planner_class, seed_ompl
+from moveplan.planning.problem import (
+    PlanningProblem,
+    check_sampler,
+    check_time,
+    planner_class,
+    seed_ompl,
+)
 from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
@@ -114,17 +119,6 @@ class PlanResult:
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible, "proof": self.proof,
                 "collisions": self.collisions, "exclusions": self.exclusions}
-
-
-def _positive_number(value) -> bool:
-    """Whether ``value`` is a finite number > 0 (not a bool, not an int too large for a float)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(
-            value, (int, float, np.integer, np.floating)):
-        return False
-    try:
-        return math.isfinite(float(value)) and value > 0
-    except OverflowError:
-        return False
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -213,8 +207,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     started = _time.perf_counter()
     if space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
-    if not _positive_number(time):
-        raise InputError(f"time must be a positive number of seconds; got {time!r}")
+    time = check_time(time)
     if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
             or attempts < 1:
         raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")

@@ -17,6 +17,7 @@ through OMPL's ``solve()`` at once and ends the program.
 from __future__ import annotations
 
 import functools
+import math
 import time as _time
 import weakref
 
@@ -25,13 +26,33 @@ import numpy as np
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.space import ConstrainedProblem, ompl_modules
 
-__all__ = ["SEED_RANGE", "PlanningProblem", "check_sampler", "check_seed", "planner_class",
-           "planner_names", "seed_ompl"]
+__all__ = ["MAX_TIME", "SEED_RANGE", "PlanningProblem", "check_sampler", "check_seed",
+           "check_time", "planner_class", "planner_names", "seed_ompl"]
 
 #: seeds OMPL takes: 32-bit, and 0 is ignored by ompl::RNG::setSeed
 SEED_RANGE = (1, 2**32 - 1)
 #: share of the aspect sampler's states drawn from the route's corridor when one is given
 CORRIDOR_SHARE = 0.75
+
+
+#: the longest time limit of one solve, in seconds (about 11.5 days): OMPL's timed termination
+#: condition overflows on larger ones and stops at once, which would read as a timeout
+MAX_TIME = 1e6
+
+
+def check_time(value, what: str = "time") -> float:
+    """``value`` as a float when it is a number of seconds in (0, MAX_TIME]; InputError
+    otherwise (bools, text, NaN, inf and ints too large for a float included)."""
+    ok = not isinstance(value, (bool, np.bool_)) and isinstance(
+        value, (int, float, np.integer, np.floating))
+    try:
+        ok = ok and math.isfinite(float(value)) and 0 < value <= MAX_TIME
+    except OverflowError:
+        ok = False
+    if not ok:
+        shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+        raise InputError(f"{what} must be a number of seconds in (0, {MAX_TIME:g}]; got {shown}")
+    return float(value)
 
 
 def planner_names() -> list[str]:

@@ -149,14 +149,14 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     """
     import contextlib
 
-    from moveplan.planning.problem import check_sampler, check_seed, planner_names
+    from moveplan.planning.problem import check_sampler, check_seed, check_time, planner_names
     from moveplan.robots import load_robot
 
     robot = load_robot(robot)
     planners = _names(planners, planner_names(), "planner")
     spaces = _names(spaces, SPACES, "space")
     runs = _positive(runs, "runs", True)
-    time = _positive(time, "time", False)
+    time = check_time(time)
     jobs = _positive(jobs, "jobs", True)
     seed = check_seed(seed)
     max_mem = _positive(max_mem, "max_mem", False)
