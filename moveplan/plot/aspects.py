@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from moveplan.errors import InputError
+from moveplan.fmt import percent
 from moveplan.plot._style import (
     _BACKGROUND,
     _PALETTE,
@@ -95,7 +96,7 @@ def plot_joint_space(amap, free: bool = False, ax=None, axis: int = 2,
     units = coordinate_units(robot, joints=True)
     _q_frame(ax, amap, axis)
     ax.set_title(f"{name} ({_measure_text(measure, units, tree.n)}, "
-                 f"{100 * measure / amap.joint_box_measure:.3g} % of the joint box)"
+                 f"{percent(measure, amap.joint_box_measure, 3)} of the joint box)"
                  f"{_view_text(tree, robot.joint_names, axis, value)}")
     return artists
 
