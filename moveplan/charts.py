@@ -21,16 +21,16 @@ misses it when one is proven <= 0 there; otherwise the box is undecided.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 
 from moveplan import arith
 from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.pairs import obstacle_names, plan_pairs
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.separation import pair_terms
 
-__all__ = ["ChartFunctions", "ModeStatus", "obstacle_bodies", "plan_pairs"]
+__all__ = ["ChartFunctions", "ModeStatus", "obstacle_bodies"]
 
 
 def _ccw(points):
@@ -70,25 +70,6 @@ def obstacle_bodies(obstacles: tuple[Obstacle, ...], names: list[str]) -> list[l
             bodies.append(Body(name, "polygon", tuple(piece), 0.0, frozenset(), fixed=True))
         out.append(bodies)
     return out
-
-
-def _layers_meet(a: Body, b: Body) -> bool:
-    if a.layer is None or b.layer is None:
-        return True
-    return abs(a.layer - b.layer) <= 0.5 * (a.thickness + b.thickness)  # closed slabs
-
-
-def plan_pairs(bodies: list[Body], n_obstacles: int
-               ) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
-    """The checked pairs: body pairs that share no joint, whose layers overlap and that are not
-    both fixed; and every moving body against every obstacle (fixed bodies are part of the
-    environment, which obstacles may touch)."""
-    pairs = [(i, j) for i, j in combinations(range(len(bodies)), 2)
-             if not (bodies[i].joints & bodies[j].joints) and _layers_meet(bodies[i], bodies[j])
-             and not (bodies[i].fixed and bodies[j].fixed)]
-    obstacle_pairs = [(i, k) for i in range(len(bodies)) if not bodies[i].fixed
-                      for k in range(n_obstacles)]
-    return pairs, obstacle_pairs
 
 
 @dataclass
@@ -135,8 +116,6 @@ class ChartFunctions:
     """
 
     def __init__(self, robot: ParallelManipulator, collisions: bool = True) -> None:
-        from moveplan.collision import obstacle_names
-
         self.robot = robot
         self.n = robot.dof
         self.modes = [tuple(int(s) for s in m) for m in robot.working_modes()]

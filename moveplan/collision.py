@@ -17,6 +17,7 @@ from itertools import combinations
 
 import numpy as np
 
+from moveplan.pairs import CollisionReport, obstacle_names
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 
 __all__ = [
@@ -248,57 +249,6 @@ def _layers_meet(a, b) -> bool:
     if a.layer is None or b.layer is None:
         return True
     return abs(a.layer - b.layer) <= 0.5 * (a.thickness + b.thickness)  # closed slabs
-
-
-def obstacle_names(robot: ParallelManipulator) -> list[str]:
-    """Names of the robot's obstacles: their own when unique, else obstacle1, obstacle2, ..."""
-    names = [o.name for o in robot.obstacles]
-    if len(set(names)) != len(names) or any(n == "obstacle" for n in names):
-        names = [f"obstacle{i + 1}" for i in range(len(robot.obstacles))]
-    return names
-
-
-# ------------------------------------------------------------------------------------ reports
-@dataclass(frozen=True)
-class CollisionReport:
-    """Collision verdicts for N configurations.
-
-    Attributes
-    ----------
-    pairs:
-        The P checked pairs of names (body-body, then body-obstacle).
-    clearance:
-        (N, P) distance between the two minus their radii; <= ``tolerance`` means they meet.
-        NaN for invalid configurations (which count as colliding).
-    tolerance:
-        Contact tolerance, in the robot's length unit.
-    """
-
-    pairs: tuple[tuple[str, str], ...]
-    clearance: np.ndarray
-    tolerance: float
-    valid: np.ndarray
-
-    @property
-    def colliding(self) -> np.ndarray:
-        """(N, P) bool: the pair meets (or the configuration is invalid)."""
-        return ~(self.clearance > self.tolerance)
-
-    @property
-    def collision_free(self) -> np.ndarray:
-        """(N,) bool: a valid configuration in which no pair meets."""
-        return self.valid & ~self.colliding.any(axis=1)
-
-    @property
-    def min_clearance(self) -> np.ndarray:
-        """(N,) smallest clearance over all pairs (inf when there is no pair)."""
-        if not self.pairs:
-            return np.where(self.valid, np.inf, np.nan)
-        return self.clearance.min(axis=1)
-
-    def colliding_pairs(self, i: int) -> list[tuple[str, str]]:
-        """The pairs that meet in configuration i."""
-        return [pair for pair, hit in zip(self.pairs, self.colliding[i]) if hit]
 
 
 class CollisionChecker:

@@ -4,7 +4,7 @@ The bodies and obstacle pieces are the primitives of :mod:`moveplan.separation3d
 (``point``), capsules (``segment``), oriented boxes (``boxes``), plates (a flat centrally
 symmetric convex polygon swept by a sphere, ``plate``) and mesh ``triangle`` s. Bodies are closed
 sets: touching counts as colliding. The checked pairs are those of
-:func:`moveplan.charts.plan_pairs` (bodies sharing a joint, or both fixed, are not checked).
+:func:`moveplan.pairs.plan_pairs` (bodies sharing a joint, or both fixed, are not checked).
 
 - :class:`SpatialCollisionChecker` computes, for (N, n) batches, the distance of every checked
   pair minus the radii, in numpy: the closest pair of two convex primitives has a vertex or an
@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan.collision import CollisionReport, obstacle_names
+from moveplan.pairs import CollisionReport, obstacle_names, plan_pairs
 from moveplan.robots.base import Body, ParallelManipulator
 
 __all__ = ["FCLCollisionChecker3D", "SpatialCollisionChecker", "distance"]
@@ -338,8 +338,6 @@ def _near(first, second, tolerance: float, rows: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------------------------- checkers
 def _plan(robot: ParallelManipulator, bodies: list[Body], pieces: list[list[Body]]):
-    from moveplan.charts import plan_pairs
-
     pairs, obstacle_pairs = plan_pairs(bodies, len(pieces))
     return pairs, obstacle_pairs
 

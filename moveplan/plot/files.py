@@ -21,7 +21,7 @@ from moveplan.plot.aspects import (
 )
 from moveplan.plot.paths import legend
 from moveplan.plot.robot import plot_motion, plot_working_modes
-from moveplan.robots.base import ParallelManipulator, chart_label
+from moveplan.robots.base import ParallelManipulator, chart_label, format_mode
 
 
 def _pose_in_every_mode(robot: ParallelManipulator) -> np.ndarray:
@@ -75,9 +75,7 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
     from matplotlib.figure import Figure
 
     robot = amap.robot
-    if getattr(robot, "spatial", False):  # 3-D figures: moveplan.plot.spatial
-        from moveplan.plot.spatial import spatial_aspect_figures
-
+    if getattr(robot, "spatial", False):  # 3-D figures: voxels and slices
         return spatial_aspect_figures(amap, out_dir, dpi)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -274,3 +272,74 @@ def _mark_vias(ax, result) -> None:
             ax.plot(x, y, "D", ms=8, mfc="white", mec="k", mew=1.8, zorder=8, label="via point")
             ax.annotate(entry["point"], (x, y), xytext=(7, 7), textcoords="offset points",
                         fontweight="bold", zorder=10)
+
+
+def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
+    """The figure set of a spatial robot's map, as PNG files in ``out_dir``.
+
+    ``aspects_3d.png`` (every free aspect as voxels, two views), ``w_aspects_<mode>_det<s>.png``
+    per chart with free aspects (z-slices through them), ``workspace.png`` (W and W_F sliced at
+    the middle height of each free aspect) and ``working_modes.png`` (the robot in 3-D inside
+    each free aspect)."""
+    from matplotlib.figure import Figure
+
+    from moveplan.plot.spatial import (
+        _inside_pose,
+        _slice_heights,
+        _workspace_heights,
+        plot_aspects_3d,
+        plot_robot_3d,
+    )
+
+    robot = amap.robot
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
+    for column, azimuth in enumerate((-60.0, 30.0)):
+        ax = fig.add_subplot(1, 2, column + 1, projection="3d")
+        ax.view_init(elev=18.0, azim=azimuth)
+        plot_aspects_3d(amap, ax=ax)
+    fig.suptitle("Free W-aspects (proven-inside cells)")
+    written.append(_save(fig, out / "aspects_3d.png", dpi))
+    for chart_index, chart in enumerate(amap.charts):
+        members = [a for a in amap.aspects if a.chart == chart_index]
+        if not members:
+            continue
+        heights = _slice_heights(amap, max(members, key=lambda a: a.w_measure))
+        fig = Figure(figsize=(6.2 * len(heights), 5.2), layout="constrained")
+        axes = fig.subplots(1, len(heights), squeeze=False)[0]
+        for ax, z in zip(axes, heights):
+            plot_w_aspects(amap, chart.working_mode, chart.det_sign, ax=ax, axis=2, value=z)
+            ax.set_aspect("equal")
+        sign = "p" if chart.det_sign > 0 else "m"
+        written.append(_save(fig, out / f"w_aspects_{_mode_tag(chart.working_mode)}_det{sign}.png",
+                             dpi))
+    # W and W_F at the middle height of each free aspect (at most four)
+    heights = [_slice_heights(amap, a, 1)[0] for a in sorted(amap.aspects, key=lambda a: a.id)]
+    heights = sorted(heights)[:4] or _workspace_heights(amap)
+    fig = Figure(figsize=(5.6 * len(heights), 9.6), layout="constrained")
+    axes = fig.subplots(2, len(heights), squeeze=False)
+    for column, z in enumerate(heights):
+        for row in range(2):
+            plot_workspace(amap, free=bool(row), ax=axes[row, column], axis=2, value=z)
+            axes[row, column].set_aspect("equal")
+    written.append(_save(fig, out / "workspace.png", dpi))
+    # the robot inside each free aspect, at the aspect's deepest proven cell
+    shown = sorted(amap.aspects, key=lambda a: a.id)[:4]
+    fig = Figure(figsize=(4.8 * max(len(shown), 1), 5.0), layout="constrained")
+    if not shown:
+        fig.text(0.5, 0.5, "no free aspect proven at this depth: no working mode to show\n"
+                 "(compute a deeper map)", ha="center", va="center", color="0.3")
+    for k, aspect in enumerate(shown):
+        ax = fig.add_subplot(1, len(shown), k + 1, projection="3d")
+        pose = _inside_pose(amap, aspect)
+        q, valid = robot.inverse(pose[None], aspect.working_mode)
+        if valid[0]:
+            plot_robot_3d(robot, pose, q[0], ax=ax)
+        ax.set_title(f"A{aspect.id} {format_mode(aspect.working_mode)} "
+                     f"det{'+' if aspect.det_sign > 0 else '-'}\nX = "
+                     f"({', '.join(f'{v:.2f}' for v in pose)})", fontsize="small")
+    written.append(_save(fig, out / "working_modes.png", dpi))
+    return written
+

@@ -152,10 +152,20 @@ class Obstacle:
             data = {"type": "circle", "center": list(self.center), "radius": self.radius}
         elif self.kind == "polygon":
             data = {"type": "polygon", "points": [list(p) for p in self.points]}
+        elif self.kind == "sphere":
+            data = {"type": "sphere", "center": list(self.center), "radius": self.radius}
+        elif self.kind == "box":
+            data = {"type": "box", "center": list(self.center), "size": list(self.size)}
+            if self.rotation:
+                data["rotation"] = [list(row) for row in self.rotation]
+        elif self.kind == "cylinder":
+            data = {"type": "cylinder", "center": list(self.center), "radius": self.radius,
+                    "height": self.height, "axis": list(self.axis), "sides": self.sides}
+        elif self.source:
+            data = {"type": "mesh", "file": self.source}
         else:
-            from moveplan.robots.obstacles3d import obstacle_json
-
-            data = obstacle_json(self)
+            data = {"type": "mesh", "vertices": [list(v) for v in self.vertices],
+                    "triangles": [list(t) for t in self.triangles]}
         if self.name != "obstacle":  # keep a given name through a robot file round trip
             data["name"] = self.name
         return data

@@ -46,6 +46,7 @@ import numpy as np
 from moveplan import arith
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
+from moveplan.robots.obstacles3d import prism_boxes
 from moveplan.robots.params import joint_limits as parse_limits
 from moveplan.robots.params import length
 
@@ -57,35 +58,6 @@ _LEG_COS = (1.0, -0.5, -0.5)
 _LEG_SIN = (0.0, math.sqrt(3.0) / 2.0, -math.sqrt(3.0) / 2.0)
 _NEWTON_STEPS = 3
 _RESIDUAL_TOL = 1e-9  # accepted |F_i| / L_b^2 of a direct-kinematics solution
-
-
-def prism_boxes(center, apothem: float, height: float, sides: int = 6, angle: float = 0.0,
-                frame=None) -> tuple:
-    """The regular ``sides``-gon prism as the union of sides / 2 oriented boxes.
-
-    Box j is rotated by ``angle + j 2 pi / sides`` about the prism's axis, with half-sizes
-    ``apothem`` (towards a face), ``apothem tan(pi / sides)`` and ``height / 2``: their union is
-    exactly the prism (every point of the polygon lies within apothem tan(pi / sides) of one of
-    the boxes' long axes). ``center`` is a coordinate triple of protocol values; ``frame`` a
-    3x3 rotation whose columns are the prism's local x, y and axis (default: the identity).
-
-    Returns the box vertices in coordinate form: per box its centre and three half-axis vectors.
-    """
-    if sides < 4 or sides % 2:
-        raise RobotDefinitionError(f"a polygonal prism needs an even number of sides >= 4; got "
-                                   f"{sides!r}")
-    frame = np.eye(3) if frame is None else np.asarray(frame, dtype=float)
-    half_width = apothem * math.tan(_PI / sides)
-    out = []
-    for j in range(sides // 2):
-        a = angle + 2.0 * _PI * j / sides
-        local = ((apothem * math.cos(a), apothem * math.sin(a), 0.0),
-                 (-half_width * math.sin(a), half_width * math.cos(a), 0.0),
-                 (0.0, 0.0, 0.5 * height))
-        out.append(tuple(center))
-        for v in local:
-            out.append(tuple(float(frame[k] @ np.asarray(v)) for k in range(3)))
-    return tuple(out)
 
 
 def hexagon_plate(center, radius: float, thickness: float) -> tuple:

@@ -31,7 +31,7 @@ import numpy as np
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle
 
-__all__ = ["obstacle_json", "obstacle_pieces", "parse_spatial_obstacle", "rotation_z_to"]
+__all__ = ["obstacle_pieces", "parse_spatial_obstacle", "prism_boxes", "rotation_z_to"]
 
 _KEYS = {
     "box": {"type", "center", "size", "rotation", "name"},
@@ -196,23 +196,33 @@ def parse_spatial_obstacle(data: dict, index: int, name: str,
                     source=source, name=name)
 
 
-def obstacle_json(obstacle: Obstacle) -> dict:
-    """The robot-file form of a 3-D obstacle (without its name)."""
-    kind = obstacle.kind
-    if kind == "sphere":
-        return {"type": "sphere", "center": list(obstacle.center), "radius": obstacle.radius}
-    if kind == "box":
-        data = {"type": "box", "center": list(obstacle.center), "size": list(obstacle.size)}
-        if obstacle.rotation:
-            data["rotation"] = [list(row) for row in obstacle.rotation]
-        return data
-    if kind == "cylinder":
-        return {"type": "cylinder", "center": list(obstacle.center), "radius": obstacle.radius,
-                "height": obstacle.height, "axis": list(obstacle.axis), "sides": obstacle.sides}
-    if obstacle.source:
-        return {"type": "mesh", "file": obstacle.source}
-    return {"type": "mesh", "vertices": [list(v) for v in obstacle.vertices],
-            "triangles": [list(t) for t in obstacle.triangles]}
+def prism_boxes(center, apothem: float, height: float, sides: int = 6, angle: float = 0.0,
+                frame=None) -> tuple:
+    """The regular ``sides``-gon prism as the union of sides / 2 oriented boxes.
+
+    Box j is rotated by ``angle + j 2 pi / sides`` about the prism's axis, with half-sizes
+    ``apothem`` (towards a face), ``apothem tan(pi / sides)`` and ``height / 2``: their union is
+    exactly the prism (every point of the polygon lies within apothem tan(pi / sides) of one of
+    the boxes' long axes). ``center`` is a coordinate triple of protocol values; ``frame`` a
+    3x3 rotation whose columns are the prism's local x, y and axis (default: the identity).
+
+    Returns the box vertices in coordinate form: per box its centre and three half-axis vectors.
+    """
+    if sides < 4 or sides % 2:
+        raise RobotDefinitionError(f"a polygonal prism needs an even number of sides >= 4; got "
+                                   f"{sides!r}")
+    frame = np.eye(3) if frame is None else np.asarray(frame, dtype=float)
+    half_width = apothem * math.tan(math.pi / sides)
+    out = []
+    for j in range(sides // 2):
+        a = angle + 2.0 * math.pi * j / sides
+        local = ((apothem * math.cos(a), apothem * math.sin(a), 0.0),
+                 (-half_width * math.sin(a), half_width * math.cos(a), 0.0),
+                 (0.0, 0.0, 0.5 * height))
+        out.append(tuple(center))
+        for v in local:
+            out.append(tuple(float(frame[k] @ np.asarray(v)) for k in range(3)))
+    return tuple(out)
 
 
 def _box_vertices(center, half_axes) -> tuple:
@@ -224,8 +234,6 @@ def obstacle_pieces(obstacle: Obstacle, name: str) -> list[Body]:
     """The fixed primitive bodies that model a 3-D obstacle (see the module docstring), with
     constant coordinates: a sphere is a ``point`` of its radius, a box one ``boxes`` body, a
     cylinder one ``boxes`` body of sides / 2 boxes, a mesh one ``triangle`` per triangle."""
-    from moveplan.robots.delta import prism_boxes
-
     kind = obstacle.kind
     if kind == "sphere":
         return [Body(name, "point", (tuple(float(c) for c in obstacle.center),),
