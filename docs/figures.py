@@ -11,8 +11,8 @@ docs/:
 - ``rpr3``: examples/rpr3_assembly_mode_change.py -> rpr3_assembly_mode_change.png;
 - ``delta``: examples/delta_pick_and_place.py -> delta_pick_and_place.png, .gif and
   delta_aspects_3d.png (about two minutes: a certified octree);
-- ``bench``: the README's ``moveplan bench`` command -> bench/summary.md and
-  bench/times_projected.png (a few minutes).
+- ``bench``: the README's ``moveplan bench`` command -> bench/summary.md,
+  bench/times_projected.png and the README's planner table (a few minutes).
 
 examples/sweep_efg.py writes its own two figures into docs/ (a long sweep: run it by hand) and
 benchmarks/scaling.py writes docs/scaling.png.
@@ -89,10 +89,34 @@ def delta(scratch: Path) -> None:
         _copy(scratch / "out" / name, DOCS / name)
 
 
+BENCH_COLUMNS = ("problem", "planner", "success_rate", "median_time_s", "p90_time_s",
+                 "verify_solved", "invalid_caught", "verify_median_length_X")
+BENCH_START, BENCH_END = "<!-- bench-table:start -->", "<!-- bench-table:end -->"
+
+
+def bench_table(summary: str, space: str = "projected") -> str:
+    """The README's planner table: the ``space`` rows of summary.md, in BENCH_COLUMNS."""
+    rows = [[cell.strip() for cell in line.strip().strip("|").split("|")]
+            for line in summary.splitlines() if line.startswith("| ")]
+    head, body = rows[0], [row for row in rows[1:] if not set(row[0]) <= set("-")]
+    keep = [head.index(column) for column in BENCH_COLUMNS]
+    lines = ["| " + " | ".join(BENCH_COLUMNS) + " |", "|" + "---|" * len(BENCH_COLUMNS)]
+    lines += ["| " + " | ".join(row[k] for k in keep) + " |"
+              for row in body if row[head.index("space")] == space]
+    return "\n".join(lines)
+
+
 def bench(scratch: Path) -> None:
     _run([sys.executable, "-m", "moveplan", *BENCH, "--out", "out"], scratch)
     for name in ("summary.md", "times_projected.png"):
         _copy(scratch / "out" / name, DOCS / "bench" / name)
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    head, rest = text.split(BENCH_START, 1)
+    _, tail = rest.split(BENCH_END, 1)
+    table = bench_table((DOCS / "bench" / "summary.md").read_text())
+    readme.write_text(f"{head}{BENCH_START}\n{table}\n{BENCH_END}{tail}")
+    print("wrote the planner table in README.md")
 
 
 def main(argv=None) -> int:

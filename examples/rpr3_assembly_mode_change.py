@@ -84,7 +84,8 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
     for j, name in enumerate(robot.joint_names):
         right.plot(s, result.q[:, j], label=name)
     right.plot(s, np.degrees(result.X[:, 2]) / 10, "k--", label="phi / 10 (deg)")
-    right.set_xlabel("platform path length")
+    right.set_xlabel("platform path length (length)")
+    right.set_ylabel("leg length rho (length); phi / 10 (deg)")
     right.legend()
     right.set_title("Joint trajectory: same rho at both ends")
     out = Path(out_dir)
