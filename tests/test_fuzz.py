@@ -428,8 +428,9 @@ def test_plan_with_any_arguments(small_map, start, goal, via, time_limit, seed, 
                                time=time_limit, seed=seed, attempts=attempts, space=space,
                                planner=planner, collisions=collisions))
     if isinstance(result, PlanResult):
-        assert result.status in ("solved", "infeasible", "timeout", "invalid_start",
-                                 "invalid_goal")
+        from moveplan.planning.motion import STATUSES
+
+        assert result.status in STATUSES  # the documented ones, not_found included
         from moveplan.files import to_jsonable
 
         json.dumps(to_jsonable(result.to_json()), allow_nan=False)  # as the CLI writes it

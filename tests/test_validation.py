@@ -232,7 +232,7 @@ def test_poses_too_large_for_the_arithmetic_are_refused(capsys):
 
 
 @pytest.mark.parametrize("options, message", [
-    ({"time": 10**400}, "time must be a positive number"),  # was: TypeError in np.isfinite
+    ({"time": 10**400}, "time must be a number of seconds in"),  # was: TypeError in np.isfinite
     ({"attempts": 0}, "attempts must be a whole number"),
     ({"attempts": 1.5}, "attempts must be a whole number"),
     ({"via": 5}, "via must be a sequence of poses"),  # was: TypeError, int is not iterable
