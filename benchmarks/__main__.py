@@ -3,7 +3,8 @@
 Each benchmark script runs in its own process and its table is
 saved in benchmarks/RESULTS.md. The headline numbers are then measured side by side in this
 one process and written into README.md between the performance-table markers, so the table there
-can always be regenerated. ``--headline-only`` skips the full scripts.
+can always be regenerated. ``--headline-only`` skips the full scripts and the test-suite
+timing; ``--suite-only`` times only the README's test command.
 
 A script that fails (non-zero exit) stops the run with exit status 1, naming the script and
 showing the end of its stderr; neither RESULTS.md nor README.md is written then.
@@ -316,13 +317,41 @@ def _table(rows) -> str:
     return "\n".join(lines)
 
 
+def _suite_only(no_readme: bool) -> int:
+    from benchmarks._machine import describe
+    from moveplan.files import atomic_write
+
+    print("timing the test suite ...", file=sys.stderr, flush=True)
+    suite_s = suite_seconds()
+    machine = describe().split(";")[0]
+    print(f"the test command took {suite_s:.0f} s on {machine}")
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    if no_readme or TIMES_START not in text:
+        return 0
+    old = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
+    if "takes about " not in old:
+        print("README has no measured demo time yet: run --headline-only first", file=sys.stderr)
+        return 1
+    demo_s = float(old.split("takes about ", 1)[1].split(" s", 1)[0])
+    with atomic_write(readme) as handle:
+        handle.write(_replace_between(text, TIMES_START, TIMES_END,
+                                      _quick_start_sentence(demo_s, suite_s, machine)))
+    return 0
+
+
 def main(argv=None) -> int:
     from moveplan.files import atomic_write
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--headline-only", action="store_true")
     parser.add_argument("--no-readme", action="store_true", help="print, do not edit README")
+    parser.add_argument("--suite-only", action="store_true",
+                        help="time the test command alone and rewrite the Quick start's "
+                             "sentence with it (the demo's time is kept)")
     args = parser.parse_args(argv)
+    if args.suite_only:
+        return _suite_only(args.no_readme)
     if not args.headline_only:
         sections = []
         for name in SCRIPTS:
