@@ -21,7 +21,7 @@ from moveplan.errors import MoveplanError
 
 __all__ = ["MAIN_COLUMNS", "column_kinds", "design_record", "evaluate_design"]
 
-#: the leading result columns, in the order of the issue and DESIGN.md
+#: the leading result columns (docs/design.md, 5. File formats: sweep outputs)
 MAIN_COLUMNS = ("free_aspects", "plain_aspects", "W", "W_F", "Q", "Q_F", "largest_free_aspect")
 _MEASURES = ("W", "W_F", "Q", "Q_F", "largest_free_aspect")
 _KINDS = {"free_aspects": "int", "plain_aspects": "int", **{m: "float" for m in _MEASURES}}
