@@ -230,9 +230,7 @@ def headline() -> list[tuple[str, str, str]]:
                  "queries): the whole answer, worst query",
                  f"{max(whole) * 1e3:.1f} ms (planner time {ran * 1e3:.0f} ms)",
                  "no planner run"))
-    seconds = _best(lambda: free_aspects(rpr3, depth=6), 2)
-    rows.append(("3-RPR aspect map: W and Q, free and plain, depth 6 "
-                 "(benchmarks/joint_space.py)", f"{seconds:.2f} s", "< 5 s"))
+    # the 3-RPR map at depth 6 (< 5 s) is the certified row of _certified_rows
     rows += _delta_rows()
     return rows
 
