@@ -22,11 +22,13 @@ def _check(text: str) -> None:
     assert not UNEXPLAINED.search(text), text
 
 
-def test_a_joint_box_without_measure():
-    # joint limits 1e-300 rad wide are accepted; their box's area underflows to 0
-    robot = load_robot({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
-                        "joint_limits": [[1e-300, 2e-300], [1e-300, 2e-300]]})
-    amap = free_aspects(robot, depth=3, q_depth=3)
+def test_a_joint_box_without_measure(monkeypatch):
+    # joint ranges 1e-300 rad wide made the joint box's area underflow to 0 (they are refused
+    # now, robots.params.MIN_LIMIT_WIDTH); the summary must still print a box without measure
+    from moveplan.aspects import AspectMap
+
+    amap = free_aspects(load_robot("fivebar"), depth=3, q_depth=3)
+    monkeypatch.setattr(AspectMap, "joint_box_measure", property(lambda self: 0.0))
     assert amap.joint_box_measure == 0.0
     text = amap.summary()
     _check(text)

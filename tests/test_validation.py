@@ -266,3 +266,16 @@ def test_huge_coordinates_give_one_line_and_no_numpy_warning(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2
     assert len(done.stderr.splitlines()) == 1 and "at most 1e+12" in done.stderr
+
+
+@pytest.mark.parametrize("width", [1e-300, 1e-12, 5e-10])
+def test_joint_ranges_thinner_than_the_minimum_are_refused(width):
+    """A joint range of 1e-300 rad was accepted: the joint box's measure underflowed to 0 and
+    summaries divided by it. The range must be at least MIN_LIMIT_WIDTH (the error says so)."""
+    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import FiveBar
+    from moveplan.robots.params import MIN_LIMIT_WIDTH
+
+    with pytest.raises(RobotDefinitionError, match="at least 1e-09"):
+        FiveBar(joint_limits=[[0.0, width], [-1.0, 1.0]])
+    assert FiveBar(joint_limits=[[0.0, MIN_LIMIT_WIDTH], [-1.0, 1.0]]).joint_limits is not None

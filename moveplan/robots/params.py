@@ -6,8 +6,8 @@ import numpy as np
 
 from moveplan.errors import RobotDefinitionError
 
-__all__ = ["ANGLE_ROUNDING", "LENGTH_RANGE", "annuli_overlap", "cross2", "length",
-           "joint_limits", "points"]
+__all__ = ["ANGLE_ROUNDING", "LENGTH_RANGE", "MIN_LIMIT_WIDTH", "annuli_overlap", "cross2",
+           "joint_limits", "length", "points"]
 
 #: the lengths a robot may give, in any unit, when not zero: squares, products and sums of
 #: lengths stay far from float overflow and underflow (1e-12 to 1e12 spans a nanometre to a
@@ -17,6 +17,9 @@ LENGTH_RANGE = (1e-12, 1e12)
 #: angular joint limits within this of +-pi (radians) are a printed rounding of pi (3.14159,
 #: 3.1416) and are taken as +-pi; farther out they are refused
 ANGLE_ROUNDING = 1e-4
+#: the narrowest joint range (radians, or the length unit): a joint box thinner than this has
+#: a measure that underflows and cells no tree can resolve
+MIN_LIMIT_WIDTH = 1e-9
 #: relative tolerance under which two reach circles count as touching (a single point)
 _TOUCH = 1e-9
 
@@ -93,6 +96,10 @@ def joint_limits(value, n: int, kind: str) -> np.ndarray | None:
         if np.any(limits[:, 0] >= limits[:, 1]):
             raise RobotDefinitionError(
                 f"joint_limits need low < high for every joint; got {value!r}")
+    if np.any(limits[:, 1] - limits[:, 0] < MIN_LIMIT_WIDTH):
+        raise RobotDefinitionError(
+            f"joint_limits: every joint's range high - low must be at least "
+            f"{MIN_LIMIT_WIDTH:g}; got {value!r}")
     if kind == "length" and np.any(limits[:, 0] < 0):
         raise RobotDefinitionError(
             f"joint_limits need 0 <= low < high for every leg; got {value!r}")
