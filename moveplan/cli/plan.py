@@ -47,11 +47,6 @@ def run(args) -> None:
     amap = None
     if args.aspects:
         amap = load_aspect_map(args.aspects, robot)
-    elif args.plot and not getattr(robot, "spatial", False):
-        # the figure draws the aspect over its map: build plan()'s default map once, for both
-        from moveplan.aspects import free_aspects
-
-        amap = free_aspects(robot, joint_space=False)
     result = plan(robot, start, goal, via=via, aspect_map=amap,
                   planner=args.planner or DEFAULT_PLANNER,
                   space=args.space, time=args.time, seed=args.seed,
@@ -61,7 +56,7 @@ def run(args) -> None:
     if args.plot:
         from moveplan.plot import save_plan_figure
 
-        save_plan_figure(robot, result, args.plot, aspect_map=amap)
+        save_plan_figure(robot, result, args.plot)  # over the map the plan used
         document["plot"] = args.plot
     write_answer(args, document)
     if human(args):

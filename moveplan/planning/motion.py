@@ -57,7 +57,8 @@ class PlanResult:
     motion at all (infeasible, invalid_*), with the reason every chart is ruled out in
     ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
     ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is
-    False when the plan ignored collisions (its aspects are then not free ones).
+    False when the plan ignored collisions (its aspects are then not free ones);
+    ``aspect_map`` is the map plan() located the points and planned in (not part of the JSON).
     """
 
     status: str
@@ -80,6 +81,7 @@ class PlanResult:
     proof: bool = False
     exclusions: list[dict] = field(default_factory=list)
     collisions: bool = True
+    aspect_map: object = field(default=None, repr=False, compare=False)
 
     @property
     def solved(self) -> bool:
@@ -220,7 +222,8 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
 
         aspect_map = free_aspects(robot, joint_space=False, progress=progress)
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
-                        seed=seed, reproducible=reproducible, collisions=bool(collisions))
+                        seed=seed, reproducible=reproducible, collisions=bool(collisions),
+                        aspect_map=aspect_map)
     plain = not collisions
     aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]

@@ -224,8 +224,8 @@ def _draw_joint_trajectory(ax, robot, result) -> None:
 def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
     """A planned motion: left, the robot at a few poses (light to dark in time) over the
     aspect it was planned in, with the path, its start, goal and via points; right, the joint
-    trajectory. A planar robot's figure needs the aspect map: without ``aspect_map`` it
-    computes plan()'s default one (``free_aspects(robot, joint_space=False)``)."""
+    trajectory. A planar robot's figure draws over the aspect map: ``aspect_map``, else the
+    one the plan ran in (``result.aspect_map``), else plan()'s default one, computed."""
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(13, 5.4), layout="constrained")
@@ -239,6 +239,8 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
         left.legend(loc="upper left", fontsize="small")
         left.set_title(f"Planned motion in free aspect A{result.aspect}")
     elif result.solved:
+        if aspect_map is None:
+            aspect_map = result.aspect_map
         if aspect_map is None:
             from moveplan.aspects import free_aspects
 
