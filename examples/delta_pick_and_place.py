@@ -26,7 +26,7 @@ from moveplan.certify import certify_path
 from moveplan.files import atomic_write
 from moveplan.planning import plan
 from moveplan.plot import draw_path, legend, plot_w_aspects
-from moveplan.plot.spatial import plot_aspects_3d, plot_motion_3d, save_animation_3d
+from moveplan.plot.spatial import aspects_3d_figure, plot_motion_3d, save_animation_3d
 from moveplan.robots import load_robot
 
 matplotlib.use("Agg")
@@ -58,13 +58,8 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     robot = load_robot(ROBOT)
     amap = free_aspects(robot, joint_space=False)
     print(amap.summary().splitlines()[3])
-    figure = Figure(figsize=(12, 6), layout="constrained")
-    for column, azimuth in enumerate((-60.0, 30.0)):
-        ax = figure.add_subplot(1, 2, column + 1, projection="3d")
-        ax.view_init(elev=18.0, azim=azimuth)
-        plot_aspects_3d(amap, ax=ax)
-    figure.suptitle("Free W-aspects of the Delta with conveyors and a crate (proven cells)")
-    _save(figure, out / "delta_aspects_3d.png")
+    _save(aspects_3d_figure(amap, "Free W-aspects of the Delta with conveyors and a crate "
+                                  "(proven cells)"), out / "delta_aspects_3d.png")
     ends = np.array([PICK, PLACE])
     common = set(amap.aspect_ids(ends[:1])[0]) & set(amap.aspect_ids(ends[1:])[0])
     print(f"free aspects holding the pick and the place positions: {sorted(common)}")

@@ -172,20 +172,21 @@ def maximum(a, *rest):
     return out
 
 
-def _min2(a, b):
+def _extreme2(a, b, smaller: bool):
+    """min(a, b) (``smaller``) or max(a, b) of two protocol values."""
     if isinstance(a, Dual) or isinstance(b, Dual):
-        return Dual._extreme(a, b, smaller=True)
+        return Dual._extreme(a, b, smaller=smaller)
     if is_interval(a) or is_interval(b):
-        return ival.min(_as_interval(a), _as_interval(b))
-    return np.minimum(a, b)
+        return (ival.min if smaller else ival.max)(_as_interval(a), _as_interval(b))
+    return np.minimum(a, b) if smaller else np.maximum(a, b)
+
+
+def _min2(a, b):
+    return _extreme2(a, b, True)
 
 
 def _max2(a, b):
-    if isinstance(a, Dual) or isinstance(b, Dual):
-        return Dual._extreme(a, b, smaller=False)
-    if is_interval(a) or is_interval(b):
-        return ival.max(_as_interval(a), _as_interval(b))
-    return np.maximum(a, b)
+    return _extreme2(a, b, False)
 
 
 def take(x, rows):

@@ -70,3 +70,32 @@ def measure_unit(units) -> str:
         counts[unit] = counts.get(unit, 0) + 1
     powers = {1: "", 2: "²", 3: "³"}
     return " ".join(f"{unit}{powers[k]}" for unit, k in counts.items())
+
+
+def frame_picks(count: int, frames: int) -> np.ndarray:
+    """Indices of at most ``frames`` states, evenly spread over a path of ``count``."""
+    return np.unique(np.linspace(0, count - 1, max(int(frames), 1)).round().astype(int))
+
+
+def write_gif(fig, filename, picks, count: int, draw, fps: int = 10):
+    """Write ``fig`` as an animated GIF, atomically: for each index k of ``picks``,
+    ``draw(k)`` adds that frame's artists (and returns them), the title says the step of
+    ``count``, and the artists are removed again after the frame is grabbed."""
+    from pathlib import Path
+
+    from matplotlib.animation import PillowWriter
+
+    from moveplan.files import atomic_path
+
+    target = Path(filename)
+    ax = fig.axes[0]
+    with atomic_path(target, suffix=".gif") as temporary:
+        writer = PillowWriter(fps=fps)
+        with writer.saving(fig, temporary, dpi=80):
+            for k in picks:
+                artists = draw(k)
+                ax.set_title(f"step {k + 1} of {count}")
+                writer.grab_frame()
+                for artist in artists:
+                    artist.remove()
+    return target

@@ -289,7 +289,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
         _inside_pose,
         _slice_heights,
         _workspace_heights,
-        plot_aspects_3d,
+        aspects_3d_figure,
         plot_robot_3d,
     )
 
@@ -297,13 +297,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
-    for column, azimuth in enumerate((-60.0, 30.0)):
-        ax = fig.add_subplot(1, 2, column + 1, projection="3d")
-        ax.view_init(elev=18.0, azim=azimuth)
-        plot_aspects_3d(amap, ax=ax)
-    fig.suptitle("Free W-aspects (proven-inside cells)")
-    written.append(_save(fig, out / "aspects_3d.png", dpi))
+    written.append(_save(aspects_3d_figure(amap), out / "aspects_3d.png", dpi))
     for chart_index, chart in enumerate(amap.charts):
         members = [a for a in amap.aspects if a.chart == chart_index]
         if not members:

@@ -7,7 +7,15 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.plot._style import _OBSTACLE, _axes, _lighter, axis_label, coordinate_units
+from moveplan.plot._style import (
+    _OBSTACLE,
+    _axes,
+    _lighter,
+    axis_label,
+    coordinate_units,
+    frame_picks,
+    write_gif,
+)
 from moveplan.plot.paths import _expand_limits, _mark_ends, draw_path, legend_proxy
 from moveplan.robots.base import ParallelManipulator, format_mode
 
@@ -264,11 +272,10 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     -------
     Path of the GIF.
     """
-    from matplotlib.animation import PillowWriter
     from matplotlib.figure import Figure
 
     X_path, q_path = _motion(robot, X_path, q_path)
-    picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(frames), 1)).round().astype(int))
+    picks = frame_picks(len(X_path), frames)
     # fix the view on everything the motion sweeps and the obstacles, so frames do not jump
     low, high = _swept_extent(robot, X_path[picks], q_path[picks])
     pad = 0.06 * float(np.max(high - low)) + 1e-9
@@ -281,20 +288,13 @@ def save_animation(robot: ParallelManipulator, X_path, q_path, filename, frames:
     units = coordinate_units(robot)
     ax.set_xlabel(axis_label(robot.pose_names[0], units[0]))
     ax.set_ylabel(axis_label(robot.pose_names[1], units[1]))
-    from moveplan.files import atomic_path
 
-    target = Path(filename)
-    with atomic_path(target, suffix=".gif") as temporary:
-        writer = PillowWriter(fps=fps)
-        with writer.saving(fig, temporary, dpi=80):
-            for k in picks:
-                artists = plot_robot(robot, X_path[k], q_path[k], ax=ax, show_obstacles=False)
-                ax.set_xlim(low[0] - pad, high[0] + pad)
-                ax.set_ylim(low[1] - pad, high[1] + pad)
-                ax.set_title(f"step {k + 1} of {len(X_path)}")
-                writer.grab_frame()
-                for artist in artists:
-                    artist.remove()
-    return target
+    def draw(k):
+        artists = plot_robot(robot, X_path[k], q_path[k], ax=ax, show_obstacles=False)
+        ax.set_xlim(low[0] - pad, high[0] + pad)
+        ax.set_ylim(low[1] - pad, high[1] + pad)
+        return artists
+
+    return write_gif(fig, filename, picks, len(X_path), draw, fps)
 
 

@@ -19,13 +19,15 @@ from moveplan.plot._style import (
     aspect_color,
     axis_label,
     coordinate_units,
+    frame_picks,
     measure_unit,
+    write_gif,
 )
 from moveplan.regions import INSIDE
 from moveplan.robots.base import ParallelManipulator, format_mode
 
-__all__ = ["aspect_voxels", "footprint", "plot_aspects_3d", "plot_motion_3d", "plot_obstacles_3d",
-           "plot_robot_3d", "plot_sections", "save_animation_3d"]
+__all__ = ["aspect_voxels", "aspects_3d_figure", "footprint", "plot_aspects_3d", "plot_motion_3d",
+           "plot_obstacles_3d", "plot_robot_3d", "plot_sections", "save_animation_3d"]
 
 _BASE = "0.35"
 
@@ -324,32 +326,24 @@ def plot_motion_3d(robot: ParallelManipulator, X_path, q_path, ax=None, poses: i
 def save_animation_3d(robot: ParallelManipulator, X_path, q_path, filename, frames: int = 40,
                       fps: int = 10, elevation: float = 18.0, azimuth: float = -60.0) -> Path:
     """Write an animated GIF of the robot following a motion (fixed 3-D view), atomically."""
-    from matplotlib.animation import PillowWriter
     from matplotlib.figure import Figure
-
-    from moveplan.files import atomic_path
 
     X_path = np.asarray(X_path, dtype=float)
     q_path = np.asarray(q_path, dtype=float)
-    picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(frames), 1)).round().astype(int))
+    picks = frame_picks(len(X_path), frames)
     box = _motion_box(robot, X_path, q_path)
     fig = Figure(figsize=(6.0, 6.0), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     ax.view_init(elev=elevation, azim=azimuth)
     plot_obstacles_3d(robot, ax)
     ax.plot(*X_path.T, "--", color="C3", lw=1)
-    target = Path(filename)
-    with atomic_path(target, suffix=".gif") as temporary:
-        writer = PillowWriter(fps=fps)
-        with writer.saving(fig, temporary, dpi=80):
-            for k in picks:
-                artists = plot_robot_3d(robot, X_path[k], q_path[k], ax=ax, show_obstacles=False)
-                _frame(ax, robot, box)
-                ax.set_title(f"step {k + 1} of {len(X_path)}")
-                writer.grab_frame()
-                for artist in artists:
-                    artist.remove()
-    return target
+
+    def draw(k):
+        artists = plot_robot_3d(robot, X_path[k], q_path[k], ax=ax, show_obstacles=False)
+        _frame(ax, robot, box)
+        return artists
+
+    return write_gif(fig, filename, picks, len(X_path), draw, fps)
 
 
 # ----------------------------------------------------------------------------- free aspects
@@ -421,6 +415,20 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
         box = np.stack([low - pad, high + pad], axis=1)
     _frame(ax, amap.robot, box)
     return artists
+
+
+def aspects_3d_figure(amap, title: str = "Free W-aspects (proven-inside cells)"):
+    """A figure of every free aspect of ``amap`` as voxels, from two sides (azimuths -60 and
+    30 degrees)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(12.0, 6.0), layout="constrained")
+    for column, azimuth in enumerate((-60.0, 30.0)):
+        ax = fig.add_subplot(1, 2, column + 1, projection="3d")
+        ax.view_init(elev=18.0, azim=azimuth)
+        plot_aspects_3d(amap, ax=ax)
+    fig.suptitle(title)
+    return fig
 
 
 def _slice_heights(amap, aspect, count: int = 3) -> list[float]:

@@ -108,7 +108,7 @@ class Delta(ParallelManipulator):
     max_assembly_modes = 2
     length_unit = "m"
     spatial = True
-    #: a certified map of depth 5 (cells of 4 x 4 x 7 cm) takes 30-60 s here, depth 6 about
+    #: a certified map of depth 5 (cells of 4 x 4 x 7 cm) takes 24-60 s here, depth 6 about
     #: 90 s for the workspace alone (every cell evaluates 16 charts' capsule, plate and box
     #: separations over intervals)
     aspect_depth = 5
