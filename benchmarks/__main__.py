@@ -13,6 +13,7 @@ showing the end of its stderr; neither RESULTS.md nor README.md is written then.
 from __future__ import annotations
 
 import argparse
+import re
 import statistics
 import subprocess
 import sys
@@ -23,6 +24,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+from benchmarks._readme import replace_between as _replace_between  # noqa: E402
 
 SCRIPTS = ("collision", "regions", "aspects", "joint_space", "intervals", "certified", "certify",
            "planning", "scaling")
@@ -301,12 +304,15 @@ def _quick_start_sentence(demo_s: float, suite_s: float | None, machine: str) ->
             f"{suite} on {machine}.")
 
 
-def _replace_between(text: str, start: str, end: str, body: str) -> str:
-    if start not in text or end not in text:
-        return text
-    head, rest = text.split(start, 1)
-    _, tail = rest.split(end, 1)
-    return f"{head}{start}\n{body}\n{end}{tail}"
+def _quick_start_times(text: str) -> tuple[float | None, float | None]:
+    """(demo s, test-command s) of the Quick start's sentence, None where it has none."""
+    if TIMES_START not in text or TIMES_END not in text:
+        return None, None
+    sentence = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
+    demo = re.search(r"takes about (\d+) s", sentence)
+    suite = re.search(r"the test command about (\d+) minutes", sentence)
+    return (float(demo.group(1)) if demo else None,
+            60.0 * float(suite.group(1)) if suite else None)
 
 
 def _table(rows) -> str:
@@ -327,11 +333,10 @@ def _suite_only(no_readme: bool) -> int:
     text = readme.read_text()
     if no_readme or TIMES_START not in text:
         return 0
-    old = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
-    if "takes about " not in old:
+    demo_s, _ = _quick_start_times(text)
+    if demo_s is None:
         print("README has no measured demo time yet: run --headline-only first", file=sys.stderr)
         return 1
-    demo_s = float(old.split("takes about ", 1)[1].split(" s", 1)[0])
     with atomic_write(readme) as handle:
         handle.write(_replace_between(text, TIMES_START, TIMES_END,
                                       _quick_start_sentence(demo_s, suite_s, machine)))
@@ -383,11 +388,8 @@ def main(argv=None) -> int:
     if not args.no_readme:
         readme = ROOT / "README.md"
         text = _replace_between(readme.read_text(), START, END, table)
-        if suite_s is None and TIMES_START in text:  # keep the suite's last measured time
-            old = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
-            minutes = old.split("the test command about ", 1)[1].split(" minutes", 1)[0] \
-                if "the test command about " in old else None
-            suite_s = 60 * float(minutes) if minutes and minutes.isdigit() else None
+        if suite_s is None:  # keep the suite's last measured time
+            suite_s = _quick_start_times(text)[1]
         demo_s = float(demo[0][1].split()[0])
         text = _replace_between(text, TIMES_START, TIMES_END,
                                 _quick_start_sentence(demo_s, suite_s, machine.split(";")[0]))

@@ -28,6 +28,10 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from benchmarks._readme import replace_between  # noqa: E402
+
 DOCS = ROOT / "docs"
 PARTS = ("demo", "rpr3", "delta", "bench")
 # (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
@@ -111,11 +115,8 @@ def bench(scratch: Path) -> None:
     for name in ("summary.md", "times_projected.png"):
         _copy(scratch / "out" / name, DOCS / "bench" / name)
     readme = ROOT / "README.md"
-    text = readme.read_text()
-    head, rest = text.split(BENCH_START, 1)
-    _, tail = rest.split(BENCH_END, 1)
     table = bench_table((DOCS / "bench" / "summary.md").read_text())
-    readme.write_text(f"{head}{BENCH_START}\n{table}\n{BENCH_END}{tail}")
+    readme.write_text(replace_between(readme.read_text(), BENCH_START, BENCH_END, table))
     print("wrote the planner table in README.md")
 
 

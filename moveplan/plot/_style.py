@@ -53,7 +53,7 @@ def coordinate_units(robot, joints: bool = False) -> tuple[str, ...]:
     unit (``robot.length_unit``: "m" for the Delta, "length" when the robot gives none)."""
     names = robot.joint_names if joints else robot.pose_names
     periodic = robot.joint_periodic if joints else robot.pose_periodic
-    length = getattr(robot, "length_unit", "length")
+    length = robot.length_unit
     return tuple("rad" if flag or name.startswith(_ANGLE_NAMES) else length
                  for name, flag in zip(names, periodic))
 
