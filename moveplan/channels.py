@@ -89,6 +89,12 @@ class ChannelLayout:
 class ChartClassifier:
     """Proves the channels of a :class:`ChannelLayout` on workspace cells.
 
+    A cell's state row is, per working mode, two bitmasks over the watched functions (W words
+    of 64 bits for F functions): the functions whose sign is still open (UNKNOWN) and those
+    proven <= 0 (NEGATIVE); every other function is proven > 0. Each channel is an OR of
+    terms, a term an AND of one mode's functions, so every status is a few bitwise operations
+    on these masks.
+
     Parameters
     ----------
     robot:
@@ -105,6 +111,7 @@ class ChartClassifier:
         f = self.functions
         self.modes = f.modes
         self.M, self.F = len(f.modes), f.n_functions
+        self.words = (self.F + 63) // 64
         reach = np.arange(f.n_reach)
         collision = np.arange(f.first_collision, f.n_functions)
         # terms: (channel, mode, function indices); a channel is the OR of its terms
@@ -118,85 +125,83 @@ class ChartClassifier:
         for m in range(self.M):
             terms.append((self.layout.workspace, m, reach))
             terms.append((self.layout.free_workspace, m, np.concatenate([reach, collision])))
+        terms.sort(key=lambda t: t[0])  # by channel, for the OR over each channel's terms
         self._terms = terms
-        self._collision = collision
+        self._term_channel = np.array([c for c, _, _ in terms], dtype=np.int64)
+        self._term_mode = np.array([m for _, m, _ in terms], dtype=np.int64)
+        self._term_masks = np.stack([self._pack_indices(idx) for _, _, idx in terms])  # (T, W)
+        self._channel_start = np.searchsorted(self._term_channel, np.arange(self.channels))
+        self._all = self._pack_indices(np.arange(self.F))
+        self._kinematic = self._pack_indices(np.arange(f.first_collision))
+        self._collision = self._pack_indices(collision)
+        self._weights = np.left_shift(np.int64(1), np.arange(self.channels, dtype=np.int64))
+        #: bytes of one state row (the tree's memory estimate)
+        self.bytes_per_cell = 2 * self.M * self.words * 8
+
+    # ---------------------------------------------------------------------------- masks
+    def _pack_indices(self, idx) -> np.ndarray:
+        """(W,) uint64 bitmask of the function indices ``idx``."""
+        flags = np.zeros(self.F, dtype=bool)
+        flags[np.asarray(idx, dtype=np.int64)] = True
+        return self._pack(flags[None])[0]
+
+    def _pack(self, flags: np.ndarray) -> np.ndarray:
+        """(..., F) bool -> (..., W) uint64 bitmasks (bit f of word f // 64)."""
+        packed = np.packbits(flags, axis=-1, bitorder="little")
+        padded = np.zeros((*packed.shape[:-1], 8 * self.words), dtype=np.uint8)
+        padded[..., : packed.shape[-1]] = packed
+        return padded.view("<u8").astype(np.uint64, copy=False)
+
+    def _unpack(self, bits: np.ndarray) -> np.ndarray:
+        """(..., W) uint64 bitmasks -> (..., F) bool."""
+        raw = np.ascontiguousarray(bits, dtype="<u8").view(np.uint8)
+        return np.unpackbits(raw, axis=-1, count=self.F, bitorder="little").astype(bool)
 
     # ---------------------------------------------------------------------------- logic
-    def _packed(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """The NEGATIVE and UNKNOWN entries of every (cell, mode) as uint64 bitmasks over the
-        functions (None when a mode has more than 64 functions)."""
-        if self.F > 64:
-            return None
+    def _term_status(self, state: np.ndarray) -> np.ndarray:
+        """(N, T) int8: the three-valued status of every term."""
+        masks = self._term_masks[None]
+        unknown = (state[:, 0][:, self._term_mode] & masks).any(axis=2)
+        negative = (state[:, 1][:, self._term_mode] & masks).any(axis=2)
+        status = np.where(unknown, UNKNOWN, POSITIVE).astype(np.int8)
+        status[negative] = NEGATIVE
+        return status
 
-        def bits(mask: np.ndarray) -> np.ndarray:
-            packed = np.packbits(mask, axis=2, bitorder="little")  # (N, M, ceil(F / 8))
-            padded = np.zeros((*packed.shape[:2], 8), dtype=np.uint8)
-            padded[..., : packed.shape[2]] = packed
-            return padded.view("<u8")[..., 0].astype(np.uint64)
+    def _channel_status(self, term_status: np.ndarray) -> np.ndarray:
+        """(N, channels) int8: the OR (maximum) of each channel's terms."""
+        return np.maximum.reduceat(term_status, self._channel_start, axis=1)
 
-        return bits(state == NEGATIVE), bits(state == UNKNOWN)
+    def _open_terms(self, state: np.ndarray):
+        """(term status, channel status, (N, T) bool: terms still open in a channel still
+        open)."""
+        terms = self._term_status(state)
+        channel = self._channel_status(terms)
+        open_terms = (terms == UNKNOWN) & (channel[:, self._term_channel] == UNKNOWN)
+        return terms, channel, open_terms
 
-    def _term_masks(self) -> list[np.uint64]:
-        cached = getattr(self, "_masks", None)
-        if cached is None:
-            cached = [np.uint64(sum(1 << int(f) for f in idx)) for _, _, idx in self._terms]
-            self._masks = cached
-        return cached
+    def _needed(self, state: np.ndarray, only: np.ndarray) -> np.ndarray:
+        """(N, M, W) uint64: functions whose sign is open in a term still open of a channel
+        still open, restricted to the bitmask ``only`` ((W,) uint64)."""
+        _, _, open_terms = self._open_terms(state)
+        needed = np.zeros((len(state), self.M, self.words), dtype=np.uint64)
+        for m in range(self.M):
+            of_mode = np.flatnonzero(self._term_mode == m)
+            wanted = np.where(open_terms[:, of_mode, None], self._term_masks[of_mode][None],
+                              np.uint64(0))
+            needed[:, m] = np.bitwise_or.reduce(wanted, axis=1)
+        return needed & state[:, 0] & only
 
-    def _term_status(self, state: np.ndarray) -> list[np.ndarray]:
-        packed = self._packed(state)
-        if packed is None:
-            return [state[:, m, idx].min(axis=1) for _, m, idx in self._terms]
-        negative, unknown = packed
-        zero = np.uint64(0)
-        out = []
-        for (_, m, _), mask in zip(self._terms, self._term_masks()):
-            status = np.where((unknown[:, m] & mask) != zero, UNKNOWN, POSITIVE)
-            status[(negative[:, m] & mask) != zero] = NEGATIVE
-            out.append(status.astype(np.int8))
-        return out
-
-    def _channel_status(self, term_status: list[np.ndarray], size: int) -> np.ndarray:
-        out = np.full((size, self.channels), NEGATIVE, dtype=np.int8)
-        for (c, _, _), status in zip(self._terms, term_status):
-            out[:, c] = np.maximum(out[:, c], status)
-        return out
-
-    def _needed(self, state: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
-        """(N, M, F) bool: functions whose sign is open in a term still open of a channel
-        still open (restricted to the functions flagged in ``only``)."""
-        term_status = self._term_status(state)
-        channel = self._channel_status(term_status, len(state))
-        packed = self._packed(state)
-        if packed is None:
-            needed = np.zeros(state.shape, dtype=bool)
-            open_entry = state == UNKNOWN
-            for (c, m, idx), status in zip(self._terms, term_status):
-                rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
-                if rows.any():
-                    needed[:, m, idx] |= open_entry[:, m, idx] & rows[:, None]
-        else:
-            _, unknown = packed
-            wanted = np.zeros((len(state), self.M), dtype=np.uint64)
-            for (c, m, _), mask, status in zip(self._terms, self._term_masks(), term_status):
-                rows = (channel[:, c] == UNKNOWN) & (status == UNKNOWN)
-                wanted[rows, m] |= unknown[rows, m] & mask
-            weights = np.left_shift(np.uint64(1), np.arange(self.F, dtype=np.uint64))
-            needed = (wanted[:, :, None] & weights) != np.uint64(0)
-        if only is not None:
-            needed &= only
-        return needed
-
-    def _bits(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        channel = self._channel_status(self._term_status(state), len(state))
-        weights = np.left_shift(np.int64(1), np.arange(self.channels, dtype=np.int64))
-        inside = ((channel == POSITIVE) * weights).sum(axis=1)
-        outside = ((channel == NEGATIVE) * weights).sum(axis=1)
+    def _bits(self, channel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        inside = ((channel == POSITIVE) * self._weights).sum(axis=1)
+        outside = ((channel == NEGATIVE) * self._weights).sum(axis=1)
         return inside.astype(np.int64), outside.astype(np.int64)
 
     # ------------------------------------------------------------------------ classifier
     def initial_state(self, count: int) -> np.ndarray:
-        return np.full((count, self.M, self.F), UNKNOWN, dtype=np.int8)
+        """``count`` state rows with every function's sign open."""
+        state = np.zeros((count, 2, self.M, self.words), dtype=np.uint64)
+        state[:, 0] = self._all
+        return state
 
     def classify(self, lower: np.ndarray, upper: np.ndarray, state: np.ndarray | None,
                  directions: np.ndarray | None = None):
@@ -204,59 +209,69 @@ class ChartClassifier:
         with ``directions`` (the candidate slide vectors, for the last level), also the (N, C)
         bitmasks of the directions along which each open channel only grows."""
         state = self.initial_state(len(lower)) if state is None else state.copy()
-        kinematic = np.zeros((self.M, self.F), dtype=bool)
-        kinematic[:, : self.functions.first_collision] = True
         growing = None if directions is None else np.zeros((len(lower), self.M, self.F),
                                                             dtype=np.int64)
         # kinematic conditions first: where they already decide a chart, no collision term
         # needs evaluating
-        for only in (kinematic, ~kinematic):
+        for only in (self._kinematic, self._collision):
             needed = self._needed(state, only)
             cells, modes = np.nonzero(needed.any(axis=2))
             # in chunks: the interval intermediates of a batch stay a bounded size
             for start in range(0, cells.size, _CHUNK):
                 part = slice(start, start + _CHUNK)
                 c, m = cells[part], modes[part]
-                mask = needed[c, m]
-                status, bits = self.functions.box_statuses(lower[c], upper[c], m, mask,
-                                                           directions)
-                block = state[c, m]
-                block[mask] = status[mask]
-                state[c, m] = block
+                bits = needed[c, m]
+                mask = self._unpack(bits)
+                status, slopes = self.functions.box_statuses(lower[c], upper[c], m, mask,
+                                                             directions)
+                state[c, 0, m] &= ~bits
+                state[c, 0, m] |= self._pack(mask & (status == UNKNOWN))
+                state[c, 1, m] |= self._pack(mask & (status == NEGATIVE))
                 if growing is not None:
-                    block = growing[c, m]
-                    block[mask] = bits[mask]
-                    growing[c, m] = block
-        inside, outside = self._bits(state)
+                    growing[c, m] = np.where(mask, slopes, growing[c, m])
+        _, channel, open_terms = self._open_terms(state)
+        inside, outside = self._bits(channel)
         if directions is None:
             return inside, outside, state
-        return inside, outside, state, self._directions(state, growing, len(directions))
+        return inside, outside, state, self._directions(state, open_terms, growing,
+                                                        len(directions))
 
     def sample(self, points: np.ndarray) -> np.ndarray:
         """Floating-point channel bitmasks at points (N, n): estimates only."""
         points = np.asarray(points, dtype=float)
-        state = np.empty((len(points), self.M, self.F), dtype=np.int8)
+        state = np.zeros((len(points), 2, self.M, self.words), dtype=np.uint64)
         for m in range(self.M):
             values = self.functions.point_values(points, m)
-            state[:, m] = np.where(values > 0, POSITIVE, NEGATIVE).T
-        inside, _ = self._bits(state)
+            state[:, 1, m] = self._pack(~(values > 0).T)  # NaN (undefined): NEGATIVE
+        inside, _ = self._bits(self._channel_status(self._term_status(state)))
         return inside
 
-    def _directions(self, state: np.ndarray, growing: np.ndarray, count: int) -> np.ndarray:
+    def _directions(self, state: np.ndarray, open_terms: np.ndarray, growing: np.ndarray,
+                    count: int) -> np.ndarray:
         """(N, C) bitmasks: the directions along which every function still open in an open
         term of an open channel is proven to increase (``growing``: (N, M, F) bitmasks)."""
         N = len(state)
-        out = np.zeros((N, self.channels), dtype=np.int64)
-        term_status = self._term_status(state)
-        channel = self._channel_status(term_status, N)
         every = np.int64((1 << count) - 1)
         acc = np.full((N, self.channels), every, dtype=np.int64)
         any_open = np.zeros((N, self.channels), dtype=bool)
-        for (c, m, idx), status in zip(self._terms, term_status):
-            open_functions = (state[:, m, idx] == UNKNOWN) & (status == UNKNOWN)[:, None]
-            bits = np.where(open_functions, growing[:, m, idx], every)
-            acc[:, c] &= np.bitwise_and.reduce(bits, axis=1)
-            any_open[:, c] |= open_functions.any(axis=1)
-        keep = any_open & (channel == UNKNOWN)
-        out[keep] = acc[keep]
-        return out
+        for m in range(self.M):
+            of_mode = np.flatnonzero(self._term_mode == m)
+            rows = np.flatnonzero(open_terms[:, of_mode].any(axis=1))
+            if not rows.size:
+                continue
+            open_functions = self._unpack(state[rows, 0, m])  # (R, F)
+            bits = np.where(open_functions, growing[rows, m], every)
+            for t in of_mode:
+                idx = self.functions_of_term(t)
+                live = open_terms[rows, t]
+                if not live.any():
+                    continue
+                where = rows[live]
+                c = self._term_channel[t]
+                acc[where, c] &= np.bitwise_and.reduce(bits[live][:, idx], axis=1)
+                any_open[where, c] = True
+        return np.where(any_open, acc, 0)
+
+    def functions_of_term(self, t: int) -> np.ndarray:
+        """The function indices of term ``t``."""
+        return self._terms[t][2]
