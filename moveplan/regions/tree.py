@@ -522,18 +522,19 @@ class RegionTree:
     def face_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unique face-adjacent pairs (i < j) and the measure of their shared face."""
         if self._edges is None:
-            src_all, dst_all, dim_all = [], [], []
-            leaves = np.arange(self.n_leaves)
-            for axis in range(self.n):
-                for sign in (1, -1):
-                    dst = self._probe(axis, sign)
-                    src_all.append(leaves[dst >= 0])
-                    dst_all.append(dst[dst >= 0])
-                    dim_all.append(np.full(int((dst >= 0).sum()), axis, dtype=np.int64))
-            src, dst, dim = (np.concatenate(x) for x in (src_all, dst_all, dim_all))
+            # every shared face is the upper face of exactly one of its two leaves along its
+            # axis; only a periodic axis two leaves wide can give one pair twice
+            pieces = [self.face_neighbours(axis, 1) for axis in range(self.n)]
+            src, dst = (np.concatenate([piece[k] for piece in pieces]) for k in (0, 1))
+            dim = np.concatenate([np.full(piece[0].size, axis, dtype=np.int64)
+                                  for axis, piece in enumerate(pieces)])
             lo, hi = np.minimum(src, dst), np.maximum(src, dst)
-            _, first = np.unique(lo * self.n_leaves + hi, return_index=True)
-            lo, hi, dim = lo[first], hi[first], dim[first]
+            if self.periodic.any():
+                _, first = np.unique(lo * self.n_leaves + hi, return_index=True)
+                lo, hi, dim = lo[first], hi[first], dim[first]
+            else:
+                order = np.lexsort((hi, lo))
+                lo, hi, dim = lo[order], hi[order], dim[order]
             width = self.box[:, 1] - self.box[:, 0]
             face = np.prod(width) / width[dim]
             lev = self.level.astype(np.int64)
@@ -543,7 +544,13 @@ class RegionTree:
 
     def _probe(self, axis: int, sign: int) -> np.ndarray:
         """(L,) the leaf holding the point just across the centre of each leaf's face on side
-        ``sign`` of ``axis``; -1 on the box's own (unglued) faces."""
+        ``sign`` of ``axis``; -1 on the box's own (unglued) faces. Cached."""
+        key = ("probe", axis, sign)
+        if key not in self._components:
+            self._components[key] = self._probe_uncached(axis, sign)
+        return self._components[key]
+
+    def _probe_uncached(self, axis: int, sign: int) -> np.ndarray:
         side = 1 << self.max_depth
         h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
         a = self.coords * h[:, None]
@@ -568,10 +575,15 @@ class RegionTree:
         forward = self._probe(axis, sign)
         backward = self._probe(axis, -sign)
         leaves = np.arange(self.n_leaves)
-        src = np.concatenate([leaves[forward >= 0], backward[backward >= 0]])
-        dst = np.concatenate([forward[forward >= 0], leaves[backward >= 0]])
-        pair = np.unique(src * max(self.n_leaves, 1) + dst)
-        return pair // max(self.n_leaves, 1), pair % max(self.n_leaves, 1)
+        level = self.level
+        # a neighbour at least as large as the leaf: found from the leaf (forward); a smaller
+        # one: it finds the leaf from its own opposite face (backward). Each pair once.
+        ahead = (forward >= 0) & (level[np.maximum(forward, 0)] <= level)
+        behind = (backward >= 0) & (level > level[np.maximum(backward, 0)])
+        src = np.concatenate([leaves[ahead], backward[behind]])
+        dst = np.concatenate([forward[ahead], leaves[behind]])
+        order = np.lexsort((dst, src))
+        return src[order], dst[order]
 
     def exit_faces(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The neighbours across every leaf's face on side ``sign`` of ``axis`` in CSR form
