@@ -13,7 +13,7 @@ import numpy as np
 from moveplan.aspects.map import AspectMap
 from moveplan.collision import CollisionChecker
 from moveplan.progress import progress_bar
-from moveplan.regions import INSIDE, RegionTree
+from moveplan.regions import INSIDE, OUTSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["cover_joint_space"]
@@ -33,7 +33,9 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
     The per-leaf lookups are built once: for each chart and each W-tree leaf, the aspect (free,
     and plain) that a pose there belongs to (the leaf's component if the leaf is inside the
     chart, the component it is attributed to if it is undecided, else none). Collisions are
-    checked only where they decide a label."""
+    checked only where they decide a label, and, on a certified workspace tree, only where the
+    tree has not proven them: a pose in a leaf INSIDE its free chart is collision-free, one in
+    a leaf INSIDE its plain chart and OUTSIDE its free chart collides."""
     robot, tree, charts = amap.robot, amap.w_tree, amap.charts
     column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
     tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
@@ -44,6 +46,14 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
             component = np.where(tree.leaf_class(channel) == INSIDE, comps.labels, comps.owner)
             lookup = np.array([column.get((free, c, k), -1) for k in range(comps.count)] + [-1])
             tables[free_index, c] = lookup[component]  # component -1 picks the trailing -1
+    # per chart and leaf: 1 proven collision-free, -1 proven colliding, 0 to be checked
+    known = np.zeros((len(charts), tree.n_leaves), dtype=np.int8)
+    if tree.certified:
+        for c in range(len(charts)):
+            free_class = tree.leaf_class(amap.layout.chart_channel(c, True))
+            plain_class = tree.leaf_class(amap.layout.chart_channel(c, False))
+            known[c, free_class == INSIDE] = 1
+            known[c, (free_class == OUTSIDE) & (plain_class == INSIDE)] = -1
     # chart index from (sign diag B, sign det A): mode bits j = (B_jj > 0), det bit n
     dof = robot.dof
     chart_of_code = np.full(1 << (dof + 1), -1, dtype=np.int64)
@@ -82,13 +92,15 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
         free_bit = bit_of[np.where(chart >= 0, tables[0, safe_chart, safe_leaf], -1)]
         value = bit_of[np.where(chart >= 0, tables[1, safe_chart, safe_leaf], -1)] | q_bit
         # collisions decide the free aspects; for Q_F only rows not yet known free need them
-        needed = np.flatnonzero(free_bit != 0)
-        free = needed[collision_free(poses[needed], joints[needed])]
+        proven = np.where(chart >= 0, known[safe_chart, safe_leaf], 0)
+        needed = np.flatnonzero((free_bit != 0) & (proven == 0))
+        free = np.concatenate([np.flatnonzero((free_bit != 0) & (proven > 0)),
+                               needed[collision_free(poses[needed], joints[needed])]])
         value[free] |= free_bit[free] | q_free_bit
         if q_free_bit:
             row_free = np.zeros(len(q), dtype=bool)
             row_free[rows[free]] = True
-            rest = np.flatnonzero((free_bit == 0) & ~row_free[rows])
+            rest = np.flatnonzero((free_bit == 0) & ~row_free[rows] & (proven == 0))
             value[rest[collision_free(poses[rest], joints[rest])]] |= q_free_bit
         per_mode = np.zeros(valid.shape, dtype=np.int64)
         per_mode[rows, modes] = value
