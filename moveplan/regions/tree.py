@@ -158,12 +158,28 @@ def _check_labels(out: object, n_points: int, what: str = "classify") -> np.ndar
     return lab
 
 
+_COUNT_CHUNK = 1 << 15  # leaves per block of _bit_counts: (block, k, 64) bytes stay small
+
+
+def _bits_of(labels: np.ndarray, channels: int) -> np.ndarray:
+    """(..., ) int64 bitmasks -> (..., C) uint8 bits (little-endian unpacking)."""
+    raw = np.ascontiguousarray(labels, dtype="<i8").view(np.uint8).reshape(*labels.shape, 8)
+    return np.unpackbits(raw, axis=-1, count=channels, bitorder="little")
+
+
 def _bit_counts(labels: np.ndarray, channels: int) -> np.ndarray:
-    """(L, k) bitmasks -> (L, C) uint8: how many of the k labels hold each channel (one channel
-    at a time: an (L, k, C) intermediate would dwarf the tree)."""
+    """(L, k) bitmasks -> (L, C) uint8: how many of the k labels hold each channel. Leaves
+    whose k labels agree (most of them) count k times their one label's bits; the others are
+    unpacked in blocks, so that no (L, k, C) intermediate dwarfs the tree."""
+    k = labels.shape[1]
     counts = np.empty((len(labels), channels), dtype=np.uint8)
-    for c in range(channels):
-        counts[:, c] = ((labels >> np.int64(c)) & 1).sum(axis=1)
+    uniform = (labels == labels[:, :1]).all(axis=1)
+    rows = np.flatnonzero(uniform)
+    counts[rows] = _bits_of(labels[rows, 0], channels) * np.uint8(k)
+    rows = np.flatnonzero(~uniform)
+    for start in range(0, rows.size, _COUNT_CHUNK):
+        part = rows[start:start + _COUNT_CHUNK]
+        counts[part] = _bits_of(labels[part], channels).sum(axis=1, dtype=np.uint8)
     return counts
 
 
