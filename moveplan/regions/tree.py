@@ -41,6 +41,7 @@ __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estim
            "RegionTree", "direction_vectors"]
 
 _SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
+_BUILD_CHUNK = 1 << 18  # cells per block of a corner-sampled level (lattice ~50 MB in 3-D)
 
 _ARRAY_FIELDS = tuple(
     "box min_depth max_depth periodic evaluations certified level coords inside outside "
@@ -379,50 +380,72 @@ class RegionTree:
         side = 1 << max_depth
         radix = np.int64(side + 1) ** np.arange(n, dtype=np.int64)
         corners = (np.arange(1 << n)[:, None] >> np.arange(n)) & 1  # (2^n, n)
+        k = 1 << n
         cache_keys = np.empty(0, dtype=np.int64)
         cache_labels = np.empty(0, dtype=np.int64)
         evaluations, seen = 0, 0
         m = 1 << min_depth
         cells = np.indices((m,) * n).reshape(n, -1).T.astype(np.int64)
-        out_level, out_coords, out_labels = [], [], []
+        # per leaf: level, coords, the AND and the OR of its corner labels; the corner labels
+        # themselves only for the leaves whose corners disagree (for the sample counts)
+        out_level, out_coords, out_and, out_or, mixed_at, mixed_labels = [], [], [], [], [], []
+        leaves = 0
         for lev in range(min_depth, max_depth + 1):
-            lattice = (cells[:, None, :] + corners) << (max_depth - lev)  # (M, 2^n, n)
-            lattice[..., per] %= side
-            ckeys = lattice @ radix  # (M, 2^n)
-            uniq, first = np.unique(ckeys, return_index=True)
-            if cache_keys.size:
-                pos = np.minimum(np.searchsorted(cache_keys, uniq), cache_keys.size - 1)
-                new = cache_keys[pos] != uniq
-            else:
-                new = np.ones(uniq.size, dtype=bool)
-            if new.any():
-                pts_lat = lattice.reshape(-1, n)[first[new]]
-                pts = b[:, 0] + (b[:, 1] - b[:, 0]) * (pts_lat / side)
-                pts = np.where(pts_lat == side, b[:, 1], pts)
-                labels = _check_labels(classify(np.ascontiguousarray(pts)), pts.shape[0])
-                evaluations += labels.size
-                seen |= int(np.bitwise_or.reduce(labels)) if labels.size else 0
-                ins = np.searchsorted(cache_keys, uniq[new])
-                cache_keys = np.insert(cache_keys, ins, uniq[new])
-                cache_labels = np.insert(cache_labels, ins, labels)
-                if progress is not None:
-                    progress(int(labels.size))
-            lab = cache_labels[np.searchsorted(cache_keys, ckeys)]  # (M, 2^n)
-            split = (lab != lab[:, :1]).any(axis=1) & (lev < max_depth)
-            keep = ~split
-            out_level.append(np.full(int(keep.sum()), lev, dtype=np.int8))
-            out_coords.append(cells[keep])
-            out_labels.append(lab[keep])
-            cells = ((cells[split] << 1)[:, None, :] + corners).reshape(-1, n)
+            splits = []
+            # in blocks of cells: the (cells, 2^n, n) lattice of a deep level would not fit
+            for start in range(0, len(cells), _BUILD_CHUNK):
+                block = cells[start:start + _BUILD_CHUNK]
+                lattice = (block[:, None, :] + corners) << (max_depth - lev)  # (B, 2^n, n)
+                lattice[..., per] %= side
+                ckeys = lattice @ radix  # (B, 2^n)
+                uniq, first = np.unique(ckeys, return_index=True)
+                if cache_keys.size:
+                    pos = np.minimum(np.searchsorted(cache_keys, uniq), cache_keys.size - 1)
+                    new = cache_keys[pos] != uniq
+                else:
+                    new = np.ones(uniq.size, dtype=bool)
+                if new.any():
+                    pts_lat = lattice.reshape(-1, n)[first[new]]
+                    pts = b[:, 0] + (b[:, 1] - b[:, 0]) * (pts_lat / side)
+                    pts = np.where(pts_lat == side, b[:, 1], pts)
+                    labels = _check_labels(classify(np.ascontiguousarray(pts)), pts.shape[0])
+                    evaluations += labels.size
+                    seen |= int(np.bitwise_or.reduce(labels)) if labels.size else 0
+                    ins = np.searchsorted(cache_keys, uniq[new])
+                    cache_keys = np.insert(cache_keys, ins, uniq[new])
+                    cache_labels = np.insert(cache_labels, ins, labels)
+                    if progress is not None:
+                        progress(int(labels.size))
+                del lattice, uniq, first
+                lab = cache_labels[np.searchsorted(cache_keys, ckeys)]  # (B, 2^n)
+                differ = (lab != lab[:, :1]).any(axis=1)
+                split = differ & (lev < max_depth)
+                keep = ~split
+                out_level.append(np.full(int(keep.sum()), lev, dtype=np.int8))
+                out_coords.append(block[keep])
+                out_and.append(np.bitwise_and.reduce(lab[keep], axis=1))
+                out_or.append(np.bitwise_or.reduce(lab[keep], axis=1))
+                mixed = differ[keep]
+                mixed_at.append(leaves + np.flatnonzero(mixed))
+                mixed_labels.append(lab[keep][mixed])
+                leaves += int(keep.sum())
+                splits.append(block[split])
+            split_cells = np.concatenate(splits)
+            cells = ((split_cells << 1)[:, None, :] + corners).reshape(-1, n)
             if cells.size == 0:
                 break
-        level, coords, labels = (np.concatenate(x) for x in (out_level, out_coords, out_labels))
+        level, coords, inside, union = (np.concatenate(x) for x in
+                                        (out_level, out_coords, out_and, out_or))
         channels = max(int(seen).bit_length(), 1)
-        inside = np.bitwise_and.reduce(labels, axis=1)
-        outside = ~np.bitwise_or.reduce(labels, axis=1) & np.int64((1 << channels) - 1)
-        return cls(b, min_depth, max_depth, per, level, coords, inside, outside,
-                   _bit_counts(labels, channels), 1 << n, evaluations=evaluations,
-                   certified=False)
+        every = np.int64((1 << channels) - 1)
+        outside = ~union & every
+        # a leaf whose corners agree holds each of its label's channels at all 2^n corners
+        counts = _bits_of(inside, channels) * np.uint8(k)
+        at = np.concatenate(mixed_at)
+        if at.size:
+            counts[at] = _bit_counts(np.concatenate(mixed_labels), channels)
+        return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts, k,
+                   evaluations=evaluations, certified=False)
 
     # ------------------------------------------------------------------ geometry
     @property
