@@ -209,8 +209,9 @@ class ChartClassifier:
         with ``directions`` (the candidate slide vectors, for the last level), also the (N, C)
         bitmasks of the directions along which each open channel only grows."""
         state = self.initial_state(len(lower)) if state is None else state.copy()
-        growing = None if directions is None else np.zeros((len(lower), self.M, self.F),
-                                                            dtype=np.int64)
+        # (one bit per direction: 8 in 2-D, 26 in 3-D fit an int32)
+        growing = None if directions is None else np.zeros(
+            (len(lower), self.M, self.F), dtype=np.int32 if len(directions) < 32 else np.int64)
         # kinematic conditions first: where they already decide a chart, no collision term
         # needs evaluating
         for only in (self._kinematic, self._collision):

@@ -162,6 +162,40 @@ def _check_labels(out: object, n_points: int, what: str = "classify") -> np.ndar
 _COUNT_CHUNK = 1 << 15  # leaves per block of _bit_counts: (block, k, 64) bytes stay small
 
 
+def _offsets(max_depth: int, n: int) -> np.ndarray:
+    """The first key of every level (keys run level by level)."""
+    return np.array([_level_offset(k, n) for k in range(max_depth + 1)], dtype=np.int64)
+
+
+def _leaf_keys(offsets: np.ndarray, level: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """(L,) int64 key of each leaf: its level's offset plus its coordinates in base 2^level."""
+    level = np.asarray(level, dtype=np.int64)
+    return offsets[level] + (coords << (level[:, None] * np.arange(coords.shape[1]))).sum(
+        axis=1)
+
+
+def _sorted_leaves(max_depth: int, arrays: list) -> list:
+    """The leaf arrays [level, coords, ...] in key order, one array at a time (each unsorted
+    one is freed as its sorted copy is made): the order the tree keeps them in."""
+    level, coords = arrays[0], arrays[1]
+    order = np.argsort(_leaf_keys(_offsets(max_depth, coords.shape[1]), level, coords),
+                       kind="stable")
+    out = []
+    while arrays:
+        a = arrays.pop(0)
+        out.append(None if a is None else a[order])
+        del a
+    return out
+
+
+def _joined(parts: list) -> np.ndarray:
+    """np.concatenate(parts), emptying the list: its pieces are freed as soon as they are
+    copied, so that a tree's leaf arrays never sit in memory twice."""
+    out = np.concatenate(parts)
+    parts.clear()
+    return out
+
+
 def _bits_of(labels: np.ndarray, channels: int) -> np.ndarray:
     """(..., ) int64 bitmasks -> (..., C) uint8 bits (little-endian unpacking)."""
     raw = np.ascontiguousarray(labels, dtype="<i8").view(np.uint8).reshape(*labels.shape, 8)
@@ -213,7 +247,8 @@ class RegionTree:
         evaluations: int = 0,
         certified: bool = False,
     ) -> None:
-        """Low-level constructor from leaf arrays (any order); use :meth:`certify`."""
+        """Low-level constructor from leaf arrays (any order; arrays already in key order are
+        kept as they are, not copied); use :meth:`certify` or :meth:`build`."""
         self.box = np.asarray(box, dtype=np.float64)
         self.n = int(self.box.shape[0])
         self.min_depth, self.max_depth = int(min_depth), int(max_depth)
@@ -223,20 +258,19 @@ class RegionTree:
         self.samples = int(samples)
         n, lev = self.n, np.asarray(level, dtype=np.int64)
         coords = np.asarray(coords, dtype=np.int64).reshape(-1, n)
-        offs = np.array([_level_offset(k, n) for k in range(self.max_depth + 1)], dtype=np.int64)
-        keys = offs[lev] + (coords << (lev[:, None] * np.arange(n))).sum(axis=1)
-        order = np.argsort(keys, kind="stable")
+        offs = _offsets(self.max_depth, n)
+        keys = _leaf_keys(offs, lev, coords)
         self._offsets = offs
-        self._keys = keys[order]
-        self.level = lev[order].astype(np.int8)
-        self.coords = coords[order]
-        self.inside = np.asarray(inside, dtype=np.int64)[order]
-        self.outside = np.asarray(outside, dtype=np.int64)[order]
         counts = np.asarray(counts, dtype=np.uint8)
-        self.counts = counts[order]
+        arrays = [keys, lev.astype(np.int8), coords, np.asarray(inside, dtype=np.int64),
+                  np.asarray(outside, dtype=np.int64), counts,
+                  None if directions is None else np.asarray(directions, dtype=np.int64)]
+        if keys.size > 1 and not np.all(keys[1:] >= keys[:-1]):  # (builders pass them sorted)
+            order = np.argsort(keys, kind="stable")
+            arrays = [None if a is None else a[order] for a in arrays]
+        (self._keys, self.level, self.coords, self.inside, self.outside, self.counts,
+         self.directions) = arrays
         self.channels = int(self.counts.shape[1]) if self.counts.ndim == 2 else 0
-        self.directions = None if directions is None else np.asarray(
-            directions, dtype=np.int64)[order]
         self._levels_present = np.unique(self.level).astype(np.int64)
         self._edges: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._boxes: np.ndarray | None = None
@@ -313,7 +347,9 @@ class RegionTree:
                 estimate(_project(history, lev, max_depth, n, leaves_so_far, per_cell))
             if cells.size == 0:
                 break
-        level, coords, inside, outside, directions = (np.concatenate(x) for x in zip(*kept))
+        columns = [list(column) for column in zip(*kept)]
+        kept.clear()
+        level, coords, inside, outside, directions = (_joined(x) for x in columns)
         counts = np.where(((inside[:, None] >> np.arange(channels)) & 1).astype(bool),
                           1 << n, 0).astype(np.uint8)
         undecided = every & ~(inside | outside)
@@ -331,6 +367,10 @@ class RegionTree:
                                              len(points[part]), "sample")
             counts[open_rows] = _bit_counts(labels.reshape(-1, 1 << n) & every, channels)
         directions &= np.where((undecided[:, None] >> np.arange(channels)) & 1, -1, 0)
+        leaves_arrays = [level, coords, inside, outside, counts, directions]
+        del level, coords, inside, outside, counts, directions
+        level, coords, inside, outside, counts, directions = _sorted_leaves(max_depth,
+                                                                            leaves_arrays)
         return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts,
                    1 << n, directions=directions, evaluations=evaluations, certified=True)
 
@@ -434,16 +474,20 @@ class RegionTree:
             cells = ((split_cells << 1)[:, None, :] + corners).reshape(-1, n)
             if cells.size == 0:
                 break
-        level, coords, inside, union = (np.concatenate(x) for x in
+        del cache_keys, cache_labels, cells  # before the leaf arrays are joined
+        level, coords, inside, union = (_joined(x) for x in
                                         (out_level, out_coords, out_and, out_or))
         channels = max(int(seen).bit_length(), 1)
         every = np.int64((1 << channels) - 1)
         outside = ~union & every
         # a leaf whose corners agree holds each of its label's channels at all 2^n corners
         counts = _bits_of(inside, channels) * np.uint8(k)
-        at = np.concatenate(mixed_at)
+        at = _joined(mixed_at)
         if at.size:
-            counts[at] = _bit_counts(np.concatenate(mixed_labels), channels)
+            counts[at] = _bit_counts(_joined(mixed_labels), channels)
+        leaves_arrays = [level, coords, inside, outside, counts]
+        del level, coords, inside, outside, counts, union
+        level, coords, inside, outside, counts = _sorted_leaves(max_depth, leaves_arrays)
         return cls(b, min_depth, max_depth, per, level, coords, inside, outside, counts, k,
                    evaluations=evaluations, certified=False)
 
