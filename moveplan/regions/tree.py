@@ -627,13 +627,7 @@ class RegionTree:
 
     def _probe(self, axis: int, sign: int) -> np.ndarray:
         """(L,) the leaf holding the point just across the centre of each leaf's face on side
-        ``sign`` of ``axis``; -1 on the box's own (unglued) faces. Cached."""
-        key = ("probe", axis, sign)
-        if key not in self._components:
-            self._components[key] = self._probe_uncached(axis, sign)
-        return self._components[key]
-
-    def _probe_uncached(self, axis: int, sign: int) -> np.ndarray:
+        ``sign`` of ``axis``; -1 on the box's own (unglued) faces."""
         side = 1 << self.max_depth
         h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
         a = self.coords * h[:, None]
@@ -651,40 +645,45 @@ class RegionTree:
 
     def face_neighbours(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray]:
         """Every (leaf, neighbour) pair across the face of the leaf on side ``sign`` (+1: upper,
-        -1: lower) of ``axis``, as two (P,) arrays: all the neighbours of every leaf (a large
-        leaf borders several small ones). Periodic axes are glued; the box's own faces have
-        none. A neighbour as large as the leaf or larger holds the point just across the
-        centre of the leaf's face; a smaller one holds that point of its own opposite face."""
-        forward = self._probe(axis, sign)
-        backward = self._probe(axis, -sign)
+        -1: lower) of ``axis``, as two (P,) arrays sorted by leaf, then neighbour: all the
+        neighbours of every leaf (a large leaf borders several small ones). Periodic axes are
+        glued; the box's own faces have none."""
+        indptr, dst, _ = self.exit_faces(axis, sign)
+        src = np.repeat(np.arange(self.n_leaves), np.diff(indptr))
+        return src, dst
+
+    def _axis_faces(self, axis: int) -> None:
+        """Cache :meth:`exit_faces` on both sides of ``axis``, from two probes. A neighbour as
+        large as the leaf or larger holds the point just across the centre of the leaf's face
+        (found from the leaf); a smaller one holds that point of its own opposite face (it
+        finds the leaf): so each pair comes once."""
+        upper, lower = self._probe(axis, 1), self._probe(axis, -1)
         leaves = np.arange(self.n_leaves)
         level = self.level
-        # a neighbour at least as large as the leaf: found from the leaf (forward); a smaller
-        # one: it finds the leaf from its own opposite face (backward). Each pair once.
-        ahead = (forward >= 0) & (level[np.maximum(forward, 0)] <= level)
-        behind = (backward >= 0) & (level > level[np.maximum(backward, 0)])
-        src = np.concatenate([leaves[ahead], backward[behind]])
-        dst = np.concatenate([forward[ahead], leaves[behind]])
-        order = np.lexsort((dst, src))
-        return src[order], dst[order]
-
-    def exit_faces(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The neighbours across every leaf's face on side ``sign`` of ``axis`` in CSR form
-        (indptr (L + 1,), indices), and whether that face is the box's own (unglued) face
-        ((L,) bool). Cached."""
-        key = ("exit", axis, sign)
-        if key not in self._components:
-            src, dst = self.face_neighbours(axis, sign)
+        h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
+        a = self.coords[:, axis] * h
+        for sign, forward, backward in ((1, upper, lower), (-1, lower, upper)):
+            ahead = (forward >= 0) & (level[np.maximum(forward, 0)] <= level)
+            behind = (backward >= 0) & (level > level[np.maximum(backward, 0)])
+            src = np.concatenate([leaves[ahead], backward[behind]])
+            dst = np.concatenate([forward[ahead], leaves[behind]])
+            order = np.lexsort((dst, src))
+            src, dst = src[order], dst[order]
             indptr = np.zeros(self.n_leaves + 1, dtype=np.int64)
-            np.add.at(indptr, src + 1, 1)
-            indptr = np.cumsum(indptr)
-            h = np.left_shift(1, self.max_depth - self.level.astype(np.int64))
-            a = self.coords[:, axis] * h
+            indptr[1:] = np.cumsum(np.bincount(src, minlength=self.n_leaves))
             if self.periodic[axis]:
                 box_face = np.zeros(self.n_leaves, dtype=bool)
             else:
                 box_face = (a + h == 1 << self.max_depth) if sign > 0 else (a == 0)
-            self._components[key] = (indptr, dst, box_face)  # src is sorted
+            self._components[("exit", axis, sign)] = (indptr, dst, box_face)
+
+    def exit_faces(self, axis: int, sign: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The neighbours across every leaf's face on side ``sign`` of ``axis`` in CSR form
+        (indptr (L + 1,), indices sorted within each leaf), and whether that face is the box's
+        own (unglued) face ((L,) bool). Cached."""
+        key = ("exit", axis, sign)
+        if key not in self._components:
+            self._axis_faces(axis)
         return self._components[key]
 
     def adjacency(self) -> sp.csr_matrix:
