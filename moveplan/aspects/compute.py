@@ -143,6 +143,7 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
             amap.links = _prove_links(amap, classifier)
     amap.aspects = _aspects_of(amap, free=True)
     amap.plain_aspects = _aspects_of(amap, free=False, first_id=len(amap.aspects))
+    tree.release_faces()  # the components are known: their face structures can go
     if joint_space:
         from moveplan.aspects.joint_space import cover_joint_space
 

@@ -34,8 +34,8 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
     and plain) that a pose there belongs to (the leaf's component if the leaf is inside the
     chart, the component it is attributed to if it is undecided, else none). Collisions are
     checked only where they decide a label, and, on a certified workspace tree, only where the
-    tree has not proven them: a pose in a leaf INSIDE its free chart is collision-free, one in
-    a leaf INSIDE its plain chart and OUTSIDE its free chart collides."""
+    tree has not proven them: a pose of chart c (by the signs of B and det A at it) in a leaf
+    INSIDE the free chart c is collision-free, one in a leaf OUTSIDE it collides."""
     robot, tree, charts = amap.robot, amap.w_tree, amap.charts
     column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
     tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
@@ -51,9 +51,8 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
     if tree.certified:
         for c in range(len(charts)):
             free_class = tree.leaf_class(amap.layout.chart_channel(c, True))
-            plain_class = tree.leaf_class(amap.layout.chart_channel(c, False))
             known[c, free_class == INSIDE] = 1
-            known[c, (free_class == OUTSIDE) & (plain_class == INSIDE)] = -1
+            known[c, free_class == OUTSIDE] = -1  # (not free, yet in the plain chart c)
     # chart index from (sign diag B, sign det A): mode bits j = (B_jj > 0), det bit n
     dof = robot.dof
     chart_of_code = np.full(1 << (dof + 1), -1, dtype=np.int64)

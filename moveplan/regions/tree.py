@@ -686,6 +686,15 @@ class RegionTree:
             self._axis_faces(axis)
         return self._components[key]
 
+    def release_faces(self) -> None:
+        """Drop the cached exit faces and face edges (the adjacency, the components and the
+        rest stay). Nothing is lost: they are recomputed on demand; a large map drops them
+        once its components are known, before the joint space is covered."""
+        for key in [k for k in self._components if isinstance(k, tuple) and k[0] == "exit"]:
+            del self._components[key]
+        self.adjacency()  # (built from the edges, if it was not yet)
+        self._edges = None
+
     def adjacency(self) -> sp.csr_matrix:
         """Return (L, L) symmetric boolean csr_matrix of face adjacency between leaves."""
         if self._adjacency is None:
