@@ -41,6 +41,7 @@ __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estim
            "RegionTree", "direction_vectors"]
 
 _SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
+_COARSE_BITS = 22  # cells of the dense location table: 2^22 at most
 _BUILD_CHUNK = 1 << 18  # cells per block of a corner-sampled level (lattice ~50 MB in 3-D)
 
 _ARRAY_FIELDS = tuple(
@@ -565,14 +566,45 @@ class RegionTree:
         return estimate, inner, outer
 
     # ------------------------------------------------------------------ point location
+    def _coarse_table(self) -> tuple[int, np.ndarray]:
+        """(D0, table): for every cell of level D0 = min(max_depth, 22 // n) (at most 2^22
+        cells, 16 MB), the leaf that holds it, or -1 where it is split among deeper leaves.
+        Built once, on the first location."""
+        cached = self._components.get("coarse")
+        if cached is None:
+            n = self.n
+            d0 = min(self.max_depth, _COARSE_BITS // n)
+            table = np.full(1 << (n * d0), -1, dtype=np.int32 if self.n_leaves < 2**31
+                            else np.int64)
+            weights = np.left_shift(1, d0 * np.arange(n, dtype=np.int64))
+            for lev in self._levels_present:
+                if lev > d0:
+                    break
+                rows = np.flatnonzero(self.level == lev)
+                side = 1 << (d0 - int(lev))
+                block = np.indices((side,) * n).reshape(n, -1).T.astype(np.int64)  # (s^n, n)
+                for start in range(0, rows.size, max(1, (1 << 20) // block.shape[0])):
+                    part = rows[start:start + max(1, (1 << 20) // block.shape[0])]
+                    cells = (self.coords[part] * side)[:, None, :] + block[None]
+                    table[cells @ weights] = part[:, None]
+            cached = (d0, table)
+            self._components["coarse"] = cached
+        return cached
+
     def _locate_cells(self, u: np.ndarray) -> np.ndarray:
-        """Leaf index (N,) of the finest-lattice cells ``u`` ((N, n) int64 in [0, 2^max))."""
-        result = np.full(u.shape[0], -1, dtype=np.int64)
-        todo = np.arange(u.shape[0])
+        """Leaf index (N,) of the finest-lattice cells ``u`` ((N, n) int64 in [0, 2^max)): one
+        look-up in the coarse table, then a binary search per deeper level for the cells it
+        does not settle."""
+        d0, table = self._coarse_table()
+        weights = np.left_shift(1, d0 * np.arange(self.n, dtype=np.int64))
+        result = table[(u >> (self.max_depth - d0)) @ weights].astype(np.int64)
+        todo = np.flatnonzero(result < 0)
         dims = np.arange(self.n)
         for lev in self._levels_present:
             if todo.size == 0:
                 break
+            if lev <= d0:
+                continue
             cell = u[todo] >> (self.max_depth - lev)
             key = self._offsets[lev] + (cell << (lev * dims)).sum(axis=1)
             pos = np.minimum(np.searchsorted(self._keys, key), self._keys.size - 1)
