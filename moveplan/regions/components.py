@@ -342,6 +342,12 @@ def _slides(tree, channel: int, cls: np.ndarray):
     return attached, round_of, pair_leaf, pair_index, neighbour
 
 
+def _ranges(start: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The concatenated index ranges [start[i], start[i] + counts[i])."""
+    total = int(counts.sum())
+    return np.repeat(start - np.cumsum(counts) + counts, counts) + np.arange(total)
+
+
 def _connect(adjacency, cls, inside, raw, count, attached, round_of, pair_leaf, pair_index,
              neighbour):
     """Merge inner components proven to lie in one region component, and give every attached
@@ -375,27 +381,36 @@ def _connect(adjacency, cls, inside, raw, count, attached, round_of, pair_leaf, 
     touch_comp = comp[touching.col]
     has_inside = touch_comp >= 0
     touch_leaf, touch_comp = touch_leaf[has_inside], touch_comp[has_inside]
-    rounds = np.unique(pair_round[valid_pair])
+    # the valid pairs round by round (ascending pair index within a round), and the exit
+    # entries of each (pair_index is sorted: the entries of a pair are one range)
+    valid = np.flatnonzero(valid_pair)
+    by_round = valid[np.argsort(pair_round[valid], kind="stable")]
+    cuts = np.flatnonzero(np.diff(pair_round[by_round])) + 1
+    first_entry = np.searchsorted(pair_index, np.arange(P), "left")
+    entry_count = np.searchsorted(pair_index, np.arange(P), "right") - first_entry
+    groups = []
+    for pairs in np.split(by_round, cuts):
+        counts = entry_count[pairs]
+        groups.append((pairs, np.repeat(np.arange(pairs.size), counts),
+                       neighbour[_ranges(first_entry[pairs], counts)]))
     big = np.int64(np.iinfo(np.int64).max // 4)
     for _ in range(8):  # merging can make more destinations unique; a few passes suffice
         code = np.where(cls == INSIDE, np.where(comp >= 0, group[np.maximum(comp, 0)], -1), -1)
         destination[:] = -1
-        for r in rounds:
-            sel = valid_pair & (pair_round == r)
-            entries = sel[pair_index]
-            values = np.where(attached[neighbour[entries]],
-                              np.where(destination[neighbour[entries]] >= 0,
-                                       destination[neighbour[entries]], -2),
-                              code[neighbour[entries]])
-            index = pair_index[entries]
-            many = np.bincount(index, weights=values == -2, minlength=P) > 0
-            low = np.full(P, big)
-            high = np.full(P, -1, dtype=np.int64)
+        for pairs, index, across in groups:  # one round at a time
+            if not pairs.size:
+                continue
+            values = np.where(attached[across],
+                              np.where(destination[across] >= 0, destination[across], -2),
+                              code[across])
+            many = np.bincount(index, weights=values == -2, minlength=pairs.size) > 0
+            low = np.full(pairs.size, big)
+            high = np.full(pairs.size, -1, dtype=np.int64)
             real = values >= 0
             np.minimum.at(low, index[real], values[real])
             np.maximum.at(high, index[real], values[real])
-            unique = sel & ~many & (low == high)
-            destination[pair_leaf[unique]] = high[unique]
+            unique = ~many & (low == high)
+            destination[pair_leaf[pairs[unique]]] = high[unique]
         # merges: every unique pair destination of a leaf, with the INSIDE leaves it touches
         links_a, links_b = [], []
         leaf_dest = destination[pair_leaf]
