@@ -135,8 +135,11 @@ class ChartClassifier:
         self._kinematic = self._pack_indices(np.arange(f.first_collision))
         self._collision = self._pack_indices(collision)
         self._weights = np.left_shift(np.int64(1), np.arange(self.channels, dtype=np.int64))
-        #: bytes of one state row (the tree's memory estimate)
-        self.bytes_per_cell = 2 * self.M * self.words * 8
+        n = robot.dof
+        #: bytes a cell of the level being classified takes (the tree's memory estimate): its
+        #: state row, slide bits per function, corners, coordinates and channel bitmasks
+        self.bytes_per_cell = (2 * self.M * self.words * 8 + 4 * self.M * self.F
+                               + 8 * (4 * n + 2 + self.channels))
 
     # ---------------------------------------------------------------------------- masks
     def _pack_indices(self, idx) -> np.ndarray:
