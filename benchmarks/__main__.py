@@ -234,8 +234,41 @@ def headline() -> list[tuple[str, str, str]]:
                  f"{max(whole) * 1e3:.1f} ms (planner time {ran * 1e3:.0f} ms)",
                  "no planner run"))
     # the 3-RPR map at depth 6 (< 5 s) is the certified row of _certified_rows
+    rows += _deep_rpr3_rows()
     rows += _delta_rows()
     return rows
+
+
+_DEEP_MAP = r"""
+import json, resource, sys, time
+from moveplan.aspects import free_aspects
+from moveplan.robots import load_robot
+robot = load_robot("rpr3")
+free_aspects(robot, depth=4, min_depth=4, joint_space=False)  # warm-up: imports, caches
+began = time.process_time()
+amap = free_aspects(robot, depth=int(sys.argv[1]))
+print(json.dumps({"cpu": time.process_time() - began,
+                  "peak": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+                  "leaves": amap.w_tree.n_leaves,
+                  "q_leaves": sum(t.n_leaves for t in amap.q_trees)}))
+"""
+
+
+def _deep_rpr3_rows() -> list[tuple[str, str, str]]:
+    """The whole certified 3-RPR map at depths 7 and 8, each in a fresh process (its own CPU
+    time, and its peak resident memory, the interpreter included)."""
+    import json
+
+    out = {}
+    for depth in (7, 8):
+        done = subprocess.run([sys.executable, "-c", _DEEP_MAP, str(depth)], cwd=ROOT,
+                              capture_output=True, text=True, check=True)
+        out[depth] = json.loads(done.stdout.strip().splitlines()[-1])
+    return [("3-RPR aspect map, whole (W and Q, free and plain), certified, depth 7, fresh "
+             "process, CPU", f"{out[7]['cpu']:.1f} s", "< 20 s"),
+            ("3-RPR aspect map, whole, certified, depth 8, fresh process: peak resident memory "
+             "(CPU)", f"{out[8]['peak'] / 1e9:.2f} GB ({out[8]['cpu']:.0f} s; "
+             f"{out[8]['leaves']:,} W leaves, {out[8]['q_leaves']:,} Q leaves)", "< 2 GB")]
 
 
 def _delta_rows() -> list[tuple[str, str, str]]:
