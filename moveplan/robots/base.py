@@ -89,7 +89,6 @@ class Body:
                     self.layer, self.thickness, self.fixed)
 
 
-@dataclass(frozen=True)
 class ChartTerms:
     """The functions that decide whether poses lie in a chart of one working mode.
 
@@ -108,12 +107,28 @@ class ChartTerms:
         det A at (X, q_s(X)); the chart of sign sigma watches sigma det A > 0.
     bodies:
         The robot's bodies at (X, q_s(X)), vertices in coordinate form.
+
+    ``det`` and ``bodies`` may be given as functions of no argument: each is then computed the
+    first time it is read, so that a caller that needs only the kinematic conditions (or only
+    the bodies) pays for nothing else.
     """
 
-    reach: tuple
-    serial: tuple
-    det: object
-    bodies: tuple
+    __slots__ = ("_bodies", "_det", "reach", "serial")
+
+    def __init__(self, reach: tuple, serial: tuple, det, bodies) -> None:
+        self.reach, self.serial, self._det, self._bodies = reach, serial, det, bodies
+
+    @property
+    def det(self):
+        if callable(self._det):
+            self._det = self._det()
+        return self._det
+
+    @property
+    def bodies(self) -> tuple:
+        if callable(self._bodies):
+            self._bodies = tuple(self._bodies())
+        return self._bodies
 
 
 @dataclass(frozen=True)

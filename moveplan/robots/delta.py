@@ -295,9 +295,8 @@ class Delta(ParallelManipulator):
         legs = self._legs(X, working_mode)
         reach = tuple(leg["delta"] for leg in legs) + tuple(self._limit_terms(legs))
         serial = tuple(leg["delta"] for leg in legs)  # s_i B_ii = S_i, of the sign of S_i^2
-        det = self._det(X, legs)
-        bodies = self._body_list(tuple(X), self._elbow_points(legs))
-        return ChartTerms(reach=reach, serial=serial, det=det, bodies=tuple(bodies))
+        return ChartTerms(reach=reach, serial=serial, det=lambda: self._det(X, legs),
+                          bodies=lambda: self._body_list(tuple(X), self._elbow_points(legs)))
 
     def _det(self, X, legs):
         """det A = 8 det[P - g_1; g_1 - g_2; g_1 - g_3] with g_i = J_i - r e_i (rows

@@ -252,11 +252,11 @@ class FiveBar(ParallelManipulator):
         reach += tuple(self._limit_terms(legs))
         elbows = [((ax + leg["lux"]), leg["luy"])
                   for (ax, _, _), leg in zip(self._legs_geometry, legs)]
-        det = self._det(x, y, legs, working_mode)
         # s_j B_jj = S_j >= 0 has the sign of S_j^2 = Delta_j, which has no unbounded slope
         serial = tuple(leg["inner"] * leg["outer"] for leg in legs)
-        return ChartTerms(reach=reach, serial=serial, det=det,
-                          bodies=tuple(self._body_list((x, y), elbows)))
+        return ChartTerms(reach=reach, serial=serial,
+                          det=lambda: self._det(x, y, legs, working_mode),
+                          bodies=lambda: self._body_list((x, y), elbows))
 
     def _det(self, x, y, legs, working_mode):
         """det A = 4 (P - B1) x (P - B2) with P - B_i = (k_i rel_i - s_i S_i rel_i^perp) /

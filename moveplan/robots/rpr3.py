@@ -267,6 +267,12 @@ class RPR3(ParallelManipulator):
         reach = []
         for (low, high), r2 in zip(self.joint_limits, rho2):
             reach += [r2 - float(low) ** 2, float(high) ** 2 - r2]
+        return ChartTerms(reach=tuple(reach), serial=tuple(rho2),
+                          det=lambda: self._chart_det(x, y, c, s, rel),
+                          bodies=lambda: self._body_list(joints))
+
+    def _chart_det(self, x, y, c, s, rel):
+        """det A of :meth:`chart_terms` (c, s: cos and sin of phi; rel: p_i - a_i)."""
         # t_i = J R b_i and m_i = (p - a_i) . t_i
         t = [(-(s * float(bx) + c * float(by)), c * float(bx) - s * float(by))
              for bx, by in self.platform_points]
@@ -281,10 +287,8 @@ class RPR3(ParallelManipulator):
             rows.append((dx, dy, m[i] - m[0]))
         (d2x, d2y, e2), (d3x, d3y, e3) = rows
         rx1, ry1 = rel[0]
-        det = 8.0 * (rx1 * (d2y * e3 - e2 * d3y) - ry1 * (d2x * e3 - e2 * d3x)
-                     + m[0] * (d2x * d3y - d2y * d3x))
-        return ChartTerms(reach=tuple(reach), serial=tuple(rho2), det=det,
-                          bodies=tuple(self._body_list(joints)))
+        return 8.0 * (rx1 * (d2y * e3 - e2 * d3y) - ry1 * (d2x * e3 - e2 * d3x)
+                      + m[0] * (d2x * d3y - d2y * d3x))
 
     def inverse(self, X: np.ndarray, working_mode) -> tuple[np.ndarray, np.ndarray]:
         """Leg lengths q (N, 3) and validity (N,): all legs within limits and rho > 0."""
