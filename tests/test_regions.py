@@ -296,6 +296,67 @@ def test_adjacency_matches_brute_force(data, n):
     np.testing.assert_array_equal(adj.toarray(), brute_adjacency(tree))
 
 
+@HYP
+@given(data=st.data(), n=st.integers(1, 3))
+def test_locate_below_the_coarse_table_matches_brute_force(data, n):
+    # a one-level table: every point deeper than level 1 goes through the per-level search
+    import moveplan.regions.tree as tree_module
+
+    tree = random_tree(data, n, max_depth=6 if n < 3 else 4)
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**16)))
+    pts = rng.uniform(-0.1, 1.1, (300, n))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(tree_module, "_COARSE_BITS", n)
+        np.testing.assert_array_equal(tree.locate(pts), brute_locate(tree, pts))
+
+
+@HYP
+@given(data=st.data(), n=st.integers(1, 3))
+def test_exit_faces_match_brute_force(data, n):
+    periodic = data.draw(st.lists(st.booleans(), min_size=n, max_size=n))
+    tree = random_tree(data, n, periodic=periodic, max_depth=4 if n == 3 else 6)
+    adj = brute_adjacency(tree)
+    side = 1 << tree.max_depth
+    h = (1 << (tree.max_depth - tree.level.astype(np.int64)))[:, None]
+    lo, hi = tree.coords * h, (tree.coords + 1) * h
+    for axis in range(n):
+        for sign in (1, -1):
+            indptr, dst, box_face = tree.exit_faces(axis, sign)
+            src = np.repeat(np.arange(tree.n_leaves), np.diff(indptr))
+            got = np.zeros_like(adj)
+            got[src, dst] = True
+            assert len(src) == int(got.sum())  # each pair once
+            # a neighbour across the face on side `sign`: it starts where the leaf ends
+            face, other = (hi[:, axis], lo[:, axis]) if sign > 0 else (lo[:, axis], hi[:, axis])
+            meets = face[:, None] == other[None, :]
+            if periodic[axis]:  # glued faces: the box's upper face is its lower one
+                meets |= (face[:, None] % side) == (other[None, :] % side)
+            np.testing.assert_array_equal(got, adj & meets)
+            assert np.array_equal(box_face, np.zeros(tree.n_leaves, bool) if periodic[axis]
+                                  else (face == (side if sign > 0 else 0)))
+
+
+def test_blocked_levels_build_the_same_tree(monkeypatch):
+    import moveplan.regions.tree as tree_module
+
+    def rings(X):
+        r = np.sqrt((X ** 2).sum(axis=1))
+        return ((r < 0.6).astype(np.int64) | ((np.abs(r - 0.8) < 0.05).astype(np.int64) << 1)
+                | ((X[:, 0] > X[:, -1] ** 2).astype(np.int64) << 4))
+
+    for n, periodic in ((2, [True, False]), (3, [False, False, True])):
+        box = [[-1.0, 1.0]] * n
+        whole = RegionTree.build(box, rings, min_depth=2, max_depth=6 if n == 2 else 5,
+                                 periodic=periodic)
+        monkeypatch.setattr(tree_module, "_BUILD_CHUNK", 37)
+        blocked = RegionTree.build(box, rings, min_depth=2, max_depth=6 if n == 2 else 5,
+                                   periodic=periodic)
+        monkeypatch.undo()
+        a, b = whole.to_arrays(), blocked.to_arrays()
+        assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+        assert whole.evaluations == blocked.evaluations  # each lattice point once still
+
+
 def test_adjacent_leaves_share_a_face():
     tree = RegionTree.build(SQUARE, disk([0.1, -0.2], 0.5), min_depth=2, max_depth=7)
     adj = tree.adjacency().tocoo()
