@@ -281,10 +281,11 @@ class Dual:
         mids = []
         for c in coordinates:
             lo, hi = np.asarray(c.lo, dtype=float), np.asarray(c.hi, dtype=float)
-            mids.append(0.5 * lo + 0.5 * hi)  # exact for finite floats (halving is exact)
-        radius = tuple(Interval(lo_c - m, hi_c - m) for lo_c, hi_c, m in
-                       ((np.asarray(c.lo, dtype=float), np.asarray(c.hi, dtype=float), m)
-                        for c, m in zip(coordinates, mids)))
+            # a float in the box (0.5 lo + 0.5 hi is rounded: not always the exact midpoint)
+            mids.append(np.clip(0.5 * lo + 0.5 * hi, lo, hi))
+        # box - centre, rounded outward: centre + radius must hold the whole box (the float
+        # differences lo - m, hi - m can round inward when lo and m differ in magnitude)
+        radius = tuple(c - m for c, m in zip(coordinates, mids))
         return tuple(cls(c, Interval(m, m), tuple(1.0 if j == k else 0.0 for j in range(n)),
                          radius) for k, (c, m) in enumerate(zip(coordinates, mids)))
 

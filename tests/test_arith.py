@@ -90,6 +90,23 @@ def test_dual_gradient_encloses_the_derivative(lo, width, k):
         assert tight.lo[0] <= fx <= tight.hi[0]
 
 
+@HYP
+@given(lo=st.floats(-1e6, 1e6, allow_subnormal=True), width=st.floats(0.0, 1e6),
+       tiny=st.floats(-1e-12, 1e-12, allow_subnormal=True), pick=st.booleans())
+def test_centre_plus_radius_holds_the_whole_box(lo, width, tiny, pick):
+    # ends of very different magnitudes (a box from -1e-20 to 1): the float differences
+    # lo - m and hi - m round; the centred form's radius must still reach both ends
+    from fractions import Fraction
+
+    lower = tiny if pick else lo
+    upper = lower + width if pick else max(lo, lo + width)
+    x = arith.Dual.variables(arith.box(np.array([[lower]]), np.array([[upper]])))[0]
+    m = Fraction(float(x.center.lo[0]))
+    assert Fraction(lower) <= m <= Fraction(upper)
+    assert m + Fraction(float(x.radius[0].lo[0])) <= Fraction(lower)
+    assert m + Fraction(float(x.radius[0].hi[0])) >= Fraction(upper)
+
+
 def test_centred_form_is_tighter_than_the_natural_extension_on_small_boxes():
     robot, functions = ROBOTS["fivebar"], FUNCTIONS["fivebar"]
     rng = np.random.default_rng(2)
