@@ -289,9 +289,11 @@ def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
 
 
 def _prove_paths(classifier, amap, paths) -> list[bool]:
-    """For each (polyline, chart, free): whether every point of it is proven to lie in the
-    chart. Every segment is bisected until each piece's bounding box has every watched
-    function proven > 0; all paths are proven together, one batch per round of bisection."""
+    """For each (polyline, chart, free): whether a path from its first vertex to its last is
+    proven to lie in the chart. Every segment is bisected until each piece's bounding box has
+    every watched function proven > 0; the boxes form a chain (consecutive ones share a
+    corner), so the polyline through the pieces' float end points lies in proven boxes. All
+    paths are proven together, one batch per round of bisection."""
     functions = classifier.functions
     rows_a, rows_b, owner, modes, masks = [], [], [], [], []
     for index, (path, chart, free) in enumerate(paths):
@@ -313,8 +315,10 @@ def _prove_paths(classifier, amap, paths) -> list[bool]:
         piece, t0, t1 = piece[alive], t0[alive], t1[alive]
         if not piece.size:
             break
-        p = a[piece] + t0[:, None] * (b[piece] - a[piece])
-        q = a[piece] + t1[:, None] * (b[piece] - a[piece])
+        # consecutive pieces share their float end points, so the boxes form a chain from
+        # vertex to vertex (a + 1 (b - a) can round away from b: t = 1 is b itself)
+        p = np.where((t0 == 1.0)[:, None], b[piece], a[piece] + t0[:, None] * (b[piece] - a[piece]))
+        q = np.where((t1 == 1.0)[:, None], b[piece], a[piece] + t1[:, None] * (b[piece] - a[piece]))
         status, _ = functions.box_statuses(np.minimum(p, q), np.maximum(p, q), modes[piece],
                                            masks[piece])
         verdict = np.where(masks[piece], status, POSITIVE).min(axis=1)
