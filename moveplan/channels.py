@@ -134,7 +134,6 @@ class ChartClassifier:
         self._all = self._pack_indices(np.arange(self.F))
         self._kinematic = self._pack_indices(np.arange(f.first_collision))
         self._collision = self._pack_indices(collision)
-        self._weights = np.left_shift(np.int64(1), np.arange(self.channels, dtype=np.int64))
         n = robot.dof
         #: bytes a cell of the level being classified takes (the tree's memory estimate): its
         #: state row, slide bits per function, corners, coordinates and channel bitmasks
@@ -161,13 +160,18 @@ class ChartClassifier:
         return np.unpackbits(raw, axis=-1, count=self.F, bitorder="little").astype(bool)
 
     # ---------------------------------------------------------------------------- logic
+    def _hits(self, bits: np.ndarray) -> np.ndarray:
+        """(N, T) bool: whether the (N, M, W) bitmasks ``bits`` meet each term's functions
+        (word by word: a reduction over a short axis is slow)."""
+        hit = np.zeros((len(bits), len(self._terms)), dtype=bool)
+        for w in range(self.words):
+            hit |= (bits[:, self._term_mode, w] & self._term_masks[:, w]) != 0
+        return hit
+
     def _term_status(self, state: np.ndarray) -> np.ndarray:
         """(N, T) int8: the three-valued status of every term."""
-        masks = self._term_masks[None]
-        unknown = (state[:, 0][:, self._term_mode] & masks).any(axis=2)
-        negative = (state[:, 1][:, self._term_mode] & masks).any(axis=2)
-        status = np.where(unknown, UNKNOWN, POSITIVE).astype(np.int8)
-        status[negative] = NEGATIVE
+        status = np.where(self._hits(state[:, 0]), UNKNOWN, POSITIVE).astype(np.int8)
+        status[self._hits(state[:, 1])] = NEGATIVE
         return status
 
     def _channel_status(self, term_status: np.ndarray) -> np.ndarray:
@@ -187,17 +191,21 @@ class ChartClassifier:
         still open, restricted to the bitmask ``only`` ((W,) uint64)."""
         _, _, open_terms = self._open_terms(state)
         needed = np.zeros((len(state), self.M, self.words), dtype=np.uint64)
-        for m in range(self.M):
-            of_mode = np.flatnonzero(self._term_mode == m)
-            wanted = np.where(open_terms[:, of_mode, None], self._term_masks[of_mode][None],
-                              np.uint64(0))
-            needed[:, m] = np.bitwise_or.reduce(wanted, axis=1)
+        zero = np.uint64(0)
+        for t, m in enumerate(self._term_mode):  # (a reduction over a short axis is slow)
+            needed[:, m] |= np.where(open_terms[:, t, None], self._term_masks[t], zero)
         return needed & state[:, 0] & only
 
     def _bits(self, channel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        inside = ((channel == POSITIVE) * self._weights).sum(axis=1)
-        outside = ((channel == NEGATIVE) * self._weights).sum(axis=1)
-        return inside.astype(np.int64), outside.astype(np.int64)
+        """(N,) int64 bitmasks of the channels proven inside, and proven outside."""
+
+        def pack(flags: np.ndarray) -> np.ndarray:
+            packed = np.packbits(flags, axis=1, bitorder="little")
+            padded = np.zeros((len(flags), 8), dtype=np.uint8)
+            padded[:, : packed.shape[1]] = packed
+            return padded.view("<i8")[:, 0].astype(np.int64, copy=False)
+
+        return pack(channel == POSITIVE), pack(channel == NEGATIVE)
 
     # ------------------------------------------------------------------------ classifier
     def initial_state(self, count: int) -> np.ndarray:
