@@ -296,21 +296,46 @@ class Dual:
         return Dual(other, other, tuple(0.0 for _ in self.grad), self.radius)
 
     def _tight(self, value, center, grad) -> Dual:
-        """value intersected with the mean-value form (NaN ends, unbounded slopes, ignored)."""
-        mean = center
-        for g, r in zip(grad, self.radius):
-            if not (type(g) is float and g == 0.0):
-                mean = mean + g * r
+        """value intersected with the mean-value form (NaN ends, unbounded slopes, ignored).
+
+        The mean-value form is centre + grad . (box - centre), enclosed as centre +- sum_k
+        |grad_k| rho_k with rho_k the larger half of the radius (the radius widened to a
+        symmetric interval), the sum rounded up with a bound on its rounding error and the
+        ends moved outward: a few numpy operations instead of 2n interval ones."""
         if not is_interval(value):
             return Dual(value, center, grad, self.radius)
-        lo = np.fmax(np.asarray(value.lo, dtype=float), np.asarray(lower(mean), dtype=float))
-        hi = np.fmin(np.asarray(value.hi, dtype=float), np.asarray(upper(mean), dtype=float))
-        empty = np.isnan(value.lo)
+        spread, terms = None, 0
+        for g, r in zip(grad, self.radius):
+            if type(g) is float and g == 0.0:
+                continue
+            if is_interval(g):
+                magnitude = np.maximum(np.abs(g.lo), np.abs(g.hi))  # (NaN stays NaN)
+            else:
+                magnitude = np.abs(np.asarray(g, dtype=float))
+            part = magnitude * np.maximum(-r.lo, r.hi)
+            spread = part if spread is None else spread + part
+            terms += 1
+        value_lo = np.asarray(value.lo, dtype=float)
+        value_hi = np.asarray(value.hi, dtype=float)
+        if spread is None:
+            mean_lo, mean_hi = lower(center), upper(center)
+        else:
+            # n products and n - 1 sums of non-negative terms: relative error < n eps
+            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS), np.inf)
+            mean_lo = np.nextafter(lower(center) - spread, -np.inf)
+            mean_hi = np.nextafter(upper(center) + spread, np.inf)
+        lo = np.fmax(value_lo, mean_lo)  # (fmax, fmin: a NaN end of the form is ignored)
+        hi = np.fmin(value_hi, mean_hi)
+        crossed = lo > hi  # (two enclosures of one range always meet; kept as a guard)
+        if np.any(crossed):
+            lo, hi = np.where(crossed, value_lo, lo), np.where(crossed, value_hi, hi)
+        empty = np.isnan(value_lo)
         if np.ndim(lo):
             lo[empty], hi[empty] = np.nan, np.nan
-        elif empty:
+            return Dual(_checked_ends(lo, hi), center, grad, self.radius)
+        if empty:
             lo = hi = np.nan
-        return Dual(Interval(lo, hi), center, grad, self.radius)
+        return Dual(Interval(float(lo), float(hi)), center, grad, self.radius)
 
     # arithmetic -----------------------------------------------------------------------------
     def __add__(self, other):
@@ -379,6 +404,18 @@ class Dual:
             b_wins = lower(b.value) > upper(a.value)
         grad = tuple(_select(a_wins, b_wins, ga, gb) for ga, gb in zip(a.grad, b.grad))
         return base._tight(pick(a.value, b.value), pick(a.center, b.center), grad)
+
+
+_EPS = float(np.finfo(float).eps)
+
+
+def _checked_ends(lo: np.ndarray, hi: np.ndarray) -> Interval:
+    """An interval array from ends already valid (lo <= hi, both NaN for empty, no -0.0 from
+    crival's own results): crival's constructor re-validates every element, which costs as
+    much as an operation."""
+    out = Interval.__new__(Interval)
+    out.lo, out.hi = lo, hi
+    return out
 
 
 def _add(a, b):

@@ -107,6 +107,61 @@ def test_centre_plus_radius_holds_the_whole_box(lo, width, tiny, pick):
     assert m + Fraction(float(x.radius[0].hi[0])) >= Fraction(upper)
 
 
+finite = st.floats(-1e8, 1e8, allow_subnormal=True)
+
+
+@HYP
+@given(centre=st.tuples(finite, st.floats(0.0, 1e3)),
+       slopes=st.lists(st.tuples(finite, st.floats(0.0, 1e8)), min_size=1, max_size=3),
+       halves=st.lists(st.tuples(st.floats(0.0, 1e3), st.floats(0.0, 1e3)), min_size=3,
+                       max_size=3),
+       picks=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0)), min_size=3,
+                      max_size=3))
+def test_mean_value_form_holds_every_value_of_centre_plus_slope_times_step(centre, slopes,
+                                                                          halves, picks):
+    # the form centre + grad . (box - centre), rounded outward: every c + sum g_k r_k with c,
+    # g_k, r_k in their intervals lies in it (checked exactly, with fractions)
+    from fractions import Fraction
+
+    n = len(slopes)
+    c = arith.Interval(np.array([centre[0]]), np.array([centre[0] + centre[1]]))
+    grad = tuple(arith.Interval(np.array([lo]), np.array([lo + w])) for lo, w in slopes)
+    radius = tuple(arith.Interval(np.array([-a]), np.array([b])) for a, b in halves[:n])
+    form = arith.Dual(c, c, grad, radius)._tight(
+        arith.Interval(np.array([-np.inf]), np.array([np.inf])), c, grad).value
+    lo, hi = Fraction(float(form.lo[0])), Fraction(float(form.hi[0]))
+    for t, u in picks:  # corners and inner points of the intervals
+        for corner in range(1 << n):
+            total = Fraction(float(c.lo[0])) + Fraction(t) * (Fraction(float(c.hi[0]))
+                                                              - Fraction(float(c.lo[0])))
+            for k in range(n):
+                g_lo, g_hi = Fraction(float(grad[k].lo[0])), Fraction(float(grad[k].hi[0]))
+                r_lo, r_hi = Fraction(float(radius[k].lo[0])), Fraction(float(radius[k].hi[0]))
+                g = g_lo + Fraction(u) * (g_hi - g_lo)
+                r = r_hi if (corner >> k) & 1 else r_lo
+                total += g * r
+            assert lo <= total <= hi
+
+
+@HYP
+@given(centre=finite, slopes=st.lists(finite, min_size=1, max_size=3),
+       halves=st.lists(st.floats(1e-9, 1e3), min_size=3, max_size=3))
+def test_mean_value_form_is_rounded_outward_at_its_extremes(centre, slopes, halves):
+    # point slopes, symmetric radii: the form's ends are c -+ sum |g_k| rho_k exactly, so a
+    # rounding to nearest would put them inside the true range
+    from fractions import Fraction
+
+    n = len(slopes)
+    c = arith.Interval(np.array([centre]), np.array([centre]))
+    grad = tuple(arith.Interval(np.array([g]), np.array([g])) for g in slopes)
+    radius = tuple(arith.Interval(np.array([-h]), np.array([h])) for h in halves[:n])
+    form = arith.Dual(c, c, grad, radius)._tight(
+        arith.Interval(np.array([-np.inf]), np.array([np.inf])), c, grad).value
+    spread = sum(abs(Fraction(g)) * Fraction(h) for g, h in zip(slopes, halves))
+    assert Fraction(float(form.lo[0])) <= Fraction(centre) - spread
+    assert Fraction(float(form.hi[0])) >= Fraction(centre) + spread
+
+
 def test_centred_form_is_tighter_than_the_natural_extension_on_small_boxes():
     robot, functions = ROBOTS["fivebar"], FUNCTIONS["fivebar"]
     rng = np.random.default_rng(2)
