@@ -27,11 +27,25 @@ def rpr3_map():
     return free_aspects(load_robot("rpr3"), depth=5, joint_space=False)
 
 
-@pytest.mark.parametrize("name", ["fivebar", "rpr3"])
-def test_dense_points_agree_with_every_proven_cell(name, amap, rpr3_map):
+@pytest.fixture(scope="module")
+def crowded_map():
+    """A five-bar among four obstacles: 66 watched functions per mode, more than one 64-bit
+    word of the classifier's state."""
+    pieces = tuple(Obstacle("polygon", points=((x, -3.0), (x + 1.0, -3.0), (x + 0.5, -1.5),
+                                               (x + 0.2, -2.0), (x + 0.8, -1.2), (x, -1.0)))
+                   for x in (-4.0, 6.0))
+    disks = (Obstacle("circle", center=(4.0, 9.0), radius=0.7),
+             Obstacle("circle", center=(-2.0, 5.0), radius=0.5))
+    return free_aspects(FiveBar(obstacles=pieces + disks), depth=6, joint_space=False)
+
+
+@pytest.mark.parametrize("name", ["fivebar", "rpr3", "crowded"])
+def test_dense_points_agree_with_every_proven_cell(name, amap, rpr3_map, crowded_map):
     """Dense random poses inside INSIDE cells all lie in the chart; inside OUTSIDE cells none
     do (every chart channel, free and plain)."""
-    amap = amap if name == "fivebar" else rpr3_map
+    amap = {"fivebar": amap, "rpr3": rpr3_map, "crowded": crowded_map}[name]
+    if name == "crowded":
+        assert ChartFunctions(amap.robot).n_functions > 64
     robot = amap.robot
     functions = ChartFunctions(robot)
     tree = amap.w_tree
