@@ -86,3 +86,11 @@ def test_labels_follow_the_definition(case):
     got = unpack(labels(q, bit_of, (0, 0)), len(chunk) + 2)
     assert np.array_equal(got[:, :len(chunk)], expected[:, chunk])
     assert not got[:, len(chunk):].any()
+    # the first tree of several (more aspects than one tree's channels): a slice of the
+    # aspects with Q and Q_F, which must not depend on which aspects the tree holds
+    chunk = list(range(0, k, 2))
+    bit_of = np.zeros(k + 1, dtype=np.int64)
+    bit_of[chunk] = 1 << np.arange(len(chunk))
+    got = unpack(labels(q, bit_of, (1 << len(chunk), 1 << (len(chunk) + 1))), len(chunk) + 2)
+    assert np.array_equal(got[:, :len(chunk)], expected[:, chunk])
+    assert np.array_equal(got[:, len(chunk):], expected[:, -2:])

@@ -34,8 +34,10 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
     and plain) that a pose there belongs to (the leaf's component if the leaf is inside the
     chart, the component it is attributed to if it is undecided, else none). Collisions are
     checked only where they decide a label, and, on a certified workspace tree, only where the
-    tree has not proven them: a pose of chart c (by the signs of B and det A at it) in a leaf
-    INSIDE the free chart c is collision-free, one in a leaf OUTSIDE it collides."""
+    tree has not proven them: a pose of chart c (by the floating-point signs of B and det A at
+    it) in a leaf INSIDE the free chart c is collision-free, one in a leaf OUTSIDE it collides
+    (it lies in the plain chart c, up to rounding at a singularity: the Q trees are estimates,
+    and the collision check at such a pose could differ only there)."""
     robot, tree, charts = amap.robot, amap.w_tree, amap.charts
     column = {(a.free, a.chart, a.component): k for k, a in enumerate(everything)}
     tables = np.full((2, len(charts), tree.n_leaves), -1, dtype=np.int32)
@@ -97,8 +99,13 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
                                needed[collision_free(poses[needed], joints[needed])]])
         value[free] |= free_bit[free] | q_free_bit
         if q_free_bit:
+            # a pose proven collision-free is in Q_F even when its aspect has its bit in
+            # another tree (free_bit 0 here: more aspects than one tree's channels)
+            known_free = np.flatnonzero(proven > 0)
+            value[known_free] |= q_free_bit
             row_free = np.zeros(len(q), dtype=bool)
             row_free[rows[free]] = True
+            row_free[rows[known_free]] = True
             rest = np.flatnonzero((free_bit == 0) & ~row_free[rows] & (proven == 0))
             value[rest[collision_free(poses[rest], joints[rest])]] |= q_free_bit
         per_mode = np.zeros(valid.shape, dtype=np.int64)
