@@ -432,6 +432,28 @@ def test_round_trip_arrays_and_npz():
     del bad["coords"]
     with pytest.raises(MoveplanError, match="coords"):
         RegionTree.from_arrays(bad)
+    # the tree keeps copies: the caller's arrays stay the caller's
+    arrays = tree.to_arrays()
+    copy = RegionTree.from_arrays(arrays)
+    arrays["inside"][:] = 0
+    arrays["coords"][:] = 0
+    assert copy.measure(0) == tree.measure(0)
+    np.testing.assert_array_equal(copy.coords, tree.coords)
+
+
+def test_release_faces_drops_them_and_they_come_back():
+    tree = RegionTree.build(UNIT2, disk([0.0, 0.5], 0.3), max_depth=6, periodic=[True, False])
+    before = [tuple(a.copy() for a in tree.exit_faces(axis, sign))
+              for axis in range(2) for sign in (1, -1)]
+    adjacency = tree.adjacency().copy()
+    fresh = RegionTree.from_arrays(tree.to_arrays())  # nothing built yet
+    for t in (tree, fresh):
+        t.release_faces()
+        assert not [k for k in t._components if isinstance(k, tuple) and k[0] == "exit"]
+        assert t._edges is None and (t.adjacency() != adjacency).nnz == 0
+    again = [tree.exit_faces(axis, sign) for axis in range(2) for sign in (1, -1)]
+    for old, new in zip(before, again):
+        assert all(np.array_equal(a, b) for a, b in zip(old, new))
 
 
 # ---------------------------------------------------------------------------- bad inputs
@@ -448,6 +470,7 @@ def ok(p):
         ({"box": [[0.0, 1.0, 2.0]]}, "shape"),
         ({"box": [[1.0, 0.0], [0.0, 1.0]]}, "lower < upper"),
         ({"box": [[0.0, np.nan]]}, "finite"),
+        ({"box": [[0.0, 1.0]] * 8}, "n <= 7"),
         ({"box": "abc"}, "box"),
         ({"min_depth": 5, "max_depth": 3}, "min_depth <= max_depth"),
         ({"min_depth": -1}, "0 <= min_depth"),

@@ -40,6 +40,7 @@ from moveplan.regions.labels import BOUNDARY, INSIDE, OUTSIDE, UNDECIDED, direct
 __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estimate",
            "RegionTree", "direction_vectors"]
 
+MAX_DIMENSION = 7  # a leaf's 2^n samples per channel are counted in a uint8
 _SAMPLE_CHUNK = 1 << 16  # sample points per classifier call
 _COARSE_BITS = 22  # cells of the dense location table: 2^22 at most
 _BUILD_CHUNK = 1 << 18  # cells per block of a corner-sampled level (lattice ~50 MB in 3-D)
@@ -122,9 +123,10 @@ def _check_box(box: object) -> np.ndarray:
         b = np.array(box, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InputError(f"box must be an (n, 2) array of [lower, upper] numbers: {exc}") from None
-    if b.ndim != 2 or b.shape[1] != 2 or b.shape[0] < 1:
+    if b.ndim != 2 or b.shape[1] != 2 or not 1 <= b.shape[0] <= MAX_DIMENSION:
         raise InputError(
-            f"box must have shape (n, 2) with n >= 1 rows [lower, upper], got shape {b.shape}"
+            f"box must have shape (n, 2) with 1 <= n <= {MAX_DIMENSION} rows [lower, upper] "
+            f"(a leaf counts its 2^n sample points in a byte), got shape {b.shape}"
         )
     if not np.all(np.isfinite(b)) or not np.all(b[:, 0] < b[:, 1]):
         raise InputError(f"box rows must be finite with lower < upper, got {b.tolist()}")
@@ -722,9 +724,9 @@ class RegionTree:
         """Drop the cached exit faces and face edges (the adjacency, the components and the
         rest stay). Nothing is lost: they are recomputed on demand; a large map drops them
         once its components are known, before the joint space is covered."""
+        self.adjacency()  # (built from the edges and exit faces first, if it was not yet)
         for key in [k for k in self._components if isinstance(k, tuple) and k[0] == "exit"]:
             del self._components[key]
-        self.adjacency()  # (built from the edges, if it was not yet)
         self._edges = None
 
     def adjacency(self) -> sp.csr_matrix:
@@ -785,10 +787,12 @@ class RegionTree:
             certified = bool(np.asarray(d["certified"]))
         except (InputError, TypeError, ValueError) as exc:
             raise FileFormatError(f"invalid region tree arrays: {exc}") from None
-        level, coords = np.asarray(d["level"]), np.asarray(d["coords"])
-        inside, outside = np.asarray(d["inside"]), np.asarray(d["outside"])
-        counts = np.asarray(d["counts"])
+        # copies: the tree keeps its arrays, and the caller's dict stays the caller's
+        level, coords = np.array(d["level"]), np.array(d["coords"])
+        inside, outside = np.array(d["inside"]), np.array(d["outside"])
+        counts = np.array(d["counts"])
         directions = d.get("directions")
+        directions = None if directions is None else np.array(directions)
         L = level.shape[0] if level.ndim == 1 else -1
         shapes_ok = (L >= 1 and coords.shape == (L, n) and inside.shape == (L,)
                      and outside.shape == (L,) and counts.ndim == 2 and counts.shape[0] == L
