@@ -257,7 +257,8 @@ class Dual:
     """A centred form: a function's enclosure on a box, its enclosure at the box's centre and
     the enclosure of its gradient on the box (forward-mode differentiation over intervals).
 
-    ``value`` encloses f on the box, ``center`` encloses f at the box's centre (both intervals),
+    ``value`` encloses f on the box, ``center`` encloses f at the box's centre (a float point
+    of the box: its midpoint, rounded; both intervals),
     ``grad`` is a tuple of n intervals enclosing the gradient on the whole box, which proves
     monotonicity. After the nonlinear operations (products, quotients, roots, min, max) the
     value is intersected with the mean-value form center + grad . (box - centre), so that
@@ -321,7 +322,8 @@ class Dual:
             mean_lo, mean_hi = lower(center), upper(center)
         else:
             # n products and n - 1 sums of non-negative terms: relative error < n eps
-            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS), np.inf)
+            # (and, below the normal range, at most half a subnormal per operation)
+            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS) + terms * _TINY, np.inf)
             mean_lo = np.nextafter(lower(center) - spread, -np.inf)
             mean_hi = np.nextafter(upper(center) + spread, np.inf)
         lo = np.fmax(value_lo, mean_lo)  # (fmax, fmin: a NaN end of the form is ignored)
@@ -407,15 +409,25 @@ class Dual:
 
 
 _EPS = float(np.finfo(float).eps)
+_TINY = float(np.finfo(float).smallest_subnormal)
 
 
 def _checked_ends(lo: np.ndarray, hi: np.ndarray) -> Interval:
-    """An interval array from ends already valid (lo <= hi, both NaN for empty, no -0.0 from
-    crival's own results): crival's constructor re-validates every element, which costs as
+    """An interval array from ends already valid (lo <= hi, both NaN for empty), zeros made
+    +0.0 as crival keeps them: its constructor re-validates every element, which costs as
     much as an operation."""
     out = Interval.__new__(Interval)
-    out.lo, out.hi = lo, hi
+    out.lo, out.hi = lo + 0.0, hi + 0.0  # (-0.0 + 0.0 is +0.0)
     return out
+
+
+# The gradient helpers: gradients of constants are float zeros (kept cheap); a gradient made of
+# floats only (a linear expression with float coefficients) is enclosed as soon as an operation
+# on two floats could round, so that every gradient stays a guaranteed enclosure.
+
+
+def _plain(x) -> bool:
+    return not is_interval(x)
 
 
 def _add(a, b):
@@ -423,6 +435,8 @@ def _add(a, b):
         return b
     if type(b) is float and b == 0.0:
         return a
+    if _plain(a) and _plain(b):
+        return _as_interval(a) + b
     return a + b
 
 
@@ -431,15 +445,22 @@ def _neg(a):
 
 
 def _mul(a, b):
-    # constant operands have float zero gradients: keep them cheap
     if (type(a) is float and a == 0.0) or (type(b) is float and b == 0.0):
         return 0.0
+    if _plain(a) and _plain(b):
+        if type(a) is float and a == 1.0:  # (the variables' unit gradients: exact)
+            return b
+        if type(b) is float and b == 1.0:
+            return a
+        return _as_interval(a) * b
     return a * b
 
 
 def _div(a, b):
     if type(a) is float and a == 0.0:
         return 0.0
+    if _plain(a) and _plain(b):
+        return _as_interval(a) / b
     return a / b
 
 

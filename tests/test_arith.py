@@ -162,6 +162,20 @@ def test_mean_value_form_is_rounded_outward_at_its_extremes(centre, slopes, halv
     assert Fraction(float(form.hi[0])) >= Fraction(centre) + spread
 
 
+@HYP
+@given(a=st.floats(-1e3, 1e3), b=st.floats(-1e3, 1e3), c=st.floats(-1e3, 1e3))
+def test_gradients_of_float_coefficients_are_enclosures(a, b, c):
+    # d/dx ((x a) b + x c) = a b + c, a product and a sum of floats that round: the gradient
+    # must hold the exact value, not its rounding
+    from fractions import Fraction
+
+    x, _ = arith.Dual.variables(arith.box(np.array([[0.0, 0.0]]), np.array([[1.0, 1.0]])))
+    grad = ((x * a) * b + x * c).grad[0]
+    exact = Fraction(a) * Fraction(b) + Fraction(c)
+    lo, hi = (arith.lower(grad), arith.upper(grad)) if arith.is_interval(grad) else (grad, grad)
+    assert Fraction(float(np.ravel(lo)[0])) <= exact <= Fraction(float(np.ravel(hi)[0]))
+
+
 def test_centred_form_is_tighter_than_the_natural_extension_on_small_boxes():
     robot, functions = ROBOTS["fivebar"], FUNCTIONS["fivebar"]
     rng = np.random.default_rng(2)
