@@ -420,8 +420,8 @@ def figure(records, path: Path) -> None:
     axes[1, 0].set_title("CPU time per build (each build in a fresh process)")
     axes[1, 1].set_title("peak memory per build (ru_maxrss)")
     axes[1, 1].axhline(2048, color="0.4", ls=":", lw=1)
-    axes[1, 1].text(4.0, 2048 * 1.1, "issue 14 target: 3-RPR depth 8 < 2 GB", fontsize=8,
-                    color="0.3", ha="left", va="bottom")
+    axes[1, 1].text(4.0, 2048 / 1.08, "target: the 3-RPR at depth 8 under 2 GB", fontsize=8,
+                    color="0.3", ha="left", va="top")
     handles = ([Line2D([], [], color=STYLE[n], lw=2, label=ROBOTS[n][0]) for n in ROBOTS]
                + [Line2D([], [], color="black", ls=LINE[m], label=m) for m in METHODS]
                + [Line2D([], [], color="black", marker="o", mfc="white", ls="none",
