@@ -86,6 +86,14 @@ class ChannelLayout:
         return None
 
 
+def _words(flags: np.ndarray, words: int) -> np.ndarray:
+    """(..., K) bool -> (..., words) uint64 bitmasks, flag k as bit k % 64 of word k // 64."""
+    packed = np.packbits(flags, axis=-1, bitorder="little")
+    padded = np.zeros((*packed.shape[:-1], 8 * words), dtype=np.uint8)
+    padded[..., : packed.shape[-1]] = packed
+    return padded.view("<u8").astype(np.uint64, copy=False)
+
+
 class ChartClassifier:
     """Proves the channels of a :class:`ChannelLayout` on workspace cells.
 
@@ -149,10 +157,7 @@ class ChartClassifier:
 
     def _pack(self, flags: np.ndarray) -> np.ndarray:
         """(..., F) bool -> (..., W) uint64 bitmasks (bit f of word f // 64)."""
-        packed = np.packbits(flags, axis=-1, bitorder="little")
-        padded = np.zeros((*packed.shape[:-1], 8 * self.words), dtype=np.uint8)
-        padded[..., : packed.shape[-1]] = packed
-        return padded.view("<u8").astype(np.uint64, copy=False)
+        return _words(flags, self.words)
 
     def _unpack(self, bits: np.ndarray) -> np.ndarray:
         """(..., W) uint64 bitmasks -> (..., F) bool."""
@@ -197,15 +202,10 @@ class ChartClassifier:
         return needed & state[:, 0] & only
 
     def _bits(self, channel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(N,) int64 bitmasks of the channels proven inside, and proven outside."""
-
-        def pack(flags: np.ndarray) -> np.ndarray:
-            packed = np.packbits(flags, axis=1, bitorder="little")
-            padded = np.zeros((len(flags), 8), dtype=np.uint8)
-            padded[:, : packed.shape[1]] = packed
-            return padded.view("<i8")[:, 0].astype(np.int64, copy=False)
-
-        return pack(channel == POSITIVE), pack(channel == NEGATIVE)
+        """(N,) int64 bitmasks of the channels proven inside, and proven outside (at most
+        63 channels: one word)."""
+        return tuple(_words(channel == status, 1)[:, 0].view(np.int64)
+                     for status in (POSITIVE, NEGATIVE))
 
     # ------------------------------------------------------------------------ classifier
     def initial_state(self, count: int) -> np.ndarray:

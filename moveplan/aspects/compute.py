@@ -316,8 +316,9 @@ def _prove_paths(classifier, amap, paths) -> list[bool]:
         if not piece.size:
             break
         # consecutive pieces share their float end points, so the boxes form a chain from
-        # vertex to vertex (a + 1 (b - a) can round away from b: t = 1 is b itself)
-        p = np.where((t0 == 1.0)[:, None], b[piece], a[piece] + t0[:, None] * (b[piece] - a[piece]))
+        # vertex to vertex (a + 1 (b - a) can round away from b: t = 1 is b itself; a piece
+        # never starts at t = 1)
+        p = a[piece] + t0[:, None] * (b[piece] - a[piece])
         q = np.where((t1 == 1.0)[:, None], b[piece], a[piece] + t1[:, None] * (b[piece] - a[piece]))
         status, _ = functions.box_statuses(np.minimum(p, q), np.maximum(p, q), modes[piece],
                                            masks[piece])

@@ -170,10 +170,11 @@ def _offsets(max_depth: int, n: int) -> np.ndarray:
     return np.array([_level_offset(k, n) for k in range(max_depth + 1)], dtype=np.int64)
 
 
-def _leaf_keys(offsets: np.ndarray, level: np.ndarray, coords: np.ndarray) -> np.ndarray:
-    """(L,) int64 key of each leaf: its level's offset plus its coordinates in base 2^level."""
+def _leaf_keys(offsets: np.ndarray, level, coords: np.ndarray) -> np.ndarray:
+    """(L,) int64 key of each leaf: its level's offset plus its coordinates in base 2^level
+    (``level`` (L,), or one level for all)."""
     level = np.asarray(level, dtype=np.int64)
-    return offsets[level] + (coords << (level[:, None] * np.arange(coords.shape[1]))).sum(
+    return offsets[level] + (coords << (level[..., None] * np.arange(coords.shape[1]))).sum(
         axis=1)
 
 
@@ -277,6 +278,7 @@ class RegionTree:
         self._levels_present = np.unique(self.level).astype(np.int64)
         self._edges: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._boxes: np.ndarray | None = None
+        self._coarse: tuple[int, np.ndarray] | None = None
         self._adjacency: sp.csr_matrix | None = None
         self._classes: dict[int, np.ndarray] = {}
         self._components: dict = {}
@@ -572,8 +574,7 @@ class RegionTree:
         """(D0, table): for every cell of level D0 = min(max_depth, 22 // n) (at most 2^22
         cells, 16 MB), the leaf that holds it, or -1 where it is split among deeper leaves.
         Built once, on the first location."""
-        cached = self._components.get("coarse")
-        if cached is None:
+        if self._coarse is None:
             n = self.n
             d0 = min(self.max_depth, _COARSE_BITS // n)
             table = np.full(1 << (n * d0), -1, dtype=np.int32 if self.n_leaves < 2**31
@@ -585,13 +586,13 @@ class RegionTree:
                 rows = np.flatnonzero(self.level == lev)
                 side = 1 << (d0 - int(lev))
                 block = np.indices((side,) * n).reshape(n, -1).T.astype(np.int64)  # (s^n, n)
-                for start in range(0, rows.size, max(1, (1 << 20) // block.shape[0])):
-                    part = rows[start:start + max(1, (1 << 20) // block.shape[0])]
+                step = max(1, (1 << 20) // block.shape[0])  # leaves per pass: 2^20 entries
+                for start in range(0, rows.size, step):
+                    part = rows[start:start + step]
                     cells = (self.coords[part] * side)[:, None, :] + block[None]
                     table[cells @ weights] = part[:, None]
-            cached = (d0, table)
-            self._components["coarse"] = cached
-        return cached
+            self._coarse = (d0, table)
+        return self._coarse
 
     def _locate_cells(self, u: np.ndarray) -> np.ndarray:
         """Leaf index (N,) of the finest-lattice cells ``u`` ((N, n) int64 in [0, 2^max)): one
@@ -601,14 +602,12 @@ class RegionTree:
         weights = np.left_shift(1, d0 * np.arange(self.n, dtype=np.int64))
         result = table[(u >> (self.max_depth - d0)) @ weights].astype(np.int64)
         todo = np.flatnonzero(result < 0)
-        dims = np.arange(self.n)
         for lev in self._levels_present:
             if todo.size == 0:
                 break
             if lev <= d0:
                 continue
-            cell = u[todo] >> (self.max_depth - lev)
-            key = self._offsets[lev] + (cell << (lev * dims)).sum(axis=1)
+            key = _leaf_keys(self._offsets, lev, u[todo] >> (self.max_depth - lev))
             pos = np.minimum(np.searchsorted(self._keys, key), self._keys.size - 1)
             hit = self._keys[pos] == key
             result[todo[hit]] = pos[hit]
@@ -646,12 +645,8 @@ class RegionTree:
             dim = np.concatenate([np.full(piece[0].size, axis, dtype=np.int64)
                                   for axis, piece in enumerate(pieces)])
             lo, hi = np.minimum(src, dst), np.maximum(src, dst)
-            if self.periodic.any():
-                _, first = np.unique(lo * self.n_leaves + hi, return_index=True)
-                lo, hi, dim = lo[first], hi[first], dim[first]
-            else:
-                order = np.lexsort((hi, lo))
-                lo, hi, dim = lo[order], hi[order], dim[order]
+            _, first = np.unique(lo * self.n_leaves + hi, return_index=True)  # (sorted)
+            lo, hi, dim = lo[first], hi[first], dim[first]
             width = self.box[:, 1] - self.box[:, 0]
             face = np.prod(width) / width[dim]
             lev = self.level.astype(np.int64)
