@@ -11,16 +11,11 @@ import pytest
 
 from moveplan.aspects import free_aspects
 from moveplan.errors import InputError
-from moveplan.robots import load_robot
 
 JUNK = [math.nan, math.inf, -1, 1.5, True, None, "3", [1], 1 + 0j, 10**400]
 
 
-@pytest.fixture(scope="module")
-def robot():
-    return load_robot("fivebar")
-
-
+# `robot` is the session's five-bar (conftest.py); the map here is a coarse one of its own
 @pytest.fixture(scope="module")
 def amap(robot):
     return free_aspects(robot, depth=4, joint_space=False)

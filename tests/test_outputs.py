@@ -56,27 +56,30 @@ def test_a_dangling_symlink_gets_its_target_created(tmp_path):
     assert link.is_symlink() and json.loads((tmp_path / "made.json").read_text()) == {"a": 1}
 
 
+def fifo_with_reader(path: Path):
+    """A FIFO at ``path`` and a thread reading it whole: (join, what it received)."""
+    os.mkfifo(path)
+    received = []
+    reader = threading.Thread(target=lambda: received.append(path.read_bytes()), daemon=True)
+    reader.start()
+    return (lambda: reader.join(timeout=30)), received
+
+
 def test_json_to_a_fifo_is_written_through(tmp_path):
     fifo = tmp_path / "answer.fifo"
-    os.mkfifo(fifo)
-    received = []
-    reader = threading.Thread(target=lambda: received.append(fifo.read_text()), daemon=True)
-    reader.start()
+    join, received = fifo_with_reader(fifo)
     assert main([*POSE, "--json", str(fifo)]) == 0
-    reader.join(timeout=30)
+    join()
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode)  # still a FIFO, not a regular file
     assert json.loads(received[0])["command"] == "pose"
 
 
 def test_atomic_path_writes_through_to_a_fifo(tmp_path):
     fifo = tmp_path / "data.fifo"
-    os.mkfifo(fifo)
-    received = []
-    reader = threading.Thread(target=lambda: received.append(fifo.read_bytes()), daemon=True)
-    reader.start()
+    join, received = fifo_with_reader(fifo)
     with files.atomic_path(fifo) as temporary:
         Path(temporary).write_bytes(b"\x00payload")
-    reader.join(timeout=30)
+    join()
     assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and received == [b"\x00payload"]
 
 

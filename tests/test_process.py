@@ -24,7 +24,7 @@ from moveplan.planning import plan
 ROOT = Path(__file__).resolve().parents[1]
 FAST = 10.0
 CLEAN_EXIT = "atexit handlers ran"
-#: a Python prelude that reports a normal interpreter exit (os._exit skips atexit handlers)
+#: a Python prelude that reports a normal interpreter exit (a hard exit skips atexit handlers)
 PRELUDE = ("import atexit, sys\n"
            f"atexit.register(lambda: print({CLEAN_EXIT!r}, file=sys.stderr))\n")
 
@@ -75,7 +75,7 @@ def test_the_cli_exits_normally_and_quietly(map_file):
         entry()
     """)
     assert done.returncode == 0
-    assert done.stderr == CLEAN_EXIT + "\n"  # atexit ran: no os._exit; nothing else on stderr
+    assert done.stderr == CLEAN_EXIT + "\n"  # atexit ran: no hard exit; nothing else on stderr
     assert done.stdout.startswith("solved:")
 
 
@@ -99,15 +99,19 @@ def test_bad_input_exits_2_normally():
     assert lines[1:] == [CLEAN_EXIT] and "seed must be a whole number from 1" in lines[0]
 
 
+HARD_EXIT = re.compile(r"\bos\." + "_" + r"exit\b")  # (spelt in pieces: not a hit itself)
+
+
 def test_no_hidden_exits_in_the_repository():
-    """os._exit skips interpreter shutdown, which hid leak reports and lost exit statuses."""
+    """A hard exit (the os module's underscore exit) skips interpreter shutdown, which hid
+    leak reports and lost exit statuses."""
     hits = []
     for folder in ("moveplan", "tests", "benchmarks", "examples"):
         for path in (ROOT / folder).rglob("*.py"):
             if path.name == Path(__file__).name:
                 continue
             for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-                if re.search(r"\bos\._exit\b", line):
+                if HARD_EXIT.search(line):
                     hits.append(f"{path.relative_to(ROOT)}:{number}")
     assert hits == []
 
