@@ -13,11 +13,10 @@ layered planar robots; it loops over configurations in Python, as fcl has no bat
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import combinations
 
 import numpy as np
 
-from moveplan.pairs import CollisionReport, obstacle_names
+from moveplan.pairs import CollisionReport, obstacle_names, plan_pairs
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 
 __all__ = [
@@ -245,12 +244,6 @@ def _shapes_meet(a: _Shape, b: _Shape, tolerance: float) -> np.ndarray:
     return meet
 
 
-def _layers_meet(a, b) -> bool:
-    if a.layer is None or b.layer is None:
-        return True
-    return abs(a.layer - b.layer) <= 0.5 * (a.thickness + b.thickness)  # closed slabs
-
-
 class CollisionChecker:
     """Vectorized planar collision checking for one robot and its obstacles.
 
@@ -284,15 +277,8 @@ class CollisionChecker:
         self._obstacle_pairs: list[tuple[int, int]] = []
 
     def _plan_pairs(self, shapes: list[_Shape]) -> None:
-        pairs = [
-            (i, j)
-            for i, j in combinations(range(len(shapes)), 2)
-            if not (shapes[i].joints & shapes[j].joints) and _layers_meet(shapes[i], shapes[j])
-            and not (shapes[i].fixed and shapes[j].fixed)
-        ]
-        # fixed bodies (the base) belong to the environment: obstacles may touch them
-        obstacle_pairs = [(i, k) for i in range(len(shapes)) if not shapes[i].fixed
-                          for k in range(len(self._obstacles))]
+        # the shared rules (moveplan.pairs): a _Shape carries the fields they read
+        pairs, obstacle_pairs = plan_pairs(shapes, len(self._obstacles))
         self._pairs, self._obstacle_pairs = pairs, obstacle_pairs
         self._names = tuple((shapes[i].name, shapes[j].name) for i, j in pairs) + tuple(
             (shapes[i].name, self._obstacles[k].name) for i, k in obstacle_pairs

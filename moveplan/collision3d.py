@@ -337,11 +337,6 @@ def _near(first, second, tolerance: float, rows: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------- checkers
-def _plan(robot: ParallelManipulator, bodies: list[Body], pieces: list[list[Body]]):
-    pairs, obstacle_pairs = plan_pairs(bodies, len(pieces))
-    return pairs, obstacle_pairs
-
-
 class SpatialCollisionChecker:
     """Vectorized collision checking of a spatial robot and its 3-D obstacles (numpy; meshes
     through python-fcl). The interface of :class:`moveplan.collision.CollisionChecker`.
@@ -367,7 +362,7 @@ class SpatialCollisionChecker:
         X = robot.workspace_bounds.mean(axis=1)[None]
         q = robot.joint_bounds.mean(axis=1)[None]
         reference = robot.bodies(X, q)
-        self._pairs, self._obstacle_pairs = _plan(robot, reference, self._pieces)
+        self._pairs, self._obstacle_pairs = plan_pairs(reference, len(self._pieces))
         self._names = tuple((reference[i].name, reference[j].name) for i, j in self._pairs) + \
             tuple((reference[i].name, self._names_of_obstacles[k])
                   for i, k in self._obstacle_pairs)
@@ -508,7 +503,7 @@ class FCLCollisionChecker3D:
         names = obstacle_names(robot)
         self._pieces = [obstacle_pieces(o, name) for o, name in zip(robot.obstacles, names)]
         reference = robot.bodies(*_reference_configuration(robot))
-        self._pairs, self._obstacle_pairs = _plan(robot, reference, self._pieces)
+        self._pairs, self._obstacle_pairs = plan_pairs(reference, len(self._pieces))
         self._names = tuple((reference[i].name, reference[j].name) for i, j in self._pairs) + \
             tuple((reference[i].name, names[k]) for i, k in self._obstacle_pairs)
         self._index = {pair: p for p, pair in enumerate(self._names)}

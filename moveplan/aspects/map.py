@@ -20,7 +20,6 @@ Joint-space (Q) trees are corner-sampled: their measures are estimates, marked u
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import os
@@ -135,9 +134,10 @@ def _read_member(member, info: zipfile.ZipInfo, size: int, where: str) -> np.nda
 
 
 def robot_digest(robot: ParallelManipulator) -> str:
-    """SHA-256 of the robot's canonical description (its robot file, keys sorted)."""
-    text = json.dumps(robot.to_json(), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
+    """SHA-256 of the robot's canonical description: :func:`moveplan.robots.fingerprint`."""
+    from moveplan.robots import fingerprint
+
+    return fingerprint(robot)
 
 
 @dataclass(frozen=True)

@@ -42,13 +42,13 @@ def _check_measures(amap, depth) -> None:
 
 
 def run(args) -> None:
-    from moveplan.aspects import default_depth, free_aspects
+    from moveplan.aspects import free_aspects
     from moveplan.robots import load_robot
 
     robot = load_robot(args.robot)
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)
-    _check_measures(amap, args.depth or default_depth(robot.dof))
+    _check_measures(amap, amap.settings["depth"])  # (the depth the map was built at)
     document = {"command": "aspects", **amap.to_json()}
     notes = []
     if args.out:

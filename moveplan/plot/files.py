@@ -21,7 +21,7 @@ from moveplan.plot.aspects import (
 )
 from moveplan.plot.paths import legend
 from moveplan.plot.robot import plot_motion, plot_working_modes
-from moveplan.robots.base import ParallelManipulator, chart_label, format_mode
+from moveplan.robots.base import ParallelManipulator, chart_label
 
 
 def _pose_in_every_mode(robot: ParallelManipulator) -> np.ndarray:
@@ -333,8 +333,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
         q, valid = robot.inverse(pose[None], aspect.working_mode)
         if valid[0]:
             plot_robot_3d(robot, pose, q[0], ax=ax)
-        ax.set_title(f"A{aspect.id} {format_mode(aspect.working_mode)} "
-                     f"det{'+' if aspect.det_sign > 0 else '-'}\nX = "
+        ax.set_title(f"A{aspect.id} {chart_label(aspect.working_mode, aspect.det_sign)}\nX = "
                      f"({', '.join(f'{v:.2f}' for v in pose)})", fontsize="small")
     written.append(_save(fig, out / "working_modes.png", dpi))
     return written

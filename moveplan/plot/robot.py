@@ -235,7 +235,7 @@ def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int 
     """
     ax = _axes(ax)
     X_path, q_path = _motion(robot, X_path, q_path)
-    picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(poses), 1)).round().astype(int))
+    picks = frame_picks(len(X_path), poses)
     base = "C0" if color is None else color
     artists = plot_obstacles(robot, ax)
     for rank, k in enumerate(picks):

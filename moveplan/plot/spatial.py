@@ -24,7 +24,7 @@ from moveplan.plot._style import (
     write_gif,
 )
 from moveplan.regions import INSIDE
-from moveplan.robots.base import ParallelManipulator, format_mode
+from moveplan.robots.base import ParallelManipulator, chart_label
 
 __all__ = ["aspect_voxels", "aspects_3d_figure", "footprint", "plot_aspects_3d", "plot_motion_3d",
            "plot_obstacles_3d", "plot_robot_3d", "plot_sections", "save_animation_3d"]
@@ -308,7 +308,7 @@ def plot_motion_3d(robot: ParallelManipulator, X_path, q_path, ax=None, poses: i
     ax = _axes3d(ax)
     X_path = np.asarray(X_path, dtype=float)
     q_path = np.asarray(q_path, dtype=float)
-    picks = np.unique(np.linspace(0, len(X_path) - 1, max(int(poses), 1)).round().astype(int))
+    picks = frame_picks(len(X_path), poses)
     artists = plot_obstacles_3d(robot, ax)
     for rank, k in enumerate(picks):
         alpha = min(1.0, 0.25 + 0.75 * (rank + 1) / len(picks))
@@ -401,8 +401,9 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
             low = np.minimum(low, [edges[d][cells[:, d].min()] for d in range(3)])
             high = np.maximum(high, [edges[d][cells[:, d].max() + 1] for d in range(3)])
         volume = f"{aspect.w_measure:.3g}" + ("" if "length" in unit else f" {unit}")
-        handles.append(Patch(color=color, label=f"A{aspect.id} {format_mode(aspect.working_mode)}"
-                             f" det{'+' if aspect.det_sign > 0 else '-'} (volume {volume})"))
+        handles.append(Patch(color=color, label=f"A{aspect.id} "
+                             f"{chart_label(aspect.working_mode, aspect.det_sign)} "
+                             f"(volume {volume})"))
     if handles:
         artists.append(ax.legend(handles=handles, loc="upper left", fontsize="small"))
     else:
