@@ -218,11 +218,17 @@ def concat(values: list, lengths: list[int]):
                     tuple(concat([d.radius[k] for d in lifted], lengths)
                           for k in range(len(base.radius))))
     if any(is_interval(v) for v in values):
-        los, his = [], []
+        los, his, finite = [], [], True
         for v, n in zip(values, lengths):
-            lo, hi = (v.lo, v.hi) if is_interval(v) else (v, v)
+            if is_interval(v):
+                lo, hi = v.lo, v.hi
+            else:
+                lo = hi = v
+                finite = finite and bool(np.all(np.isfinite(v)))
             los.append(np.broadcast_to(np.asarray(lo, dtype=float), (n,)))
             his.append(np.broadcast_to(np.asarray(hi, dtype=float), (n,)))
+        if finite:  # valid parts (finite constants are points): no re-validation needed
+            return _checked_ends(np.concatenate(los), np.concatenate(his))
         return Interval(np.concatenate(los), np.concatenate(his))
     if all(type(v) is float for v in values) and len(set(values)) == 1:
         return values[0]
@@ -231,7 +237,8 @@ def concat(values: list, lengths: list[int]):
 
 
 def lift(value, radius: tuple) -> Dual:
-    """A constant as a centred form over boxes of half-widths ``radius`` (n intervals)."""
+    """A constant as a centred form over boxes of half-widths ``radius`` (n arrays, as
+    :attr:`Dual.radius`)."""
     if isinstance(value, Dual):
         return value
     return Dual(value, value, tuple(0.0 for _ in radius), radius)
@@ -260,9 +267,11 @@ class Dual:
     ``value`` encloses f on the box, ``center`` encloses f at the box's centre (a float point
     of the box: its midpoint, rounded; both intervals),
     ``grad`` is a tuple of n intervals enclosing the gradient on the whole box, which proves
-    monotonicity. After the nonlinear operations (products, quotients, roots, min, max) the
-    value is intersected with the mean-value form center + grad . (box - centre), so that
-    dependency does not pile up from one operation to the next. Where a function is not
+    monotonicity, and ``radius`` a tuple of n float arrays rho_k >= 0, the box's half-widths
+    about the centre rounded up (the box lies in centre + [-rho, rho]). After the nonlinear
+    operations (products, quotients, roots, min, max) the value is intersected with the
+    mean-value form center + grad . (box - centre), so that dependency does not pile up from
+    one operation to the next. Where a function is not
     differentiable (min, max of two branches that the box does not separate), the gradient is
     the hull of the branches' gradients: a direction along which every branch increases is one
     along which the min or max increases too. Constants enter as floats or numpy arrays.
@@ -284,9 +293,15 @@ class Dual:
             lo, hi = np.asarray(c.lo, dtype=float), np.asarray(c.hi, dtype=float)
             # a float in the box (0.5 lo + 0.5 hi is rounded: not always the exact midpoint)
             mids.append(np.clip(0.5 * lo + 0.5 * hi, lo, hi))
-        # box - centre, rounded outward: centre + radius must hold the whole box (the float
-        # differences lo - m, hi - m can round inward when lo and m differ in magnitude)
-        radius = tuple(c - m for c, m in zip(coordinates, mids))
+        # box - centre, rounded outward (the float differences lo - m, hi - m can round inward
+        # when lo and m differ in magnitude), then its larger half: centre +- radius holds the
+        # whole box
+        radius = []
+        for c, m in zip(coordinates, mids):
+            offset = c - m
+            radius.append(np.maximum(-np.asarray(offset.lo, dtype=float),
+                                     np.asarray(offset.hi, dtype=float)))
+        radius = tuple(radius)
         return tuple(cls(c, Interval(m, m), tuple(1.0 if j == k else 0.0 for j in range(n)),
                          radius) for k, (c, m) in enumerate(zip(coordinates, mids)))
 
@@ -300,21 +315,27 @@ class Dual:
         """value intersected with the mean-value form (NaN ends, unbounded slopes, ignored).
 
         The mean-value form is centre + grad . (box - centre), enclosed as centre +- sum_k
-        |grad_k| rho_k with rho_k the larger half of the radius (the radius widened to a
-        symmetric interval), the sum rounded up with a bound on its rounding error and the
-        ends moved outward: a few numpy operations instead of 2n interval ones."""
+        |grad_k| rho_k (rho_k = :attr:`radius`), the sum rounded up with a bound on its
+        rounding error and the ends moved outward: a few numpy operations instead of 2n
+        interval ones."""
         if not is_interval(value):
             return Dual(value, center, grad, self.radius)
         spread, terms = None, 0
-        for g, r in zip(grad, self.radius):
+        for g, rho in zip(grad, self.radius):
             if type(g) is float and g == 0.0:
                 continue
             if is_interval(g):
-                magnitude = np.maximum(np.abs(g.lo), np.abs(g.hi))  # (NaN stays NaN)
+                # max |g| over [lo, hi] (lo <= hi) is max(-lo, hi); NaN stays NaN
+                magnitude = np.maximum(-np.asarray(g.lo, dtype=float), g.hi)
             else:
                 magnitude = np.abs(np.asarray(g, dtype=float))
-            part = magnitude * np.maximum(-r.lo, r.hi)
-            spread = part if spread is None else spread + part
+            part = magnitude * rho
+            if spread is None:
+                spread = part
+            elif spread.shape == part.shape:
+                spread += part
+            else:
+                spread = spread + part
             terms += 1
         value_lo = np.asarray(value.lo, dtype=float)
         value_hi = np.asarray(value.hi, dtype=float)
@@ -323,19 +344,26 @@ class Dual:
         else:
             # n products and n - 1 sums of non-negative terms: relative error < n eps
             # (and, below the normal range, at most half a subnormal per operation)
-            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS) + terms * _TINY, np.inf)
-            mean_lo = np.nextafter(lower(center) - spread, -np.inf)
-            mean_hi = np.nextafter(upper(center) + spread, np.inf)
+            spread = np.asarray(spread * (1.0 + 2.0 * terms * _EPS))
+            spread += terms * _TINY
+            spread = np.nextafter(spread, np.inf, out=spread if spread.ndim else None)
+            mean_lo = lower(center) - spread
+            mean_lo = np.nextafter(mean_lo, -np.inf, out=mean_lo if np.ndim(mean_lo) else None)
+            mean_hi = upper(center) + spread
+            mean_hi = np.nextafter(mean_hi, np.inf, out=mean_hi if np.ndim(mean_hi) else None)
         lo = np.fmax(value_lo, mean_lo)  # (fmax, fmin: a NaN end of the form is ignored)
         hi = np.fmin(value_hi, mean_hi)
-        crossed = lo > hi  # (two enclosures of one range always meet; kept as a guard)
-        if np.any(crossed):
-            lo, hi = np.where(crossed, value_lo, lo), np.where(crossed, value_hi, hi)
-        empty = np.isnan(value_lo)
         if np.ndim(lo):
-            lo[empty], hi[empty] = np.nan, np.nan
+            crossed = lo > hi  # (two enclosures of one range always meet; kept as a guard)
+            if crossed.any():
+                lo, hi = np.where(crossed, value_lo, lo), np.where(crossed, value_hi, hi)
+            empty = np.isnan(value_lo)
+            if empty.any():
+                lo[empty], hi[empty] = np.nan, np.nan
             return Dual(_checked_ends(lo, hi), center, grad, self.radius)
-        if empty:
+        if lo > hi:
+            lo, hi = value_lo, value_hi
+        if np.isnan(value_lo):
             lo = hi = np.nan
         return Dual(Interval(float(lo), float(hi)), center, grad, self.radius)
 
@@ -351,7 +379,9 @@ class Dual:
         return Dual(-self.value, -self.center, tuple(_neg(g) for g in self.grad), self.radius)
 
     def __sub__(self, other):
-        return self + (-self._lift(other))
+        o = self._lift(other)
+        return Dual(self.value - o.value, self.center - o.center,
+                    tuple(_sub(a, b) for a, b in zip(self.grad, o.grad)), self.radius)
 
     def __rsub__(self, other):
         return self._lift(other) - self
@@ -413,11 +443,13 @@ _TINY = float(np.finfo(float).smallest_subnormal)
 
 
 def _checked_ends(lo: np.ndarray, hi: np.ndarray) -> Interval:
-    """An interval array from ends already valid (lo <= hi, both NaN for empty), zeros made
-    +0.0 as crival keeps them: its constructor re-validates every element, which costs as
-    much as an operation."""
+    """An interval array from fresh end arrays already valid (lo <= hi, both NaN for empty),
+    zeros made +0.0 in place as crival keeps them: its constructor re-validates every element,
+    which costs as much as an operation."""
     out = Interval.__new__(Interval)
-    out.lo, out.hi = lo + 0.0, hi + 0.0  # (-0.0 + 0.0 is +0.0)
+    lo += 0.0  # (-0.0 + 0.0 is +0.0)
+    hi += 0.0
+    out.lo, out.hi = lo, hi
     return out
 
 
@@ -442,6 +474,16 @@ def _add(a, b):
 
 def _neg(a):
     return -a
+
+
+def _sub(a, b):
+    if type(b) is float and b == 0.0:
+        return a
+    if type(a) is float and a == 0.0:
+        return -b
+    if _plain(a) and _plain(b):
+        return _as_interval(a) - b
+    return a - b
 
 
 def _mul(a, b):

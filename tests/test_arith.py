@@ -103,8 +103,10 @@ def test_centre_plus_radius_holds_the_whole_box(lo, width, tiny, pick):
     x = arith.Dual.variables(arith.box(np.array([[lower]]), np.array([[upper]])))[0]
     m = Fraction(float(x.center.lo[0]))
     assert Fraction(lower) <= m <= Fraction(upper)
-    assert m + Fraction(float(x.radius[0].lo[0])) <= Fraction(lower)
-    assert m + Fraction(float(x.radius[0].hi[0])) >= Fraction(upper)
+    rho = Fraction(float(x.radius[0][0]))
+    assert rho >= 0
+    assert m - rho <= Fraction(lower)
+    assert m + rho >= Fraction(upper)
 
 
 finite = st.floats(-1e8, 1e8, allow_subnormal=True)
@@ -126,7 +128,7 @@ def test_mean_value_form_holds_every_value_of_centre_plus_slope_times_step(centr
     n = len(slopes)
     c = arith.Interval(np.array([centre[0]]), np.array([centre[0] + centre[1]]))
     grad = tuple(arith.Interval(np.array([lo]), np.array([lo + w])) for lo, w in slopes)
-    radius = tuple(arith.Interval(np.array([-a]), np.array([b])) for a, b in halves[:n])
+    radius = tuple(np.array([max(a, b)]) for a, b in halves[:n])
     form = arith.Dual(c, c, grad, radius)._tight(
         arith.Interval(np.array([-np.inf]), np.array([np.inf])), c, grad).value
     lo, hi = Fraction(float(form.lo[0])), Fraction(float(form.hi[0]))
@@ -136,9 +138,9 @@ def test_mean_value_form_holds_every_value_of_centre_plus_slope_times_step(centr
                                                               - Fraction(float(c.lo[0])))
             for k in range(n):
                 g_lo, g_hi = Fraction(float(grad[k].lo[0])), Fraction(float(grad[k].hi[0]))
-                r_lo, r_hi = Fraction(float(radius[k].lo[0])), Fraction(float(radius[k].hi[0]))
+                a, b = halves[k]
                 g = g_lo + Fraction(u) * (g_hi - g_lo)
-                r = r_hi if (corner >> k) & 1 else r_lo
+                r = Fraction(b) if (corner >> k) & 1 else -Fraction(a)
                 total += g * r
             assert lo <= total <= hi
 
@@ -154,7 +156,7 @@ def test_mean_value_form_is_rounded_outward_at_its_extremes(centre, slopes, halv
     n = len(slopes)
     c = arith.Interval(np.array([centre]), np.array([centre]))
     grad = tuple(arith.Interval(np.array([g]), np.array([g])) for g in slopes)
-    radius = tuple(arith.Interval(np.array([-h]), np.array([h])) for h in halves[:n])
+    radius = tuple(np.array([h]) for h in halves[:n])
     form = arith.Dual(c, c, grad, radius)._tight(
         arith.Interval(np.array([-np.inf]), np.array([np.inf])), c, grad).value
     spread = sum(abs(Fraction(g)) * Fraction(h) for g, h in zip(slopes, halves))
