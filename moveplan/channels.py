@@ -235,7 +235,7 @@ class ChartClassifier:
                 bits = needed[c, m]
                 mask = self._unpack(bits)
                 status, slopes = self.functions.box_statuses(lower[c], upper[c], m, mask,
-                                                             directions)
+                                                             directions, probe=True)
                 state[c, 0, m] &= ~bits
                 state[c, 0, m] |= self._pack(mask & (status == UNKNOWN))
                 state[c, 1, m] |= self._pack(mask & (status == NEGATIVE))

@@ -275,7 +275,7 @@ class ChartFunctions:
 
     def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
                      needed: np.ndarray | None = None, directions: np.ndarray | None = None,
-                     segments: tuple | None = None):
+                     segments: tuple | None = None, probe: bool = False):
         """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
 
         Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
@@ -295,6 +295,13 @@ class ChartFunctions:
         all inside box r (a straight piece of a path). Such rows use the mean-value form along
         the segment, f(center) + (grad f(box) . d) span, which does not see the box's extent
         across the segment; rows whose span is NaN use the box form.
+
+        With ``probe``, entries that the natural extension leaves open are first evaluated in
+        floating point at the box's corners; where they take both signs (> 0 at one corner,
+        <= 0 at another) no enclosure can decide them on this box, and the mean-value form is
+        not computed for them (they stay UNKNOWN; a rounding that fakes a sign change only
+        leaves an entry open, which is always sound). Not with ``directions``: those entries
+        still need their slopes.
         """
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
@@ -307,9 +314,31 @@ class ChartFunctions:
         signs = self.signs(mode_rows)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._natural(lower, upper, signs, needed, status)
-            self._mean_value(lower, upper, signs, needed & (status == UNKNOWN), status,
-                             directions, bits, segments)
+            open_ = needed & (status == UNKNOWN)
+            if probe and directions is None:
+                open_ &= ~self._straddling(lower, upper, mode_rows, open_)
+            self._mean_value(lower, upper, signs, open_, status, directions, bits, segments)
         return status, bits
+
+    def _straddling(self, lower, upper, mode_rows, entries) -> np.ndarray:
+        """(R, F) bool: the ``entries`` whose floating-point values at the corners of their
+        box take both signs (> 0 somewhere, <= 0 elsewhere; NaN counts as neither)."""
+        out = np.zeros_like(entries)
+        rows = np.flatnonzero(entries.any(axis=1))
+        if not rows.size:
+            return out
+        n, F = self.n, self.n_functions
+        corners = ((np.arange(1 << n)[:, None] >> np.arange(n)) & 1).astype(bool)  # (2^n, n)
+        collisions = bool(entries[rows, self.first_collision:].any())
+        modes = mode_rows[rows]
+        for m in np.unique(modes):
+            pick = rows[modes == m]
+            points = np.where(corners[None], upper[pick][:, None, :],
+                              lower[pick][:, None, :]).reshape(-1, n)
+            values = self.point_values(points, int(m), collisions).reshape(F, len(pick), -1)
+            both = (values > 0).any(axis=2) & (values <= 0).any(axis=2)  # (F, R_m)
+            out[pick] = both.T & entries[pick]
+        return out
 
     def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
         """Evaluate the needed functions on ``rows``; ``store(f, rows, mask, value)`` gets each
