@@ -171,12 +171,16 @@ def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list
     tree = amap.w_tree
     links: dict[int, list] = {}
     channels = [(c, free) for c in range(len(amap.charts)) for free in (True, False)]
+    geometry = None  # (leaf boxes, edge lengths): built once, for the first crowded channel
     for _ in range(3):
         jobs = []  # (channel, leaf pair, path, chart, free)
         for c, free in channels:
             channel = amap.layout.chart_channel(c, free)
             comps = tree.components(channel, 0, tuple(links.get(channel, ())))
-            for pair, path in _candidate_paths(amap, classifier, channel, c, free, comps):
+            if geometry is None and _crowded(comps):
+                geometry = _leaf_geometry(amap)
+            for pair, path in _candidate_paths(amap, classifier, channel, c, free, comps,
+                                               geometry):
                 jobs.append((channel, pair, path, c, free))
         if not jobs:
             break
@@ -193,32 +197,50 @@ def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list
     return links
 
 
-def _candidate_paths(amap, classifier, channel, chart, free, comps):
-    """(leaf pair, polyline) from each smaller inner component of a crowded outer component to
-    the largest one, along the shortest chain of leaves through the outer component."""
+def _crowded(comps) -> list:
+    """The outer components that hold several inner ones."""
     if comps.count < 2:
         return []
     outer = comps.outer_of
-    crowded = [o for o in np.unique(outer) if np.count_nonzero(outer == o) > 1]
-    if not crowded:
-        return []
+    return [o for o in np.unique(outer) if np.count_nonzero(outer == o) > 1]
+
+
+def _leaf_geometry(amap):
+    """The leaf boxes of the workspace tree, and its adjacency with, on every entry, the
+    distance between the two leaves' centres in box sides (the short way across glued faces),
+    plus 1e-12 so that no edge is free."""
     tree = amap.w_tree
     boxes = tree.leaf_boxes()
     centers = boxes.mean(axis=2)
     side = tree.box[:, 1] - tree.box[:, 0]
     periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     adjacency = tree.adjacency()
+    rows = np.repeat(np.arange(tree.n_leaves), np.diff(adjacency.indptr))
+    step = _wrapped(centers[rows] - centers[adjacency.indices], periodic)
+    lengths = np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12
+    return boxes, sp.csr_matrix((lengths, adjacency.indices, adjacency.indptr),
+                                shape=adjacency.shape)
+
+
+def _candidate_paths(amap, classifier, channel, chart, free, comps, geometry):
+    """(leaf pair, polyline) from each smaller inner component of a crowded outer component to
+    the largest one, along the shortest chain of leaves through the outer component
+    (``geometry``: :func:`_leaf_geometry`)."""
+    crowded = _crowded(comps)
+    if not crowded:
+        return []
+    outer = comps.outer_of
+    tree = amap.w_tree
+    boxes, lengths = geometry
     out = []
     for o in crowded:
         members = np.flatnonzero(comps.outer_labels == o)
         position = np.full(tree.n_leaves, -1, dtype=np.int64)
         position[members] = np.arange(members.size)
-        graph = adjacency[members][:, members].tocoo()
-        step = _wrapped(centers[members[graph.row]] - centers[members[graph.col]], periodic)
+        graph = lengths[members][:, members].tocoo()
         # through leaves that hold chart points (by their samples) where possible
         empty = tree.leaf_fraction(channel)[members[graph.col]] == 0
-        weights = (np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12) * np.where(empty, 50.0,
-                                                                                  1.0)
+        weights = graph.data * np.where(empty, 50.0, 1.0)
         matrix = sp.csr_matrix((weights, (graph.row, graph.col)), shape=(members.size,) * 2)
         groups = [k for k in range(comps.count) if outer[k] == o]
         main = groups[0]  # ids run by decreasing volume

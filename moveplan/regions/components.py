@@ -128,8 +128,9 @@ def components(tree, channel: int, min_cells: int = 0, links=()) -> Components:
     labels = np.full(L, -1, dtype=np.int64)
     outer_labels = np.full(L, -1, dtype=np.int64)
     count = outer_count = 0
+    among_region = adjacency[region][:, region]
     if region.size:
-        outer_count, raw = connected_components(adjacency[region][:, region], directed=False)
+        outer_count, raw = connected_components(among_region, directed=False)
         outer_labels[region] = raw
     attached = np.zeros(L, dtype=bool)
     destination = np.full(L, -1, dtype=np.int64)
@@ -156,7 +157,7 @@ def components(tree, channel: int, min_cells: int = 0, links=()) -> Components:
     outer_volume = np.bincount(outer_labels[region], weights=vol[region],
                                minlength=outer_count)
     outer = outer_volume[outer_of] if count else np.zeros(0)
-    owner = _nearest_inner(adjacency, region, inside, labels, L)
+    owner = _nearest_inner(among_region, region, inside, labels, L)
     undecided = cls == UNDECIDED
     # an attached leaf's region volume goes where its points are proven to go
     owner = np.where(undecided & (destination >= 0), destination, owner)
@@ -206,16 +207,16 @@ def _relinked(base: Components, links) -> Components:
                       base.outer_count, outer_of, attached, destination)
 
 
-def _nearest_inner(adjacency: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
+def _nearest_inner(sub: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
                    labels: np.ndarray, L: int) -> np.ndarray:
     """For every UNDECIDED leaf, the inner component nearest to it in leaf hops through the
-    outer component (-1 when none is reachable); -1 for the other leaves."""
+    outer component (-1 when none is reachable); -1 for the other leaves. ``sub``: the
+    adjacency among the ``region`` leaves."""
     owner = np.full(L, -1, dtype=np.int64)
     if not inside.size or region.size == inside.size:
         return owner
     position = np.full(L, -1, dtype=np.int64)
     position[region] = np.arange(region.size)
-    sub = adjacency[region][:, region]
     _, _, sources = dijkstra(sub, directed=False, indices=position[inside], unweighted=True,
                              min_only=True, return_predecessors=True)
     reached = sources >= 0
