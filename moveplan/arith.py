@@ -510,8 +510,10 @@ def _select(a_wins, b_wins, ga, gb):
     """ga where branch a is proven extreme, gb where b is, their hull elsewhere."""
     if type(ga) is float and type(gb) is float and ga == gb:
         return ga
-    both = hull(ga, gb)
     ga, gb = _as_interval(ga), _as_interval(gb)
-    lo = np.where(a_wins, ga.lo, np.where(b_wins, gb.lo, both.lo))
-    hi = np.where(a_wins, ga.hi, np.where(b_wins, gb.hi, both.hi))
-    return Interval(np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float))
+    # (the ends of valid intervals and of their hull: valid ends, no re-validation needed)
+    lo = np.where(a_wins, ga.lo, np.where(b_wins, gb.lo, np.fmin(ga.lo, gb.lo)))
+    hi = np.where(a_wins, ga.hi, np.where(b_wins, gb.hi, np.fmax(ga.hi, gb.hi)))
+    if np.ndim(lo):
+        return _checked_ends(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    return Interval(float(lo), float(hi))
