@@ -234,11 +234,22 @@ class ChartClassifier:
                 c, m = cells[part], modes[part]
                 bits = needed[c, m]
                 mask = self._unpack(bits)
+
+                def record(status, c=c, m=m, bits=bits, mask=mask):
+                    state[c, 0, m] &= ~bits
+                    state[c, 0, m] |= self._pack(mask & (status == UNKNOWN))
+                    state[c, 1, m] |= self._pack(mask & (status == NEGATIVE))
+
+                def recheck(status, c=c, m=m, only=only, record=record):
+                    # what the natural extension decided can close a term or a channel: the
+                    # entries only such terms needed are not enclosed again
+                    record(status)
+                    return self._unpack(self._needed(state[c], only)[np.arange(len(c)), m])
+
                 status, slopes = self.functions.box_statuses(lower[c], upper[c], m, mask,
-                                                             directions, probe=True)
-                state[c, 0, m] &= ~bits
-                state[c, 0, m] |= self._pack(mask & (status == UNKNOWN))
-                state[c, 1, m] |= self._pack(mask & (status == NEGATIVE))
+                                                             directions, probe=True,
+                                                             recheck=recheck)
+                record(status)
                 if growing is not None:
                     growing[c, m] = np.where(mask, slopes, growing[c, m])
         _, channel, open_terms = self._open_terms(state)

@@ -275,7 +275,7 @@ class ChartFunctions:
 
     def box_statuses(self, lower: np.ndarray, upper: np.ndarray, mode_rows: np.ndarray,
                      needed: np.ndarray | None = None, directions: np.ndarray | None = None,
-                     segments: tuple | None = None, probe: bool = False):
+                     segments: tuple | None = None, probe: bool = False, recheck=None):
         """Proven statuses (R, F) int8 of the watched functions on boxes [lower, upper].
 
         Row r is box r in working mode ``mode_rows[r]`` (an index into :attr:`modes`), so one
@@ -301,7 +301,9 @@ class ChartFunctions:
         <= 0 at another) no enclosure can decide them on this box, and the mean-value form is
         not computed for them (they stay UNKNOWN; a rounding that fakes a sign change only
         leaves an entry open, which is always sound). Not with ``directions``: those entries
-        still need their slopes.
+        still need their slopes. ``recheck(status)``, called with the statuses the natural
+        extension gave, returns the (R, F) entries still worth the mean-value form (an entry
+        it drops stays UNKNOWN).
         """
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
@@ -315,6 +317,8 @@ class ChartFunctions:
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             self._natural(lower, upper, signs, needed, status)
             open_ = needed & (status == UNKNOWN)
+            if recheck is not None:
+                open_ &= recheck(status)
             if probe and directions is None:
                 open_ &= ~self._straddling(lower, upper, mode_rows, open_)
             self._mean_value(lower, upper, signs, open_, status, directions, bits, segments)
