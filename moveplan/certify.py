@@ -283,7 +283,8 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
         (N, n) array of poses, a polyline followed vertex to vertex (N >= 1); periodic pose
         coordinates take the short way between vertices (see the module docstring).
     aspect_map:
-        Optional :class:`moveplan.aspects.AspectMap`, to name the aspect that holds the path.
+        Optional :class:`moveplan.aspects.AspectMap` of ``robot``, to name the aspect that
+        holds the path (a map of another robot is refused: InputError).
     max_step:
         Longest first piece of the path, and longest step between the returned samples
         (default: 1/200 of the workspace box diagonal, or path length / :data:`MAX_STEPS`
@@ -319,6 +320,8 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
     >>> efg.feasible, sorted({c.violation.reason for c in efg.candidates})
     (False, ['collision', 'parallel_singularity'])
     """
+    if aspect_map is not None:
+        aspect_map.check_robot(robot)
     poses, _ = as_batch(path, robot.dof, "path")
     if len(poses) == 0:
         raise InputError("the path is empty: give at least one pose")

@@ -91,6 +91,30 @@ def test_a_map_for_another_robot_is_refused(tmp_path, capsys, fivebar_map, comma
     assert not answer.exists()
 
 
+@pytest.mark.parametrize("call", ["plan", "certify_path"])
+def test_the_library_refuses_a_map_for_another_robot(fivebar_map, call):
+    # the check lives in plan() and certify_path(), not only on the command line: a map of
+    # the preset would otherwise answer, and call proven, questions about another five-bar
+    import numpy as np
+
+    from moveplan.aspects import AspectMap
+    from moveplan.certify import certify_path
+    from moveplan.errors import InputError
+    from moveplan.planning import plan
+    from moveplan.robots import FiveBar
+
+    amap = AspectMap.load(fivebar_map)
+    other = FiveBar(L2=7.5)
+    with pytest.raises(InputError, match=r"another robot .*L2: 7.0 vs 7.5"):
+        if call == "plan":
+            plan(other, (4, 6), (10, 4), aspect_map=amap, time=0.1)
+        else:
+            certify_path(other, np.array([[4.0, 6.0], [10.0, 4.0]]), aspect_map=amap)
+    # the same robot passes the check
+    assert certify_path(FiveBar(), np.array([[4.0, 6.0], [10.0, 4.0]]),
+                        aspect_map=amap).feasible
+
+
 def test_a_map_for_the_same_robot_is_used(tmp_path, capsys, fivebar_map):
     robot = _robot_file(tmp_path)  # the preset's parameters, written as integers
     assert main(["certify", robot, "--path", "4,6 10,4", "--aspects", str(fivebar_map)]) == 0

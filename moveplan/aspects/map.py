@@ -140,6 +140,16 @@ def robot_digest(robot: ParallelManipulator) -> str:
     return fingerprint(robot)
 
 
+def robot_differences(theirs: ParallelManipulator, mine: ParallelManipulator) -> str:
+    """The top-level robot-file keys on which two robots differ, as ``key: theirs vs mine``
+    (at most three)."""
+    a, b = theirs.to_json(), mine.to_json()
+    keys = sorted(set(a) | set(b), key=lambda k: (k != "type", k))
+    parts = [f"{k}: {json.dumps(a.get(k))} vs {json.dumps(b.get(k))}"
+             for k in keys if a.get(k) != b.get(k)]
+    return "; ".join(parts[:3]) + ("; ..." if len(parts) > 3 else "")
+
+
 @dataclass(frozen=True)
 class Aspect:
     """A (free or plain) aspect: one connected component of one chart.
@@ -238,6 +248,24 @@ class AspectMap:
     settings: dict = field(default_factory=dict)
 
     # ------------------------------------------------------------------------------ structure
+    def check_robot(self, robot: ParallelManipulator, what: str = "aspect_map") -> None:
+        """Raise InputError unless the map was computed for ``robot`` (same type and every
+        parameter alike: :func:`moveplan.robots.fingerprint`): a map of another robot would
+        give answers, and proofs, about that robot.
+
+        >>> from moveplan.aspects import free_aspects
+        >>> from moveplan.robots import FiveBar, load_robot
+        >>> amap = free_aspects(load_robot("fivebar"), depth=5, joint_space=False)
+        >>> try:
+        ...     amap.check_robot(FiveBar(L0=7.0))
+        ... except ValueError as error:
+        ...     print(str(error).split("(")[1])
+        map vs given: L0: 8.0 vs 7.0)
+        """
+        if robot_digest(self.robot) != robot_digest(robot):
+            raise InputError(f"{what} was computed for another robot than the one given (map "
+                             f"vs given: {robot_differences(self.robot, robot)})")
+
     @property
     def charts(self) -> list[Chart]:
         """Every chart (working mode, det sign), in channel order."""

@@ -4,7 +4,6 @@ the check of every output path before any work starts."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import stat
@@ -46,14 +45,6 @@ def write_answer(args, document: dict) -> None:
         write_json(args.json, document)
 
 
-def _differences(mine: dict, theirs: dict) -> str:
-    """The top-level robot-file keys on which two robots differ, as ``key: a vs b``."""
-    keys = sorted(set(mine) | set(theirs), key=lambda k: (k != "type", k))
-    parts = [f"{k}: {json.dumps(theirs.get(k))} vs {json.dumps(mine.get(k))}"
-             for k in keys if mine.get(k) != theirs.get(k)]
-    return "; ".join(parts[:3]) + ("; ..." if len(parts) > 3 else "")
-
-
 def load_aspect_map(path: str, robot, option: str = "--aspects"):
     """Load a saved aspect map and check that it was computed for ``robot``.
 
@@ -61,14 +52,13 @@ def load_aspect_map(path: str, robot, option: str = "--aspects"):
     answers: InputError saying which parameters differ.
     """
     from moveplan.aspects import AspectMap
-    from moveplan.robots import fingerprint
 
     amap = AspectMap.load(path)
-    if fingerprint(amap.robot) != fingerprint(robot):
-        theirs, mine = amap.robot.to_json(), robot.to_json()
-        raise InputError(f"{option}: {path!r} was computed for another robot than the one "
-                         f"given (map vs given: {_differences(mine, theirs)}); recompute it "
-                         "with 'moveplan aspects ROBOT --out DIR'")
+    try:
+        amap.check_robot(robot, f"{option}: {path!r}")
+    except InputError as error:
+        raise InputError(f"{error}; recompute it with 'moveplan aspects ROBOT --out DIR'"
+                         ) from None
     return amap
 
 

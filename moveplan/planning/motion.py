@@ -160,7 +160,8 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     start, goal, via:
         Cartesian poses, (n,) each.
     aspect_map:
-        A precomputed :class:`~moveplan.aspects.AspectMap` (default: computed here, W only).
+        A precomputed :class:`~moveplan.aspects.AspectMap` of ``robot`` (default: computed
+        here, W only); a map of another robot is refused (InputError).
     planner:
         Any planner of ``ompl.geometric`` by name.
     space:
@@ -221,6 +222,8 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
         from moveplan.aspects import free_aspects
 
         aspect_map = free_aspects(robot, joint_space=False, progress=progress)
+    else:
+        aspect_map.check_robot(robot)
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
                         seed=seed, reproducible=reproducible, collisions=bool(collisions),
                         aspect_map=aspect_map)
