@@ -104,6 +104,22 @@ def test_every_robot_says_which_pose_coordinates_are_angles():
         assert len(robot.joint_angles) == robot.dof
     assert FIVEBAR.pose_angles == (False, False) and FIVEBAR.joint_angles == (True, True)
     assert RPR3.pose_angles == (False, False, True) and RPR3.joint_angles == (False,) * 3
+    # revolute joints stay angles when limits make them non-periodic (the Delta's always are)
+    from moveplan.robots import FiveBar
+
+    limited = FiveBar(joint_limits=((-1.0, 1.0), (-1.0, 1.0)))
+    assert limited.joint_periodic == (False, False) and limited.joint_angles == (True, True)
+    assert load_robot("delta").joint_angles == (True, True, True)
+
+
+def test_figure_units_follow_the_robots_angle_flags():
+    from moveplan.plot._style import coordinate_units
+
+    delta = load_robot("delta")
+    assert coordinate_units(delta) == ("m",) * 3
+    assert coordinate_units(delta, joints=True) == ("rad",) * 3
+    assert coordinate_units(RPR3) == ("length", "length", "rad")
+    assert coordinate_units(RPR3, joints=True) == ("length",) * 3
 
 
 def test_degrees_on_a_length_exit_2_from_the_command_line(capsys):

@@ -44,18 +44,13 @@ def _darker(color, amount: float = 0.35):
 
 
 
-# coordinates whose name starts so are angles even when not periodic (limited joints, the Delta)
-_ANGLE_NAMES = ("theta", "phi", "psi", "alpha", "beta", "gamma")
-
-
 def coordinate_units(robot, joints: bool = False) -> tuple[str, ...]:
-    """The unit of each pose coordinate (or joint): "rad" for angles, else the robot's length
-    unit (``robot.length_unit``: "m" for the Delta, "length" when the robot gives none)."""
-    names = robot.joint_names if joints else robot.pose_names
-    periodic = robot.joint_periodic if joints else robot.pose_periodic
+    """The unit of each pose coordinate (or joint): "rad" for angles (``robot.pose_angles``,
+    ``robot.joint_angles``), else the robot's length unit (``robot.length_unit``: "m" for the
+    Delta, "length" when the robot gives none)."""
+    angles = robot.joint_angles if joints else robot.pose_angles
     length = robot.length_unit
-    return tuple("rad" if flag or name.startswith(_ANGLE_NAMES) else length
-                 for name, flag in zip(names, periodic))
+    return tuple("rad" if flag else length for flag in angles)
 
 
 def axis_label(name: str, unit: str | None) -> str:

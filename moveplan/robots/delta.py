@@ -105,6 +105,8 @@ class Delta(ParallelManipulator):
     joint_names = ("theta1", "theta2", "theta3")
     pose_periodic = (False, False, False)
     joint_periodic = (False, False, False)
+    #: the three actuated joints are revolute (limited, so not periodic)
+    joint_angles = (True, True, True)
     max_assembly_modes = 2
     length_unit = "m"
     spatial = True

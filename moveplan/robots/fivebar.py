@@ -71,6 +71,8 @@ class FiveBar(ParallelManipulator):
     pose_periodic = (False, False)
     joint_periodic = (True, True)
     max_assembly_modes = 2
+    #: both joints are revolute, limited (not periodic) or not
+    joint_angles = (True, True)
     PARAMETERS = frozenset(
         {"L0", "L1", "L2", "L3", "L4", "link_radius", "platform_radius", "joint_limits",
          "obstacles", "layers", "thickness"}
