@@ -240,11 +240,18 @@ class ChartClassifier:
                     state[c, 0, m] |= self._pack(mask & (status == UNKNOWN))
                     state[c, 1, m] |= self._pack(mask & (status == NEGATIVE))
 
-                def recheck(status, c=c, m=m, only=only, record=record):
-                    # what the natural extension decided can close a term or a channel: the
-                    # entries only such terms needed are not enclosed again
+                def recheck(status, c=c, m=m, mask=mask, only=only, record=record):
+                    # a function the natural extension proved <= 0 closes its terms: the
+                    # entries only closed terms needed are not enclosed again (rows with no
+                    # such proof keep every entry)
                     record(status)
-                    return self._unpack(self._needed(state[c], only)[np.arange(len(c)), m])
+                    still = np.ones_like(mask)
+                    rows = np.flatnonzero((mask & (status == NEGATIVE)).any(axis=1)
+                                          & (mask & (status == UNKNOWN)).any(axis=1))
+                    if rows.size:
+                        still[rows] = self._unpack(self._needed(state[c[rows]], only)[
+                            np.arange(rows.size), m[rows]])
+                    return still
 
                 status, slopes = self.functions.box_statuses(lower[c], upper[c], m, mask,
                                                              directions, probe=True,
