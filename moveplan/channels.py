@@ -138,6 +138,20 @@ class ChartClassifier:
         self._term_channel = np.array([c for c, _, _ in terms], dtype=np.int64)
         self._term_mode = np.array([m for _, m, _ in terms], dtype=np.int64)
         self._term_masks = np.stack([self._pack_indices(idx) for _, _, idx in terms])  # (T, W)
+        # atoms: the functions of one mode that belong to exactly the same terms (about five
+        # per mode: reach, serial, det, -det, collisions); a term meets a bitmask where one of
+        # its atoms does, so the tests run on (N,) words and bools instead of (N, T) words
+        atoms: dict[tuple, list] = {}
+        for m in range(self.M):
+            of_mode = [t for t, (_, tm, _) in enumerate(terms) if tm == m]
+            members = [set(terms[t][2].tolist()) for t in of_mode]
+            for fn in range(self.F):
+                key = tuple(t for t, idx in zip(of_mode, members) if fn in idx)
+                if key:
+                    atoms.setdefault((m, key), []).append(fn)
+        self._atoms = [(m, self._pack_indices(fns)) for (m, _), fns in atoms.items()]
+        self._term_atoms = [[a for a, (_, key) in enumerate(atoms) if t in key]
+                            for t in range(len(terms))]
         self._channel_start = np.searchsorted(self._term_channel, np.arange(self.channels))
         self._all = self._pack_indices(np.arange(self.F))
         self._kinematic = self._pack_indices(np.arange(f.first_collision))
@@ -166,12 +180,24 @@ class ChartClassifier:
 
     # ---------------------------------------------------------------------------- logic
     def _hits(self, bits: np.ndarray) -> np.ndarray:
-        """(N, T) bool: whether the (N, M, W) bitmasks ``bits`` meet each term's functions
-        (word by word: a reduction over a short axis is slow)."""
-        hit = np.zeros((len(bits), len(self._terms)), dtype=bool)
-        for w in range(self.words):
-            hit |= (bits[:, self._term_mode, w] & self._term_masks[:, w]) != 0
-        return hit
+        """(N, T) bool: whether the (N, M, W) bitmasks ``bits`` meet each term's functions:
+        per atom, word by word, then per term the OR of its atoms."""
+        atom_hit = []
+        for m, mask in self._atoms:
+            hit = (bits[:, m, 0] & mask[0]) != 0
+            for w in range(1, self.words):
+                hit |= (bits[:, m, w] & mask[w]) != 0
+            atom_hit.append(hit)
+        out = np.empty((len(bits), len(self._terms)), dtype=bool)
+        for t, parts in enumerate(self._term_atoms):
+            if not parts:  # (a term that watches no function meets nothing)
+                out[:, t] = False
+                continue
+            hit = atom_hit[parts[0]].copy()
+            for a in parts[1:]:
+                hit |= atom_hit[a]
+            out[:, t] = hit
+        return out
 
     def _term_status(self, state: np.ndarray) -> np.ndarray:
         """(N, T) int8: the three-valued status of every term."""
