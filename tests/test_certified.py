@@ -171,3 +171,41 @@ def test_aspect_estimates_hold_where_bounds_are_wide(rpr3_map):
         total += estimates[0]
     w = rpr3_map.workspace_measure[0]
     assert abs(total - w) <= 0.01 * w
+
+
+@pytest.mark.parametrize("name", ["fivebar", "rpr3"])
+def test_the_corner_probe_skips_only_entries_no_enclosure_decides(name):
+    # box_statuses(probe=True) does not enclose the functions that take both signs at a
+    # box's corners. On boxes the size of tree cells it must decide exactly what the
+    # mean-value form decides without the probe (a skipped entry the form would decide costs
+    # a refinement; a decision the form would not make would be a bug), and every decision
+    # must hold at the box's corners and centre (checked in floating point, with a margin)
+    robot = load_robot(name)
+    functions = ChartFunctions(robot)
+    box = robot.workspace_bounds
+    rng = np.random.default_rng(7)
+    n = functions.n
+    lows, highs, modes = [], [], []
+    for level in (6, 7, 8, 9):
+        width = (box[:, 1] - box[:, 0]) / 2.0 ** level
+        cells = rng.integers(0, 2 ** level, size=(600, n))
+        lows.append(box[:, 0] + cells * width)
+        highs.append(box[:, 0] + (cells + 1) * width)
+        modes.append(rng.integers(0, len(functions.modes), size=600))
+    lower, upper, mode = np.vstack(lows), np.vstack(highs), np.concatenate(modes)
+    plain, _ = functions.box_statuses(lower, upper, mode)
+    probed, _ = functions.box_statuses(lower, upper, mode, probe=True)
+    decided = probed != 0
+    assert np.array_equal(probed[decided], plain[decided])
+    assert np.mean(probed != plain) < 1e-3  # (a rounding may fake a sign change, rarely)
+    corners = ((np.arange(1 << n)[:, None] >> np.arange(n)) & 1).astype(bool)
+    for m in range(len(functions.modes)):
+        rows = np.flatnonzero(mode == m)
+        points = [np.where(c, upper[rows], lower[rows]) for c in corners]
+        points.append(0.5 * (lower[rows] + upper[rows]))
+        for X in points:
+            values = functions.point_values(X, m).T  # (R, F)
+            status = probed[rows]
+            defined = np.isfinite(values)
+            assert np.all(values[(status == POSITIVE) & defined] > -1e-9)
+            assert np.all(values[(status == NEGATIVE) & defined] <= 1e-9)
