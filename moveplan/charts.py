@@ -100,6 +100,10 @@ def _and(statuses: np.ndarray) -> np.ndarray:
     return statuses.min(axis=1)
 
 
+#: corner points evaluated per batch by the probe of :meth:`ChartFunctions.box_statuses`
+_PROBE_POINTS = 1 << 17
+
+
 class ChartFunctions:
     """Every chart of one robot, and the functions it watches.
 
@@ -335,13 +339,17 @@ class ChartFunctions:
         corners = ((np.arange(1 << n)[:, None] >> np.arange(n)) & 1).astype(bool)  # (2^n, n)
         collisions = bool(entries[rows, self.first_collision:].any())
         modes = mode_rows[rows]
+        block = max(1, _PROBE_POINTS >> n)  # rows per batch: a bounded number of points
         for m in np.unique(modes):
-            pick = rows[modes == m]
-            points = np.where(corners[None], upper[pick][:, None, :],
-                              lower[pick][:, None, :]).reshape(-1, n)
-            values = self.point_values(points, int(m), collisions).reshape(F, len(pick), -1)
-            both = (values > 0).any(axis=2) & (values <= 0).any(axis=2)  # (F, R_m)
-            out[pick] = both.T & entries[pick]
+            of_mode = rows[modes == m]
+            for start in range(0, of_mode.size, block):
+                pick = of_mode[start:start + block]
+                points = np.where(corners[None], upper[pick][:, None, :],
+                                  lower[pick][:, None, :]).reshape(-1, n)
+                values = self.point_values(points, int(m), collisions).reshape(F, len(pick),
+                                                                               -1)
+                both = (values > 0).any(axis=2) & (values <= 0).any(axis=2)  # (F, rows)
+                out[pick] = both.T & entries[pick]
         return out
 
     def _evaluate(self, coords, signs, rows: np.ndarray, needed: np.ndarray, store) -> None:
