@@ -330,12 +330,7 @@ class Dual:
             else:
                 magnitude = np.abs(np.asarray(g, dtype=float))
             part = magnitude * rho
-            if spread is None:
-                spread = part
-            elif spread.shape == part.shape:
-                spread += part
-            else:
-                spread = spread + part
+            spread = part if spread is None else spread + part
             terms += 1
         value_lo = np.asarray(value.lo, dtype=float)
         value_hi = np.asarray(value.hi, dtype=float)
@@ -344,13 +339,9 @@ class Dual:
         else:
             # n products and n - 1 sums of non-negative terms: relative error < n eps
             # (and, below the normal range, at most half a subnormal per operation)
-            spread = np.asarray(spread * (1.0 + 2.0 * terms * _EPS))
-            spread += terms * _TINY
-            spread = np.nextafter(spread, np.inf, out=spread if spread.ndim else None)
-            mean_lo = lower(center) - spread
-            mean_lo = np.nextafter(mean_lo, -np.inf, out=mean_lo if np.ndim(mean_lo) else None)
-            mean_hi = upper(center) + spread
-            mean_hi = np.nextafter(mean_hi, np.inf, out=mean_hi if np.ndim(mean_hi) else None)
+            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS) + terms * _TINY, np.inf)
+            mean_lo = np.nextafter(lower(center) - spread, -np.inf)
+            mean_hi = np.nextafter(upper(center) + spread, np.inf)
         lo = np.fmax(value_lo, mean_lo)  # (fmax, fmin: a NaN end of the form is ignored)
         hi = np.fmin(value_hi, mean_hi)
         if np.ndim(lo):

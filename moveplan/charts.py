@@ -27,6 +27,7 @@ import numpy as np
 from moveplan import arith
 from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
 from moveplan.pairs import obstacle_names, plan_pairs
+from moveplan.regions.labels import corner_offsets
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 from moveplan.separation import pair_terms
 
@@ -336,7 +337,7 @@ class ChartFunctions:
         if not rows.size:
             return out
         n, F = self.n, self.n_functions
-        corners = ((np.arange(1 << n)[:, None] >> np.arange(n)) & 1).astype(bool)  # (2^n, n)
+        corners = corner_offsets(n).astype(bool)  # (2^n, n)
         collisions = bool(entries[rows, self.first_collision:].any())
         modes = mode_rows[rows]
         block = max(1, _PROBE_POINTS >> n)  # rows per batch: a bounded number of points

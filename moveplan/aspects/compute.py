@@ -177,10 +177,13 @@ def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list
         for c, free in channels:
             channel = amap.layout.chart_channel(c, free)
             comps = tree.components(channel, 0, tuple(links.get(channel, ())))
-            if geometry is None and _crowded(comps):
+            crowded = _crowded(comps)
+            if not crowded:
+                continue
+            if geometry is None:
                 geometry = _leaf_geometry(amap)
             for pair, path in _candidate_paths(amap, classifier, channel, c, free, comps,
-                                               geometry):
+                                               crowded, geometry):
                 jobs.append((channel, pair, path, c, free))
         if not jobs:
             break
@@ -222,13 +225,10 @@ def _leaf_geometry(amap):
                                 shape=adjacency.shape)
 
 
-def _candidate_paths(amap, classifier, channel, chart, free, comps, geometry):
-    """(leaf pair, polyline) from each smaller inner component of a crowded outer component to
-    the largest one, along the shortest chain of leaves through the outer component
-    (``geometry``: :func:`_leaf_geometry`)."""
-    crowded = _crowded(comps)
-    if not crowded:
-        return []
+def _candidate_paths(amap, classifier, channel, chart, free, comps, crowded, geometry):
+    """(leaf pair, polyline) from each smaller inner component of a crowded outer component
+    (``crowded``: :func:`_crowded`) to the largest one, along the shortest chain of leaves
+    through the outer component (``geometry``: :func:`_leaf_geometry`)."""
     outer = comps.outer_of
     tree = amap.w_tree
     boxes, lengths = geometry

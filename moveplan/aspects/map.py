@@ -262,7 +262,7 @@ class AspectMap:
         ...     print(str(error).split("(")[1])
         map vs given: L0: 8.0 vs 7.0)
         """
-        if robot_digest(self.robot) != robot_digest(robot):
+        if robot is not self.robot and robot_digest(self.robot) != robot_digest(robot):
             raise InputError(f"{what} was computed for another robot than the one given (map "
                              f"vs given: {robot_differences(self.robot, robot)})")
 

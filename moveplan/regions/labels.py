@@ -1,4 +1,5 @@
-"""The three labels of a tree leaf per channel, and the candidate slide directions."""
+"""The three labels of a tree leaf per channel, the corners of a cell and the candidate slide
+directions."""
 
 from __future__ import annotations
 
@@ -6,11 +7,17 @@ import itertools
 
 import numpy as np
 
-__all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "direction_vectors"]
+__all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "corner_offsets", "direction_vectors"]
 
 INSIDE, OUTSIDE, UNDECIDED = 1, 0, 2
 #: the corner-sampled name of UNDECIDED (the corners of the leaf disagree)
 BOUNDARY = UNDECIDED
+
+
+def corner_offsets(n: int) -> np.ndarray:
+    """The 2^n corners of a unit n-cube, (2^n, n) int64 of 0 and 1: corner k has bit j of k
+    as coordinate j."""
+    return (np.arange(1 << n)[:, None] >> np.arange(n)) & 1
 
 
 def direction_vectors(n: int) -> np.ndarray:

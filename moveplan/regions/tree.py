@@ -35,7 +35,14 @@ import scipy.sparse as sp
 
 from moveplan.errors import FileFormatError, InputError
 from moveplan.regions.components import components as _components
-from moveplan.regions.labels import BOUNDARY, INSIDE, OUTSIDE, UNDECIDED, direction_vectors
+from moveplan.regions.labels import (
+    BOUNDARY,
+    INSIDE,
+    OUTSIDE,
+    UNDECIDED,
+    corner_offsets,
+    direction_vectors,
+)
 
 __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estimate",
            "RegionTree", "direction_vectors"]
@@ -315,7 +322,7 @@ class RegionTree:
         if not 1 <= channels <= 63:
             raise InputError(f"classifier.channels must be in 1..63, got {channels}")
         every = np.int64((1 << channels) - 1)
-        corners = (np.arange(1 << n)[:, None] >> np.arange(n)) & 1  # (2^n, n)
+        corners = corner_offsets(n)  # (2^n, n)
         m = 1 << min_depth
         cells = np.indices((m,) * n).reshape(n, -1).T.astype(np.int64)
         state = None
@@ -424,7 +431,7 @@ class RegionTree:
             raise InputError(f"progress must be None or callable, got {type(progress).__name__}")
         side = 1 << max_depth
         radix = np.int64(side + 1) ** np.arange(n, dtype=np.int64)
-        corners = (np.arange(1 << n)[:, None] >> np.arange(n)) & 1  # (2^n, n)
+        corners = corner_offsets(n)  # (2^n, n)
         k = 1 << n
         cache_keys = np.empty(0, dtype=np.int64)
         cache_labels = np.empty(0, dtype=np.int64)
