@@ -339,9 +339,9 @@ class Dual:
         else:
             # n products and n - 1 sums of non-negative terms: relative error < n eps
             # (and, below the normal range, at most half a subnormal per operation)
-            spread = np.nextafter(spread * (1.0 + 2.0 * terms * _EPS) + terms * _TINY, np.inf)
-            mean_lo = np.nextafter(lower(center) - spread, -np.inf)
-            mean_hi = np.nextafter(upper(center) + spread, np.inf)
+            spread = _up(spread * (1.0 + 2.0 * terms * _EPS) + terms * _TINY)
+            mean_lo = _down(lower(center) - spread)
+            mean_hi = _up(upper(center) + spread)
         lo = np.fmax(value_lo, mean_lo)  # (fmax, fmin: a NaN end of the form is ignored)
         hi = np.fmin(value_hi, mean_hi)
         if np.ndim(lo):
@@ -431,6 +431,26 @@ class Dual:
 
 _EPS = float(np.finfo(float).eps)
 _TINY = float(np.finfo(float).smallest_subnormal)
+_STEP = 0.75 * _EPS
+
+
+def _up(x: np.ndarray) -> np.ndarray:
+    """A float >= the float just above ``x`` (np.nextafter(x, inf)), for finite x: the next
+    one for 99.8 % of floats, two steps above at most (three near 2^-1021, where the step is
+    itself a subnormal); NaN for x = -inf (an end the callers ignore), +inf at +inf.
+
+    x + (0.75 eps |x| + tiny), each operation rounded to nearest: the spacing s of the floats
+    just above x is at most eps |x| (tiny below the normal range), and the step added is more
+    than s / 2 (0.75 eps |x| is rounded by a relative eps / 2, or by at most tiny / 2 below the
+    normal range, which the added tiny more than covers), so the sum rounds to x + s or
+    above. About 20 times cheaper than np.nextafter, which the centred forms used to call
+    three times per nonlinear operation."""
+    return x + (np.abs(x) * _STEP + _TINY)
+
+
+def _down(x: np.ndarray) -> np.ndarray:
+    """The mirror of :func:`_up`: a float <= np.nextafter(x, -inf)."""
+    return x - (np.abs(x) * _STEP + _TINY)
 
 
 def _checked_ends(lo: np.ndarray, hi: np.ndarray) -> Interval:

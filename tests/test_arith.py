@@ -164,6 +164,29 @@ def test_mean_value_form_is_rounded_outward_at_its_extremes(centre, slopes, halv
     assert Fraction(float(form.hi[0])) >= Fraction(centre) + spread
 
 
+def test_outward_steps_pass_the_next_float_everywhere():
+    # the centred forms round their ends with arith._up / _down instead of np.nextafter: each
+    # must reach at least the next float, at every power of two (where the spacing changes),
+    # just below each, in the subnormals, and on a million random floats of every magnitude
+    rng = np.random.default_rng(7)
+    powers = np.ldexp(1.0, np.arange(-1074, 1024))
+    x = np.concatenate([powers, np.nextafter(powers, 0.0), [0.0, 5e-324, 1.7976931348623157e308],
+                        rng.standard_normal(10**6) * 10.0 ** rng.integers(-320, 300, 10**6)])
+    x = np.concatenate([x, -x])
+    with np.errstate(over="ignore"):
+        up, down = arith._up(x), arith._down(x)
+        above, below = np.nextafter(x, np.inf), np.nextafter(x, -np.inf)
+        steps = np.nextafter(np.nextafter(above, np.inf), np.inf)
+    assert np.all(up >= above)
+    assert np.all(down <= below)
+    # and not far beyond: the next float for nearly all, a few steps at most
+    assert np.mean(up == above) > 0.99
+    finite = np.isfinite(up) & (np.abs(x) < 1e308)
+    assert np.all(up[finite] <= steps[finite])
+    assert arith._up(np.array([np.inf]))[0] == np.inf
+    assert arith._down(np.array([-np.inf]))[0] == -np.inf
+
+
 @HYP
 @given(a=st.floats(-1e3, 1e3), b=st.floats(-1e3, 1e3), c=st.floats(-1e3, 1e3))
 def test_gradients_of_float_coefficients_are_enclosures(a, b, c):
