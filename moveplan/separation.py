@@ -46,18 +46,17 @@ def _two_sided(values):
     return arith.maximum(arith.minimum(*values), -arith.maximum(*values))
 
 
-def _line_gap(a, b, points):
-    """The points lie strictly on one side of the line through a and b."""
+def _segment_gaps(a, b, points):
+    """Two gaps of the points against the segment [a, b]: they lie strictly on one side of
+    its line, and they project strictly outside [a, b] on its direction, all on one side (the
+    vectors b - a and p - a computed once for both)."""
     d = _sub(b, a)
-    return _two_sided([_cross(d, _sub(p, a)) for p in points])
-
-
-def _along_gap(a, b, points):
-    """The points project strictly outside [a, b] on the direction b - a, all on one side."""
-    d = _sub(b, a)
+    rel = [_sub(p, a) for p in points]
+    line = _two_sided([_cross(d, r) for r in rel])
     length2 = _dot(d, d)
-    t = [_dot(d, _sub(p, a)) for p in points]
-    return arith.maximum(arith.minimum(*t) - length2, -arith.maximum(*t))
+    t = [_dot(d, r) for r in rel]
+    along = arith.maximum(arith.minimum(*t) - length2, -arith.maximum(*t))
+    return line, along
 
 
 def _edge_gaps(polygon, points):
@@ -83,8 +82,7 @@ def separating_gap(a: Body, b: Body):
     gaps = []
     for shape, points, other in ((a, pa, pb), (b, pb, pa)):
         if shape.kind == "segment":
-            gaps.append(_line_gap(points[0], points[1], other))
-            gaps.append(_along_gap(points[0], points[1], other))
+            gaps.extend(_segment_gaps(points[0], points[1], other))
         elif shape.kind == "polygon":
             gaps.extend(_edge_gaps(points, other))
     return arith.maximum(*gaps)
