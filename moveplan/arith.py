@@ -177,7 +177,15 @@ def _extreme2(a, b, smaller: bool):
     if isinstance(a, Dual) or isinstance(b, Dual):
         return Dual._extreme(a, b, smaller=smaller)
     if is_interval(a) or is_interval(b):
-        return (ival.min if smaller else ival.max)(_as_interval(a), _as_interval(b))
+        a, b = _as_interval(a), _as_interval(b)
+        pick = np.minimum if smaller else np.maximum
+        lo, hi = pick(a.lo, b.lo), pick(a.hi, b.hi)
+        if np.ndim(lo) == 0:
+            return (ival.min if smaller else ival.max)(a, b)
+        # min and max of intervals are those of their ends, exact: on the ends as numpy does
+        # them (a NaN end, the empty interval, gives the empty interval as 1788 wants), several
+        # times cheaper than crival's checked call
+        return _checked_ends(lo, hi)
     return np.minimum(a, b) if smaller else np.maximum(a, b)
 
 

@@ -164,6 +164,34 @@ def test_mean_value_form_is_rounded_outward_at_its_extremes(centre, slopes, halv
     assert Fraction(float(form.hi[0])) >= Fraction(centre) + spread
 
 
+def test_min_and_max_of_intervals_match_crival_bit_for_bit():
+    # arith takes interval min / max on the ends with numpy: the same intervals as crival's
+    # 1788 min / max, empty ones (NaN), infinite ends and the sign of zero included
+    import ival
+
+    rng = np.random.default_rng(11)
+    N = 50_000
+
+    def intervals():
+        lo = rng.standard_normal(N) * 10.0 ** rng.integers(-5, 5, N)
+        hi = lo + np.abs(rng.standard_normal(N)) * rng.integers(0, 2, N)  # half are points
+        lo[rng.random(N) < 0.02], hi[rng.random(N) < 0.02] = -np.inf, np.inf
+        zero = rng.random(N) < 0.05
+        lo[zero], hi[zero] = np.minimum(lo[zero], 0.0), 0.0
+        empty = rng.random(N) < 0.02
+        lo[empty] = hi[empty] = np.nan
+        return ival.Interval(lo, hi)
+
+    a, b = intervals(), intervals()
+    for mine, theirs in ((arith.minimum(a, b), ival.min(a, b)),
+                         (arith.maximum(a, b), ival.max(a, b)),
+                         (arith.maximum(a, 0.0), ival.max(a, ival.Interval(0.0)))):
+        for end in ("lo", "hi"):
+            x, y = getattr(mine, end), getattr(theirs, end)
+            assert np.array_equal(x, y, equal_nan=True)
+            assert np.array_equal(np.signbit(x), np.signbit(y))
+
+
 def test_outward_steps_pass_the_next_float_everywhere():
     # the centred forms round their ends with arith._up / _down instead of np.nextafter: each
     # must reach at least the next float, at every power of two (where the spacing changes),
