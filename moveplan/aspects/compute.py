@@ -24,6 +24,7 @@ from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.aspects.map import Aspect, AspectMap
 from moveplan.channels import ChannelLayout, ChartClassifier
 from moveplan.errors import InputError
+from moveplan.heap import retained_heap
 from moveplan.progress import progress_bar, stage
 from moveplan.regions import INSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator
@@ -119,6 +120,13 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
             or not 0 <= min_cells <= 2**62:  # (more cells than any tree has)
         raise InputError(f"min_cells must be a whole number in [0, 2**62]; got "
                          f"{str(min_cells)[:30]!r}")
+    with retained_heap():  # the enclosures' temporaries: see moveplan.heap
+        return _build(robot, depth, min_depth, q_depth, joint_space, method, min_cells,
+                      progress)
+
+
+def _build(robot, depth, min_depth, q_depth, joint_space, method, min_cells, progress):
+    """The work of :func:`free_aspects`, its arguments checked."""
     classifier = ChartClassifier(robot)
     layout: ChannelLayout = classifier.layout
     bar = progress_bar(progress, desc="aspects: workspace",
