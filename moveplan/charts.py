@@ -437,6 +437,9 @@ class ChartFunctions:
         def store(f, rows_f, mask, value):
             rows_f = rows_f[mask]
             if isinstance(value, arith.Dual):
+                if not mask.all():  # the rows that need f first: the form costs per row
+                    value = arith.take(value, np.flatnonzero(mask))
+                    mask = np.ones(rows_f.size, dtype=bool)
                 value = value._tight(value.value, value.center, value.grad)
                 enclosure = _rows_of(value.value, mask, len(mask))
                 if along is not None and f in centre and along[rows_f].any():
