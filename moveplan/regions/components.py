@@ -157,7 +157,8 @@ def components(tree, channel: int, min_cells: int = 0, links=()) -> Components:
     outer_volume = np.bincount(outer_labels[region], weights=vol[region],
                                minlength=outer_count)
     outer = outer_volume[outer_of] if count else np.zeros(0)
-    owner = _nearest_inner(among_region, region, inside, labels, L)
+    owner = _nearest_inner(among_region, region, inside, labels, L, outer_labels, outer_of,
+                           outer_count)
     undecided = cls == UNDECIDED
     # an attached leaf's region volume goes where its points are proven to go
     owner = np.where(undecided & (destination >= 0), destination, owner)
@@ -208,12 +209,20 @@ def _relinked(base: Components, links) -> Components:
 
 
 def _nearest_inner(sub: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
-                   labels: np.ndarray, L: int) -> np.ndarray:
+                   labels: np.ndarray, L: int, outer_labels: np.ndarray, outer_of: np.ndarray,
+                   outer_count: int) -> np.ndarray:
     """For every UNDECIDED leaf, the inner component nearest to it in leaf hops through the
     outer component (-1 when none is reachable); -1 for the other leaves. ``sub``: the
     adjacency among the ``region`` leaves."""
     owner = np.full(L, -1, dtype=np.int64)
     if not inside.size or region.size == inside.size:
+        return owner
+    held = np.bincount(outer_of, minlength=outer_count)
+    if held.max() <= 1:  # one inner component per outer one at most: it is the nearest
+        sole = np.full(outer_count, -1, dtype=np.int64)
+        sole[outer_of] = np.arange(outer_of.size)
+        open_ = region[labels[region] < 0]
+        owner[open_] = sole[outer_labels[open_]]
         return owner
     position = np.full(L, -1, dtype=np.int64)
     position[region] = np.arange(region.size)
