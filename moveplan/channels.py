@@ -88,8 +88,16 @@ class ChannelLayout:
 
 def _words(flags: np.ndarray, words: int) -> np.ndarray:
     """(..., K) bool -> (..., words) uint64 bitmasks, flag k as bit k % 64 of word k // 64."""
-    packed = np.packbits(flags, axis=-1, bitorder="little")
-    padded = np.zeros((*packed.shape[:-1], 8 * words), dtype=np.uint8)
+    lead, K = flags.shape[:-1], flags.shape[-1]
+    if K % 8:  # whole bytes per row, so that the rows can be packed as one flat array
+        whole = np.zeros((*lead, K + 8 - K % 8), dtype=bool)
+        whole[..., :K] = flags
+        flags = whole
+    # (np.packbits along the last axis of a 2-D or 3-D array is several times slower than
+    # over the same bits flat)
+    packed = np.packbits(np.ascontiguousarray(flags).reshape(-1), bitorder="little").reshape(
+        (*lead, flags.shape[-1] // 8))
+    padded = np.zeros((*lead, 8 * words), dtype=np.uint8)
     padded[..., : packed.shape[-1]] = packed
     return padded.view("<u8").astype(np.uint64, copy=False)
 

@@ -209,3 +209,19 @@ def test_the_corner_probe_skips_only_entries_no_enclosure_decides(name):
             defined = np.isfinite(values)
             assert np.all(values[(status == POSITIVE) & defined] > -1e-9)
             assert np.all(values[(status == NEGATIVE) & defined] <= 1e-9)
+
+
+def test_classifier_bitmasks_pack_flag_k_as_bit_k():
+    # the classifier's state words: flag k is bit k % 64 of word k // 64, for any number of
+    # flags (not a multiple of 8 included), any leading shape and empty batches
+    from moveplan.channels import _words
+
+    rng = np.random.default_rng(5)
+    for shape in ((7, 3), (100, 64), (10, 2, 65), (3, 130), (0, 16), (0, 2, 18)):
+        flags = rng.random(shape) < 0.5
+        words = (shape[-1] + 63) // 64
+        reference = np.zeros((*shape[:-1], words), dtype=np.uint64)
+        for k in range(shape[-1]):
+            reference[..., k // 64] |= flags[..., k].astype(np.uint64) << np.uint64(k % 64)
+        packed = _words(flags, words)
+        assert packed.dtype == np.uint64 and np.array_equal(packed, reference)
