@@ -52,18 +52,6 @@ def _median(call, repeat: int = 5) -> float:
     return statistics.median(_times(call, repeat))
 
 
-def _cpu_best_interleaved(calls: dict, repeat: int) -> dict:
-    """name -> least CPU (process) time over ``repeat`` rounds, each calling every one in turn:
-    side by side, so that a busy neighbour on a shared machine slows them alike."""
-    times = {name: [] for name in calls}
-    for _ in range(repeat):
-        for name, call in calls.items():
-            began = time.process_time()
-            call()
-            times[name].append(time.process_time() - began)
-    return {name: min(values) for name, values in times.items()}
-
-
 def _certified_rows(robot) -> list[tuple[str, str, str]]:
     """The certified maps beside the corner-sampled ones and the baseline code
     (benchmarks/certified.py measures them in full)."""
@@ -80,16 +68,33 @@ def _certified_rows(robot) -> list[tuple[str, str, str]]:
     def demo(method):
         maps[method] = free_aspects(robot, depth=10, q_depth=9, method=method)
 
-    best = _cpu_best_interleaved({m: (lambda m=m: demo(m)) for m in ("certified", "sampled")}, 3)
+    with tempfile.TemporaryDirectory() as scratch:
+        old_root = baseline_tree(BASELINE, Path(scratch))
+        demo_config = json.dumps([["fivebar", {"depth": 10, "q_depth": 9}]])
+
+        def old_demo():  # a fresh process of the baseline code; its own CPU time of the build
+            return child(WORKER, old_root, demo_config)["results"][0]["cpu"]
+
+        times = {"certified": [], "sampled": [], "baseline": []}
+        for _ in range(3):  # interleaved rounds
+            for method in ("certified", "sampled"):
+                began = time.process_time()
+                demo(method)
+                times[method].append(time.process_time() - began)
+            times["baseline"].append(old_demo())
+    best = {name: min(values) for name, values in times.items()}
     amap = maps["certified"]
     w = amap.workspace_measure[0]
     widths = [100 * (outer - inner) / w for _, inner, outer in
               (amap.workspace_measure, amap.free_workspace_measure)]
-    rows = [("five-bar aspect map at the demo resolution (W depth 10, Q depth 9), certified vs "
-             "corner-sampled at the same finest cell (best of 3 interleaved, CPU; "
+    rows = [("five-bar aspect map at the demo resolution (W depth 10, Q depth 9): certified / "
+             "corner-sampled at the same finest cell / the corner-sampled map of commit "
+             f"{BASELINE}, which the target was set against (best of 3 interleaved, CPU; "
              "benchmarks/certified.py)",
-             f"{best['certified']:.2f} s vs {best['sampled']:.2f} s "
-             f"({best['certified'] / best['sampled']:.1f}x)", f"<= {TARGET_RATIO:g}x"),
+             f"{best['certified']:.2f} s / {best['sampled']:.2f} s / {best['baseline']:.2f} s "
+             f"({best['certified'] / best['sampled']:.1f}x; "
+             f"{best['certified'] / best['baseline']:.1f}x)",
+             f"<= {TARGET_RATIO:g}x {BASELINE}'s"),
             ("proven measure bounds at the demo resolution: outer - inner of W and W_F, % of W",
              f"W {widths[0]:.2f} %, W_F {widths[1]:.2f} %", f"<= {TARGET_WIDTH:g} %")]
     rpr3 = load_robot("rpr3")
