@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -12,9 +13,14 @@ import pytest
 from moveplan import heap
 
 glibc = pytest.mark.skipif(heap._LIBC is None, reason="glibc's mallopt only")
+# glibc's defaults, not thresholds a user set: the comparison below needs them
+defaults = pytest.mark.skipif(
+    any(k.startswith("MALLOC_") or k == "GLIBC_TUNABLES" for k in os.environ),
+    reason="malloc settings in the environment")
 
 
 @glibc
+@defaults
 def test_temporaries_do_not_fault_their_pages_in_again_inside_the_block():
     # a fresh process, so that glibc's own adaptive thresholds start where they always do:
     # three 320 kB temporaries per step, as one centred-form operation makes them
