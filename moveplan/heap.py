@@ -9,9 +9,10 @@ operation's arrays fault their pages in again: on the certified five-bar map tha
 :func:`retained_heap` raises the trim threshold (and fixes the mmap threshold at 32 MB, the
 ceiling glibc's own adaptive threshold reaches) for as long as it is entered, then hands the
 free memory back with ``malloc_trim(0)`` and leaves the trim threshold at 64 MB: the state
-glibc's adaptive scheme reaches by itself once a 32 MB array has been freed. Peak memory does
-not grow: freed blocks are reused instead of returned and fetched again. Elsewhere than glibc
-(macOS, musl) it does nothing.
+glibc's adaptive scheme reaches by itself once a 32 MB array has been freed. Peak memory grows
+a little, since blocks under 32 MB now come from the heap, where they fragment more than mapped
+ones: 263 MiB instead of 242 MiB for the five-bar demo map, 1.67 GB instead of 1.64 GB for the
+3-RPR's at depth 8. Elsewhere than glibc (macOS, musl) it does nothing.
 """
 
 from __future__ import annotations
@@ -36,10 +37,9 @@ def _glibc():
     try:
         libc = ctypes.CDLL(None)
         mallopt, trim = libc.mallopt, libc.malloc_trim
-        version = libc.gnu_get_libc_version  # glibc only (musl's mallopt is a stub)
+        libc.gnu_get_libc_version  # noqa: B018 (glibc only: musl's mallopt is a stub)
     except (OSError, AttributeError):
         return None
-    version.restype = ctypes.c_char_p
     mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
     trim.argtypes, trim.restype = [ctypes.c_size_t], ctypes.c_int
     return mallopt, trim

@@ -213,7 +213,9 @@ def _nearest_inner(sub: sp.csr_matrix, region: np.ndarray, inside: np.ndarray,
                    outer_count: int) -> np.ndarray:
     """For every UNDECIDED leaf, the inner component nearest to it in leaf hops through the
     outer component (-1 when none is reachable); -1 for the other leaves. ``sub``: the
-    adjacency among the ``region`` leaves."""
+    adjacency among the ``region`` leaves; ``outer_labels``, ``outer_of``, ``outer_count``:
+    the outer components (where none holds two inner ones, each gives its own to its leaves,
+    and no search is needed)."""
     owner = np.full(L, -1, dtype=np.int64)
     if not inside.size or region.size == inside.size:
         return owner
