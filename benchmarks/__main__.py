@@ -52,42 +52,47 @@ def _median(call, repeat: int = 5) -> float:
     return statistics.median(_times(call, repeat))
 
 
+def _side_by_side(robot, name: str, kwargs: dict, rounds: int, old_root: Path):
+    """Least CPU time of one map, certified and corner-sampled in this process and built by
+    the baseline code in a fresh process, over ``rounds`` interleaved rounds; and the last
+    certified map."""
+    import json
+
+    from benchmarks.certified import WORKER
+    from benchmarks.joint_space import child
+    from moveplan.aspects import free_aspects
+
+    config = json.dumps([[name, kwargs]])
+    times = {"certified": [], "sampled": [], "baseline": []}
+    for _ in range(rounds):
+        for method in ("certified", "sampled"):
+            began = time.process_time()
+            amap = free_aspects(robot, method=method, **kwargs)
+            times[method].append(time.process_time() - began)
+            if method == "certified":
+                last = amap
+        # the baseline's own CPU time of the build
+        times["baseline"].append(child(WORKER, old_root, config)["results"][0]["cpu"])
+    return {method: min(values) for method, values in times.items()}, last
+
+
 def _certified_rows(robot) -> list[tuple[str, str, str]]:
     """The certified maps beside the corner-sampled ones and the baseline code
     (benchmarks/certified.py measures them in full)."""
-    import json
     import tempfile
 
-    from benchmarks.certified import BASELINE, TARGET_RATIO, TARGET_WIDTH, WORKER
-    from benchmarks.joint_space import baseline_tree, child
-    from moveplan.aspects import free_aspects
+    from benchmarks.certified import BASELINE, TARGET_RATIO, TARGET_WIDTH
+    from benchmarks.joint_space import baseline_tree
     from moveplan.robots import load_robot
-
-    maps = {}
-
-    def demo(method):
-        maps[method] = free_aspects(robot, depth=10, q_depth=9, method=method)
 
     with tempfile.TemporaryDirectory() as scratch:
         old_root = baseline_tree(BASELINE, Path(scratch))
-        demo_config = json.dumps([["fivebar", {"depth": 10, "q_depth": 9}]])
-
-        def old_demo():  # a fresh process of the baseline code; its own CPU time of the build
-            return child(WORKER, old_root, demo_config)["results"][0]["cpu"]
-
-        times = {"certified": [], "sampled": [], "baseline": []}
-        for _ in range(3):  # interleaved rounds
-            for method in ("certified", "sampled"):
-                began = time.process_time()
-                demo(method)
-                times[method].append(time.process_time() - began)
-            times["baseline"].append(old_demo())
-    best = {name: min(values) for name, values in times.items()}
-    amap = maps["certified"]
+        best, amap = _side_by_side(robot, "fivebar", {"depth": 10, "q_depth": 9}, 3, old_root)
+        rpr3, _ = _side_by_side(load_robot("rpr3"), "rpr3", {}, 2, old_root)
     w = amap.workspace_measure[0]
     widths = [100 * (outer - inner) / w for _, inner, outer in
               (amap.workspace_measure, amap.free_workspace_measure)]
-    rows = [("five-bar aspect map at the demo resolution (W depth 10, Q depth 9): certified / "
+    return [("five-bar aspect map at the demo resolution (W depth 10, Q depth 9): certified / "
              "corner-sampled at the same finest cell / the corner-sampled map of commit "
              f"{BASELINE}, which the target was set against (best of 3 interleaved, CPU; "
              "benchmarks/certified.py)",
@@ -96,29 +101,12 @@ def _certified_rows(robot) -> list[tuple[str, str, str]]:
              f"{best['certified'] / best['baseline']:.1f}x)",
              f"<= {TARGET_RATIO:g}x {BASELINE}'s"),
             ("proven measure bounds at the demo resolution: outer - inner of W and W_F, % of W",
-             f"W {widths[0]:.2f} %, W_F {widths[1]:.2f} %", f"<= {TARGET_WIDTH:g} %")]
-    rpr3 = load_robot("rpr3")
-    with tempfile.TemporaryDirectory() as scratch:
-        old_root = baseline_tree(BASELINE, Path(scratch))
-
-        def old():  # a fresh process of the baseline code; its own CPU time of the build
-            answer = child(WORKER, old_root, json.dumps([["rpr3", {}]]))
-            times["baseline"].append(answer["results"][0]["cpu"])
-
-        times = {"certified": [], "sampled": [], "baseline": []}
-        for _ in range(2):  # interleaved rounds
-            for method in ("certified", "sampled"):
-                began = time.process_time()
-                free_aspects(rpr3, method=method)
-                times[method].append(time.process_time() - began)
-            old()
-    best = {name: min(values) for name, values in times.items()}
-    rows.append((f"3-RPR aspect map: W and Q, free and plain, default depth 6: certified / "
-                 f"corner-sampled / commit {BASELINE} (best of 2 interleaved, CPU; "
-                 "benchmarks/certified.py)",
-                 f"{best['certified']:.2f} s / {best['sampled']:.2f} s / "
-                 f"{best['baseline']:.2f} s", f"< 5 s, and no slower than {BASELINE}"))
-    return rows
+             f"W {widths[0]:.2f} %, W_F {widths[1]:.2f} %", f"<= {TARGET_WIDTH:g} %"),
+            (f"3-RPR aspect map: W and Q, free and plain, default depth 6: certified / "
+             f"corner-sampled / commit {BASELINE} (best of 2 interleaved, CPU; "
+             "benchmarks/certified.py)",
+             f"{rpr3['certified']:.2f} s / {rpr3['sampled']:.2f} s / "
+             f"{rpr3['baseline']:.2f} s", f"< 5 s, and no slower than {BASELINE}")]
 
 
 def headline() -> list[tuple[str, str, str]]:

@@ -178,14 +178,13 @@ def _extreme2(a, b, smaller: bool):
         return Dual._extreme(a, b, smaller=smaller)
     if is_interval(a) or is_interval(b):
         a, b = _as_interval(a), _as_interval(b)
-        pick = np.minimum if smaller else np.maximum
-        lo, hi = pick(a.lo, b.lo), pick(a.hi, b.hi)
-        if np.ndim(lo) == 0:
+        if np.ndim(a.lo) == 0 and np.ndim(b.lo) == 0:  # two single intervals
             return (ival.min if smaller else ival.max)(a, b)
         # min and max of intervals are those of their ends, exact: on the ends as numpy does
         # them (a NaN end, the empty interval, gives the empty interval as 1788 wants), several
         # times cheaper than crival's checked call
-        return _checked_ends(lo, hi)
+        pick = np.minimum if smaller else np.maximum
+        return _checked_ends(pick(a.lo, b.lo), pick(a.hi, b.hi))
     return np.minimum(a, b) if smaller else np.maximum(a, b)
 
 

@@ -517,6 +517,7 @@ def _rows_of(value, mask: np.ndarray, size: int) -> arith.Interval:
         lo, hi = np.asarray(value.lo, dtype=float), np.asarray(value.hi, dtype=float)
     else:
         lo = hi = np.asarray(value, dtype=float)
-    lo = np.broadcast_to(lo, (size,))[mask]
-    hi = np.broadcast_to(hi, (size,))[mask]
+    lo, hi = np.broadcast_to(lo, (size,)), np.broadcast_to(hi, (size,))
+    if not mask.all():  # (every row: no copy by a boolean index)
+        lo, hi = lo[mask], hi[mask]
     return arith.Interval(np.ascontiguousarray(lo), np.ascontiguousarray(hi))
