@@ -11,13 +11,16 @@ import argparse
 import math
 import os
 import re
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["parse_point", "parse_path", "read_path_file", "real_number", "whole_number"]
+__all__ = ["PathFile", "load_path_file", "parse_path", "parse_path_lines", "parse_point",
+           "read_path_file", "real_number", "whole_number"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _WHOLE = re.compile(r"[+-]?\d+", re.ASCII)
@@ -113,29 +116,136 @@ def _fields(line: str) -> list[str]:
     return line.split()
 
 
+#: a column name of a header: a letter or ``_`` first, then letters, ``_``, blanks and the
+#: marks of units (``x [m]``, ``phi (rad)``), no digit anywhere; optionally in double quotes
+_NAME = re.compile(r'(?P<q>"?)[^\W\d](?:[^\W\d]|[ .()\[\]/-])*(?P=q)')
+
+
+def _is_header(fields: list[str], dof: int) -> bool:
+    """Whether the fields of a first line are a header: exactly ``dof`` names, no digit and no
+    number word (``nan``, ``inf``) among them."""
+    if len(fields) != dof:
+        return False
+    names = [f.strip() for f in fields]
+    return all(_NAME.fullmatch(n) and not any(c.isdigit() for c in n) and not _is_number(n)
+               for n in names)
+
+
+@dataclass(frozen=True)
+class PathFile:
+    """What :func:`load_path_file` read.
+
+    Attributes
+    ----------
+    points:
+        (N, dof) array, one row per point line, in file order.
+    source:
+        The name lines are reported under: the path, or ``<stdin>``.
+    header:
+        ``(line number, text)`` of the header line that was skipped (column names, not a
+        point), or None. Comments and blank lines are the only other lines skipped.
+    """
+
+    points: np.ndarray
+    source: str
+    header: tuple[int, str] | None = None
+
+
+def _allowed(robot) -> str:
+    """What a path-file line may hold, in one clause (for error messages)."""
+    names, _ = _coordinates(robot)
+    example = ",".join(str(v) for v in (4, 6, 0)[: len(names)])
+    return (f"a line holds one point, {len(names)} numbers {','.join(names)} separated by "
+            f"commas or blanks (e.g. {example}), '#' starts a comment, and the first line may "
+            f"be a header of {len(names)} names ({','.join(names)})")
+
+
+def _line_point(fields: list[str], robot, where: str, content: str) -> np.ndarray:
+    """The point of one path-file line; InputError naming the line and what it may hold."""
+    names, angles = _coordinates(robot)
+    if len(fields) != len(names):
+        reason = f"{len(fields)} field{'' if len(fields) == 1 else 's'}"
+    elif any(not f.strip() for f in fields):
+        reason = "an empty field"
+    else:
+        try:
+            return np.array([_parse_number(f, "", a, n) for f, a, n in zip(fields, angles, names)])
+        except InputError as error:
+            reason = str(error).removeprefix(": ")
+    shown = content if len(content) <= 60 else content[:57] + "..."
+    raise InputError(f"{where}: {shown!r} is not a point ({reason}); {_allowed(robot)}")
+
+
+def parse_path_lines(text: str, robot, source: str = "<text>") -> PathFile:
+    """Parse the text of a path file (the rules of :func:`read_path_file`) into a
+    :class:`PathFile`; errors name lines ``source:line``."""
+    rows = []
+    header = None
+    first = True
+    for number, line in enumerate(text.removeprefix("\ufeff").splitlines(), start=1):
+        content = line.split("#", 1)[0].strip()
+        if not content:
+            continue
+        fields = _fields(content)
+        if first and _is_header(fields, robot.dof):
+            header = (number, content)
+            first = False
+            continue
+        first = False
+        rows.append(_line_point(fields, robot, f"{source}:{number}", content))
+    if not rows:
+        raise InputError(f"path file {source!r} holds no point; {_allowed(robot)}")
+    return PathFile(np.stack(rows), source, header)
+
+
+def load_path_file(path: str | os.PathLike, robot) -> PathFile:
+    """Read a path file into a :class:`PathFile`: the points and the header it skipped.
+
+    ``path`` ``-`` reads the standard input. The rules are those of :func:`read_path_file`.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read (or is not UTF-8), holds no point, or has a line that is
+        neither a point, a comment, a blank line nor (first) a header: the error names the
+        line as ``file:line`` and says what a line may hold.
+    """
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(f"a path file is a file path (or '-' for stdin); got "
+                         f"{type(path).__name__} {str(path)[:40]!r}")
+    if os.fspath(path) == "-":
+        return parse_path_lines(_read_stdin(), robot, "<stdin>")
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read path file {str(path)!r}: {error}") from None
+    return parse_path_lines(text, robot, str(path))
+
+
+def _read_stdin() -> str:
+    """The standard input as text, UTF-8 (a byte-order mark allowed)."""
+    buffer = getattr(sys.stdin, "buffer", None)
+    try:
+        if buffer is None:  # a text stream put in place of stdin (tests, notebooks)
+            return sys.stdin.read()
+        return buffer.read().decode("utf-8-sig")
+    except (OSError, UnicodeDecodeError, ValueError) as error:
+        raise InputError(f"cannot read the path file from standard input: {error}") from None
+
+
 def read_path_file(path: str | os.PathLike, robot) -> np.ndarray:
     """Read a path file: one point per line, (N, dof) array.
 
     Fields are separated by commas or by spaces and tabs (CSV, ``numpy.savetxt`` with any
-    delimiter); ``#`` starts a comment; blank lines are skipped. The first line may be a header
-    of names (``x,y``), recognised by holding no number at all; any other line must be a point.
+    delimiter); ``#`` starts a comment; blank lines and a UTF-8 byte-order mark are skipped.
+    The first line may be a header: exactly ``dof`` column names (letters, ``_``, blanks and
+    unit marks such as ``x [m]``; no digit), such as ``x,y``. Every other line must be a point:
+    a line such as ``(3,5)`` or ``4;6`` is an error naming it (``file:line``), never skipped.
+    ``path`` ``-`` reads the standard input.
+
+    The header, when there is one, is not a point and is skipped; :func:`load_path_file` says
+    which line it was (the command line prints it on stderr).
     """
-    try:
-        lines = Path(path).read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"cannot read path file {str(path)!r}: {error}") from None
-    rows = []
-    first = True
-    for number, line in enumerate(lines, start=1):
-        text = line.split("#", 1)[0].strip()
-        if not text:
-            continue
-        fields = _fields(text)
-        if first and not any(_is_number(f) for f in fields):
-            first = False
-            continue  # a header of names
-        first = False
-        rows.append(_point(fields, robot, f"{path}:{number}", text))
-    if not rows:
-        raise InputError(f"path file {str(path)!r} holds no point")
-    return np.stack(rows)
+    return load_path_file(path, robot).points

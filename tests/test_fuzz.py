@@ -146,8 +146,10 @@ def point_text(draw, dim: int = 2):
 
 
 # --------------------------------------------------------------------------------- helpers
-def _run(argv: list[str], capfd, out_dir: Path, expect_json: bool = True) -> int:
-    """Run the command line in process and check the contract around its exit status."""
+def _run(argv: list[str], capfd, out_dir: Path, expect_json: bool = True,
+         notes: bool = False) -> int:
+    """Run the command line in process and check the contract around its exit status
+    (``notes``: an answer may say on stderr what it skipped, ``moveplan: note: ...`` lines)."""
     answer = out_dir / "answer.json"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")  # a warning would be printed: one more stderr line
@@ -163,7 +165,9 @@ def _run(argv: list[str], capfd, out_dir: Path, expect_json: bool = True) -> int
             argv, captured.err)
         assert not answer.exists(), argv
     else:
-        assert captured.err == "", (argv, captured.err)  # an answer says nothing on stderr
+        said = [line for line in captured.err.splitlines()
+                if not (notes and line.startswith("moveplan: note: "))]
+        assert said == [], (argv, captured.err)  # an answer says nothing else on stderr
         if expect_json:
             assert isinstance(json.loads(answer.read_text(encoding="utf-8")), dict)
     leftovers = [p.name for p in out_dir.rglob(".*") if p.is_file()]
@@ -297,7 +301,7 @@ def test_cli_certify_with_any_path_file(data, kind, encoding, capfd):
     with tempfile.TemporaryDirectory() as scratch:
         path = Path(scratch) / "path.csv"
         path.write_bytes("\n".join(lines).encode(encoding, errors="replace"))
-        _run(["certify", kind, "--path-file", str(path)], capfd, Path(scratch))
+        _run(["certify", kind, "--path-file", str(path)], capfd, Path(scratch), notes=True)
 
 
 @PROFILE
@@ -324,6 +328,119 @@ def test_path_files_round_trip(path, delimiter, header, fmt):
         back = read_path_file(file, load_robot("fivebar"))
     tolerance = {"%.18e": 0.0, "%r": 0.0, "%.6g": 1e-5, "%+.3f": 5e-4}[fmt]
     np.testing.assert_allclose(back, array, rtol=tolerance, atol=tolerance)
+
+
+#: lines of a path file that are neither a point nor a header: the file must be refused, the
+#: line named (issue 27.1: the first two were once skipped as a header)
+MALFORMED = {2: ["(3,5)", "4;6", "[4, 6]", "4,6,", "4,,6", "3", "4 6 7", "x1,y1", "x;y", "4,6)",
+                 "p1: 4,6", "4.0.0,1", "1,2deg", "nan,1", "0x10,4", "1_000,2", "\u0663,4",
+                 "x,y,z", "path", "4:6", "- 4,6"],
+             3: ["(3,5,0)", "4;6;0", "1,2", "1,2,3,4", "x1,y1,phi1", "x,y", "1,2,0,", "1,2;0",
+                 "0x1,2,3", "1,2,nan"]}
+HEADERS = {2: ["x,y", "x y", "X\tY", '"x","y"', "x [m], y [m]", "pos_x,pos_y"],
+           3: ["x,y,phi", "x y phi", '"x","y","phi"', "x [m],y [m],phi (rad)"]}
+COMMENTS = ["# a comment", "# 4,6 is C", "#", "  # (3,5) commented out"]
+
+
+@st.composite
+def path_files(draw, dim: int):
+    """A path file as (lines, kinds, values): each line's text, what it is ('point', 'header',
+    'comment', 'blank', 'bad') and, for points, the values its numbers stand for."""
+    lines, kinds, values = [], [], []
+    for _ in range(draw(st.integers(0, 7))):
+        kind = draw(st.sampled_from(["point"] * 4 + ["header", "comment", "blank", "bad"]))
+        value = None
+        if kind == "point":
+            value = draw(st.lists(st.floats(-15, 15, allow_subnormal=False), min_size=dim,
+                                  max_size=dim))
+            fmt = draw(st.sampled_from([repr, "{:.6e}".format, "{:+.3f}".format, "{:g}".format]))
+            texts = [fmt(v) for v in value]
+            value = [float(t) for t in texts]  # what the text says, exactly
+            text = draw(st.sampled_from([",", " ", "\t", ", ", " , "])).join(texts)
+            text += draw(st.sampled_from(["", "", " # a point", "\t#7,7"]))
+        elif kind == "header":
+            text = draw(st.sampled_from(HEADERS[dim]))
+        elif kind == "comment":
+            text = draw(st.sampled_from(COMMENTS))
+        elif kind == "blank":
+            text = draw(st.sampled_from(["", "   ", "\t"]))
+        else:
+            text = draw(st.sampled_from(MALFORMED[dim]))
+        text = draw(st.sampled_from(["", "  "])) + text  # leading blanks
+        lines.append(text)
+        kinds.append(kind)
+        values.append(value)
+    return lines, kinds, values
+
+
+def _expected(kinds: list[str]) -> int | None:
+    """The 1-based number of the first line the file must be refused for (a malformed line, or
+    a header that is not the first line holding anything), or None when it must be read."""
+    first = True
+    for number, kind in enumerate(kinds, start=1):
+        if kind in ("comment", "blank"):
+            continue
+        if kind == "bad" or (kind == "header" and not first):
+            return number
+        first = False
+    return None
+
+
+@PROFILE
+@given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]), bom=st.booleans(),
+       newline=st.sampled_from(["\n", "\r\n"]))
+def test_no_path_file_line_is_lost(data, kind, bom, newline, capfd):
+    """Every point line of a path file is in the path, in order, or the file is refused with an
+    error naming a line that is not a point; a header is only ever the first line holding
+    anything, and its skip is said (issue 27.1)."""
+    from moveplan.errors import InputError
+    from moveplan.parsing import load_path_file
+    from moveplan.robots import load_robot
+
+    robot = load_robot(kind)
+    lines, kinds, values = data.draw(path_files(robot.dof))
+    text = ("\ufeff" if bom else "") + newline.join(lines) + newline
+    points = [v for k, v in zip(kinds, values) if k == "point"]
+    refused_at = _expected(kinds)
+    event(f"refused at line {refused_at}" if refused_at else f"{len(points)} points")
+    with tempfile.TemporaryDirectory() as scratch:
+        file = Path(scratch) / "path.csv"
+        file.write_bytes(text.encode("utf-8"))
+        try:
+            read = load_path_file(file, robot)
+        except InputError as error:
+            message = str(error)
+            if refused_at is None:  # no bad line: only an empty file may be refused
+                assert not points and "holds no point" in message, (lines, message)
+            else:
+                assert message.startswith(f"{file}:{refused_at}: "), (lines, message)
+                assert "is not a point" in message and "header" in message
+        else:
+            assert refused_at is None and points, (lines, kinds)
+            np.testing.assert_array_equal(read.points, np.array(points))  # exact, in order
+            header = [n for n, k in enumerate(kinds, start=1) if k == "header"]
+            assert read.header == (None if not header else (header[0], lines[header[0] - 1]
+                                                             .strip())), (lines, read.header)
+            # the independent count: every line with a digit outside its comment is a point
+            digits = [line for line in text.removeprefix("\ufeff").splitlines()
+                      if any(c.isdigit() for c in line.split("#", 1)[0])]
+            assert len(read.points) == len(digits), lines
+        # the command line: the same verdict, the header said on stderr, nothing else
+        answer = Path(scratch) / "answer.json"
+        status = main(["certify", kind, "--path-file", str(file), "--json", str(answer),
+                       "--ignore-collisions"])
+        err = capfd.readouterr().err.splitlines()
+        if refused_at is None and points:
+            assert status == 0, err
+            document = json.loads(answer.read_text(encoding="utf-8"))
+            assert len(document["path"]) == len(points)
+            header = [n for n, k in enumerate(kinds, start=1) if k == "header"]
+            assert err == [f"moveplan: note: {file}:{n}: skipped the header "
+                           f"{lines[n - 1].strip()!r} (column names, not a point)"
+                           for n in header], err
+        else:
+            assert status == 2 and len(err) == 1 and err[0].startswith("moveplan: error: ")
+            assert not answer.exists()
 
 
 # --------------------------------------------------------------------------------- options

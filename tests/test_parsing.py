@@ -1,5 +1,6 @@
 """Command-line text to numbers (moveplan.parsing): path files are read as numbers, a
-header is only a first line holding no number, and ``deg`` is refused on lengths.
+header is only a first line of names (no digit), any other line that is not a point is an
+error naming it, and ``deg`` is refused on lengths.
 
 Tolerance: values are compared exactly (``np.array_equal``) where the text holds the same decimal
 number; ``DEG = 1e-15`` (relative) for conversions from degrees.
@@ -68,8 +69,10 @@ def test_a_path_file_point_with_an_exponent_is_certified(tmp_path):
 @pytest.mark.parametrize("text, message", [
     ("x,y\nu,v\n4,6\n", "not a number"),  # only the first line may be a header
     ("4,6\nx,y\n", "not a number"),
-    ("4,6\n4,,6\n", "must be 2 numbers"),
-    ("4,6\n4 6 7\n", "must be 2 numbers"),
+    ("4,6\n4,,6\n", "3 fields"),
+    ("4,6\n4, ,6\n", "3 fields"),
+    ("4,6\n4,\n", "an empty field"),
+    ("4,6\n4 6 7\n", "3 fields"),
     ("4,6\n1_000,6\n", "not a number"),
     ("4,6\n0x10,6\n", "not a number"),
     ("4,6\n1e999,6\n", "too large"),
@@ -81,6 +84,83 @@ def test_bad_path_files_say_which_line(tmp_path, text, message):
     with pytest.raises(InputError, match=message) as caught:
         read_path_file(path, FIVEBAR)
     assert f"{path}:" in str(caught.value)
+
+
+@pytest.mark.parametrize("first", ["(3,5)", "4;6", "[3, 5]", "3", "3,5,", "x1,y1", "x;y",
+                                   "nan,nan", "x,y,z", "path", "\u0663,5", "3:5"])
+def test_a_first_line_that_is_not_a_point_nor_a_header_is_an_error(tmp_path, first, capsys):
+    """Issue 27.1: '(3,5)' or '4;6' first, then 6,5 and 10,4, was skipped as a header and the
+    EFG path called FEASIBLE on its two remaining points. A line is a header only when it is
+    one (names, no digit); anything else names its line and says what a line may hold."""
+    path = _file(tmp_path, f"{first}\n6,5\n10,4\n")
+    with pytest.raises(InputError) as caught:
+        read_path_file(path, FIVEBAR)
+    message = str(caught.value)
+    assert message.startswith(f"{path}:1: ") and "is not a point" in message
+    assert "header" in message and "comment" in message  # what is allowed
+    out = tmp_path / "answer.json"
+    assert main(["certify", "fivebar", "--path-file", str(path), "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines() == [f"moveplan: error: {message}"]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("header", ["x,y", "x y", "X\tY", '"x","y"', "x [m], y [m]",
+                                    "pos_x,pos_y", "x (m) , y (m)"])
+def test_a_header_is_skipped_and_said(tmp_path, header, capsys):
+    """A header of names is not a point: skipped, and the skip is said (the library returns it,
+    the command line prints it on stderr)."""
+    from moveplan.parsing import load_path_file
+
+    path = _file(tmp_path, f"# EFG\n\n{header}\n3,5\n6,5\n10,4\n")
+    read = load_path_file(path, FIVEBAR)
+    assert read.header == (3, header.strip()) and read.source == str(path)
+    assert np.array_equal(read.points, [[3, 5], [6, 5], [10, 4]])
+    out = tmp_path / "answer.json"
+    assert main(["certify", "fivebar", "--path-file", str(path), "--json", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.splitlines() == [
+        f"moveplan: note: {path}:3: skipped the header {header.strip()!r} (column names, "
+        "not a point)"]
+    import json
+
+    assert json.loads(out.read_text())["path"] == [[3, 5], [6, 5], [10, 4]]
+    assert "INFEASIBLE" in captured.out  # EFG, all three points
+
+
+def test_a_file_without_a_header_says_nothing_on_stderr(tmp_path, capsys):
+    path = _file(tmp_path, "# EFG\n3,5\n6,5\n10,4\n")
+    assert main(["certify", "fivebar", "--path-file", str(path)]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_path_file_from_stdin(monkeypatch, capsys):
+    """``--path-file -`` reads the standard input (UTF-8, a byte-order mark allowed); its lines
+    are named <stdin>:N."""
+    import sys
+
+    class Stdin(io.TextIOWrapper):
+        pass
+
+    raw = io.BytesIO("\ufeffx,y\n3,5\n6,5\n10,4\n".encode())
+    monkeypatch.setattr(sys, "stdin", Stdin(raw, encoding="utf-8"))
+    assert main(["certify", "fivebar", "--path-file", "-", "--json", "-"]) == 0
+    captured = capsys.readouterr()
+    import json
+
+    assert json.loads(captured.out)["path"] == [[3, 5], [6, 5], [10, 4]]
+    assert captured.err.startswith("moveplan: note: <stdin>:1: skipped the header 'x,y'")
+    monkeypatch.setattr(sys, "stdin", io.StringIO("4,6\n4;6\n"))
+    assert main(["certify", "fivebar", "--path-file", "-"]) == 2
+    assert capsys.readouterr().err.startswith("moveplan: error: <stdin>:2: '4;6' is not a point")
+
+
+def test_path_file_argument_types():
+    from moveplan.parsing import load_path_file
+
+    for bad in (None, 3, ["a.csv"]):
+        with pytest.raises(InputError, match="a path file is a file path"):
+            load_path_file(bad, FIVEBAR)
 
 
 def test_degrees_only_on_angles():

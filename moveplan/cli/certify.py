@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from moveplan.cli.common import human, load_aspect_map, write_answer
 
 NAME = "certify"
@@ -21,14 +23,20 @@ def add_arguments(parser) -> None:
 
 
 def _load_path(args, robot):
+    """The path of ``--path`` or ``--path-file``; a header the file holds is said on stderr."""
     from moveplan.errors import InputError
-    from moveplan.parsing import parse_path, read_path_file
+    from moveplan.parsing import load_path_file, parse_path
 
     if (args.path is None) == (args.path_file is None):
         raise InputError("give exactly one of --path \"x,y x,y ...\" and --path-file F.csv")
     if args.path is not None:
         return parse_path(args.path, robot)
-    return read_path_file(args.path_file, robot)
+    read = load_path_file(args.path_file, robot)
+    if read.header is not None:
+        line, text = read.header
+        print(f"moveplan: note: {read.source}:{line}: skipped the header {text!r} (column "
+              "names, not a point)", file=sys.stderr)
+    return read.points
 
 
 def run(args) -> None:
