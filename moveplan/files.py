@@ -181,15 +181,37 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
             raise _cannot_write(path, error) from None
 
 
+class _DuplicateKey(Exception):
+    """A JSON object names one key twice (raised inside the decoder, reported by read_json)."""
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict:
+    """A JSON object as a dict, refusing a key given twice (``json`` keeps the last one)."""
+    seen: dict = {}
+    for key, value in pairs:
+        if key in seen:
+            raise _DuplicateKey(key)
+        seen[key] = value
+    return seen
+
+
 def read_json(path: str | os.PathLike, what: str, error: type[Exception] = InputError):
-    """Parse a JSON file, raising ``error`` with a one-line reason when it cannot."""
+    """Parse a JSON file, raising ``error`` with a one-line reason when it cannot.
+
+    The file is UTF-8, a byte-order mark allowed (editors on Windows write one). An object
+    that gives one key twice is refused, the key named: JSON parsers disagree on which one
+    wins, so the file does not say one thing.
+    """
     try:
-        with open(path, encoding="utf-8") as handle:
-            return json.load(handle)
+        with open(path, encoding="utf-8-sig") as handle:
+            return json.load(handle, object_pairs_hook=_unique_keys)
     except (OSError, UnicodeDecodeError) as reason:
         raise error(f"cannot read {what} {os.fspath(path)!r}: {reason}") from None
     except json.JSONDecodeError as reason:
         raise error(f"{what} {os.fspath(path)!r} is not valid JSON: {reason}") from None
+    except _DuplicateKey as key:
+        raise error(f"{what} {os.fspath(path)!r} gives the key {key.args[0]!r} twice in one "
+                    "object; give each key once") from None
     except RecursionError:
         raise error(f"{what} {os.fspath(path)!r} is nested too deeply to be read") from None
 

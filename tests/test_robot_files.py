@@ -247,3 +247,66 @@ def test_presets_and_pass_through():
     robot = load_robot("fivebar")
     assert load_robot(robot) is robot
     assert load_robot(MINIMAL).to_json() == robot.to_json()
+
+
+# ------------------------------------------------------------ issue 27.11: BOM, keys, type
+def test_a_robot_file_with_a_byte_order_mark_loads(tmp_path, capsys):
+    """Path files accepted a UTF-8 byte-order mark and robot files refused it ("not valid
+    JSON"): both take it now (Windows editors write one)."""
+    from moveplan.cli import main
+
+    path = tmp_path / "robot.json"
+    path.write_bytes(b"\xef\xbb\xbf" + json.dumps(MINIMAL).encode())
+    assert load_robot(path).to_json() == load_robot(MINIMAL).to_json()
+    assert main(["pose", str(path), "--X", "4,6"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("text, key", [
+    ('{"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5, "L1": 9}', "L1"),
+    ('{"type": "fivebar", "type": "rpr3"}', "type"),
+    ('{"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5, "obstacles": '
+     '[{"type": "circle", "center": [4, 0], "radius": 1, "radius": 2}]}', "radius"),
+])
+def test_a_key_given_twice_is_refused_and_named(tmp_path, text, key, capsys):
+    """json keeps the last of two equal keys: L1 = 9 silently won over L1 = 7."""
+    from moveplan.cli import main
+
+    path = tmp_path / "robot.json"
+    path.write_text(text)
+    with pytest.raises(RobotDefinitionError, match=f"gives the key '{key}' twice") as info:
+        load_robot(path)
+    assert str(path) in str(info.value)
+    assert main(["pose", str(path), "--X", "4,6"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines() == [f"moveplan: error: {info.value}"]
+
+
+def test_a_problem_file_with_a_key_given_twice_is_refused(tmp_path):
+    """read_json serves every JSON input (problem sets too)."""
+    from moveplan.errors import FileFormatError
+    from moveplan.planning.bench.problems import load_problems
+
+    path = tmp_path / "problems.json"
+    path.write_text('[{"name": "a", "start": [4, 6], "goal": [10, 4], "goal": [5, 6]}]')
+    with pytest.raises(FileFormatError, match="gives the key 'goal' twice"):
+        load_problems(path)
+
+
+@pytest.mark.parametrize("data", [{"L0": 8}, {}])
+def test_a_missing_type_is_said_missing_with_the_allowed_types(data, tmp_path):
+    """It said "unknown robot type None"."""
+    for spec in (data, tmp_path / "robot.json"):
+        (tmp_path / "robot.json").write_text(json.dumps(data))
+        with pytest.raises(RobotDefinitionError) as info:
+            load_robot(spec)
+        message = str(info.value)
+        assert "'type' key is missing" in message and "None" not in message
+        assert all(kind in message for kind in PRESETS), message
+
+
+def test_a_robot_file_that_is_not_an_object_says_what_it_holds(tmp_path):
+    path = tmp_path / "robot.json"
+    path.write_text("[1, 2]")
+    with pytest.raises(RobotDefinitionError, match=r"JSON object with a 'type' key .*got list"):
+        load_robot(path)

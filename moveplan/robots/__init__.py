@@ -133,8 +133,13 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
     """Build and validate a robot from the contents of a robot file (mesh files named in it are
     read relative to ``base_dir``)."""
     if not isinstance(data, dict):
-        raise RobotDefinitionError("a robot file must hold a JSON object with a 'type' key")
-    kind = data.get("type")
+        raise RobotDefinitionError(f"a robot file must hold a JSON object with a 'type' key "
+                                   f"({', '.join(ROBOT_TYPES)}); got {type(data).__name__} "
+                                   f"{_short(data)}")
+    if "type" not in data:
+        raise RobotDefinitionError(f"robot file: the 'type' key is missing; give one of "
+                                   f"{', '.join(ROBOT_TYPES)} (e.g. \"type\": \"fivebar\")")
+    kind = data["type"]
     if not isinstance(kind, str) or kind not in ROBOT_TYPES:
         raise RobotDefinitionError(
             f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
