@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan._path_search import Polyline, Search, seed_pieces
+from moveplan.arguments import check_flag, shown
 from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
 from moveplan.charts import ChartFunctions
 from moveplan.errors import InputError
@@ -270,7 +271,7 @@ def unwrap_path(robot: ParallelManipulator, poses: np.ndarray) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------- the verdict
-def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
+def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=None,
                  max_step: float | None = None, tolerance: float = 1e-9, charts=None,
                  collisions: bool = True, max_rounds: int = 60) -> Certificate:
     """Prove, for every chart, whether the whole polyline ``path`` stays in it.
@@ -278,13 +279,15 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
     Parameters
     ----------
     robot:
-        The manipulator; it must give :meth:`~ParallelManipulator.chart_terms`.
+        The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
+        such as ``"fivebar"``, a robot-file path, a robot-file dict).
     path:
         (N, n) array of poses, a polyline followed vertex to vertex (N >= 1); periodic pose
         coordinates take the short way between vertices (see the module docstring).
     aspect_map:
-        Optional :class:`moveplan.aspects.AspectMap` of ``robot``, to name the aspect that
-        holds the path (a map of another robot is refused: InputError).
+        Optional :class:`moveplan.aspects.AspectMap` of ``robot``, or the path of its map file
+        (``aspects.npz``), to name the aspect that holds the path (a map of another robot is
+        refused: InputError).
     max_step:
         Longest first piece of the path, and longest step between the returned samples
         (default: 1/200 of the workspace box diagonal, or path length / :data:`MAX_STEPS`
@@ -305,6 +308,15 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
     -------
     Certificate
 
+    Raises
+    ------
+    RobotDefinitionError
+        ``robot`` is not a robot, nor anything :func:`~moveplan.robots.load_robot` takes.
+    InputError
+        An argument of the wrong type or out of range (each says what it takes).
+    FileFormatError
+        ``aspect_map`` names a file that is not an aspect map.
+
     Examples
     --------
     The paper's trajectories CD (feasible) and EFG (every point in W_F, yet no chart holds it):
@@ -320,19 +332,15 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
     >>> efg.feasible, sorted({c.violation.reason for c in efg.candidates})
     (False, ['collision', 'parallel_singularity'])
     """
-    if aspect_map is not None:
-        aspect_map.check_robot(robot)
+    from moveplan.aspects.compute import aspect_map_of
+    from moveplan.robots import load_robot
+
+    robot = load_robot(robot)
     poses, _ = as_batch(path, robot.dof, "path")
     if len(poses) == 0:
         raise InputError("the path is empty: give at least one pose")
-    all_modes = [tuple(int(m) for m in mode) for mode in robot.working_modes()]
-    if charts is None:
-        charts = [(mode, sign) for sign in (1, -1) for mode in all_modes]
-    else:
-        charts = [(tuple(int(m) for m in robot.check_working_mode(mode)), int(sign))
-                  for mode, sign in charts]
-        if any(sign not in (1, -1) for _, sign in charts):
-            raise InputError("det_sign must be +1 or -1")
+    collisions = check_flag(collisions, "collisions")
+    charts = _charts(robot, charts)
     tolerance = _real(tolerance, "tolerance")
     if not (0 < tolerance < 1e-2):
         raise InputError(f"tolerance must lie in (0, 0.01); got {tolerance!r}")
@@ -344,6 +352,7 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
         if not (max_step > 0 and math.isfinite(max_step)):
             raise InputError(f"max_step must be a finite positive length; got {max_step!r}")
 
+    aspect_map = aspect_map_of(aspect_map, robot)  # (a file is read once the rest is checked)
     line = Polyline(unwrap_path(robot, poses))
     if not math.isfinite(line.length):
         raise InputError(f"the path's length overflows ({line.length}): give poses in the "
@@ -391,6 +400,31 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None,
         _name_aspect(cert, aspect_map, poses, line.pose(probe)[0], charts,
                      plain=not collisions)
     return cert
+
+
+def _charts(robot: ParallelManipulator, charts) -> list[tuple[tuple[int, ...], int]]:
+    """The (working_mode, det_sign) pairs to certify: every chart for None; InputError when
+    ``charts`` is not a sequence of such pairs."""
+    if charts is None:
+        modes = [tuple(int(m) for m in mode) for mode in robot.working_modes()]
+        return [(mode, sign) for sign in (1, -1) for mode in modes]
+    expected = ("charts must be a sequence of (working_mode, det_sign) pairs, e.g. "
+                "[((1, 1), 1)]")
+    if isinstance(charts, (str, bytes, dict)) or not hasattr(charts, "__iter__"):
+        raise InputError(f"{expected}; got {shown(charts)}")
+    out = []
+    for pair in charts:
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise InputError(f"{expected}; got the entry {shown(pair)}")
+        mode, sign = pair
+        mode = tuple(int(m) for m in robot.check_working_mode(mode))
+        if isinstance(sign, (bool, np.bool_)) or not isinstance(sign, numbers.Real) \
+                or sign not in (1, -1):
+            raise InputError(f"det_sign must be +1 or -1; got {shown(sign)}")
+        out.append((mode, int(sign)))
+    if not out:
+        raise InputError(f"{expected}; got no chart")
+    return out
 
 
 def _verdict(search: Search, c: int) -> ChartVerdict:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moveplan.collision import CollisionChecker
+from moveplan.robots import load_robot
 from moveplan.robots.base import ParallelManipulator, format_mode
 
 __all__ = ["Configuration", "configurations_at"]
@@ -40,11 +41,14 @@ class Configuration:
         return format_mode(self.working_mode)
 
 
-def configurations_at(robot: ParallelManipulator, X) -> list[Configuration]:
+def configurations_at(robot: ParallelManipulator | str | dict, X) -> list[Configuration]:
     """The configurations at pose X (shape (n,)): one per working mode that reaches it.
 
-    An unreachable pose gives an empty list.
+    ``robot`` is a robot or anything :func:`moveplan.robots.load_robot` takes (a preset name,
+    a robot-file path or dict). An unreachable pose gives an empty list; a robot that is none
+    is a RobotDefinitionError, a pose that is not one pose an InputError.
     """
+    robot = load_robot(robot)
     poses, _ = robot.check_poses(X, "X")
     if len(poses) != 1:
         from moveplan.errors import InputError

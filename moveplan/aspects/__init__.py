@@ -8,6 +8,7 @@ holds the trees, the aspects, their measures and proven counts, and locates pose
 from moveplan.aspects.compute import (
     METHODS,
     MIN_CELLS,
+    aspect_map_of,
     default_depth,
     default_min_depth,
     free_aspects,
@@ -16,5 +17,5 @@ from moveplan.aspects.map import FORMAT_VERSION, Aspect, AspectMap, ChartCount, 
 from moveplan.channels import ChannelLayout, Chart
 
 __all__ = ["Aspect", "AspectMap", "Chart", "ChannelLayout", "ChartCount", "FORMAT_VERSION",
-           "METHODS", "MIN_CELLS", "default_depth", "default_min_depth", "free_aspects",
-           "robot_digest"]
+           "METHODS", "MIN_CELLS", "aspect_map_of", "default_depth", "default_min_depth",
+           "free_aspects", "robot_digest"]

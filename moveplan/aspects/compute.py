@@ -16,10 +16,13 @@ the pieces proves them one aspect. The joint space Q is then covered by a corner
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from moveplan.arguments import check_flag, shown
 from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.aspects.map import Aspect, AspectMap
 from moveplan.channels import ChannelLayout, ChartClassifier
@@ -27,13 +30,42 @@ from moveplan.errors import InputError
 from moveplan.heap import retained_heap
 from moveplan.progress import progress_bar, stage
 from moveplan.regions import INSIDE, RegionTree
+from moveplan.robots import load_robot
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["METHODS", "MIN_CELLS", "default_depth", "default_min_depth", "free_aspects"]
+__all__ = ["METHODS", "MIN_CELLS", "aspect_map_of", "default_depth", "default_min_depth",
+           "free_aspects"]
 
 METHODS = ("certified", "sampled")
 MIN_CELLS = 16  # corner-sampled maps: components of fewer finest cells are below resolution
 _PATH_DEPTH = 14  # bisections of one path segment before a connection proof gives up
+
+
+def aspect_map_of(value, robot: ParallelManipulator, what: str = "aspect_map"
+                  ) -> AspectMap | None:
+    """The aspect map ``value`` stands for, checked against ``robot``: an :class:`AspectMap`,
+    or the path of a map file (:meth:`AspectMap.save`, ``moveplan aspects --out``), loaded;
+    None stays None.
+
+    Raises
+    ------
+    InputError
+        ``value`` is neither, or the map was computed for another robot.
+    FileFormatError
+        The file cannot be read as an aspect map.
+    """
+    if value is None:
+        return None
+    if isinstance(value, AspectMap):
+        amap = value
+    elif isinstance(value, (str, bytes, os.PathLike)):
+        amap = AspectMap.load(os.fsdecode(value) if isinstance(value, bytes) else value)
+    else:
+        raise InputError(f"{what} must be an AspectMap or the path of a map file "
+                         f"(AspectMap.save, 'moveplan aspects --out': aspects.npz); got "
+                         f"{shown(value)}")
+    amap.check_robot(robot, what)
+    return amap
 
 
 def default_depth(dof: int) -> int:
@@ -66,7 +98,7 @@ def _check_depths(robot, depth, min_depth, q_depth):
     return int(depth), int(min_depth), int(q_depth)
 
 
-def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
+def free_aspects(robot: ParallelManipulator | str | dict, *, depth: int | None = None,
                  min_depth: int | None = None, q_depth: int | None = None,
                  joint_space: bool = True, method: str = "certified",
                  min_cells: int = MIN_CELLS, progress: bool = False) -> AspectMap:
@@ -74,6 +106,9 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
 
     Parameters
     ----------
+    robot:
+        The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
+        such as ``"fivebar"``, a robot-file path, a robot-file dict).
     depth, min_depth:
         Finest and coarsest refinement levels of the workspace tree (a cell side is the box
         side / 2^depth); every cell is refined to ``min_depth`` (default
@@ -97,6 +132,13 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     -------
     AspectMap
 
+    Raises
+    ------
+    RobotDefinitionError
+        ``robot`` is not a robot, nor anything :func:`~moveplan.robots.load_robot` takes.
+    InputError
+        A depth, flag, method or ``min_cells`` of the wrong type or out of range.
+
     Examples
     --------
     The paper's five-bar, the workspace only, at a coarse resolution: ten free aspects, two of
@@ -113,8 +155,11 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     >>> bool(inner <= estimate <= outer), round(estimate)
     (True, 251)
     """
+    robot = load_robot(robot)
     depth, min_depth, q_depth = _check_depths(robot, depth, min_depth, q_depth)
-    if method not in METHODS:
+    joint_space, progress = check_flag(joint_space, "joint_space"), check_flag(progress,
+                                                                               "progress")
+    if not isinstance(method, str) or method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     if isinstance(min_cells, (bool, np.bool_)) or not isinstance(min_cells, (int, np.integer)) \
             or not 0 <= min_cells <= 2**62:  # (more cells than any tree has)

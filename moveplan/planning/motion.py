@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
+from moveplan.arguments import check_flag
 from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
 from moveplan.fmt import number, vector
@@ -147,7 +148,7 @@ def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
     return np.stack(rows)
 
 
-def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
+def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_map=None,
          planner: str = DEFAULT_PLANNER, space: str = "projected", time: float = 2.0,
          seed: int | None = None, attempts: int = 3, simplify: bool = True,
          collisions: bool = True, sampler: str = "aspect", progress: bool = False) -> PlanResult:
@@ -156,12 +157,14 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     Parameters
     ----------
     robot:
-        The manipulator.
+        The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
+        such as ``"fivebar"``, a robot-file path, a robot-file dict).
     start, goal, via:
         Cartesian poses, (n,) each.
     aspect_map:
-        A precomputed :class:`~moveplan.aspects.AspectMap` of ``robot`` (default: computed
-        here, W only); a map of another robot is refused (InputError).
+        A precomputed :class:`~moveplan.aspects.AspectMap` of ``robot``, or the path of its map
+        file (``aspects.npz``) (default: computed here, W only); a map of another robot is
+        refused (InputError).
     planner:
         Any planner of ``ompl.geometric`` by name.
     space:
@@ -191,6 +194,16 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     -------
     PlanResult
 
+    Raises
+    ------
+    RobotDefinitionError
+        ``robot`` is not a robot, nor anything :func:`~moveplan.robots.load_robot` takes.
+    InputError, PlanningError
+        An argument of the wrong type or out of range (each says what it takes); an unknown
+        planner, space or sampler.
+    FileFormatError
+        ``aspect_map`` names a file that is not an aspect map.
+
     Examples
     --------
     A certified motion inside a free aspect of the five-bar, and an answer without any planner
@@ -207,13 +220,19 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     >>> plan(robot, (4, 6), (4, -6), aspect_map=amap).status
     'infeasible'
     """
+    from moveplan.aspects.compute import aspect_map_of
+    from moveplan.robots import load_robot
+
     started = _time.perf_counter()
-    if space not in SPACES:
+    robot = load_robot(robot)
+    if not isinstance(space, str) or space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
     time = check_time(time)
     if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
             or attempts < 1:
         raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
+    simplify, collisions, progress = (check_flag(value, name) for value, name in (
+        (simplify, "simplify"), (collisions, "collisions"), (progress, "progress")))
     points = _points(robot, start, goal, _via_list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
@@ -223,7 +242,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
 
         aspect_map = free_aspects(robot, joint_space=False, progress=progress)
     else:
-        aspect_map.check_robot(robot)
+        aspect_map = aspect_map_of(aspect_map, robot)
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
                         seed=seed, reproducible=reproducible, collisions=bool(collisions),
                         aspect_map=aspect_map)

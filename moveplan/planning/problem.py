@@ -135,7 +135,7 @@ def check_sampler(name) -> str:
     """``name`` when it is a sampler :class:`PlanningProblem` knows; PlanningError otherwise."""
     from moveplan.planning.sampler import SAMPLERS
 
-    if name not in SAMPLERS:
+    if not isinstance(name, str) or name not in SAMPLERS:
         raise PlanningError(f"unknown sampler {name!r}; allowed: {', '.join(SAMPLERS)}")
     return name
 

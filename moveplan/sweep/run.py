@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,7 +16,7 @@ from moveplan.errors import InputError, MoveplanError
 from moveplan.files import to_jsonable, write_json
 from moveplan.fmt import number
 from moveplan.progress import progress_bar
-from moveplan.sweep.designs import Design, make_design
+from moveplan.sweep.designs import DESIGN_KINDS, Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
 from moveplan.sweep.parameters import ParameterRange, get_value, set_values
@@ -196,8 +197,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
         The design every sweep starts from: a preset name, a robot file, a robot
         description or a robot. Its values are the *preset* the atlases mark.
     parameters:
-        ``NAME=LO:HI:COUNT`` strings (or :class:`ParameterRange`): addresses of numbers in
-        the robot file (``L1``, ``base[1][0]``, ``obstacles[0].center[1]``; see
+        ``NAME=LO:HI:COUNT`` strings (or :class:`ParameterRange`), one or a list: addresses
+        of numbers in the robot file (``L1``, ``base[1][0]``, ``obstacles[0].center[1]``; see
         :mod:`moveplan.sweep.parameters`).
     design, samples, seed:
         ``"grid"`` (every combination of the COUNT values), or ``"sobol"`` / ``"lhs"``
@@ -234,6 +235,7 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     """
     from moveplan.robots import load_robot
 
+    parameters, out_dir = _check_arguments(locals())
     require_pyarrow()
     began = time.perf_counter()
     base = load_robot(robot)
@@ -304,6 +306,53 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     _write_manifest(store, base_dict, plan, settings, paths_list, preset_values, preset,
                     status="done", result=result)
     return result
+
+
+def _check_arguments(given: dict) -> tuple[list, str]:
+    """Check the types of :func:`sweep`'s arguments (``locals()`` at its start) before any
+    work; returns the parameters as a list (one ``NAME=...`` text is one parameter) and
+    ``out_dir`` as a text. InputError saying what an argument takes."""
+    from moveplan.arguments import check_choice, check_flag, check_path, check_whole, shown
+
+    parameters = given["parameters"]
+    if isinstance(parameters, (str, ParameterRange)):
+        parameters = [parameters]
+    if isinstance(parameters, (bytes, dict)) or not hasattr(parameters, "__iter__"):
+        raise InputError(f"parameters must be NAME=LO:HI:COUNT texts (or ParameterRange), one "
+                         f"or a list; got {shown(parameters)}")
+    parameters = list(parameters)
+    bad = [p for p in parameters if not isinstance(p, (str, ParameterRange))]
+    if bad:
+        raise InputError(f"parameters must be NAME=LO:HI:COUNT texts (or ParameterRange); got "
+                         f"{shown(bad[0])}")
+    check_choice(given["design"], DESIGN_KINDS, "design")
+    for name, low in (("samples", 1), ("seed", None), ("depth", 1), ("min_depth", 1),
+                      ("q_depth", 1)):
+        if given[name] is not None:
+            check_whole(given[name], name, low)
+    check_whole(given["jobs"], "jobs", 1)
+    check_whole(given["flush_rows"], "flush_rows", 1)
+    seconds = given["flush_seconds"]
+    if isinstance(seconds, (bool, np.bool_)) or not isinstance(
+            seconds, (int, float, np.integer, np.floating)) or not 0 < seconds < np.inf:
+        raise InputError(f"flush_seconds must be a positive number of seconds; got "
+                         f"{shown(seconds)}")
+    paths = given["paths"]
+    if paths is not None and not isinstance(paths, (str, os.PathLike, Mapping)):
+        raise InputError(f"paths must be None, a paths file or {{name: (N, n) points}}; got "
+                         f"{shown(paths)}")
+    scheduler = given["scheduler"]
+    if scheduler is not None and not isinstance(scheduler, str) and not any(
+            hasattr(scheduler, name) for name in ("submit", "scheduler_address")):
+        raise InputError(f"scheduler must be a dask scheduler address such as "
+                         f"tcp://host:8786, a distributed.Client or a cluster; got "
+                         f"{shown(scheduler)}")
+    check_flag(given["joint_space"], "joint_space")
+    check_flag(given["progress"], "progress")
+    if given["on_record"] is not None and not callable(given["on_record"]):
+        raise InputError(f"on_record must be None or a function of one row; got "
+                         f"{shown(given['on_record'])}")
+    return parameters, check_path(given["out_dir"], "out_dir")
 
 
 def _check_names(parameters: list[str], paths: list[str]) -> None:

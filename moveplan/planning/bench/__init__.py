@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.arguments import check_flag, check_path, shown
 from moveplan.errors import InputError, MoveplanError
 from moveplan.files import atomic_write
 from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
@@ -93,6 +94,9 @@ class BenchResult:
 def _names(values, allowed, what: str) -> list[str]:
     if isinstance(values, str):
         values = [v.strip() for v in values.split(",") if v.strip()]
+    if isinstance(values, (bytes, dict)) or not hasattr(values, "__iter__"):
+        raise InputError(f"{what}s must be names, a sequence or a comma-separated text; got "
+                         f"{shown(values)}; allowed: {', '.join(allowed)}")
     values = list(values)
     bad = [v for v in values if v not in allowed]
     if bad or not values:
@@ -153,6 +157,8 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     from moveplan.robots import load_robot
 
     robot = load_robot(robot)
+    out_dir = check_path(out_dir, "out_dir")
+    progress = check_flag(progress, "progress")
     planners = _names(planners, planner_names(), "planner")
     spaces = _names(spaces, SPACES, "space")
     runs = _positive(runs, "runs", True)
