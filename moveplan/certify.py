@@ -104,7 +104,9 @@ class ChartVerdict:
 
     ``proof``: the verdict is proven (the chart holds every pose of the path, or a violation is
     proven somewhere on it). ``min_det`` and ``min_clearance`` are floating-point estimates along
-    the path for a feasible chart, NaN otherwise.
+    the path for a feasible chart, NaN otherwise; ``min_clearance`` is inf when no body pair is
+    checked (collisions ignored, or no pair to check), which the summary says in words and the
+    JSON writes as null.
     """
 
     working_mode: tuple[int, ...]
@@ -130,7 +132,7 @@ class ChartVerdict:
         """The chart's verdict in one line: its margins, or where and why the path leaves it."""
         if self.feasible:
             return f"{self.label}: feasible, proven (min |det A| {number(self.min_det)}, " \
-                   f"min clearance {number(self.min_clearance)})"
+                   f"{_clearance_words(self.min_clearance)})"
         v = self.violation
         kind = "contact, unproven" if v.contact and not self.proof else (
             "contact; a later violation is proven" if v.contact else "proven")
@@ -140,6 +142,14 @@ class ChartVerdict:
 
 #: a headline names at most this many charts per reason, and counts beyond (the summary lists all)
 _NAMED = 4
+
+
+def _clearance_words(clearance: float) -> str:
+    """The smallest clearance for people: its value, or that no body pair was checked (the
+    JSON says null then: collisions ignored, or no pair to check)."""
+    if math.isinf(clearance):
+        return "no body pair checked"
+    return f"min clearance {number(clearance)}"
 
 
 def _words(reason: str) -> str:
@@ -241,6 +251,10 @@ class Certificate:
         return self.summary()
 
     def to_json(self, samples: bool = True) -> dict:
+        """The certificate as a JSON document (docs/design.md section 4); ``samples`` adds
+        ``trajectory`` (null, with ``trajectory_reason``, when no chart holds the path).
+        Non-finite margins are written as null: ``min_clearance`` is null when no body pair
+        is checked."""
         chosen = None if self.chart_index is None else self.candidates[self.chart_index]
         doc = {"feasible": self.feasible, "proof": self.proof, "aspect": self.aspect,
                "working_mode": None if chosen is None else list(chosen.working_mode),
@@ -251,9 +265,12 @@ class Certificate:
                "candidates": [c.to_json() for c in self.candidates],
                "aspects_at_start": self.aspects_at_start, "aspects_at_end": self.aspects_at_end,
                "search": {"rounds": self.rounds, "boxes": self.boxes}}
-        if samples and self.q is not None:
-            doc["trajectory"] = {"t": self.t.tolist(), "X": self.X.tolist(),
-                                 "q": self.q.tolist()}
+        if samples:  # the key is there whenever it is asked for: null says why not
+            doc["trajectory"] = None if self.q is None else {
+                "t": self.t.tolist(), "X": self.X.tolist(), "q": self.q.tolist()}
+            doc["trajectory_reason"] = None if self.q is not None else (
+                "no chart holds the whole path, so there is no joint trajectory (each chart's "
+                "first violation is in candidates)")
         return doc
 
 

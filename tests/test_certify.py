@@ -708,3 +708,43 @@ def test_cli_bad_path_file(tmp_path, content):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
     assert "Traceback" not in result.stderr
+
+
+# ------------------------------------------------ issue 27.11: the screen and the JSON agree
+def _certify_cli(argv, tmp_path, capsys):
+    from moveplan.cli import main
+
+    out = tmp_path / "answer.json"
+    assert main(["certify", "fivebar", *argv, "--json", str(out)]) == 0
+    return capsys.readouterr().out, json.loads(out.read_text())
+
+
+def test_no_body_pair_checked_reads_the_same_on_screen_and_in_json(tmp_path, capsys):
+    """'min clearance inf' on screen was null in JSON: both now say no pair was checked."""
+    screen, document = _certify_cli(["--path", "4,6 10,4", "--ignore-collisions"], tmp_path,
+                                    capsys)
+    assert "inf" not in screen and screen.count("no body pair checked") == sum(
+        c["feasible"] for c in document["candidates"]) > 0
+    assert document["margins"]["min_clearance"] is None
+    assert all(c["min_clearance"] is None for c in document["candidates"])
+    screen, document = _certify_cli(["--path", "4,6 10,4"], tmp_path, capsys)
+    clearance = document["margins"]["min_clearance"]
+    assert clearance > 0 and "no body pair checked" not in screen
+    from moveplan.fmt import number
+
+    assert f"min clearance {number(clearance)}" in screen
+
+
+def test_the_trajectory_key_is_kept_when_no_chart_holds_the_path(tmp_path, capsys):
+    """--trajectory vanished from the JSON of an infeasible path."""
+    _, infeasible = _certify_cli(["--path", " ".join(f"{x},{y}" for x, y in EFG),
+                                  "--trajectory"], tmp_path, capsys)
+    assert infeasible["feasible"] is False
+    assert "trajectory" in infeasible and infeasible["trajectory"] is None
+    assert "no chart holds the whole path" in infeasible["trajectory_reason"]
+    _, feasible = _certify_cli(["--path", "4,6 10,4", "--trajectory"], tmp_path, capsys)
+    trajectory = feasible["trajectory"]
+    assert feasible["trajectory_reason"] is None
+    assert len(trajectory["t"]) == len(trajectory["X"]) == len(trajectory["q"]) > 2
+    _, plain = _certify_cli(["--path", "4,6 10,4"], tmp_path, capsys)
+    assert "trajectory" not in plain and "trajectory_reason" not in plain

@@ -411,3 +411,32 @@ def test_time_limits_beyond_ompl_s_timer_are_refused(limit):
     with pytest.raises(InputError, match=r"time must be a number of seconds in \(0, ") as info:
         plan(load_robot("fivebar"), (4, 6), (10, 4), time=limit)
     assert len(str(info.value)) < 120 and MAX_TIME == 1e6
+
+
+# ------------------------------------------------- issue 27.11: a via point's own status
+def test_a_via_point_out_of_every_chart_is_invalid_via(robot, amap):
+    """It was 'infeasible' where a bad start is 'invalid_start'."""
+    assert amap.aspect_ids([(4, 0)]) == [[]]  # on the base: in no chart
+    res = plan(robot, (3, 5), (6, 5), via=[(4.5, 3), (4, 0)], aspect_map=amap, seed=1)
+    assert (res.status, res.via_index, res.proof) == ("invalid_via", 1, True)
+    assert "via 2 (via[1])" in res.reason and res.planner_time_s == 0 and len(res.X) == 0
+    document = res.to_json()
+    assert document["status"] == "invalid_via" and document["via_index"] == 1
+    # the ends come first; another status has via_index null
+    res = plan(robot, (4, 0), (6, 5), via=[(4, 0)], aspect_map=amap, seed=1)
+    assert res.status == "invalid_start" and res.to_json()["via_index"] is None
+    assert plan(robot, (3, 5), (6, 5), via=[(4, -6)], aspect_map=amap).via_index is None
+
+
+def test_invalid_via_on_the_command_line(robot, amap, tmp_path, capsys):
+    from moveplan.cli import main
+
+    path = tmp_path / "map.npz"
+    amap.save(path)
+    out = tmp_path / "answer.json"
+    assert main(["plan", "fivebar", "--start", "3,5", "--goal", "6,5", "--via", "4,0",
+                 "--aspects", str(path), "--json", str(out)]) == 0
+    document = json.loads(out.read_text())
+    assert (document["status"], document["via_index"], document["proof"]) == (
+        "invalid_via", 0, True)
+    assert capsys.readouterr().out.startswith("invalid_via: the via 1 (via[0]) pose")

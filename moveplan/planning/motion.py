@@ -1,20 +1,20 @@
 """Plan motions inside one free aspect with OMPL, or prove that none exists.
 
 A continuous motion stays in one chart (working mode, sign of det A, no collision), so
-:func:`plan` first rules charts out, each with a proof: a given pose is proven outside the
-chart (its cell is proven outside, or the pose itself, as a zero-width box, is), or two given
-poses lie in different outer components of the chart (no region of the chart joins them, as
-the certified map proves). When every chart is ruled out the answer is ``infeasible`` (or
-``invalid_start`` / ``invalid_goal`` when that pose is proven outside every chart), with
-``proof: true`` and the reason for each chart, and no planner runs. Otherwise it plans with
-OMPL in the constrained (X, q) space of the remaining charts, accepting the map's proven-inside
-cells and evaluating every other pose exactly, drawing valid states from the aspect's leaves
-(most of them along the map's route between the poses; the default planner, PRM, builds its
-roadmap from them), copies the path out of OMPL and certifies it with
+:func:`plan` first rules charts out, each with a proof: a given pose is proven outside the chart
+(its cell is proven outside, or the pose itself, as a zero-width box, is), or two given poses
+lie in different outer components of the chart (no region of the chart joins them, as the
+certified map proves). When every chart is ruled out the answer is ``infeasible`` (or
+``invalid_start`` / ``invalid_goal`` / ``invalid_via`` when that pose is proven outside every
+chart), with ``proof: true`` and the reason for each chart, and no planner runs. Otherwise it
+plans with OMPL in the constrained (X, q) space of the remaining charts, accepting the map's
+proven-inside cells and evaluating every other pose exactly, drawing valid states from the
+aspect's leaves (most of them along the map's route between the poses; the default planner, PRM,
+builds its roadmap from them), copies the path out of OMPL and certifies it with
 :func:`moveplan.certify.certify_path`: a path that fails certification is never returned as
-solved. When no path is found the status is ``timeout`` if the poses are proven to lie in
-one aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing
-is proven either way).
+solved. When no path is found the status is ``timeout`` if the poses are proven to lie in one
+aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing is
+proven either way).
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["DEFAULT_PLANNER", "STATUSES", "PlanResult", "plan"]
 
-STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal")
+STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal",
+            "invalid_via")
 #: PRM draws its milestones from the valid-state sampler, so it plans with the aspect sampler
 #: (RRTConnect and most other planners draw from OMPL's uniform state sampler, which the
 #: Python bindings cannot replace)
@@ -53,13 +54,14 @@ DEFAULT_PLANNER = "PRM"
 class PlanResult:
     """The answer of :func:`plan`.
 
-    ``status`` is one of solved, infeasible, timeout, not_found, invalid_start, invalid_goal.
-    ``proof`` says whether the status is proven: a solved path certified feasible, or no
-    motion at all (infeasible, invalid_*), with the reason every chart is ruled out in
-    ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
-    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is
-    False when the plan ignored collisions (its aspects are then not free ones);
-    ``aspect_map`` is the map plan() located the points and planned in (not part of the JSON).
+    ``status`` is one of solved, infeasible, timeout, not_found, invalid_start, invalid_goal,
+    invalid_via (``via_index``: which of the via poses, 0-based, is proven outside every chart;
+    None otherwise). ``proof`` says whether the status is proven: a solved path certified
+    feasible, or no motion at all (infeasible, invalid_*), with the reason every chart is ruled
+    out in ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
+    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is False
+    when the plan ignored collisions (its aspects are then not free ones); ``aspect_map`` is the
+    map plan() located the points and planned in (not part of the JSON).
     """
 
     status: str
@@ -82,6 +84,7 @@ class PlanResult:
     proof: bool = False
     exclusions: list[dict] = field(default_factory=list)
     collisions: bool = True
+    via_index: int | None = None
     aspect_map: object = field(default=None, repr=False, compare=False)
 
     @property
@@ -121,7 +124,8 @@ class PlanResult:
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible, "proof": self.proof,
-                "collisions": self.collisions, "exclusions": self.exclusions}
+                "collisions": self.collisions, "exclusions": self.exclusions,
+                "via_index": self.via_index}
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -256,10 +260,16 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     status = aspect_map.chart_status(points, plain=plain)
     excluded, reasons = _exclusions(aspect_map, points, names, status, plain)
     result.exclusions = reasons
-    for index, outcome in ((0, "invalid_start"), (len(points) - 1, "invalid_goal")):
+    order = [(0, "invalid_start"), (len(points) - 1, "invalid_goal")]
+    order += [(index, "invalid_via") for index in range(1, len(points) - 1)]
+    for index, outcome in order:  # (the ends first, as before via points had a status)
         if np.all(status[index] == NEGATIVE):
             result.status, result.proof = outcome, True
-            result.reason = (f"the {names[index]} pose is proven outside every chart: it is "
+            where = names[index]
+            if outcome == "invalid_via":
+                result.via_index = index - 1
+                where += f" (via[{index - 1}])"
+            result.reason = (f"the {where} pose is proven outside every chart: it is "
                              "unreachable, singular" + (" or in collision" if collisions else "")
                              + " in every working mode")
             result.time_s = _time.perf_counter() - started
