@@ -179,7 +179,7 @@ BAD_ARGUMENTS = {
     "missing robot": ["pose", "--X", "4,6"],
     "unknown option": ["pose", "fivebar", "--X", "4,6", "--colour"],
     "unknown subcommand": ["frobnicate", "fivebar"],
-    "no subcommand": [],
+    # bare 'moveplan' is no error: it prints the help, exit 0 (tests/test_cli_help.py)
     "unknown preset": ["pose", "sixbar", "--X", "4,6"],
     "unwritable --json": ["pose", "fivebar", "--X", "4,6", "--json", "/dev/null/out.json"],
 }

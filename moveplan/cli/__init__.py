@@ -7,8 +7,11 @@ goes to stdout). The commands hold no logic of their own. A command that writes 
 ``--json`` names them in ``OUTPUTS`` (argument name -> ``file``, ``figure`` or ``dir``): every
 output path is checked before the command starts any work.
 
-Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one line on stderr),
-1 for an internal error.
+Every command's ``--help`` ends with examples (``EXAMPLES``, an argparse epilog) and gives a help
+text for every argument. Bare ``moveplan`` prints the help and exits 0, as ``pip`` does.
+
+Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one line on stderr,
+``moveplan: error: ...`` for usage and input errors alike), 1 for an internal error.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import argparse
 import sys
 
 from moveplan.cli import aspects, bench, certify, demo, plan, pose, sweep
-from moveplan.cli.common import Parser, UsageError, add_json_option, check_outputs
+from moveplan.cli.common import Parser, UsageError, add_json_option, check_outputs, examples
 from moveplan.errors import MoveplanError
 
 __all__ = ["COMMANDS", "build_parser", "entry", "main"]
@@ -31,12 +34,24 @@ def build_parser() -> argparse.ArgumentParser:
     from moveplan import __version__
 
     parser = Parser(prog="moveplan", description=(
-        "Moveability, free aspects and motion planning for fully-parallel manipulators."))
-    parser.add_argument("--version", action="version", version=f"moveplan {__version__}")
-    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+        "Moveability, free aspects and motion planning for fully-parallel manipulators."),
+        epilog=examples(
+            "moveplan pose fivebar --X 4,6",
+            "moveplan aspects fivebar --out maps/fivebar",
+            'moveplan certify fivebar --path "3,5 6,5 10,4"',
+            "moveplan plan fivebar --start 4,6 --goal 10,4 --seed 1",
+            "moveplan demo --quick",
+            note="'moveplan COMMAND --help' gives a command's options and examples."))
+    parser.add_argument("--version", action="version", version=f"moveplan {__version__}",
+                        help="print the version and exit")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser,
+                                     title="commands")
     commands.required = True
     for command in COMMANDS:
-        sub = commands.add_parser(command.NAME, help=command.HELP)
+        sub = commands.add_parser(command.NAME, help=command.HELP,
+                                  description=getattr(command, "DESCRIPTION", None)
+                                  or command.HELP[0].upper() + command.HELP[1:] + ".",
+                                  epilog=command.EXAMPLES)
         command.add_arguments(sub)
         if "--json" not in sub._option_string_actions:  # (a command may add its own)
             add_json_option(sub)
@@ -47,9 +62,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         parser = build_parser()
-        args = parser.parse_args(argv)
+        if not argv:  # bare 'moveplan': the help, as pip does (git prints usage, exits 1)
+            parser.print_help()
+            return 0
+        args, unknown = parser.parse_known_args(argv)
+        if unknown:  # said by the command's parser, so the hint names its --help
+            command = parser._subparsers._group_actions[0].choices[args.command]
+            command.error(f"unrecognized arguments: {' '.join(unknown)}")
         check_outputs(args, args.outputs)
         args.run(args)
     except UsageError as error:

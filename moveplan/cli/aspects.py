@@ -4,16 +4,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import add_robot_argument, examples, human, write_answer
 from moveplan.parsing import whole_number
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
 OUTPUTS = {"out": "dir"}
+EXAMPLES = examples(
+    "moveplan aspects fivebar                  # the paper's ten free aspects, proven",
+    "moveplan aspects fivebar --out maps/fivebar   # and figures, aspects.npz, GeoJSON",
+    "moveplan aspects rpr3 --depth 5 --json rpr3.json")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("robot", metavar="ROBOT")
+    add_robot_argument(parser)
     parser.add_argument("--depth", type=whole_number, default=None,
                         help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF, "
                         "5 for the Delta)")

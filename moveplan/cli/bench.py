@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import add_robot_argument, examples, human, write_answer
 from moveplan.parsing import real_number, whole_number
 
 NAME = "bench"
 HELP = "benchmark OMPL planners (logs, Planner Arena db)"
 OUTPUTS = {"out": "dir"}
+EXAMPLES = examples(
+    "moveplan bench fivebar --planners RRTConnect,PRM --runs 5 --time 1 --out bench",
+    "moveplan bench fivebar --spaces projected --jobs 2 --json bench.json")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("robot", metavar="ROBOT", help="preset name or robot file")
+    add_robot_argument(parser)
     parser.add_argument("--problems", metavar="FILE",
                         help="JSON problem set {\"problems\": [{name, start, goal, obstacles?}]} "
                              f"(default: the robot type's shipped set: {default_sets()})")

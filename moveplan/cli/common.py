@@ -13,8 +13,12 @@ from pathlib import Path
 from moveplan.errors import InputError
 from moveplan.files import is_stdout, write_json
 
-__all__ = ["Parser", "UsageError", "add_json_option", "check_outputs", "human", "load_aspect_map",
-           "write_answer"]
+__all__ = ["POSE_HELP", "Parser", "UsageError", "add_json_option", "add_robot_argument",
+           "check_outputs", "examples", "human", "load_aspect_map", "write_answer"]
+
+#: how a pose is written, for the help of every option that takes one
+POSE_HELP = ("x,y (fivebar), x,y,phi (rpr3), x,y,z (delta); radians, or degrees on angles "
+             "written e.g. 30deg")
 
 
 class UsageError(Exception):
@@ -22,15 +26,35 @@ class UsageError(Exception):
 
 
 class Parser(argparse.ArgumentParser):
-    """An ArgumentParser whose usage errors are one line and exit status 2."""
+    """An ArgumentParser whose usage errors are one line, ``moveplan: error: ...`` (the prefix
+    of every error the command line prints), and exit status 2."""
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
         super().__init__(*args, **kwargs)
         # Values such as "-4,6" or "-1,2 3,4" are points, not options.
         self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message: str):
-        raise UsageError(f"{self.prog}: {message}")
+        raise UsageError(f"moveplan: error: {message} (see '{self.prog} --help')")
+
+
+def examples(*lines: str, note: str = "") -> str:
+    """An epilog of examples: ``lines`` are commands (``moveplan ...``) and, after ``#``, what
+    they do, printed as written under the options (RawDescriptionHelpFormatter); ``note``
+    follows them as a paragraph."""
+    text = "examples:\n" + "\n".join(f"  {line}" for line in lines)
+    return text + (f"\n\n{note}" if note else "")
+
+
+def add_robot_argument(parser: argparse.ArgumentParser) -> None:
+    """The ROBOT positional every robot command takes, with its help."""
+    from moveplan.robots import PRESETS
+
+    parser.add_argument("robot", metavar="ROBOT",
+                        help=f"a preset ({', '.join(PRESETS)}) or a robot file (JSON: "
+                             "{\"type\": \"fivebar\", \"L0\": 8, ...}, docs/design.md "
+                             "section 5)")
 
 
 def add_json_option(parser: argparse.ArgumentParser) -> None:

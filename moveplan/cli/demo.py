@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from moveplan.cli.common import examples
+
 NAME = "demo"
 HELP = "the paper's whole analysis, end to end"
 OUTPUTS = {"out": "dir"}
+EXAMPLES = examples(
+    "moveplan demo                        # figures, report.json, index.html in moveplan-demo/",
+    "moveplan demo --quick --out /tmp/demo")
 
 
 def add_arguments(parser) -> None:

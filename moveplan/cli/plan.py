@@ -2,20 +2,34 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, load_aspect_map, write_answer
+from moveplan.cli.common import (
+    POSE_HELP,
+    add_robot_argument,
+    examples,
+    human,
+    load_aspect_map,
+    write_answer,
+)
 from moveplan.parsing import real_number, whole_number
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
 OUTPUTS = {"plot": "figure"}
+EXAMPLES = examples(
+    "moveplan plan fivebar --start 4,6 --goal 10,4 --seed 1 --plot plan.png",
+    "moveplan plan fivebar --start 4,6 --goal 4,-6     # infeasible, proven; no planner runs",
+    "moveplan plan fivebar --start 3,5 --goal 6,5 --via 4.5,3 --aspects "
+    "maps/fivebar/aspects.npz")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("robot", metavar="ROBOT")
-    parser.add_argument("--start", required=True, metavar="x,y")
-    parser.add_argument("--goal", required=True, metavar="x,y")
-    parser.add_argument("--via", action="append", default=[], metavar="x,y",
-                        help="a via point (repeat for several, in order)")
+    add_robot_argument(parser)
+    parser.add_argument("--start", required=True, metavar="POSE",
+                        help=f"the start pose: {POSE_HELP}")
+    parser.add_argument("--goal", required=True, metavar="POSE",
+                        help="the goal pose, written as --start")
+    parser.add_argument("--via", action="append", default=[], metavar="POSE",
+                        help="a pose to pass through (repeat for several, in order)")
     parser.add_argument("--planner", default=None,
                         help="any ompl.geometric planner (default: plan()'s, PRM, which draws "
                              "from the aspect sampler)")
@@ -23,10 +37,14 @@ def add_arguments(parser) -> None:
                         help="valid states from the aspect's leaves (aspect, default) or OMPL's "
                              "uniform sampling")
     parser.add_argument("--space", default="projected",
-                        choices=("projected", "atlas", "tangent"))
+                        choices=("projected", "atlas", "tangent"),
+                        help="OMPL's constrained state space on the loop closure F(X, q) = 0 "
+                             "(projected, default)")
     parser.add_argument("--time", type=real_number, default=2.0, help="seconds per attempt (2)")
     parser.add_argument("--seed", type=whole_number, default=None, help="seed for OMPL's RNG")
-    parser.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
+    parser.add_argument("--aspects", metavar="FILE.npz",
+                        help="an aspect map saved by 'moveplan aspects --out' (default: the "
+                             "map is computed here)")
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="plan in the aspects with collisions ignored (singularities only)")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path and the robot")

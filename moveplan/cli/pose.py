@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import human, write_answer
+from moveplan.cli.common import POSE_HELP, add_robot_argument, examples, human, write_answer
 
 NAME = "pose"
 HELP = "all configurations at a pose"
+EXAMPLES = examples(
+    "moveplan pose fivebar --X 4,6            # four working modes reach (4, 6)",
+    "moveplan pose rpr3 --X 15,10,30deg --json -   # the JSON document on stdout")
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("robot", metavar="ROBOT",
-                        help="preset name (fivebar, rpr3, delta) or robot file")
-    parser.add_argument("--X", required=True, metavar="x,y",
-                        help="the pose: x,y (fivebar), x,y,phi (rpr3), x,y,z (delta); "
-                        "angles: 30deg")
+    add_robot_argument(parser)
+    parser.add_argument("--X", required=True, metavar="POSE", help=f"the pose: {POSE_HELP}")
 
 
 def run(args) -> None:

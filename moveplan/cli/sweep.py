@@ -3,9 +3,14 @@ on a dask cluster (the arguments and the run live in :mod:`moveplan.sweep.comman
 
 from __future__ import annotations
 
+from moveplan.cli.common import examples
 from moveplan.sweep.command import add_arguments, run
 
 NAME = "sweep"
 HELP = "design sweeps over robot parameters (Parquet table, atlases)"
+EXAMPLES = examples(
+    "moveplan sweep fivebar --param L1=5:9:21 --param L3=4:6:11 --out sweep",
+    "moveplan sweep fivebar --param L1=5:9 --design sobol --samples 64 --jobs 2 --out sobol",
+    "moveplan sweep fivebar --param L1=6:8:5 --paths paths.txt   # certify paths per design")
 
-__all__ = ["HELP", "NAME", "add_arguments", "run"]
+__all__ = ["EXAMPLES", "HELP", "NAME", "add_arguments", "run"]

@@ -47,7 +47,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     try:
         parser.add_argument("--json", metavar="PATH",
-                            help="write the answer as one JSON document to PATH ('-': stdout)")
+                            help="write the answer as one JSON document to PATH ('-' for stdout)")
     except argparse.ArgumentError:  # the command line adds it to every command
         pass
 
