@@ -6,6 +6,8 @@ Each test that is about the process runs a fresh Python in a subprocess. Toleran
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
 import signal
 import subprocess
@@ -187,3 +189,168 @@ def test_a_huge_seed_exits_2_before_any_work(command, capsys, monkeypatch, tmp_p
     assert main([*command, *out, "--seed", "18446744073709551616"]) == 2
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and "seed must be a whole number" in err
+
+
+# ------------------------------------------------------------- Ctrl-C with worker processes
+#: interrupts per command in the default run; MOVEPLAN_INTERRUPT_TRIALS=200 for a long hunt
+TRIALS = int(os.environ.get("MOVEPLAN_INTERRUPT_TRIALS", "10"))
+#: seconds an interrupted command with two workers may take to exit (it takes well under one;
+#: a design or a benchmark cell takes several, so waiting for one fails this)
+PROMPT = 4.0
+
+
+def _session(sid: int) -> list[tuple[int, str]]:
+    """Live processes of session ``sid`` (pid, command line), read from /proc."""
+    members = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat", encoding="ascii", errors="replace") as handle:
+                fields = handle.read().rsplit(")", 1)[1].split()
+            with open(f"/proc/{entry}/cmdline", "rb") as handle:
+                command = handle.read().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if int(fields[3]) == sid and fields[0] not in "ZX":
+            members.append((int(entry), command))
+    return members
+
+
+def _wait_for_workers(process, timeout: float = 120.0) -> None:
+    """Until the command's worker processes exist (spawned Pythons in its session)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise AssertionError(f"the command ended first: {process.stderr.read()}")
+        if any("spawn_main" in command for _, command in _session(process.pid)):
+            return
+        time.sleep(0.02)
+    raise AssertionError("no worker process appeared")
+
+
+def _interrupt_at_random_moments(argv: list[str], tmp_path: Path, trials: int,
+                                 window: float, prepare=None) -> None:
+    """Start ``moveplan ARGV`` ``trials`` times in a session of its own; once its workers
+    exist, wait a random time up to ``window`` s and send SIGINT as a terminal's Ctrl-C does
+    (to the whole foreground process group) or as ``kill -INT`` does (to the main process
+    only), in turn. Every time: exit status 130 within PROMPT s, "moveplan: interrupted" and
+    nothing else on stderr, no process of the session left, no temporary directory left."""
+    import random
+    import shutil
+
+    seed = int(os.environ.get("MOVEPLAN_INTERRUPT_SEED", time.time_ns() % 2**32))
+    chooser = random.Random(seed)
+    script = Path(sys.executable).parent / "moveplan"
+    failures = []
+    for trial in range(trials):
+        out = tmp_path / f"run{trial}"
+        scratch = tmp_path / f"tmp{trial}"
+        scratch.mkdir()
+        if prepare is not None:
+            prepare(out)
+        delay = chooser.uniform(0.0, window)
+        whole_group = trial % 2 == 0
+        process = subprocess.Popen([str(script), *argv, "--out", str(out), "--quiet"],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                   text=True, start_new_session=True, cwd=tmp_path,
+                                   env={**os.environ, "TMPDIR": str(scratch)})
+        try:
+            _wait_for_workers(process)
+            time.sleep(delay)
+            sent = time.monotonic()
+            if whole_group:
+                os.killpg(process.pid, signal.SIGINT)
+            else:
+                process.send_signal(signal.SIGINT)
+            try:
+                _, err = process.communicate(timeout=60)
+            except subprocess.TimeoutExpired:
+                err = "(still running after 60 s)"
+            elapsed = time.monotonic() - sent
+            deadline = time.monotonic() + 1.0
+            while _session(process.pid) and time.monotonic() < deadline:
+                time.sleep(0.02)
+            left = _session(process.pid)
+        finally:
+            for pid, _ in _session(process.pid):
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGKILL)
+            process.kill()
+            process.wait()
+        problems = []
+        if process.returncode != 130:
+            problems.append(f"exit status {process.returncode}")
+        if elapsed >= PROMPT:
+            problems.append(f"exit after {elapsed:.1f} s")
+        if err != "moveplan: interrupted\n":
+            problems.append(f"stderr {err[-400:]!r}")
+        if left:
+            problems.append(f"left running: {left}")
+        if list(scratch.iterdir()):
+            problems.append(f"left in TMPDIR: {[p.name for p in scratch.iterdir()]}")
+        if problems:
+            failures.append(f"trial {trial} (SIGINT to the "
+                            f"{'process group' if whole_group else 'main process'} "
+                            f"{delay:.2f} s after the workers started): {'; '.join(problems)}")
+        shutil.rmtree(out, ignore_errors=True)
+    assert failures == [], f"MOVEPLAN_INTERRUPT_SEED={seed}:\n" + "\n".join(failures)
+
+
+@pytest.fixture(scope="module")
+def sweep_with_its_preset(tmp_path_factory):
+    """A sweep directory that holds the preset's row at the tests' settings, so that a sweep
+    started there spawns its workers at once."""
+    from moveplan.sweep import sweep
+
+    pytest.importorskip("pyarrow")
+    out = tmp_path_factory.mktemp("sweep") / "preset"
+    sweep("fivebar", ["L1=7"], depth=8, joint_space=False, out_dir=out)
+    return out
+
+
+def test_sweep_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(sweep_with_its_preset,
+                                                                   tmp_path):
+    import shutil
+
+    _interrupt_at_random_moments(
+        ["sweep", "fivebar", "--param", "L1=5.5:8.5:40", "--depth", "8", "--no-joint-space",
+         "--jobs", "2", "--no-atlas"], tmp_path, TRIALS, window=3.0,
+        prepare=lambda out: shutil.copytree(sweep_with_its_preset, out))
+
+
+def test_bench_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(tmp_path):
+    problems = tmp_path / "problems.json"
+    problems.write_text('{"problems": [{"name": "p", "start": [1, 6], "goal": [11, -2]}]}',
+                        encoding="utf-8")
+    _interrupt_at_random_moments(
+        ["bench", "fivebar", "--problems", str(problems), "--planners", "RRTstar,BITstar",
+         "--spaces", "projected,atlas", "--runs", "3", "--time", "2", "--jobs", "2"],
+        tmp_path, max(2, TRIALS // 3), window=8.0)
+
+
+def test_killing_the_sweep_kills_its_workers(sweep_with_its_preset, tmp_path):
+    """SIGKILL runs no cleanup in the main process: the workers must not be left waiting for
+    work that never comes."""
+    import shutil
+
+    out = tmp_path / "run"
+    shutil.copytree(sweep_with_its_preset, out)
+    script = Path(sys.executable).parent / "moveplan"
+    process = subprocess.Popen([str(script), "sweep", "fivebar", "--param", "L1=5.5:8.5:40",
+                                "--depth", "8", "--no-joint-space", "--jobs", "2", "--out",
+                                str(out), "--quiet", "--no-atlas"], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        _wait_for_workers(process)
+        time.sleep(1.0)
+        process.kill()
+        process.wait()
+        deadline = time.monotonic() + 5.0
+        while _session(process.pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _session(process.pid) == []
+    finally:
+        for pid, _ in _session(process.pid):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)

@@ -1,8 +1,10 @@
 """Run many independent tasks on local processes or a dask.distributed cluster, one code path.
 
-:func:`executor` gives a ``concurrent.futures.Executor``: in this process (``jobs=1``), a pool
-of spawned processes (``jobs > 1``; each worker imports moveplan afresh, nothing is forked), or
-a dask.distributed ``Client``'s executor (``scheduler=ADDRESS``). :func:`stream` submits the
+:func:`executor` gives a ``concurrent.futures.Executor``: in this process (``jobs=1``), a
+:class:`moveplan.processes.WorkerPool` of spawned processes (``jobs > 1``; each worker imports
+moveplan afresh, nothing is forked; Ctrl-C reaches only this process, which then terminates and
+joins the workers at once), or a dask.distributed ``Client``'s executor
+(``scheduler=ADDRESS``). :func:`stream` submits the
 tasks through it a window at a time and yields each result as it completes, so neither the
 tasks nor the results are ever all in memory, and an interrupted consumer cancels what is not
 yet running.
@@ -60,14 +62,10 @@ def executor(jobs: int = 1, scheduler=None) -> Iterator[Pool]:
     if jobs == 1:
         yield Pool(_InlineExecutor(), 1, 1)
         return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    from moveplan.processes import WorkerPool
 
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"))
-    try:
+    with WorkerPool(jobs) as pool:  # an exception (Ctrl-C) terminates the workers at once
         yield Pool(pool, jobs, 2 * jobs)
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 @contextmanager

@@ -137,13 +137,19 @@ SCHEDULER_TIMEOUT = 10.0
 def run_local(tasks: list[dict], jobs: int,
               done: Callable[[int], object] | None = None) -> list[dict]:
     """Run the cells in ``jobs`` spawned worker processes (reused: every cell reseeds); the
-    cells come back in the order of ``tasks``, ``done(1)`` is called as each one ends."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    cells come back in the order of ``tasks``, ``done(1)`` is called as each one ends.
+
+    The workers are a :class:`moveplan.processes.WorkerPool`: Ctrl-C reaches only this
+    process, which terminates and joins them at once; the report nanobind prints when a
+    worker exits with the objects OMPL's BIT* keeps for the life of the process (see that
+    module) is left out of stderr, whatever else a worker writes there is passed on.
+    """
+    from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks)) or 1,
-                             mp_context=multiprocessing.get_context("spawn")) as pool:
+    from moveplan.processes import WorkerPool
+
+    with WorkerPool(min(jobs, len(tasks)) or 1, drop_exit_reports=True) as pool:
         try:
             futures = [pool.submit(run_cell, task) for task in tasks]
             for future in as_completed(futures):
