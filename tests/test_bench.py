@@ -94,16 +94,18 @@ def test_tiny_benchmark_files(tiny):
 def test_the_cli_keeps_ompls_messages_off_stderr(tmp_path):
     """A successful ``moveplan bench`` prints nothing on stderr (no terminal: no progress bar
     either); OMPL's own messages ("Constraint Jacobian deviates ...", from its space checks in
-    the atlas space) go to each cell's ``.console`` file beside its log."""
+    the atlas space) go to each cell's ``.console`` file beside its log, and the worker's exit
+    with BIT*'s objects alive (about 60 lines of nanobind's leak report) says nothing."""
     out = tmp_path / "out"
     done = subprocess.run(
         [sys.executable, "-m", "moveplan", "bench", "fivebar", "--problems",
-         str(_problems(tmp_path)), "--planners", "RRTConnect", "--spaces", "atlas",
+         str(_problems(tmp_path)), "--planners", "RRTConnect,BITstar", "--spaces", "atlas",
          "--runs", "1", "--time", "0.3", "--out", str(out)],
         capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
     assert "| lower_reach | atlas | RRTConnect |" in done.stdout
+    assert "| lower_reach | atlas | BITstar |" in done.stdout
     console = (out / "lower_reach_atlas.console").read_text(encoding="utf-8")
     assert "Constraint Jacobian" in console
 

@@ -68,6 +68,31 @@ def test_repeated_plans_leak_no_ompl_object(map_file):
     assert done.stderr == CLEAN_EXIT + "\n"
 
 
+@pytest.mark.parametrize("planner, leaks", [("RRT", False), ("BITstar", True)])
+def test_only_bitstar_benchmarks_leave_ompl_objects_alive_at_exit(planner, leaks):
+    """Why the benchmark's workers drop nanobind's exit report (moveplan.processes): a cell
+    run in a plain process leaves nothing alive with RRT (nothing of moveplan holds an OMPL
+    object at exit), but with BIT* ``ompl.tools.Benchmark`` calls getPlannerData, which keeps
+    every sample in a C++ static, and through it the space information and our callbacks.
+    Should this canary start failing for BIT*, OMPL has fixed it and the filter can go."""
+    done = _python(f"""
+        from moveplan.planning.bench import load_problems
+        from moveplan.planning.bench.worker import run_cell
+        from moveplan.robots import load_robot
+        robot = load_robot("fivebar")
+        problem = [p for p in load_problems(None, robot) if p["name"] == "lower_reach"][0]
+        run_cell({{"cell": "c", "robot": robot.to_json(), "problem": problem,
+                  "space": "projected", "planners": [{planner!r}], "runs": 1, "time": 0.2,
+                  "max_mem": 4096.0, "seed": 1, "sampler": "aspect"}})
+    """, timeout=300)
+    assert done.returncode == 0, done.stderr
+    report = done.stderr.replace(CLEAN_EXIT + "\n", "")
+    if leaks:
+        assert report.startswith("nanobind: leaked") and "ConstrainedSpaceInformation" in report
+    else:
+        assert report == ""
+
+
 # ----------------------------------------------------------------------- normal exits
 def test_the_cli_exits_normally_and_quietly(map_file):
     done = _python(f"""
