@@ -449,3 +449,100 @@ def test_command_json_to_stdout_only(tmp_path, capsys):
     sweep_command.run(args)
     document = json.loads(capsys.readouterr().out)
     assert document["atlas"] == [] and document["computed"] == 2
+
+
+# ------------------------------------------------------------------- --out mistakes, damage
+SMALL = ["sweep", "fivebar", "--param", "L1=6:8:2", "--depth", "4", "--no-joint-space",
+         "--no-atlas", "--quiet"]
+
+
+def _one_line(capsys) -> str:
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err and "internal" not in err, err
+    return err
+
+
+@pytest.fixture
+def no_design(monkeypatch):
+    """Fail the test if any design (the preset's first) is computed."""
+    def computed(*_, **__):
+        raise AssertionError("a design was computed before the directory was checked")
+
+    monkeypatch.setattr("moveplan.sweep.run.evaluate_design", computed)
+
+
+@pytest.mark.parametrize("case, message", [
+    ("file", "exists and is not a directory"),
+    ("/dev/null", "exists and is not a directory"),
+    ("/proc/self", "cannot write into"),
+    ("parts is a file", "parts' exists and is not a directory"),
+    ("file inside a file", "not a directory"),
+])
+def test_out_mistakes_are_one_line_and_exit_2_before_any_work(tmp_path, capsys, no_design,
+                                                               case, message):
+    from moveplan.cli import main
+
+    (tmp_path / "file").write_text("x")
+    (tmp_path / "with_parts").mkdir()
+    (tmp_path / "with_parts" / "parts").write_text("x")
+    out = {"file": str(tmp_path / "file"), "parts is a file": str(tmp_path / "with_parts"),
+           "file inside a file": str(tmp_path / "file" / "out")}.get(case, case)
+    assert main([*SMALL, "--out", out]) == 2
+    assert message in _one_line(capsys)
+
+
+def test_the_library_names_the_path_too(tmp_path, no_design):
+    (tmp_path / "parts").write_text("x")
+    with pytest.raises(InputError, match="parts' exists and is not a directory"):
+        sweep("fivebar", ["L1=6:8:2"], out_dir=tmp_path, **FAST)
+    with pytest.raises(InputError, match="exists and is not a directory"):
+        sweep("fivebar", ["L1=6:8:2"], out_dir=tmp_path / "parts", **FAST)
+
+
+def test_a_read_only_sweep_directory_is_one_line(tmp_path, capsys, no_design):
+    import os
+
+    from moveplan.cli import main
+
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only directories (/proc/self is tested instead)")
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o555)
+    try:
+        assert main([*SMALL, "--out", str(locked)]) == 2
+        assert "cannot write into" in _one_line(capsys)
+    finally:
+        locked.chmod(0o755)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "cut short", "another table"])
+def test_a_damaged_part_is_set_aside_said_on_stderr_and_redone(tmp_path, capsys, damage):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from moveplan.cli import main
+
+    out = tmp_path / "out"
+    assert main([*SMALL, "--out", str(out)]) == 0
+    capsys.readouterr()
+    store = SweepStore(out)
+    (part,) = store.part_files()
+    whole = _rows(store.read_results())
+    if damage == "garbage":
+        part.write_bytes(b"not parquet at all")
+    elif damage == "cut short":
+        part.write_bytes(part.read_bytes()[: part.stat().st_size // 2])
+    else:
+        pq.write_table(pa.table({"x": [1, 2]}), part)
+    assert main([*SMALL, "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.startswith("moveplan: note: part file ")
+    assert "damaged" in captured.err and "computed again" in captured.err
+    assert len(captured.err.splitlines()) == 1
+    assert "2 computed, 0 already done" in captured.out  # (and the preset, not a design)
+    assert main([*SMALL, "--out", str(out)]) == 0  # a damaged part never blocks a resume
+    captured = capsys.readouterr()
+    assert captured.err == "" and "0 computed, 2 already done" in captured.out
+    assert _rows(store.read_results()) == whole
+    assert (store.parts / f"damaged-{part.name}").exists()

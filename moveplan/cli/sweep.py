@@ -7,5 +7,8 @@ from moveplan.sweep.command import add_arguments, run
 
 NAME = "sweep"
 HELP = "design sweeps over robot parameters (Parquet table, atlases)"
+#: --out is checked before any work (a file, /dev/null or a read-only place is refused); it is
+#: a directory that a rerun resumes, not a set replaced whole
+OUTPUTS = {"out": "dir"}
 
-__all__ = ["HELP", "NAME", "add_arguments", "run"]
+__all__ = ["HELP", "NAME", "OUTPUTS", "add_arguments", "run"]

@@ -7,6 +7,7 @@ draws the atlases, prints a summary (unless ``--json -``) and writes ``--json PA
 from __future__ import annotations
 
 import argparse
+import sys
 
 from moveplan.files import write_json
 from moveplan.sweep.designs import DESIGN_KINDS
@@ -52,6 +53,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         pass
 
 
+def _note(text: str) -> None:
+    """Say on stderr, at once, what the sweep mended (a damaged part file redone)."""
+    print(f"moveplan: note: {text}", file=sys.stderr, flush=True)
+
+
 def run(args: argparse.Namespace) -> None:
     """Run the sweep described by ``args`` (from :func:`add_arguments`)."""
     from moveplan.sweep.atlas import atlas_figures, parse_against
@@ -69,7 +75,7 @@ def run(args: argparse.Namespace) -> None:
                    seed=args.seed, paths=args.paths, depth=args.depth,
                    min_depth=args.min_depth, q_depth=args.q_depth,
                    joint_space=not args.no_joint_space, out_dir=args.out, jobs=args.jobs,
-                   scheduler=args.scheduler, progress=not args.quiet)
+                   scheduler=args.scheduler, progress=not args.quiet, notify=_note)
     figures = [] if args.no_atlas else atlas_figures(result,
                                                      pareto_against=args.pareto_against)
     json_path = getattr(args, "json", None)

@@ -46,6 +46,9 @@ class SweepResult:
     computed, reused:
         Distinct designs computed by this run, and those found already done in ``out_dir``
         (the preset's row, computed first, counts only when it is one of the designs).
+    notes:
+        What was mended on the way, for a person (a damaged part file set aside and its
+        designs computed again).
     """
 
     out_dir: Path
@@ -60,6 +63,7 @@ class SweepResult:
     seconds: float = 0.0
     workers: int = 1
     files: dict[str, Path] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
         """One column as a numpy array (floats: null -> NaN; others: objects, null -> None)."""
@@ -130,7 +134,7 @@ class SweepResult:
             "best": None if best is None else _short(best),
             "path_feasible": {name: sum(1 for v in self.table.column(name).to_pylist() if v)
                               for name in self.paths},
-            "files": {k: str(v) for k, v in self.files.items()}})
+            "files": {k: str(v) for k, v in self.files.items()}, "notes": self.notes})
 
     @classmethod
     def load(cls, out_dir) -> SweepResult:
@@ -187,7 +191,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
           min_depth: int | None = None, q_depth: int | None = None, joint_space: bool = True,
           out_dir="sweep", jobs: int = 1, scheduler=None, progress: bool = False,
           flush_rows: int = 64, flush_seconds: float = 10.0,
-          on_record: Callable[[dict], None] | None = None) -> SweepResult:
+          on_record: Callable[[dict], None] | None = None,
+          notify: Callable[[str], object] | None = None) -> SweepResult:
     """Evaluate every design of a parameter sweep and write its table.
 
     Parameters
@@ -220,6 +225,10 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
         seconds, whichever comes first, and when the sweep stops for any reason.
     on_record:
         Called with each computed row (a dict) as it arrives.
+    notify:
+        Called with a sentence for a person when something was mended on the way (a damaged
+        part file set aside, its designs computed again), at once; the sentences are also in
+        ``SweepResult.notes``.
 
     Returns
     -------
@@ -246,7 +255,10 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     paths_list = {name: points.tolist() for name, points in named_paths.items()}
     paths_json = json.dumps(paths_list, sort_keys=True, separators=(",", ":"))
     store = SweepStore(out_dir)
-    store.root.mkdir(parents=True, exist_ok=True)
+    notes = store.prepare()  # before any design: a directory that cannot be one, damaged parts
+    for note in notes:
+        if notify is not None:
+            notify(note)
 
     def task(row: dict) -> dict:
         description = set_values(base_dict, row)
@@ -300,7 +312,7 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
                          seconds=seconds,
                          workers=workers,
                          files={"table": store.table_path, "csv": store.csv_path,
-                                "manifest": store.manifest_path})
+                                "manifest": store.manifest_path}, notes=notes)
     _write_manifest(store, base_dict, plan, settings, paths_list, preset_values, preset,
                     status="done", result=result)
     return result

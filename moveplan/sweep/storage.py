@@ -18,6 +18,12 @@ names) are never read. A rerun reads the ``key`` column of the parts and skips t
 A key is a hash of the design's robot description, the aspect settings and the paths, so a
 different resolution or path set never reuses a row. Rows that failed with an internal error
 are recomputed. One sweep directory takes one sweep at a time.
+
+A part file that cannot be read whole (cut short by a full disk, overwritten, not Parquet at
+all) is set aside when a sweep starts: renamed ``parts/damaged-<name>`` (kept for a look,
+never read again) and its designs computed again; :meth:`SweepStore.prepare` says so. A sweep
+directory that cannot be one (a file, ``/dev/null``, a read-only place, ``parts`` a file) is
+an :class:`~moveplan.errors.InputError` naming the path, before any design is computed.
 """
 
 from __future__ import annotations
@@ -25,12 +31,13 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from moveplan.errors import MoveplanError
+from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.files import atomic_path
 from moveplan.sweep.evaluate import column_kinds
 
@@ -83,6 +90,61 @@ class SweepStore:
         self.manifest_path = self.root / "sweep.json"
         self._written = 0
 
+    # ------------------------------------------------------------------------ the directory
+    def prepare(self) -> list[str]:
+        """Make the sweep directory and its ``parts`` folder, check that files can be written
+        there, and set aside every damaged part file (see the module docstring).
+
+        Returns one sentence per part set aside. Raises InputError naming the path when the
+        directory cannot be a sweep directory.
+        """
+        for folder in (self.root, self.parts):
+            if folder.exists() and not folder.is_dir():
+                what = ("a sweep keeps its rows in parts/ there; move it away or give another "
+                        "--out" if folder == self.parts else
+                        "give a directory (it is created when missing)")
+                raise InputError(f"sweep directory: {str(folder)!r} exists and is not a "
+                                 f"directory; {what}")
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                raise InputError(f"cannot create the sweep directory {str(folder)!r}: "
+                                 f"{error.strerror or error}") from None
+        try:
+            with tempfile.TemporaryFile(dir=self.parts):
+                pass
+        except OSError as error:
+            raise InputError(f"cannot write into the sweep directory {str(self.parts)!r}: "
+                             f"{error.strerror or error}") from None
+        return [self._set_aside(path, reason) for path, reason in self._damaged_parts()]
+
+    def _damaged_parts(self) -> list[tuple[Path, str]]:
+        """The part files that cannot be read whole, with the reason."""
+        import pyarrow.parquet as pq
+
+        damaged = []
+        for path in self.part_files():
+            try:
+                names = pq.read_table(path).column_names
+            except Exception as error:  # pyarrow's errors have no common base but Exception
+                damaged.append((path, f"{type(error).__name__}: {error}"))
+                continue
+            missing = [c for c in ("key", "error_kind") if c not in names]
+            if missing:
+                damaged.append((path, f"no {' or '.join(missing)} column"))
+        return damaged
+
+    def _set_aside(self, path: Path, reason: str) -> str:
+        target = path.with_name(f"damaged-{path.name}")
+        try:
+            os.replace(path, target)
+        except OSError as error:
+            raise InputError(f"the part file {str(path)!r} is damaged ({reason}) and cannot be "
+                             f"set aside: {error.strerror or error}; remove it") from None
+        reason = reason.splitlines()[0] if reason else "unreadable"
+        return (f"part file {str(path)!r} is damaged ({reason}); its designs are computed "
+                f"again (the file is kept as {target.name})")
+
     # ------------------------------------------------------------------------------ parts
     def part_files(self) -> list[Path]:
         """Complete part files, oldest first (temporary files are dot names: never listed)."""
@@ -99,7 +161,11 @@ class SweepStore:
 
         part_schema = pa.schema([f for f in schema([], paths) if f.name != "design"])
         table = pa.Table.from_pylist(records, schema=part_schema)
-        self.parts.mkdir(parents=True, exist_ok=True)
+        try:
+            self.parts.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise InputError(f"cannot create {str(self.parts)!r}: {error.strerror or error}"
+                             ) from None
         self._written += 1
         target = self.parts / f"part-{time.time_ns():020d}-{os.getpid()}-{self._written}.parquet"
         with atomic_path(target) as temporary:
@@ -144,7 +210,11 @@ class SweepStore:
         with atomic_path(target) as temporary:
             pq.write_table(table, temporary)
         for f in files:  # a crash here leaves duplicates, which read_parts drops
-            f.unlink(missing_ok=True)
+            try:
+                f.unlink(missing_ok=True)
+            except OSError as error:
+                raise InputError(f"cannot remove the merged part file {str(f)!r}: "
+                                 f"{error.strerror or error}") from None
 
     # ------------------------------------------------------------------------------ table
     def write_results(self, names: list[str], values: np.ndarray, keys: list[str],
@@ -188,4 +258,9 @@ class SweepStore:
         if not self.table_path.exists():
             raise MoveplanError(f"no sweep table in {str(self.root)!r} (results.parquet): run "
                                 "the sweep first")
-        return pq.read_table(self.table_path)
+        try:
+            return pq.read_table(self.table_path)
+        except Exception as error:  # pyarrow's errors have no common base but Exception
+            raise FileFormatError(f"cannot read the sweep table {str(self.table_path)!r}: "
+                                  f"{type(error).__name__}: {error}; run the sweep again to "
+                                  "rewrite it") from None
