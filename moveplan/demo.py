@@ -39,22 +39,51 @@ PLANNED_MOTION = {"start": [1.0, 6.0], "goal": [11.0, -2.0]}
 
 def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
              json_path: str | None = None) -> dict:
-    """Run the demo, write every file into ``out_dir`` and return the report."""
+    """Run the demo, write every file into ``out_dir`` and return the report.
+
+    The files are one set (:func:`moveplan.files.output_set`): built beside ``out_dir``, then
+    swapped in whole with their ``manifest.json``, so ``out_dir`` never mixes two runs' files;
+    it must be new, empty or written by moveplan (InputError before any work otherwise).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
+    from moveplan.files import check_output_set, output_set
+    from moveplan.robots import fingerprint, load_robot
+
+    started = time.perf_counter()
+    check_output_set(out_dir)
+    out = Path(out_dir)
+    robot = load_robot("fivebar")
+    with output_set(out_dir, command="demo", robot=robot.to_json(),
+                    robot_sha256=fingerprint(robot)) as building:
+        report, amap, certificates, result, written = _run(building, robot, quick, quiet,
+                                                           started)
+    if json_path:
+        write_json(json_path, report)
+    if not (json_path and is_stdout(json_path)):
+        print(amap.summary())
+        for name, cert in certificates.items():
+            print(f"trajectory {name}: {cert.headline()}")
+        print(f"planned motion {vector(PLANNED_MOTION['start'])} -> "
+              f"{vector(PLANNED_MOTION['goal'])}: {result.status} ({result.reason}), "
+              f"{len(result.X)} states, {number(1000 * result.time_s, 3)} ms")
+        print(f"wrote {written} files to {out} "
+              f"({number(time.perf_counter() - started, 3)} s); open {out / 'index.html'}")
+    return report
+
+
+def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
+    """The demo's work, every file written into ``out``: (report, map, certificates, plan
+    result, number of files written)."""
     from moveplan import plot
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
     from moveplan.planning import plan
     from moveplan.planning.motion import DEFAULT_PLANNER
     from moveplan.plot import save_path_figure, save_plan_figure
-    from moveplan.robots import load_robot
+    from moveplan.robots import fingerprint
 
-    started = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    robot = load_robot("fivebar")
     depth, q_depth = (8, 7) if quick else (10, 9)
     progress = not quiet
     with stage(progress, f"demo [1/4]: free aspects of the five-bar (depth {depth}, joint "
@@ -90,24 +119,14 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
             figures.append((Path(gif), "The planned motion, animated."))
 
     with stage(progress, "demo [4/4]: report.json and index.html"):
-        report = {"command": "demo", "quick": quick, "aspects": amap.to_json(),
-                  "trajectories": trajectories, "planned_motion": planned,
-                  "figures": [p.name for p, _ in figures],
+        sha256 = fingerprint(robot)
+        report = {"command": "demo", "quick": quick, "robot_sha256": sha256,
+                  "aspects": amap.to_json(), "trajectories": trajectories,
+                  "planned_motion": planned, "figures": [p.name for p, _ in figures],
                   "elapsed_s": time.perf_counter() - started}
         write_json(out / "report.json", report)
-        _write_index(out / "index.html", amap, trajectories, result, figures)
-    if json_path:
-        write_json(json_path, report)
-    if not (json_path and is_stdout(json_path)):
-        print(amap.summary())
-        for name, cert in certificates.items():
-            print(f"trajectory {name}: {cert.headline()}")
-        print(f"planned motion {vector(PLANNED_MOTION['start'])} -> "
-              f"{vector(PLANNED_MOTION['goal'])}: {result.status} ({result.reason}), "
-              f"{len(result.X)} states, {number(1000 * result.time_s, 3)} ms")
-        print(f"wrote {len(figures) + 2} files to {out} "
-              f"({number(time.perf_counter() - started, 3)} s); open {out / 'index.html'}")
-    return report
+        _write_index(out / "index.html", amap, trajectories, result, figures, sha256)
+    return report, amap, certificates, result, len(figures) + 3  # with the manifest
 
 
 _CAPTIONS = {
@@ -177,7 +196,7 @@ def _figure_sections(figures) -> str:
     return "\n".join(parts)
 
 
-def _write_index(path: Path, amap, trajectories, result, figures) -> None:
+def _write_index(path: Path, amap, trajectories, result, figures, sha256: str) -> None:
     rows = "".join(
         f"<tr><td>A{a.id}</td><td>{html.escape(format_mode(a.working_mode))}</td>"
         f"<td>{'+' if a.det_sign > 0 else '-'}</td><td>{number(a.w_measure)}</td>"
@@ -194,6 +213,7 @@ def _write_index(path: Path, amap, trajectories, result, figures) -> None:
     cards = _figure_sections(figures)
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
+<meta name="moveplan-robot-sha256" content="{sha256}">
 <title>moveplan demo: free aspects of the five-bar</title>
 <style>body{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}}
 figure{{display:inline-block;width:570px;margin:0.4em;vertical-align:top}}

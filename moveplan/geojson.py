@@ -46,10 +46,20 @@ def aspect_polygons(aspect_map, plain: bool = False,
 
 def write_geojson(path, aspect_map, progress: Callable[[int], object] | None = None) -> None:
     """Write the free W-aspects of a 2-D aspect map as a GeoJSON FeatureCollection
-    (``progress``: called with 1 after each aspect)."""
+    (``progress``: called with 1 after each aspect).
+
+    Every feature's properties are the aspect's JSON and ``robot_sha256``, the robot's
+    fingerprint (:func:`moveplan.robots.fingerprint`), so that a polygon cannot pass for
+    another robot's; the collection also carries ``robot_sha256`` and ``robot`` (its robot
+    file) as foreign members (RFC 7946, section 6.1).
+    """
     import shapely
 
+    from moveplan.robots import fingerprint
+
+    sha256 = fingerprint(aspect_map.robot)
     features = [{"type": "Feature", "geometry": json.loads(shapely.to_geojson(geometry)),
-                 "properties": aspect.to_json()}
+                 "properties": {**aspect.to_json(), "robot_sha256": sha256}}
                 for aspect, geometry in aspect_polygons(aspect_map, progress=progress)]
-    write_json(path, {"type": "FeatureCollection", "features": features})
+    write_json(path, {"type": "FeatureCollection", "robot_sha256": sha256,
+                      "robot": aspect_map.robot.to_json(), "features": features})

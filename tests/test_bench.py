@@ -76,7 +76,8 @@ def test_tiny_benchmark_files(tiny):
     assert tiny.logs == [log] and log.exists()
     assert {p.name for p in out.iterdir()} == {
         "lower_reach_projected.log", "lower_reach_projected.console", "benchmark.db",
-        "summary.md", "summary.csv", "times_projected.png"}
+        "summary.md", "summary.csv", "times_projected.png", "manifest.json"}
+    assert sorted(tiny.files) == sorted(out.iterdir())
     assert {"experiments", "plannerConfigs", "runs"} <= _tables(tiny.database)
     with sqlite3.connect(tiny.database) as connection:
         assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
@@ -89,6 +90,48 @@ def test_tiny_benchmark_files(tiny):
     text = tiny.summary_md.read_text(encoding="utf-8")
     assert "| lower_reach | projected | RRTConnect |" in text
     assert tiny.cells[0]["seed"] == 1
+
+
+def test_the_benchmarks_files_are_one_set_that_names_its_robot(tiny, tmp_path):
+    """The files are written as one set with a manifest (the robot, its fingerprint, each
+    file's SHA-256); summary.md, the figures and the JSON name the robot by its fingerprint;
+    a second benchmark into the same directory replaces the whole set."""
+    import hashlib
+
+    from PIL import Image
+
+    from moveplan.robots import fingerprint, load_robot
+
+    sha256 = fingerprint(load_robot("fivebar"))
+    manifest = json.loads((tiny.out_dir / "manifest.json").read_text(encoding="utf-8"))
+    assert manifest["command"] == "bench" and manifest["robot_sha256"] == sha256
+    for entry in manifest["files"]:
+        data = (tiny.out_dir / entry["name"]).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == entry["sha256"]
+    assert sha256 in tiny.summary_md.read_text(encoding="utf-8")
+    with Image.open(tiny.plots[0]) as image:
+        assert image.text["Robot sha256"] == sha256
+    assert tiny.to_json()["robot_sha256"] == sha256
+    out = tmp_path / "again"
+    shutil.copytree(tiny.out_dir, out)
+    again = benchmark("fivebar", problems=_problems(tmp_path, ("mid_arc",)), out_dir=out,
+                      jobs=1, **{**TINY, "planners": ("RRT",), "runs": 1})
+    assert {p.name for p in out.iterdir()} == {p.name for p in again.files}
+    assert not (out / "lower_reach_projected.log").exists()
+
+
+def test_a_directory_of_someone_elses_files_is_refused_before_any_cell(tmp_path,
+                                                                       monkeypatch):
+    from moveplan.errors import InputError
+
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "thesis.tex").write_text("mine")
+    monkeypatch.setattr("moveplan.planning.bench.run_local",
+                        lambda *a, **k: pytest.fail("a cell ran"))
+    with pytest.raises(InputError, match="did not write"):
+        benchmark("fivebar", problems=_problems(tmp_path), out_dir=out, jobs=1, **TINY)
+    assert [p.name for p in out.iterdir()] == ["thesis.tex"]
 
 
 def test_the_cli_keeps_ompls_messages_off_stderr(tmp_path):

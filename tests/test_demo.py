@@ -91,3 +91,28 @@ def test_index_renders_in_a_headless_browser(demo_dir, tmp_path):
                     f"--screenshot={shot}", "--window-size=1280,2400",
                     (out / "index.html").as_uri()], capture_output=True, timeout=120)
     assert shot.is_file() and shot.stat().st_size > 50_000  # a page with figures, not blank
+
+
+def test_demo_files_are_one_set_that_names_its_robot(demo_dir):
+    """One set: a manifest lists every file with its SHA-256; report.json, index.html and
+    every PNG carry the five-bar's fingerprint."""
+    import hashlib
+
+    from PIL import Image
+
+    from moveplan.robots import fingerprint, load_robot
+
+    out, _ = demo_dir
+    sha256 = fingerprint(load_robot("fivebar"))
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["command"] == "demo" and manifest["robot_sha256"] == sha256
+    listed = {entry["name"]: entry["sha256"] for entry in manifest["files"]}
+    assert set(listed) == {p.name for p in out.iterdir()} - {"manifest.json"}
+    for name, digest in listed.items():
+        assert hashlib.sha256((out / name).read_bytes()).hexdigest() == digest
+    assert json.loads((out / "report.json").read_text())["robot_sha256"] == sha256
+    assert f'<meta name="moveplan-robot-sha256" content="{sha256}">' in (
+        out / "index.html").read_text()
+    for png in out.glob("*.png"):
+        with Image.open(png) as image:
+            assert image.text["Robot sha256"] == sha256, png.name

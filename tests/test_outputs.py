@@ -208,15 +208,30 @@ def _cases(tmp: Path):
         (["bench", "fivebar", "--out", read_only], "cannot write into"),
         (["demo", "--out", str(tmp / "a_file")], "not a directory"),
         (["demo", "--out", read_only, "--quick"], "cannot write into"),
+        (["aspects", "fivebar", "--out", str(tmp / "mine")], "did not write ('notes.txt')"),
+        (["demo", "--out", str(tmp / "mine")], "did not write"),
+        (["bench", "fivebar", "--out", str(tmp / "mine")], "did not write"),
+        (["aspects", "fivebar", "--out", str(tmp)], "holds the current directory"),
+        (["aspects", "fivebar", "--out", "/proc"], "mount point"),
     ]
 
 
-@pytest.mark.parametrize("index", range(16))
-def test_every_output_path_is_checked_before_any_work(tmp_path, capsys, no_work, index):
+@pytest.fixture
+def in_tmp(tmp_path, monkeypatch):
+    """Run in ``tmp_path``, with a directory of the user's own there (``mine/notes.txt``)."""
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "notes.txt").write_text("the user's")
+    monkeypatch.chdir(tmp_path)
+
+
+@pytest.mark.parametrize("index", range(21))
+def test_every_output_path_is_checked_before_any_work(tmp_path, capsys, no_work, in_tmp,
+                                                      index):
     argv, message = _cases(tmp_path)[index]
     assert main(argv) == 2
     assert message.lower() in _one_line_error(capsys).lower()
     assert not (tmp_path / "o").exists()
+    assert (tmp_path / "mine" / "notes.txt").read_text() == "the user's"
 
 
 def test_figure_formats_the_check_accepts_can_be_written(tmp_path):
@@ -271,3 +286,198 @@ def test_plot_and_out_through_links(tmp_path):
     assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out_link)]) == 0
     assert out_link.is_symlink() and (target / "aspects.npz").is_file()
     assert (target / "aspects.geojson").is_file()
+
+
+# --------------------------------------------------------- a directory's files as one set
+def _the_set(directory: Path) -> dict:
+    """The manifest of ``directory``, checked: it lists every other file there, with its size
+    and SHA-256, and nothing else; no temporary directory is left beside it."""
+    import hashlib
+
+    manifest = json.loads((directory / files.MANIFEST).read_text(encoding="utf-8"))
+    assert manifest["format"] == "moveplan output set"
+    listed = {entry["name"]: entry for entry in manifest["files"]}
+    present = {p.name for p in directory.iterdir()} - {files.MANIFEST}
+    assert set(listed) == present
+    for name, entry in listed.items():
+        data = (directory / name).read_bytes()
+        assert len(data) == entry["bytes"] and hashlib.sha256(data).hexdigest() == entry[
+            "sha256"], name
+    assert [p.name for p in directory.parent.iterdir() if ".moveplan-" in p.name] == []
+    return manifest
+
+
+def _png_text(path: Path) -> dict:
+    from PIL import Image
+
+    with Image.open(path) as image:
+        return dict(image.text)
+
+
+def test_aspects_over_another_robots_set_replaces_it_whole(tmp_path, capsys):
+    from moveplan.robots import fingerprint, load_robot
+
+    out = tmp_path / "maps"
+    assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out)]) == 0
+    first = _the_set(out)
+    assert "aspects.geojson" in {e["name"] for e in first["files"]}
+    assert main(["aspects", "rpr3", "--depth", "4", "--min-depth", "3", "--quiet", "--out",
+                 str(out), "--json", str(tmp_path / "a.json")]) == 0
+    second = _the_set(out)  # no file of the five-bar is left (its GeoJSON was)
+    sha256 = fingerprint(load_robot("rpr3"))
+    assert second["command"] == "aspects" and second["robot_sha256"] == sha256
+    assert second["robot"]["type"] == "rpr3"
+    assert not (out / "aspects.geojson").exists()
+    for png in out.glob("*.png"):
+        assert _png_text(png)["Robot sha256"] == sha256, png.name
+    document = json.loads((tmp_path / "a.json").read_text())
+    assert document["robot_sha256"] == sha256
+    assert sorted(Path(p).name for p in document["files"]) == sorted(
+        p.name for p in out.iterdir())
+
+
+def test_the_geojson_names_its_robot(tmp_path):
+    from moveplan.aspects import free_aspects
+    from moveplan.geojson import write_geojson
+    from moveplan.robots import fingerprint, load_robot
+
+    robot = load_robot("fivebar")
+    write_geojson(tmp_path / "a.geojson", free_aspects(robot, depth=4, joint_space=False))
+    collection = json.loads((tmp_path / "a.geojson").read_text())
+    assert collection["robot_sha256"] == fingerprint(robot) and collection["robot"]["L0"] == 8
+    assert collection["features"]
+    assert {f["properties"]["robot_sha256"] for f in collection["features"]} == {
+        fingerprint(robot)}
+
+
+def test_every_figure_format_names_its_robot(tmp_path):
+    import gzip
+
+    from matplotlib.figure import Figure
+
+    from moveplan.plot.files import FIGURE_FORMATS, _save_figure
+    from moveplan.robots import fingerprint, load_robot
+
+    robot = load_robot("rpr3")
+    figure = Figure(figsize=(1, 1))
+    figure.subplots().plot([0, 1], [0, 1])
+    for suffix in FIGURE_FORMATS:
+        data = _save_figure(figure, tmp_path / f"f.{suffix}", robot).read_bytes()
+        data = gzip.decompress(data) if suffix == "svgz" else data
+        assert (fingerprint(robot).encode() in data) == (suffix != "webp"), suffix
+
+
+@pytest.mark.parametrize("failure", [KeyboardInterrupt, RuntimeError, InputError])
+def test_a_write_cut_short_leaves_the_old_set_whole(tmp_path, monkeypatch, capsys, failure):
+    """Ctrl-C or an error after some of the new files are written: the directory keeps the
+    old set, byte for byte, and the new files are gone."""
+    out = tmp_path / "maps"
+    assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    from moveplan import geojson
+
+    def cut_short(path, *args, **kwargs):
+        Path(path).write_text("half a GeoJSON")
+        raise failure("stop")
+
+    monkeypatch.setattr(geojson, "write_geojson", cut_short)
+    status = main(["aspects", "fivebar", "--depth", "5", "--quiet", "--out", str(out)])
+    assert status == {KeyboardInterrupt: 130, RuntimeError: 1, InputError: 2}[failure]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    _the_set(out)
+    capsys.readouterr()
+
+
+def test_ctrl_c_at_random_moments_leaves_one_whole_set(tmp_path):
+    """The real thing: ``aspects --out`` over an earlier set, SIGINT at random moments while
+    it computes, draws and writes. Every time the directory holds one set whole (the old one
+    or the new one), and nothing is left beside it."""
+    import random
+    import signal
+    import time
+
+    out = tmp_path / "maps"
+    assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out)]) == 0
+    seed = int(os.environ.get("MOVEPLAN_INTERRUPT_SEED", time.time_ns() % 2**32))
+    chooser = random.Random(seed)
+    script = Path(sys.executable).parent / "moveplan"
+    for trial in range(int(os.environ.get("MOVEPLAN_INTERRUPT_TRIALS", "6"))):
+        depth = "6" if trial % 2 else "5"
+        process = subprocess.Popen([str(script), "aspects", "fivebar", "--depth", depth,
+                                    "--quiet", "--out", str(out)], stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.PIPE, text=True)
+        time.sleep(chooser.uniform(1.0, 9.0))
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=120)
+        assert process.returncode in (0, 130), (seed, err)
+        assert err in ("", "moveplan: interrupted\n"), (seed, err)
+        assert _the_set(out)["command"] == "aspects"
+
+
+def _write_set(out: Path, content: str) -> None:
+    with files.output_set(out, command="test") as building:
+        (building / "a.txt").write_text(content)
+        (building / content).write_text(content)
+
+
+def test_an_output_set_without_renameat2_is_swapped_by_two_renames(tmp_path, monkeypatch):
+    out = tmp_path / "set"
+    _write_set(out, "first")
+    monkeypatch.setattr(files, "_exchange", lambda first, second: False)
+    _write_set(out, "second")
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "manifest.json", "second"]
+    _the_set(out)
+
+
+def test_a_failed_second_rename_puts_the_old_set_back(tmp_path, monkeypatch):
+    out = tmp_path / "set"
+    _write_set(out, "first")
+    monkeypatch.setattr(files, "_exchange", lambda first, second: False)
+    real_rename = os.rename
+
+    def second_fails(source, destination):
+        name = Path(source).name
+        if name.startswith(".set.moveplan-") and not name.endswith("-old") and \
+                Path(destination) == out:  # the new set's rename, not the old one's return
+            raise OSError(28, "No space left on device")
+        real_rename(source, destination)
+
+    monkeypatch.setattr(os, "rename", second_fails)
+    with pytest.raises(InputError, match="No space left"):
+        _write_set(out, "second")
+    monkeypatch.undo()
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "first", "manifest.json"]
+    _the_set(out)
+
+
+def test_a_killed_runs_temporary_directory_is_removed_by_the_next_one(tmp_path):
+    import subprocess as sub
+
+    dead = sub.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                   capture_output=True, text=True).stdout.strip()  # a pid no longer running
+    stale = tmp_path / f".set.moveplan-{dead}-abc123"
+    stale.mkdir()
+    (stale / "half.png").write_bytes(b"half")
+    alive = tmp_path / f".set.moveplan-{os.getppid()}-def456"  # a running process's: kept
+    alive.mkdir()
+    _write_set(tmp_path / "set", "first")
+    assert not stale.exists() and alive.exists()
+
+
+def test_the_directory_keeps_its_mode(tmp_path):
+    out = tmp_path / "set"
+    _write_set(out, "first")
+    out.chmod(0o2770)
+    _write_set(out, "second")
+    assert stat.S_IMODE(out.stat().st_mode) == 0o2770
+
+
+def test_a_file_dropped_in_while_the_set_is_built_is_not_destroyed(tmp_path):
+    out = tmp_path / "set"
+    _write_set(out, "first")
+    with pytest.raises(InputError, match="did not write"):
+        with files.output_set(out, command="test") as building:
+            (building / "a.txt").write_text("second")
+            (out / "notes.txt").write_text("the user's, written meanwhile")
+    assert (out / "notes.txt").read_text() == "the user's, written meanwhile"
+    assert [p.name for p in tmp_path.iterdir() if ".moveplan-" in p.name] == []

@@ -4,8 +4,8 @@ One module per subcommand (pose, aspects, certify, plan, demo, bench, sweep), ea
 ``HELP``, ``add_arguments(parser)`` and ``run(args)``: it parses its arguments, calls the public
 API, writes one JSON document with ``--json`` and prints the result's summary (unless the JSON
 goes to stdout). The commands hold no logic of their own. A command that writes files beside
-``--json`` names them in ``OUTPUTS`` (argument name -> ``file``, ``figure`` or ``dir``): every
-output path is checked before the command starts any work.
+``--json`` names them in ``OUTPUTS`` (argument name -> ``file``, ``figure``, ``dir`` or
+``set``): every output path is checked before the command starts any work.
 
 Exit status: 0 for any answer (including "infeasible"), 2 for bad input (one line on stderr),
 1 for an internal error.

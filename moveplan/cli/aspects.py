@@ -9,7 +9,7 @@ from moveplan.parsing import whole_number
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
-OUTPUTS = {"out": "dir"}
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
 
 
 def add_arguments(parser) -> None:
@@ -22,7 +22,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--q-depth", type=whole_number, default=None,
                         help="finest joint-space level (default: --depth)")
     parser.add_argument("--out", metavar="DIR",
-                        help="write figures, aspects.npz, GeoJSON (2-DOF robots)")
+                        help="write figures, aspects.npz, GeoJSON (2-DOF robots) and "
+                        "manifest.json into DIR, replacing its earlier set as a whole; DIR "
+                        "must be new, empty or written by moveplan")
     parser.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
 
 
@@ -43,37 +45,41 @@ def _check_measures(amap, depth) -> None:
 
 def run(args) -> None:
     from moveplan.aspects import free_aspects
-    from moveplan.robots import load_robot
+    from moveplan.robots import fingerprint, load_robot
 
     robot = load_robot(args.robot)
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)
     _check_measures(amap, amap.settings["depth"])  # (the depth the map was built at)
-    document = {"command": "aspects", **amap.to_json()}
+    sha256 = fingerprint(robot)
+    document = {"command": "aspects", **amap.to_json(), "robot_sha256": sha256}
     notes = []
     if args.out:
         from moveplan import plot
+        from moveplan.files import MANIFEST, output_set
         from moveplan.progress import progress_bar, stage
 
-        out = Path(args.out)
-        amap.save(out / "aspects.npz")
-        with stage(not args.quiet, "aspects: figures"):
-            files = [str(p) for p in plot.aspect_figures(amap, out)]
-        files.append(str(out / "aspects.npz"))
-        if robot.dof == 2:
-            from moveplan.geojson import write_geojson
+        # built beside DIR, then swapped in whole: DIR never holds files of two maps
+        with output_set(args.out, command="aspects", robot=robot.to_json(),
+                        robot_sha256=sha256) as building:
+            amap.save(building / "aspects.npz")
+            with stage(not args.quiet, "aspects: figures"):
+                names = [p.name for p in plot.aspect_figures(amap, building)]
+            names.append("aspects.npz")
+            if robot.dof == 2:
+                from moveplan.geojson import write_geojson
 
-            bar = progress_bar(not args.quiet, desc="aspects: GeoJSON", unit="aspects",
-                               total=len(amap.aspects))
-            write_geojson(out / "aspects.geojson", amap,
-                          progress=None if bar is None else bar.update)
-            if bar is not None:
-                bar.close()
-            files.append(str(out / "aspects.geojson"))
-        else:
-            notes.append(f"no GeoJSON: its polygons are for 2-D workspaces, this robot has "
-                         f"{robot.dof} DOF")
-        document["files"] = files
+                bar = progress_bar(not args.quiet, desc="aspects: GeoJSON", unit="aspects",
+                                   total=len(amap.aspects))
+                write_geojson(building / "aspects.geojson", amap,
+                              progress=None if bar is None else bar.update)
+                if bar is not None:
+                    bar.close()
+                names.append("aspects.geojson")
+            else:
+                notes.append(f"no GeoJSON: its polygons are for 2-D workspaces, this robot has "
+                             f"{robot.dof} DOF")
+        document["files"] = [str(Path(args.out) / name) for name in [*names, MANIFEST]]
         document["notes"] = notes
     write_answer(args, document)
     if human(args):

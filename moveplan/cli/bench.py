@@ -7,7 +7,7 @@ from moveplan.parsing import real_number, whole_number
 
 NAME = "bench"
 HELP = "benchmark OMPL planners (logs, Planner Arena db)"
-OUTPUTS = {"out": "dir"}
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
 
 
 def add_arguments(parser) -> None:
@@ -23,7 +23,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--runs", type=whole_number, default=5,
                         help="runs per planner and cell (5)")
     parser.add_argument("--time", type=real_number, default=1.0, help="seconds per run (1.0)")
-    parser.add_argument("--out", metavar="DIR", default="bench", help="output directory (bench)")
+    parser.add_argument("--out", metavar="DIR", default="bench",
+                        help="output directory (bench), its earlier set replaced as a whole; "
+                        "it must be new, empty or written by moveplan")
     parser.add_argument("--jobs", type=whole_number, default=1, help="local worker processes (1)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="dask.distributed scheduler address (needs moveplan[distributed])")

@@ -11,7 +11,7 @@ import tempfile
 from pathlib import Path
 
 from moveplan.errors import InputError
-from moveplan.files import is_stdout, write_json
+from moveplan.files import check_output_set, is_stdout, write_json
 
 __all__ = ["Parser", "UsageError", "add_json_option", "check_outputs", "human", "load_aspect_map",
            "write_answer"]
@@ -138,7 +138,9 @@ def check_outputs(args, outputs: dict[str, str]) -> None:
     """Check every output path of a command before it starts any work.
 
     ``outputs`` maps an argument name to its kind: ``file``, ``figure`` (a file whose extension
-    names a figure format) or ``dir``.
+    names a figure format), ``dir`` (a directory written into, such as a sweep's, which
+    resumes) or ``set`` (a directory replaced as a whole by a set of files,
+    :func:`moveplan.files.check_output_set`).
     """
     for name, kind in outputs.items():
         given = getattr(args, name, None)
@@ -149,5 +151,10 @@ def check_outputs(args, outputs: dict[str, str]) -> None:
             raise InputError(f"{option}: the path is empty")
         if kind == "dir":
             check_output_dir(str(given), option)
+        elif kind == "set":
+            try:
+                check_output_set(str(given))
+            except InputError as error:
+                raise InputError(f"{option}: {error}") from None
         else:
             check_output_file(str(given), option, figure=kind == "figure")

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 NAME = "demo"
 HELP = "the paper's whole analysis, end to end"
-OUTPUTS = {"out": "dir"}
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", default="moveplan-demo", metavar="DIR",
-                        help="output folder (default ./moveplan-demo)")
+                        help="output folder (default ./moveplan-demo), its earlier set "
+                        "replaced as a whole; it must be new, empty or written by moveplan")
     parser.add_argument("--quick", action="store_true", help="coarser and faster (for tests)")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
 

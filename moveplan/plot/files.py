@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError
-from moveplan.files import atomic_write
+from moveplan.files import atomic_write, savefig_labels
 from moveplan.plot._style import _DPI, coordinate_units
 from moveplan.plot.aspects import (
     plot_end_aspects,
@@ -56,9 +56,20 @@ def _mode_tag(mode) -> str:
     return "".join("p" if m > 0 else "m" for m in mode)
 
 
-def _save(fig, path: Path, dpi: int) -> Path:
+def provenance(robot, fmt: str) -> dict:
+    """Keyword arguments of ``savefig`` that label a figure file of ``robot`` (format ``fmt``)
+    with moveplan's version and the robot's fingerprint (:func:`moveplan.files.savefig_labels`);
+    empty without a robot."""
+    if robot is None:
+        return {}
+    from moveplan.robots import fingerprint
+
+    return savefig_labels(fmt, fingerprint(robot))
+
+
+def _save(fig, path: Path, dpi: int, robot=None) -> Path:
     with atomic_write(path, "wb") as out:
-        fig.savefig(out, format="png", dpi=dpi)
+        fig.savefig(out, format="png", dpi=dpi, **provenance(robot, "png"))
     return path
 
 
@@ -96,7 +107,7 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
         for row, (axis, value) in enumerate(view_list):
             for column in range(columns):
                 draw(axes[row, column], column, axis, value)
-        written.append(_save(fig, out / name, dpi))
+        written.append(_save(fig, out / name, dpi, robot))
 
     if amap.q_trees:
         panels("joint_space.png", lambda ax, c, axis, value: plot_joint_space(
@@ -116,7 +127,7 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
                         rows * ((panel - 0.7) * (y1 - y0) / (x1 - x0) + 0.9) + 0.4)
     fig.suptitle(f"The working modes at one pose X = ({', '.join(f'{v:.3g}' for v in pose)})"
                  " (red star: the platform point)")
-    written.append(_save(fig, out / "working_modes.png", dpi))
+    written.append(_save(fig, out / "working_modes.png", dpi, robot))
     for mode in modes:
         tag = _mode_tag(mode)
         panels(f"w_aspects_{tag}.png", lambda ax, c, axis, value, mode=mode: plot_w_aspects(
@@ -147,11 +158,12 @@ def figure_format(filename) -> str:
     return suffix
 
 
-def _save_figure(figure, filename) -> Path:
+def _save_figure(figure, filename, robot=None) -> Path:
     target = Path(filename)
     suffix = figure_format(target)
     with atomic_write(target, "wb") as out:
-        figure.savefig(out, format=suffix, dpi=110, bbox_inches="tight")
+        figure.savefig(out, format=suffix, dpi=110, bbox_inches="tight",
+                       **provenance(robot, suffix))
     return target
 
 
@@ -167,7 +179,7 @@ def save_path_figure(amap, path, certificate, filename, labels=None, title=None)
     plot_end_aspects(amap, path, certificate, ax=right, labels=labels)
     if title:
         figure.suptitle(title, fontsize="x-large")
-    return _save_figure(figure, filename)
+    return _save_figure(figure, filename, amap.robot)
 
 
 def _plan_aspect(amap, result):
@@ -264,7 +276,7 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
                   wrap=True, transform=left.transAxes)
         left.axis("off")
         right.axis("off")
-    return _save_figure(figure, filename)
+    return _save_figure(figure, filename, robot)
 
 
 def _mark_vias(ax, result) -> None:
@@ -297,7 +309,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    written.append(_save(aspects_3d_figure(amap), out / "aspects_3d.png", dpi))
+    written.append(_save(aspects_3d_figure(amap), out / "aspects_3d.png", dpi, robot))
     for chart_index, chart in enumerate(amap.charts):
         members = [a for a in amap.aspects if a.chart == chart_index]
         if not members:
@@ -310,7 +322,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
             ax.set_aspect("equal")
         sign = "p" if chart.det_sign > 0 else "m"
         written.append(_save(fig, out / f"w_aspects_{_mode_tag(chart.working_mode)}_det{sign}.png",
-                             dpi))
+                             dpi, robot))
     # W and W_F at the middle height of each free aspect (at most four)
     heights = [_slice_heights(amap, a, 1)[0] for a in sorted(amap.aspects, key=lambda a: a.id)]
     heights = sorted(heights)[:4] or _workspace_heights(amap)
@@ -320,7 +332,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
         for row in range(2):
             plot_workspace(amap, free=bool(row), ax=axes[row, column], axis=2, value=z)
             axes[row, column].set_aspect("equal")
-    written.append(_save(fig, out / "workspace.png", dpi))
+    written.append(_save(fig, out / "workspace.png", dpi, robot))
     # the robot inside each free aspect, at the aspect's deepest proven cell
     shown = sorted(amap.aspects, key=lambda a: a.id)[:4]
     fig = Figure(figsize=(4.8 * max(len(shown), 1), 5.0), layout="constrained")
@@ -335,6 +347,6 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
             plot_robot_3d(robot, pose, q[0], ax=ax)
         ax.set_title(f"A{aspect.id} {chart_label(aspect.working_mode, aspect.det_sign)}\nX = "
                      f"({', '.join(f'{v:.2f}' for v in pose)})", fontsize="small")
-    written.append(_save(fig, out / "working_modes.png", dpi))
+    written.append(_save(fig, out / "working_modes.png", dpi, robot))
     return written
 

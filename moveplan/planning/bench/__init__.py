@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from moveplan.errors import InputError, MoveplanError
-from moveplan.files import atomic_write
+from moveplan.files import atomic_write, check_output_set, output_set
 from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
 from moveplan.planning.bench.report import (
     VERIFY_NOTE,
@@ -53,7 +53,9 @@ class BenchResult:
 
     ``rows`` holds one dict per (problem, space, planner) with the keys of ``SUMMARY_COLUMNS``;
     ``cells`` one dict per (problem, space) with the aspect planned in, ``seed`` (the seed
-    OMPL's RNG was set to just before the cell ran) and the re-verification records.
+    OMPL's RNG was set to just before the cell ran) and the re-verification records;
+    ``robot_sha256`` the fingerprint of the robot benchmarked (before each problem's obstacles
+    are added), also in ``out_dir``'s manifest, ``summary.md`` and figures.
     """
 
     out_dir: Path
@@ -65,11 +67,15 @@ class BenchResult:
     rows: list[dict]
     cells: list[dict] = field(default_factory=list)
     consoles: list[Path] = field(default_factory=list)
+    robot_sha256: str | None = None
 
     @property
     def files(self) -> list[Path]:
+        """Every file of the set in ``out_dir``, its ``manifest.json`` last."""
+        from moveplan.files import MANIFEST
+
         return [*self.logs, *self.consoles, self.database, self.summary_md, self.summary_csv,
-                *self.plots]
+                *self.plots, self.out_dir / MANIFEST]
 
     def table(self) -> str:
         """The summary as a Markdown table."""
@@ -85,8 +91,9 @@ class BenchResult:
         return self.summary()
 
     def to_json(self) -> dict:
-        return {"out_dir": str(self.out_dir), "files": [str(p) for p in self.files],
-                "summary": self.rows, "cells": self.cells}
+        return {"out_dir": str(self.out_dir), "robot_sha256": self.robot_sha256,
+                "files": [str(p) for p in self.files], "summary": self.rows,
+                "cells": self.cells}
 
 
 # ----------------------------------------------------------------------------------- benchmark
@@ -129,8 +136,10 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         as many re-verification runs again.
     out_dir:
         Receives ``<problem>_<space>.log`` (and ``.console``: OMPL's own messages during the
-        cell), ``benchmark.db``, ``summary.md``, ``summary.csv``
-        and ``times_<space>.png``.
+        cell), ``benchmark.db``, ``summary.md``, ``summary.csv``, ``times_<space>.png`` and
+        ``manifest.json``, as one set that replaces the directory whole
+        (:func:`moveplan.files.output_set`): it must be new, empty or written by moveplan
+        (InputError before any cell runs otherwise).
     jobs:
         Local worker processes (reused across cells).
     scheduler:
@@ -150,7 +159,7 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     import contextlib
 
     from moveplan.planning.problem import check_sampler, check_seed, check_time, planner_names
-    from moveplan.robots import load_robot
+    from moveplan.robots import fingerprint, load_robot
 
     robot = load_robot(robot)
     planners = _names(planners, planner_names(), "planner")
@@ -165,6 +174,8 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
     except MoveplanError as error:
         raise InputError(str(error)) from None
     problems = load_problems(problems, robot)
+    out = Path(out_dir)
+    check_output_set(out)  # before any map or cell; the files are written as one set
     with contextlib.ExitStack() as stack:
         client = None
         if scheduler is not None:  # an unreachable scheduler fails before any work
@@ -174,12 +185,6 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         robot_json = robot.to_json()
         for problem in problems:  # fail early, in the caller, on an unsolvable problem
             choose_aspect(problem_robot(robot_json, problem), problem)
-        out = Path(out_dir)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as error:
-            raise InputError(f"cannot create the output directory {str(out)!r}: "
-                             f"{error.strerror or error}") from None
         tasks = [{"cell": f"{problem['name']}_{space}", "robot": robot_json, "problem": problem,
                   "space": space, "planners": planners, "runs": runs, "time": time,
                   "max_mem": max_mem, "seed": seed, "sampler": sampler}
@@ -192,21 +197,29 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         finally:
             if bar is not None:
                 bar.close()
-    logs, consoles = [], []
-    for cell in cells:
-        path = out / f"{cell['cell']}.log"
-        with atomic_write(path) as handle:
-            handle.write(cell.pop("log_text"))
-        logs.append(path)
-        path = out / f"{cell['cell']}.console"  # OMPL's own messages, never on stderr
-        with atomic_write(path) as handle:
-            handle.write(cell.pop("console_text"))
-        consoles.append(path)
-    database = build_database(out / "benchmark.db", logs)
-    runs_db = runs_from_database(database)
-    rows = summary_rows(cells, planners, runs_db)
-    md, table = write_summary(out, rows)
-    plots = plot_times(out, spaces, cells, planners, runs_db)
-    return BenchResult(out_dir=out, logs=logs, database=database, summary_md=md,
-                       summary_csv=table, plots=plots, rows=rows, cells=cells,
-                       consoles=consoles)
+    sha256 = fingerprint(robot)
+    with output_set(out, command="bench", robot=robot_json,
+                    robot_sha256=sha256) as building:  # swapped in whole at the end
+        logs, consoles = [], []
+        for cell in cells:
+            path = building / f"{cell['cell']}.log"
+            with atomic_write(path) as handle:
+                handle.write(cell.pop("log_text"))
+            logs.append(path)
+            path = building / f"{cell['cell']}.console"  # OMPL's own messages, not stderr
+            with atomic_write(path) as handle:
+                handle.write(cell.pop("console_text"))
+            consoles.append(path)
+        database = build_database(building / "benchmark.db", logs)
+        runs_db = runs_from_database(database)
+        rows = summary_rows(cells, planners, runs_db)
+        md, table = write_summary(building, rows, robot, sha256)
+        plots = plot_times(building, spaces, cells, planners, runs_db, robot)
+
+    def final(path: Path) -> Path:
+        return out / path.name
+
+    return BenchResult(out_dir=out, logs=[final(p) for p in logs], database=final(database),
+                       summary_md=final(md), summary_csv=final(table),
+                       plots=[final(p) for p in plots], rows=rows, cells=cells,
+                       consoles=[final(p) for p in consoles], robot_sha256=sha256)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.files import atomic_path, atomic_write
+from moveplan.files import atomic_path, atomic_write, savefig_labels
 from moveplan.fmt import number
 from moveplan.planning.space import ompl_modules
 
@@ -100,10 +100,17 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
+def write_summary(out: Path, rows: list[dict], robot=None,
+                  robot_sha256: str | None = None) -> tuple[Path, Path]:
+    """``summary.md`` (which robot, what the columns mean, the table) and ``summary.csv``
+    (the table only: its columns are the contract) in ``out``."""
     md, table = out / "summary.md", out / "summary.csv"
     with atomic_write(md) as handle:
-        handle.write("# Planner benchmark\n\nTimes in seconds over all runs (median, 90th "
+        handle.write("# Planner benchmark\n\n")
+        if robot is not None:
+            handle.write(f"Robot: {robot.type_name}, fingerprint (SHA-256 of its robot file) "
+                         f"{robot_sha256}.\n\n")
+        handle.write("Times in seconds over all runs (median, 90th "
                      "percentile), read from benchmark.db; median_length is OMPL's simplified "
                      "solution length in the (X, q) state space over solved runs. "
                      f"{VERIFY_NOTE} verify_median_length_X is the median Cartesian length of "
@@ -118,12 +125,17 @@ def write_summary(out: Path, rows: list[dict]) -> tuple[Path, Path]:
     return md, table
 
 
-def plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) -> list[Path]:
+def plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict,
+               robot=None) -> list[Path]:
     """One figure per state space, ``times_<space>.png``: box plots of the solve times of every
     planner, one panel per problem, on one shared log time axis so that problems compare;
-    each box is topped by its solved/runs count (the times of failed runs are the limit)."""
+    each box is topped by its solved/runs count (the times of failed runs are the limit);
+    labelled with ``robot``'s fingerprint when one is given."""
     from matplotlib.figure import Figure
 
+    from moveplan.robots import fingerprint
+
+    labels = {} if robot is None else savefig_labels("png", fingerprint(robot))
     paths = []
     for space in spaces:
         row = [cell for cell in cells if cell["space"] == space]
@@ -159,6 +171,6 @@ def plot_times(out: Path, spaces, cells: list[dict], planners, runs_db: dict) ->
                      "solved/runs above each box)", fontsize=10)
         path = out / f"times_{space}.png"
         with atomic_write(path, "wb") as handle:
-            fig.savefig(handle, format="png", dpi=110)
+            fig.savefig(handle, format="png", dpi=110, **labels)
         paths.append(path)
     return paths
