@@ -9,7 +9,6 @@ import sqlite3
 import subprocess
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -264,20 +263,11 @@ def test_dask_scheduler_that_does_not_answer(tmp_path, capsys, monkeypatch):
         benchmark("fivebar", out_dir=tmp_path / "out", scheduler="no-port-here", **TINY)
 
 
-class _Python310Executor(ProcessPoolExecutor):
-    """ProcessPoolExecutor with Python 3.10's signature (no max_tasks_per_child)."""
-
-    def __init__(self, max_workers=None, mp_context=None, initializer=None, initargs=()):
-        super().__init__(max_workers, mp_context, initializer, initargs)
-
-
-def test_more_cells_than_workers_on_python_3_10s_executor(tmp_path, monkeypatch):
-    """pyproject.toml claims Python 3.10, whose executor has no max_tasks_per_child; one reused
-    worker runs every cell, each reseeded, and gives what a worker running that cell alone
-    gives (RRTConnect solves these well within the time limit, so runs are seeded alike)."""
-    import concurrent.futures
-
-    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", _Python310Executor)
+def test_more_cells_than_workers_reuse_one_worker(tmp_path):
+    """One worker (moveplan.processes.WorkerPool, which needs nothing newer than Python 3.10's
+    multiprocessing) runs every cell, each reseeded, and gives what a worker running that cell
+    alone gives (RRTConnect solves these well within the time limit, so runs are seeded
+    alike)."""
     options = {**TINY, "planners": ("RRTConnect",), "runs": 1}
     both = benchmark("fivebar", problems=_problems(tmp_path, ("lower_reach", "mid_arc")),
                      out_dir=tmp_path / "both", jobs=1, **options)
