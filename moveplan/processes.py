@@ -23,14 +23,15 @@ What it guarantees, and how:
   with ``BrokenProcessPool``, as ``ProcessPoolExecutor`` does.
 - **What a worker leaves behind goes with the pool**: its temporary files (``tempfile``) are
   made in the pool's own temporary directory, which is removed once the workers are joined.
-- **A worker's stderr is kept until the pool closes**, then written to this process's stderr
-  (so it cannot tear a progress bar). With ``drop_exit_reports=True`` the report that nanobind
-  prints when a worker's interpreter exits with OMPL objects still alive is left out: OMPL's
-  BIT* keeps every sample of every ``getPlannerData`` call (which ``ompl.tools.Benchmark``
-  makes after each run) in a C++ function-local static "as long as the program lives", and
-  through them the space information, the state space and every Python callback they hold;
-  C++ statics are destroyed after Python's finalization, where nanobind counts live objects,
-  so nothing in Python can release them first (tests/test_process.py keeps a canary of it).
+- **A worker's stderr (and stdout, which is this process's answer) is kept until the pool
+  closes**, then written to this process's stderr (so it cannot tear a progress bar or a JSON
+  document). With ``drop_exit_reports=True`` the report that nanobind prints when a worker's
+  interpreter exits with OMPL objects still alive is left out: OMPL's BIT* keeps every sample
+  of every ``getPlannerData`` call (which ``ompl.tools.Benchmark`` makes after each run) in a
+  C++ function-local static "as long as the program lives", and through them the space
+  information, the state space and every Python callback they hold; C++ statics are destroyed
+  after Python's finalization, where nanobind counts live objects, so nothing in Python can
+  release them first (tests/test_process.py keeps a canary of it).
 
 :func:`deferred_interrupt` holds SIGINT back over a short step that must not be cut in two
 (starting workers, swapping a directory into place) and raises the KeyboardInterrupt after it.
@@ -118,6 +119,7 @@ def _worker_main(connection, log: str, parent: int) -> None:
         return
     descriptor = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
     os.dup2(descriptor, 2)
+    os.dup2(descriptor, 1)  # this process's stdout is its answer (``--json -``): never a task's
     os.close(descriptor)
     # temporary files of the tasks go where the pool removes them: a terminated worker
     # cleans up nothing itself

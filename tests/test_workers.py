@@ -214,3 +214,11 @@ def test_results_can_be_waited_for_as_they_complete():
         futures = {pool.submit(time.sleep, d): d for d in (0.3, 0.0, 0.1)}
         assert sorted(futures[f] for f in as_completed(futures, timeout=60)) == [0.0, 0.1, 0.3]
 
+
+
+def test_a_workers_stdout_never_reaches_this_processs_stdout(capfd):
+    """stdout carries the answer (``--json -``): what a task prints there goes to stderr."""
+    with WorkerPool(1) as pool:
+        pool.submit(os.write, 1, b"stray\n").result(timeout=60)
+    captured = capfd.readouterr()
+    assert captured.out == "" and captured.err == "stray\n"
