@@ -279,6 +279,9 @@ def test_plot_and_out_through_links(tmp_path):
     assert main(["plan", "fivebar", "--start", "4,6", "--goal", "10,4", "--seed", "1",
                  "--aspects", str(amap_file), "--plot", str(plot_link)]) == 0
     assert plot_link.is_symlink() and figure.read_bytes()[:4] == b"\x89PNG"
+    from moveplan.robots import fingerprint
+
+    assert _png_text(figure)["Robot sha256"] == fingerprint(load_robot("fivebar"))
     target = tmp_path / "maps"
     target.mkdir()
     out_link = tmp_path / "out"
