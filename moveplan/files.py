@@ -427,14 +427,14 @@ def output_set(path: str | os.PathLike, *, command: str, robot: dict | None = No
     old = None
     try:
         yield building
+        files = [{"name": item.relative_to(building).as_posix(), "bytes": item.stat().st_size,
+                  "sha256": _sha256(item)}
+                 for item in sorted(building.rglob("*")) if item.is_file()]
+        write_json(building / MANIFEST, {
+            "format": _SET_FORMAT, "format_version": _SET_VERSION, "command": command,
+            "moveplan": __version__, "robot_sha256": robot_sha256, "robot": robot,
+            "files": files})
         with deferred_interrupt():  # the swap and the clean-up are not cut in two
-            files = [{"name": item.relative_to(building).as_posix(),
-                      "bytes": item.stat().st_size, "sha256": _sha256(item)}
-                     for item in sorted(building.rglob("*")) if item.is_file()]
-            manifest = {"format": _SET_FORMAT, "format_version": _SET_VERSION,
-                        "command": command, "moveplan": __version__,
-                        "robot_sha256": robot_sha256, "robot": robot, "files": files}
-            write_json(building / MANIFEST, manifest)
             check_output_set(path)  # nothing foreign appeared there meanwhile
             try:
                 if target.is_dir():  # the directory keeps its mode (a shared folder's, say)
