@@ -22,7 +22,8 @@ What it guarantees, and how:
   locks a dying worker could keep); a worker that dies fails its task and every queued one
   with ``BrokenProcessPool``, as ``ProcessPoolExecutor`` does.
 - **What a worker leaves behind goes with the pool**: its temporary files (``tempfile``) are
-  made in the pool's own temporary directory, which is removed once the workers are joined.
+  made in the pool's own temporary directory, which is removed once the workers are joined
+  (one left by a main process killed outright is removed by the next pool).
 - **A worker's stderr (and stdout, which is this process's answer) is kept until the pool
   closes**, then written to this process's stderr (so it cannot tear a progress bar or a JSON
   document). With ``drop_exit_reports=True`` the report that nanobind prints when a worker's
@@ -200,7 +201,8 @@ class WorkerPool(Executor):
         self._closed = False
         self._finished = False  # the workers are joined and the pool cleaned up
         self._drop = drop_exit_reports
-        self._logs = Path(tempfile.mkdtemp(prefix="moveplan-workers-"))
+        _remove_stale_pools()
+        self._logs = Path(tempfile.mkdtemp(prefix=f"moveplan-workers-{os.getpid()}-"))
         self._wake_read, self._wake_write = context.Pipe(duplex=False)
         self._collector: threading.Thread | None = None
         try:
@@ -389,6 +391,29 @@ class WorkerPool(Executor):
         else:
             self.terminate()
         return False
+
+
+def _remove_stale_pools() -> None:
+    """Remove the pool directories that processes no longer running left in the temporary
+    directory (a main process killed by SIGKILL cleans up nothing)."""
+    import re
+
+    scratch = Path(tempfile.gettempdir())
+    pattern = re.compile(r"^moveplan-workers-(\d+)-")
+    try:
+        entries = os.listdir(scratch)
+    except OSError:
+        return
+    for entry in entries:
+        match = pattern.match(entry)
+        if match is None:
+            continue
+        try:
+            os.kill(int(match.group(1)), 0)
+        except ProcessLookupError:
+            shutil.rmtree(scratch / entry, ignore_errors=True)
+        except OSError:  # alive, someone else's
+            pass
 
 
 def _start_with_sigint_blocked(process) -> None:

@@ -31,9 +31,10 @@ PRELUDE = ("import atexit, sys\n"
            f"atexit.register(lambda: print({CLEAN_EXIT!r}, file=sys.stderr))\n")
 
 
-def _python(code: str, timeout: float = 120) -> subprocess.CompletedProcess:
+def _python(code: str, timeout: float = 120, env: dict | None = None
+            ) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(code)],
-                          capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+                          capture_output=True, text=True, timeout=timeout, cwd=ROOT, env=env)
 
 
 @pytest.fixture(scope="module")
@@ -361,11 +362,14 @@ def test_killing_the_sweep_kills_its_workers(sweep_with_its_preset, tmp_path):
 
     out = tmp_path / "run"
     shutil.copytree(sweep_with_its_preset, out)
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
     script = Path(sys.executable).parent / "moveplan"
     process = subprocess.Popen([str(script), "sweep", "fivebar", "--param", "L1=5.5:8.5:40",
                                 "--depth", "8", "--no-joint-space", "--jobs", "2", "--out",
                                 str(out), "--quiet", "--no-atlas"], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+                               stderr=subprocess.PIPE, text=True, start_new_session=True,
+                               env={**os.environ, "TMPDIR": str(scratch)})
     try:
         _wait_for_workers(process)
         time.sleep(1.0)
@@ -379,3 +383,10 @@ def test_killing_the_sweep_kills_its_workers(sweep_with_its_preset, tmp_path):
         for pid, _ in _session(process.pid):
             with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGKILL)
+    # what the killed process could not remove, the next pool does
+    assert [p.name for p in scratch.iterdir()] != []
+    done = _python("from moveplan.processes import WorkerPool\n"
+                   "with WorkerPool(1) as pool:\n    pool.submit(abs, -1).result()\n",
+                   env={**os.environ, "TMPDIR": str(scratch)})
+    assert done.returncode == 0, done.stderr
+    assert list(scratch.iterdir()) == []
