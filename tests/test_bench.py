@@ -9,7 +9,6 @@ import sqlite3
 import subprocess
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -76,7 +75,8 @@ def test_tiny_benchmark_files(tiny):
     assert tiny.logs == [log] and log.exists()
     assert {p.name for p in out.iterdir()} == {
         "lower_reach_projected.log", "lower_reach_projected.console", "benchmark.db",
-        "summary.md", "summary.csv", "times_projected.png"}
+        "summary.md", "summary.csv", "times_projected.png", "manifest.json"}
+    assert sorted(tiny.files) == sorted(out.iterdir())
     assert {"experiments", "plannerConfigs", "runs"} <= _tables(tiny.database)
     with sqlite3.connect(tiny.database) as connection:
         assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
@@ -91,19 +91,63 @@ def test_tiny_benchmark_files(tiny):
     assert tiny.cells[0]["seed"] == 1
 
 
+def test_the_benchmarks_files_are_one_set_that_names_its_robot(tiny, tmp_path):
+    """The files are written as one set with a manifest (the robot, its fingerprint, each
+    file's SHA-256); summary.md, the figures and the JSON name the robot by its fingerprint;
+    a second benchmark into the same directory replaces the whole set."""
+    import hashlib
+
+    from PIL import Image
+
+    from moveplan.robots import fingerprint, load_robot
+
+    sha256 = fingerprint(load_robot("fivebar"))
+    manifest = json.loads((tiny.out_dir / "manifest.json").read_text(encoding="utf-8"))
+    assert manifest["command"] == "bench" and manifest["robot_sha256"] == sha256
+    for entry in manifest["files"]:
+        data = (tiny.out_dir / entry["name"]).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == entry["sha256"]
+    assert sha256 in tiny.summary_md.read_text(encoding="utf-8")
+    with Image.open(tiny.plots[0]) as image:
+        assert image.text["Robot sha256"] == sha256
+    assert tiny.to_json()["robot_sha256"] == sha256
+    out = tmp_path / "again"
+    shutil.copytree(tiny.out_dir, out)
+    again = benchmark("fivebar", problems=_problems(tmp_path, ("mid_arc",)), out_dir=out,
+                      jobs=1, **{**TINY, "planners": ("RRT",), "runs": 1})
+    assert {p.name for p in out.iterdir()} == {p.name for p in again.files}
+    assert not (out / "lower_reach_projected.log").exists()
+
+
+def test_a_directory_of_someone_elses_files_is_refused_before_any_cell(tmp_path,
+                                                                       monkeypatch):
+    from moveplan.errors import InputError
+
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "thesis.tex").write_text("mine")
+    monkeypatch.setattr("moveplan.planning.bench.run_local",
+                        lambda *a, **k: pytest.fail("a cell ran"))
+    with pytest.raises(InputError, match="did not write"):
+        benchmark("fivebar", problems=_problems(tmp_path), out_dir=out, jobs=1, **TINY)
+    assert [p.name for p in out.iterdir()] == ["thesis.tex"]
+
+
 def test_the_cli_keeps_ompls_messages_off_stderr(tmp_path):
     """A successful ``moveplan bench`` prints nothing on stderr (no terminal: no progress bar
     either); OMPL's own messages ("Constraint Jacobian deviates ...", from its space checks in
-    the atlas space) go to each cell's ``.console`` file beside its log."""
+    the atlas space) go to each cell's ``.console`` file beside its log, and the worker's exit
+    with BIT*'s objects alive (about 60 lines of nanobind's leak report) says nothing."""
     out = tmp_path / "out"
     done = subprocess.run(
         [sys.executable, "-m", "moveplan", "bench", "fivebar", "--problems",
-         str(_problems(tmp_path)), "--planners", "RRTConnect", "--spaces", "atlas",
+         str(_problems(tmp_path)), "--planners", "RRTConnect,BITstar", "--spaces", "atlas",
          "--runs", "1", "--time", "0.3", "--out", str(out)],
         capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""
     assert "| lower_reach | atlas | RRTConnect |" in done.stdout
+    assert "| lower_reach | atlas | BITstar |" in done.stdout
     console = (out / "lower_reach_atlas.console").read_text(encoding="utf-8")
     assert "Constraint Jacobian" in console
 
@@ -219,20 +263,11 @@ def test_dask_scheduler_that_does_not_answer(tmp_path, capsys, monkeypatch):
         benchmark("fivebar", out_dir=tmp_path / "out", scheduler="no-port-here", **TINY)
 
 
-class _Python310Executor(ProcessPoolExecutor):
-    """ProcessPoolExecutor with Python 3.10's signature (no max_tasks_per_child)."""
-
-    def __init__(self, max_workers=None, mp_context=None, initializer=None, initargs=()):
-        super().__init__(max_workers, mp_context, initializer, initargs)
-
-
-def test_more_cells_than_workers_on_python_3_10s_executor(tmp_path, monkeypatch):
-    """pyproject.toml claims Python 3.10, whose executor has no max_tasks_per_child; one reused
-    worker runs every cell, each reseeded, and gives what a worker running that cell alone
-    gives (RRTConnect solves these well within the time limit, so runs are seeded alike)."""
-    import concurrent.futures
-
-    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", _Python310Executor)
+def test_more_cells_than_workers_reuse_one_worker(tmp_path):
+    """One worker (moveplan.processes.WorkerPool, which needs nothing newer than Python 3.10's
+    multiprocessing) runs every cell, each reseeded, and gives what a worker running that cell
+    alone gives (RRTConnect solves these well within the time limit, so runs are seeded
+    alike)."""
     options = {**TINY, "planners": ("RRTConnect",), "runs": 1}
     both = benchmark("fivebar", problems=_problems(tmp_path, ("lower_reach", "mid_arc")),
                      out_dir=tmp_path / "both", jobs=1, **options)

@@ -13,4 +13,8 @@ EXAMPLES = examples(
     "moveplan sweep fivebar --param L1=5:9 --design sobol --samples 64 --jobs 2 --out sobol",
     "moveplan sweep fivebar --param L1=6:8:5 --paths paths.txt   # certify paths per design")
 
-__all__ = ["EXAMPLES", "HELP", "NAME", "add_arguments", "run"]
+#: --out is checked before any work (a file, /dev/null or a read-only place is refused); it is
+#: a directory that a rerun resumes, not a set replaced whole
+OUTPUTS = {"out": "dir"}
+
+__all__ = ["EXAMPLES", "HELP", "NAME", "OUTPUTS", "add_arguments", "run"]
