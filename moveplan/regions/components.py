@@ -423,33 +423,24 @@ def _connect(adjacency, cls, inside, raw, count, attached, round_of, pair_leaf, 
             np.maximum.at(high, index[real], values[real])
             unique = ~many & (low == high)
             destination[pair_leaf[pairs[unique]]] = high[unique]
-        # merges: every unique pair destination of a leaf, with the INSIDE leaves it touches
-        links_a, links_b = [], []
-        leaf_dest = destination[pair_leaf]
-        pairs_known = valid_pair & (leaf_dest >= 0)
-        # (1) all unique destinations of one leaf agree (with its recorded destination) when
-        # the leaf holds region points, i.e. touches an INSIDE leaf
-        holds = np.zeros(L, dtype=bool)
-        holds[touch_leaf] = True
-        links_a.append(destination[touch_leaf])
-        links_b.append(group[touch_comp])
-        keep = destination[touch_leaf] >= 0
-        links_a[-1], links_b[-1] = links_a[-1][keep], links_b[-1][keep]
-        del pairs_known, holds
-        a = np.concatenate(links_a)
-        b = np.concatenate(links_b)
+        # merges: an attached leaf that touches an INSIDE leaf holds region points (those of
+        # the shared face), so its destination and that leaf's group are one region component
+        known = destination[touch_leaf] >= 0
+        a, b = destination[touch_leaf[known]], group[touch_comp[known]]
         differ = a != b
         if not differ.any():
             break
         graph = sp.coo_matrix((np.ones(int(differ.sum())), (a[differ], b[differ])),
                               shape=(count, count))
-        merged, label = connected_components(graph, directed=False)
-        # relabel groups (keep ids in 0..count-1 space through the composition)
+        _, label = connected_components(graph, directed=False)
+        # group and destination hold group ids: both are relabelled (a destination found in
+        # this pass names a group of this pass, which the merge may have joined to others)
         group = label[group]
-        if merged == np.unique(group).size and not differ.any():
-            break
-    # compact the group ids
-    _, compact = np.unique(group, return_inverse=True)
+        destination = np.where(destination >= 0, label[np.maximum(destination, 0)], -1)
+    # compact the group ids: raw components through their group, destinations (group ids)
+    # directly
+    groups_left, compact = np.unique(group, return_inverse=True)
     new_raw = compact[raw]
-    destination = np.where(destination >= 0, compact[np.maximum(destination, 0)], -1)
+    destination = np.where(destination >= 0,
+                           np.searchsorted(groups_left, np.maximum(destination, 0)), -1)
     return new_raw, int(compact.max()) + 1, destination
