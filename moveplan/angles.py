@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 __all__ = ["TWO_PI", "nearest_turn", "turn_shift", "unwrap_near", "unwrap_path", "wrap_into",
-           "wrap_to_pi"]
+           "wrap_slack", "wrap_to_pi"]
 
 TWO_PI = 2 * math.pi
 
@@ -24,8 +24,29 @@ def wrap_to_pi(angle):
 
 
 def wrap_into(angle, low, period=TWO_PI):
-    """``angle`` mapped into [low, low + period) (one period of a periodic coordinate)."""
-    return low + np.mod(angle - low, period)
+    """``angle`` mapped into [low, low + period] (one period of a periodic coordinate).
+
+    An angle already in [low, low + period] (both ends included) comes back unchanged, bit for
+    bit: a pose given in range is the pose located and proven. Any other is shifted by whole
+    periods into [low, low + period), which rounds (see :func:`wrap_slack`)."""
+    shifted = low + np.mod(angle - low, period)
+    with np.errstate(invalid="ignore"):
+        return np.where((angle >= low) & (angle <= low + period), angle, shifted)
+
+
+def wrap_slack(angle, wrapped, low, period=TWO_PI):
+    """A bound on how far ``wrapped`` (:func:`wrap_into` of ``angle``) may be from the angle
+    it stands for, ``angle`` minus whole turns of 2 pi exactly: 0 where it was not shifted.
+
+    The shift rounds three times (``angle - low``, the remainder, ``low +`` it; half an ulp
+    each) and takes k turns of the floating-point ``period`` for k turns of 2 pi (2 pi is
+    within half an ulp of its float): at most ulp(|angle| + |low|) + (|k| / 2 + 1) ulp(2 pi),
+    which (|k| + 3) ulp(|angle| + |low| + |wrapped| + |period|) exceeds."""
+    angle, wrapped = np.asarray(angle, dtype=float), np.asarray(wrapped, dtype=float)
+    turns = np.abs(np.round((angle - wrapped) / period))
+    bound = (turns + 3) * np.spacing(np.abs(angle) + np.abs(low) + np.abs(wrapped)
+                                     + abs(period))
+    return np.where(angle == wrapped, 0.0, bound)
 
 
 def turn_shift(angle, reference, periodic=True):

@@ -195,6 +195,20 @@ def test_pose_projection_is_the_space_default_after_setup(amap, space):
 
 
 # ----------------------------------------------------------------------- the cell lookup
+def _held_codes(cells, tree, X):
+    """Independent: the code of each pose from every leaf whose closed box holds it (plain
+    numpy comparisons with the leaf boxes, every leaf), EXACT where they disagree, REJECT in
+    none."""
+    boxes = tree.leaf_boxes()
+    codes = np.where(cells.inside, ACCEPT, np.where(cells.undecided, EXACT, REJECT))
+    out = np.empty(len(X), dtype=np.int64)
+    for i, x in enumerate(X):
+        held = np.all((boxes[:, :, 0] <= x) & (x <= boxes[:, :, 1]), axis=1)
+        found = np.unique(codes[held])
+        out[i] = REJECT if not found.size else found[0] if found.size == 1 else EXACT
+    return out
+
+
 @pytest.mark.parametrize("lattice", [True, False])
 def test_cell_codes_match_the_tree(amap, lattice):
     aspect = amap.aspects[CRESCENT]
@@ -203,17 +217,39 @@ def test_cell_codes_match_the_tree(amap, lattice):
     tree = amap.w_tree
     rng = np.random.default_rng(3)
     boxes = tree.leaf_boxes()
-    # random poses in and around the box, and every leaf's corners (faces between leaves)
+    # random poses in and around the box, every leaf's corners (faces between leaves), and
+    # poses one ulp either side of them
+    corners = np.concatenate([boxes[:, :, 0], boxes[:, :, 1]])
     X = np.concatenate([rng.uniform(tree.box[:, 0] - 1, tree.box[:, 1] + 1, (20000, 2)),
-                        boxes[:, :, 0], boxes[:, :, 1], [[np.nan, 0.0], [np.inf, 1.0]]])
-    leaves = tree.locate(X)
-    safe = np.maximum(leaves, 0)
-    expected = np.where(leaves < 0, REJECT, np.where(cells.inside[safe], ACCEPT,
-                                                     np.where(cells.undecided[safe], EXACT,
-                                                              REJECT)))
+                        corners, np.nextafter(corners, np.inf), np.nextafter(corners, -np.inf),
+                        [[np.nan, 0.0], [np.inf, 1.0]]])
+    held = tree.holding(np.where(np.isfinite(X), X, 0.0))
+    held[~np.isfinite(X).all(axis=1)] = -1
+    leaf_codes = np.where(cells.inside, ACCEPT, np.where(cells.undecided, EXACT, REJECT))
+    found = np.where(held >= 0, leaf_codes[np.maximum(held, 0)], -1)
+    agree = np.all((found == found[:, :1]) | (held < 0), axis=1)
+    expected = np.where(held[:, 0] < 0, REJECT, np.where(agree, found[:, 0], EXACT))
     np.testing.assert_array_equal(cells.codes(X), expected)
-    picks = rng.choice(len(X), 3000, replace=False)
+    picks = rng.choice(len(X) - 2, 3000, replace=False)
     assert [cells.code(x) for x in X[picks].tolist()] == expected[picks].tolist()
+    # the leaves that hold a pose, independently: every leaf box compared with it
+    sample = rng.choice(len(X) - 2, 400, replace=False)
+    np.testing.assert_array_equal(expected[sample], _held_codes(cells, tree, X[sample]))
+
+
+def test_a_pose_just_below_a_face_is_not_judged_by_the_leaf_above(amap):
+    # (4, -1e-16) lies in the leaf below y = 0 (an undecided leaf of aspect A2); its lattice
+    # coordinate rounds to the face, and the leaf above (of another outer component of the
+    # chart) used to reject it: OMPL then had no valid start
+    aspect = next(a for a in amap.aspects if a.working_mode == (-1, 1) and a.det_sign == 1
+                  and a.component == 0)
+    cells = AspectCells(amap, aspect)
+    X = np.array([[4.0, -1e-16], [4.0, -5e-17]])
+    tree = amap.w_tree
+    assert np.all(_held_codes(cells, tree, X) == EXACT)
+    assert cells.codes(X).tolist() == [EXACT, EXACT]
+    assert [cells.code(x) for x in X.tolist()] == [EXACT, EXACT]
+    assert AspectValidity(amap, aspect).valid(X).all()
 
 
 def test_cell_codes_wrap_periodic_coordinates():

@@ -32,11 +32,10 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.channels import ChannelLayout, Chart
 from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.fmt import interval, number, percent
-from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
+from moveplan.regions import RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
 __all__ = ["Aspect", "AspectMap", "FORMAT_VERSION", "robot_digest"]
@@ -359,36 +358,14 @@ class AspectMap:
     def chart_status(self, X, plain: bool = False) -> np.ndarray:
         """(N, C) int8: per chart, POSITIVE when the pose is proven in it, NEGATIVE when proven
         out, UNKNOWN when its enclosure cannot tell (the pose is within rounding of the
-        chart's boundary). A pose in a cell proven inside or outside is decided by the cell;
-        any other pose is evaluated itself, as a zero-width box."""
-        poses, _ = self.robot.check_poses(X, "X")
-        poses = self.robot.wrap_poses(poses)
-        leaves = self.w_tree.locate(poses)
-        contained = self._contained(poses, leaves)
-        status = np.zeros((len(poses), len(self.charts)), dtype=np.int8)
-        channels = [self.layout.chart_channel(c, not plain) for c in range(len(self.charts))]
-        safe = np.where(leaves >= 0, leaves, 0)
-        todo = np.zeros((len(poses), len(self.charts)), dtype=bool)
-        for c, channel in enumerate(channels):
-            cls = self.w_tree.leaf_class(channel)[safe]
-            certain = contained & self.w_tree.certified
-            status[:, c] = np.where(leaves < 0, NEGATIVE, 0)
-            status[certain & (cls == INSIDE), c] = POSITIVE
-            status[certain & (cls == OUTSIDE) & (leaves >= 0), c] = NEGATIVE
-            todo[:, c] = (leaves >= 0) & ~(certain & (cls != UNDECIDED))
-        rows = np.flatnonzero(todo.any(axis=1))
-        if rows.size:
-            exact = self._point_status(poses[rows], plain)
-            status[rows] = np.where(todo[rows], exact, status[rows])
-        return status
+        chart's boundary). A pose in a cell proven inside or outside is decided by the cell
+        (a pose on a face by any cell that holds it; one whose periodic coordinate was wrapped
+        with rounding only when every cell it may lie in agrees: see
+        :mod:`moveplan.aspects.location`); any other pose is evaluated itself, as given, as a
+        zero-width box."""
+        from moveplan.aspects.location import chart_status
 
-    def _contained(self, poses: np.ndarray, leaves: np.ndarray) -> np.ndarray:
-        """Whether each pose lies in the floating-point box of its leaf (locate rounds)."""
-        ok = leaves >= 0
-        boxes = self.w_tree.leaf_boxes()[np.where(ok, leaves, 0)]
-        periodic = np.asarray(self.robot.pose_periodic, dtype=bool)
-        inside = (poses >= boxes[:, :, 0]) & (poses <= boxes[:, :, 1])
-        return ok & np.all(inside | periodic[None] & ~ok[:, None], axis=1)
+        return chart_status(self, X, plain)
 
     def _point_status(self, poses: np.ndarray, plain: bool) -> np.ndarray:
         """(N, C) proven chart statuses of poses as zero-width boxes."""
@@ -424,59 +401,18 @@ class AspectMap:
         evaluated itself: proven out of a chart, it is in none of its aspects; in the chart, it
         is in the aspect its undecided cell is proven to connect to, or, when no such proof
         exists, in the aspect nearest through the map (unproven), so that a pose inside a
-        chart is never reported in no aspect of it.
+        chart is never reported in no aspect of it. It is proven out of an aspect whose outer
+        component is not that of its cells. A pose on a face belongs to every cell that holds
+        it (:mod:`moveplan.aspects.location`). Corner-sampled maps prove only what the pose's
+        own evaluation proves (out of a chart).
         """
-        poses, _ = self.robot.check_poses(X, "X")
-        poses = self.robot.wrap_poses(poses)
-        aspects = self.plain_aspects if plain else self.aspects
-        status = self.chart_status(poses, plain)
-        leaves = self.w_tree.locate(poses)
-        safe = np.where(leaves >= 0, leaves, 0)
-        hits = np.zeros((len(poses), len(aspects)), dtype=bool)
-        sure = np.zeros_like(hits)
-        for c in range(len(self.charts)):
-            channel = self.layout.chart_channel(c, not plain)
-            comps = self.components(channel)
-            cls = self.w_tree.leaf_class(channel)[safe]
-            label = np.where(cls == INSIDE, comps.labels[safe], -1)
-            destination = np.where(cls == UNDECIDED, comps.destination[safe], -1)
-            owner = np.where(cls == UNDECIDED, comps.owner[safe], -1)
-            in_chart = status[:, c] == POSITIVE
-            out_chart = status[:, c] == NEGATIVE
-            component = np.where(label >= 0, label, np.where(destination >= 0, destination,
-                                                             owner))
-            proof = (label >= 0) | (destination >= 0)
-            # poses within rounding of the boundary: the floating-point verdict decides
-            unknown = status[:, c] == 0
-            if unknown.any():
-                values = self._chart_functions().point_values(
-                    poses[unknown], self._mode_index(c), collisions=not plain)
-                idx = self._chart_functions().chart_functions(self.charts[c].det_sign,
-                                                              not plain)
-                in_chart[unknown] = np.all(values[idx] > 0, axis=0)
-            separated = self._separated(comps)
-            for k, aspect in enumerate(aspects):
-                if aspect.chart != c:
-                    continue
-                mine = in_chart & (component == aspect.component)
-                hits[:, k] = mine
-                # proven: in (a proven component), or out of the chart, or in a component
-                # proven to be another aspect than this one
-                other = in_chart & proof & (component >= 0) & (component != aspect.component)
-                other_proven = other & separated[np.maximum(component, 0), aspect.component]
-                sure[:, k] = (mine & proof & (status[:, c] == POSITIVE)) | out_chart | \
-                    other_proven
+        from moveplan.aspects.location import locate
+
+        hits, sure = locate(self, X, plain)
         return (hits, sure) if proven else hits
 
     def _mode_index(self, chart: int) -> int:
         return self._chart_functions().modes.index(tuple(self.charts[chart].working_mode))
-
-    @staticmethod
-    def _separated(comps) -> np.ndarray:
-        """(count, count) bool: components proven to be different aspects (different outer
-        components)."""
-        outer = comps.outer_of
-        return outer[:, None] != outer[None, :]
 
     def aspect_ids(self, X) -> list[list[int]]:
         """For each pose, the ids of the free aspects that contain it."""
@@ -484,12 +420,15 @@ class AspectMap:
         return [[self.aspects[k].id for k in np.flatnonzero(row)] for row in hits]
 
     def outer_component(self, X, chart: int, plain: bool = False) -> np.ndarray:
-        """(N,) the outer component (of the chart's channel) each pose's cell lies in, -1 for a
-        cell proven outside the chart or a pose outside the box."""
-        poses, _ = self.robot.check_poses(X, "X")
-        leaves = self.w_tree.locate(self.robot.wrap_poses(poses))
-        comps = self.components(self.layout.chart_channel(self._chart_index(chart), not plain))
-        return np.where(leaves >= 0, comps.outer_labels[np.maximum(leaves, 0)], -1)
+        """(N,) the outer component (of the chart's channel) that holds each pose if the chart
+        holds it: -1 when the pose is proven not in the chart (outside the box, every cell
+        that may hold it proven outside, or the cells that hold it in different outer
+        components), -2 when a pose whose periodic coordinate was wrapped with rounding may
+        lie in cells of different outer components. Two poses of one aspect never get two
+        different labels >= 0, nor -1 (on a certified map)."""
+        from moveplan.aspects.location import outer_component
+
+        return outer_component(self, X, chart, plain)
 
     # ------------------------------------------------------------------------------ output
     def to_json(self) -> dict:

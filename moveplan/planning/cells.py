@@ -8,7 +8,10 @@ EXACT (an undecided leaf of it: evaluate the pose) or REJECT (any other leaf, or
 box). When the finest lattice of the tree is small enough (at most ``LATTICE_CELLS`` cells, e.g.
 a 2-D tree to depth 11 or a 3-D one to depth 8) the codes are stored per finest cell, so a batch
 of poses is one indexing operation and a single pose a few integer operations; otherwise poses
-are located in the tree. Both give the leaf that :meth:`RegionTree.locate` gives.
+are located in the tree. A pose within rounding of a face of the finest lattice may lie in the
+leaf on either side: it gets the code of every leaf that may hold it
+(:meth:`RegionTree.holding`) when they agree, else EXACT, so that a pose just across the face
+of an aspect's leaf is neither rejected nor accepted on that leaf's word.
 """
 
 from __future__ import annotations
@@ -17,8 +20,10 @@ import math
 
 import numpy as np
 
+from moveplan.angles import wrap_into, wrap_slack
 from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE, UNDECIDED
+from moveplan.regions.location import lattice_margin
 
 __all__ = ["ACCEPT", "EXACT", "LATTICE_CELLS", "REJECT", "AspectCells", "aspect_cells"]
 
@@ -73,6 +78,8 @@ class AspectCells:
         self._stride_array = np.asarray(self._strides, dtype=np.int64)
         self._width_array = self.high - self.low
         self._any_periodic = bool(self.periodic.any())
+        self._margin = lattice_margin(tree)
+        self._margin_list = self._margin.tolist()
 
     def _fill(self, tree) -> np.ndarray:
         """(side^n,) codes per finest cell, C order over the axes: refined level by level, each
@@ -91,6 +98,11 @@ class AspectCells:
     def cells(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Finest-lattice cells (N, n) of poses X (N, n) and whether each is in the box, exactly
         as :meth:`RegionTree.locate` computes them (the same operations in the same order)."""
+        u, ok, _ = self._cells(X)
+        return u, ok
+
+    def _cells(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`cells`, and which poses are within rounding of a lattice face."""
         with np.errstate(invalid="ignore"):
             t = (X - self.low) / self._width_array * self.side
             if self._any_periodic:
@@ -102,20 +114,49 @@ class AspectCells:
             else:
                 ok = ((X >= self.low) & (X <= self.high)).all(axis=1)
             t[~ok] = 0.0
+            fraction = t - np.floor(t)
+            near = ok & np.any((fraction <= self._margin) | (1.0 - fraction <= self._margin),
+                               axis=1)
             np.floor(t, out=t)
         u = np.clip(t, 0, self.side - 1, out=t).astype(np.int64)
-        return u, ok
+        return u, ok, near
 
     def codes(self, X: np.ndarray) -> np.ndarray:
         """(N,) uint8 code of every pose of X (N, n)."""
         X = np.asarray(X, dtype=float)
-        if not self.lattice:
+        u, ok, near = self._cells(X)
+        if self.lattice:
+            codes = self._codes[u @ self._stride_array]
+        else:
             leaves = self.tree.locate(X)
-            return np.where(leaves >= 0, self.leaf_codes[np.maximum(leaves, 0)], REJECT)
-        u, ok = self.cells(X)
-        codes = self._codes[u @ self._stride_array]
+            codes = self.leaf_codes[np.maximum(leaves, 0)]
         codes[~ok] = REJECT
+        if near.any():
+            codes[near] = self._near_codes(X[near])
         return codes
+
+    def _near_codes(self, X: np.ndarray) -> np.ndarray:
+        """Codes of poses within rounding of a lattice face: the code of every leaf that may
+        hold the pose when they agree, else EXACT (REJECT outside the box)."""
+        wrapped, slack = X, None
+        if self._any_periodic:
+            per = self.periodic
+            wrapped = X.copy()
+            wrapped[:, per] = wrap_into(X[:, per], self.low[per], self._width_array[per])
+            slack = np.zeros_like(X)
+            slack[:, per] = wrap_slack(X[:, per], wrapped[:, per], self.low[per],
+                                       self._width_array[per])
+            lost = np.any(slack * self.side >= self._width_array / 8, axis=1)
+            slack[lost] = 0.0  # (wrapped from very far: EXACT below)
+        leaves = self.tree.holding(wrapped, slack)
+        valid = leaves >= 0
+        codes = self.leaf_codes[np.maximum(leaves, 0)]
+        agree = np.all(~valid | (codes == codes[:, :1]), axis=1)
+        out = np.where(agree, codes[:, 0], EXACT).astype(np.uint8)
+        if self._any_periodic:
+            out[lost] = EXACT
+        out[~valid[:, 0]] = REJECT
+        return out
 
     def code(self, x) -> int:
         """The code of one pose given as n Python floats (the per-state path from OMPL)."""
@@ -123,8 +164,9 @@ class AspectCells:
             return int(self.codes(np.array([x], dtype=float))[0])
         side = self.side
         flat = 0
-        for value, low, high, width, periodic, stride in zip(
-                x, self._low, self._high, self._width, self._periodic, self._strides):
+        for value, low, high, width, periodic, stride, margin in zip(
+                x, self._low, self._high, self._width, self._periodic, self._strides,
+                self._margin_list):
             # the same operations, in the same order, as the batch path and the tree
             if periodic:
                 if not math.isfinite(value):
@@ -135,5 +177,7 @@ class AspectCells:
             else:
                 return REJECT
             cell = int(t)  # t >= 0: truncation is floor
+            if t - cell <= margin or cell + 1 - t <= margin:  # within rounding of a face
+                return int(self.codes(np.array([x], dtype=float))[0])
             flat += (cell if cell < side else side - 1) * stride
         return self._bytes[flat]

@@ -310,9 +310,16 @@ def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, l
                           reason=f"the {names[out[0]]} pose {points[out[0]].tolist()} is proven "
                                  "outside this chart")
         elif aspect_map.w_tree.certified:
+            # -1: proven out of the chart; -2: not determined (a wrapped pose near a face)
             outer = aspect_map.outer_component(points, c, plain=plain)
-            if np.unique(outer).size > 1:
-                a, b = 0, int(np.flatnonzero(outer != outer[0])[0])
+            known = np.flatnonzero(outer >= 0)
+            if (outer == -1).any():
+                a = int(np.flatnonzero(outer == -1)[0])
+                record.update(excluded=True,
+                              reason=f"the {names[a]} pose {points[a].tolist()} is proven "
+                                     "outside this chart (the cells that hold it)")
+            elif np.unique(outer[known]).size > 1:
+                a, b = int(known[0]), int(known[outer[known] != outer[known[0]]][0])
                 record.update(excluded=True,
                               reason=f"the {names[a]} and {names[b]} poses lie in different "
                                      "outer components of this chart (proven disconnected)")

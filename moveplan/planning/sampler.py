@@ -33,7 +33,7 @@ import random
 import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
-from moveplan.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near
+from moveplan.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near, wrap_slack
 from moveplan.planning._cache import cached
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.space import ompl_modules
@@ -67,7 +67,7 @@ class AspectRegion:
 
     Attributes
     ----------
-    lower, width : (K, n) the leaves' boxes.
+    lower, upper, width : (K, n) the leaves' boxes.
     exact : (K,) bool, leaves whose poses need an exact check (undecided ones).
     lift : (K, n) joints of the chart's working mode at each leaf centre, lifted continuously
         over the leaves (periodic joints unwrapped leaf to leaf); NaN where the centre of an
@@ -93,7 +93,7 @@ class AspectRegion:
         weight = np.where(inside, volume, tree.leaf_fraction(channel)[leaves] * volume
                           if undecided else 0.0)
         self.leaves = leaves
-        self.lower = boxes[:, :, 0]
+        self.lower, self.upper = boxes[:, :, 0], boxes[:, :, 1]
         self.width = boxes[:, :, 1] - boxes[:, :, 0]
         self.exact = ~inside
         total = float(weight.sum())
@@ -151,7 +151,10 @@ class AspectRegion:
         if corridor is not None and len(corridor) and share > 0:
             pick = np.flatnonzero(rng.random(count) < share)
             leaf[pick] = corridor[rng.integers(len(corridor), size=len(pick))]
-        return self.lower[leaf] + rng.random((count, self.n)) * self.width[leaf], leaf
+        lower = self.lower[leaf]
+        X = lower + rng.random((count, self.n)) * self.width[leaf]
+        # (lower + width can round one float past the leaf's upper face: keep it in the leaf)
+        return np.minimum(X, self.upper[leaf]), leaf
 
     def corridor(self, leaves) -> np.ndarray:
         """Region indices of the leaves proven inside among the map's ``leaves`` (e.g. a route's)
@@ -165,9 +168,17 @@ class AspectRegion:
         return index[~self.exact[index]]
 
     def leaf_of(self, X: np.ndarray) -> np.ndarray:
-        """Region index of the leaf holding each pose (N,), -1 outside the region."""
-        found = self._tree.locate(self.robot.wrap_poses(X))
-        return np.where(found >= 0, self._index[np.maximum(found, 0)], -1)
+        """Region index of a leaf of the region holding each pose (N,) (the first, for a
+        pose on a face), -1 outside the region."""
+        wrapped = self.robot.wrap_poses(X)
+        periodic = np.asarray(self.robot.pose_periodic, dtype=bool)
+        tree = self._tree
+        slack = np.where(periodic, wrap_slack(X, wrapped, tree.box[:, 0]), 0.0)
+        cell = (tree.box[:, 1] - tree.box[:, 0]) / (1 << tree.max_depth)
+        held = tree.holding(wrapped, np.where(slack < cell / 8, slack, 0.0))  # (a reference)
+        index = np.where(held >= 0, self._index[np.maximum(held, 0)], -1)
+        first = np.argmax(index >= 0, axis=1)
+        return index[np.arange(len(index)), first]
 
     def joints(self, X: np.ndarray, leaf: np.ndarray, shift: np.ndarray) -> tuple[np.ndarray,
                                                                                   np.ndarray]:

@@ -43,6 +43,7 @@ from moveplan.regions.labels import (
     corner_offsets,
     direction_vectors,
 )
+from moveplan.regions.location import holding as _holding
 
 __all__ = ["BOUNDARY", "INSIDE", "OUTSIDE", "UNDECIDED", "BoxClassifier", "Estimate",
            "RegionTree", "direction_vectors"]
@@ -625,7 +626,10 @@ class RegionTree:
         """Return (N,) int64 leaf index of each (N, n) point, -1 outside the box.
 
         Points on a face shared by two leaves go to the upper-side leaf; points on the box's
-        upper face go to the last leaf; periodic axes wrap points into the box first.
+        upper face go to the last leaf; periodic axes wrap points into the box first. The leaf
+        comes from the point's rounded lattice coordinate: a point within rounding of a face
+        may get the leaf across it, which does not hold it. Anything proven about a point from
+        its leaf must use :meth:`holding` instead.
         """
         p = np.asarray(points, dtype=np.float64)
         if p.ndim != 2 or p.shape[1] != self.n:
@@ -640,6 +644,19 @@ class RegionTree:
         result = self._locate_cells(u)
         result[~ok] = -1
         return result
+
+    def holding(self, points: object, slack: object = None) -> np.ndarray:
+        """Return (N, 2^n) int64: every leaf whose closed box holds each (N, n) point, first in
+        its row, then -1 (all -1 outside the box).
+
+        Exact: the point is compared with the leaves' floating-point boxes, so a point on a
+        face or a corner, or within rounding of one, gets every leaf that holds it, and no
+        other. With ``slack`` ((n,) or (N, n), box units, under a quarter of the finest cell),
+        also every leaf whose box comes within the slack of the point: for points known only
+        to that precision. Periodic axes: points within the box (see
+        :func:`moveplan.regions.location.holding`).
+        """
+        return _holding(self, points, slack)
 
     # ------------------------------------------------------------------ adjacency
     def face_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -1,0 +1,121 @@
+"""Exact point location: every leaf of a :class:`RegionTree` whose closed box holds a point.
+
+:meth:`RegionTree.locate` gives one leaf per point from the point's lattice coordinate, a
+floating-point quotient: a point within rounding of a face can land in the leaf on either side
+(a point just below a face lands in the leaf above it). That leaf does not hold the point, and a
+proof read off it (inside, outside, which component) is about another cell. :func:`holding`
+gives instead every leaf whose closed floating-point box (:meth:`RegionTree.leaf_boxes`, the
+boxes the certified labels are proven on) holds the point, by comparing the point with the boxes
+themselves: a point on a face or a corner gets every leaf it belongs to (two closed leaves that
+share a face both hold it), and any other point its one leaf. The leaf boxes tile the tree's box
+exactly in floating point (adjacent leaves compute their shared face with the same operations),
+so every point of the box gets at least one leaf.
+
+A point known only to within a ``slack`` (a periodic coordinate wrapped by floating-point
+arithmetic) gets every leaf whose box comes within the slack of it: a superset of the leaves
+that may hold it, which a proof must then hold for as a whole.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from moveplan.errors import InputError
+from moveplan.regions.labels import corner_offsets
+
+__all__ = ["holding", "lattice_margin"]
+
+# Margin of the lattice coordinate (finest cells) per unit of 1 + |box end| / width: it covers
+# the rounding of the quotient (a few ulps of 2^depth) and of the faces (a few ulps of the box
+# ends), 2^5 times over. Leaves within it of the point are candidates, then compared exactly.
+_ROUNDING = 2.0 ** -47
+_CHUNK = 1 << 15  # points per pass: (chunk, 2^n, n, 2) boxes stay a few MB
+
+
+def lattice_margin(tree) -> np.ndarray:
+    """(n,) how close to a face of the finest lattice, in finest cells, a point's lattice
+    coordinate (``(x - low) / width * 2^depth``) must be for the face to be in doubt: closer,
+    the point may lie in the cell on either side (its leaf is then found by :func:`holding`)."""
+    lo, hi = tree.box[:, 0], tree.box[:, 1]
+    side = 1 << tree.max_depth
+    return _ROUNDING * side * (1 + np.maximum(np.abs(lo), np.abs(hi)) / (hi - lo))
+
+
+def holding(tree, points, slack=None) -> np.ndarray:
+    """(N, 2^n) int64: the leaves whose closed box holds each point, each once, first in the
+    row; the rest of the row is -1 (a row of -1: the point lies outside the box).
+
+    Parameters
+    ----------
+    tree : RegionTree
+    points : (N, n) array, box units. On periodic axes the points must lie within the box
+        (wrapped); the glued faces are one face there (a point on one is on both).
+    slack : None, or (n,) or (N, n) non-negative, under a quarter of the finest cell: how far
+        each coordinate may be from the point it stands for; leaves whose box comes within the
+        slack are included (outward-rounded comparisons).
+    """
+    p = np.asarray(points, dtype=np.float64)
+    n = tree.n
+    if p.ndim != 2 or p.shape[1] != n:
+        raise InputError(f"points must have shape (N, {n}), got {p.shape}")
+    lo, hi = tree.box[:, 0], tree.box[:, 1]
+    cell = (hi - lo) / (1 << tree.max_depth)
+    if slack is None:
+        s = np.zeros_like(p)
+    else:
+        s = np.broadcast_to(np.asarray(slack, dtype=np.float64), p.shape)
+        if not np.all(np.isfinite(s) & (s >= 0)) or np.any(s >= cell / 4):
+            raise InputError("slack must be finite, >= 0 and under a quarter of the finest "
+                             f"cell ({cell.tolist()})")
+    with np.errstate(invalid="ignore"):
+        off_circle = tree.periodic & ~((p >= lo) & (p <= hi))
+    if np.any(off_circle & np.isfinite(p)):
+        raise InputError("points must lie within the box on its periodic axes (wrap them "
+                         "first, with a slack for the rounding of the wrap)")
+    out = np.full((len(p), 1 << n), -1, dtype=np.int64)
+    for start in range(0, len(p), _CHUNK):
+        part = slice(start, start + _CHUNK)
+        out[part] = _holding(tree, p[part], s[part])
+    return out
+
+
+def _holding(tree, p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    n, side = tree.n, 1 << tree.max_depth
+    lo, hi = tree.box[:, 0], tree.box[:, 1]
+    width = hi - lo
+    periodic = tree.periodic
+    loose = s > 0
+    with np.errstate(invalid="ignore"):
+        low_edge = np.where(loose, np.nextafter(lo - s, -np.inf), lo)
+        high_edge = np.where(loose, np.nextafter(hi + s, np.inf), hi)
+        in_box = np.all(np.isfinite(p) & (periodic | ((p >= low_edge) & (p <= high_edge))),
+                        axis=1)
+    q = np.where(in_box[:, None], p, lo)
+    t = (q - lo) / width * side
+    reach = s / width * side + lattice_margin(tree)
+    first, last = (np.floor(t - reach).astype(np.int64), np.floor(t + reach).astype(np.int64))
+    first = np.where(periodic, np.mod(first, side), np.clip(first, 0, side - 1))
+    last = np.where(periodic, np.mod(last, side), np.clip(last, 0, side - 1))
+    # the 2^n lattice cells around the point: axis i takes `last` where bit i of the corner is
+    # set (they coincide far from a face)
+    bits = corner_offsets(n).astype(bool)  # (2^n, n)
+    cells = np.where(bits[None], last[:, None, :], first[:, None, :])  # (N, 2^n, n)
+    leaves = tree._locate_cells(cells.reshape(-1, n)).reshape(len(p), 1 << n)
+    leaves.sort(axis=1)
+    leaves[:, 1:][leaves[:, 1:] == leaves[:, :-1]] = -1  # each leaf once per row
+    boxes = tree.leaf_boxes()[np.maximum(leaves, 0)]  # (N, 2^n, n, 2)
+    lower, upper = boxes[..., 0], boxes[..., 1]
+    point, room, wide = p[:, None, :], s[:, None, :], loose[:, None, :]
+    with np.errstate(invalid="ignore"):
+        ok = ((point >= np.where(wide, np.nextafter(lower - room, -np.inf), lower))
+              & (point <= np.where(wide, np.nextafter(upper + room, np.inf), upper)))
+        if periodic.any():
+            # glued faces: a point on (or within its slack of) the box's lower face is on the
+            # upper face too, and the other way round
+            near_low = np.where(wide, point - lo <= 2 * room, point == lo)
+            near_high = np.where(wide, hi - point <= 2 * room, point == hi)
+            ok |= periodic & ((near_low & (upper == hi)) | (near_high & (lower == lo)))
+    held = (leaves >= 0) & in_box[:, None] & ok.all(axis=2)
+    leaves = np.where(held, leaves, -1)
+    order = np.argsort(leaves < 0, axis=1, kind="stable")
+    return np.take_along_axis(leaves, order, axis=1)
