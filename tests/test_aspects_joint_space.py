@@ -94,3 +94,38 @@ def test_labels_follow_the_definition(case):
     got = unpack(labels(q, bit_of, (1 << len(chunk), 1 << (len(chunk) + 1))), len(chunk) + 2)
     assert np.array_equal(got[:, :len(chunk)], expected[:, chunk])
     assert np.array_equal(got[:, len(chunk):], expected[:, -2:])
+
+
+def test_mirror_pairs_of_the_five_bar_have_one_q_measure():
+    """Issue 27, item 4. The five-bar is symmetric about the x-axis: X -> (x, -y) maps chart
+    (s, sigma) to (-s, -sigma) and q to -q, so mirror aspects have one Q measure. (+,+) det+
+    and (-,-) det- differed by 3.3 % at q-depth 8 where the other pairs agreed to four digits:
+    the corners on the glued faces theta = +-pi were all evaluated at -pi. There leg 2's
+    proximal link lies along the base in exact arithmetic (a collision), and the rounding of
+    sin(-pi) put the elbow below the base: free below, colliding above, on that face only."""
+    amap = free_aspects(load_robot("fivebar"), depth=8, q_depth=8)
+    mirrored = 0
+    for a in amap.aspects:
+        chart = amap.charts[a.chart]
+        mirror = tuple(-s for s in chart.working_mode), -chart.det_sign
+        partner = min((b for b in amap.aspects if (b.working_mode, b.det_sign) == mirror),
+                      key=lambda b: abs(b.w_measure - a.w_measure))
+        assert partner.w_measure == pytest.approx(a.w_measure, rel=1e-9)
+        # the same tree up to rounding at its faces: equal to far better than the 0.1 % stated
+        assert partner.q_measure == pytest.approx(a.q_measure, rel=1e-3), (a.id, partner.id)
+        mirrored += 1
+    assert mirrored == len(amap.aspects) == 10
+
+
+def test_the_seam_labels_of_the_five_bar_differ_at_plus_and_minus_pi():
+    """What the mirror test rests on: at theta2 = pi and -pi (one joint angle, two floats) the
+    predicate does tell the two apart; each face's corners must be taken on its own side."""
+    amap = free_aspects(load_robot("fivebar"), depth=7, q_depth=7)
+    everything = amap.aspects + amap.plain_aspects
+    labels = _joint_space_labels(amap, CollisionChecker(amap.robot), everything)
+    bit_of = np.zeros(len(everything) + 1, dtype=np.int64)
+    bit_of[:len(everything)] = np.left_shift(1, np.arange(len(everything)))
+    theta1 = np.linspace(-np.pi, np.pi, 129)
+    low = labels(np.column_stack([theta1, np.full_like(theta1, -np.pi)]), bit_of, (0, 0))
+    high = labels(np.column_stack([theta1, np.full_like(theta1, np.pi)]), bit_of, (0, 0))
+    assert np.any(low != high)

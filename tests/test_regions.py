@@ -161,12 +161,56 @@ def test_periodic_band_wraps(periodic, count):
         max_depth=7,
         periodic=periodic,
     )
-    # the glued upper x face is the lower one: it is never evaluated on its own
-    assert np.any(np.concatenate(seen)[:, 0] == 1.0) == (not periodic[0])
+    # the glued faces are evaluated each on its own side (periodic or not): the corners of the
+    # cells below the upper face are points of the upper face
+    assert np.any(np.concatenate(seen)[:, 0] == 1.0)
     comps = tree.components(0)
     assert comps.count == count
     assert comps.inner.sum() <= 0.2 * 0.6 <= comps.outer.sum()
     assert comps.estimate.sum() == pytest.approx(0.2 * 0.6, rel=0.05)
+
+
+def test_a_glued_face_is_sampled_on_both_sides_so_mirror_regions_measure_alike():
+    # channel 0: sin x > 0, channel 1: sin x < 0 on one turn [-pi, pi] (glued): mirror images
+    # under x -> -x. At the glued face the floats pi and -pi have sines of opposite signs
+    # (1.2e-16 and -1.2e-16); evaluating that face at -pi only gave channel 1 whole cells
+    # there and channel 0 half cells.
+    def halves(p):
+        s = np.sin(p[:, 0])
+        return np.where(s > 0, 1, 0) | np.where(s < 0, 2, 0)
+
+    tree = RegionTree.build([[-np.pi, np.pi], [0.0, 1.0]], halves, min_depth=3, max_depth=6,
+                            periodic=[True, False])
+    upper, lower = tree.measure(0), tree.measure(1)
+    np.testing.assert_allclose(upper, lower, rtol=1e-12)
+    assert upper[1] == pytest.approx(np.pi * (1 - 2 / 64))  # every cell but the two at 0 and pi
+
+
+def test_certified_cells_on_a_glued_face_cover_the_whole_turn():
+    # [-pi, pi] in floats is 2.4e-16 short of a turn, so the glued faces are not one angle:
+    # the cells on the lower face are asked about from a little below -pi, and the proven
+    # cells cover every angle (checked in 50-digit arithmetic)
+    import mpmath
+
+    from moveplan import arith
+
+    seen = []
+
+    class Recorder(IntervalRegion):
+        def classify(self, lower, upper, state, directions=None):
+            seen.append(lower[:, 0].copy())
+            return super().classify(lower, upper, state, directions)
+
+    region = Recorder([[lambda x, y: arith.cos(x) + 0.25 * y]])
+    tree = RegionTree.certify([[-np.pi, np.pi], [0.0, 1.0]], region, min_depth=2, max_depth=4,
+                              periodic=[True, False])
+    starts = np.concatenate(seen)
+    lowest = float(starts.min())
+    mpmath.mp.dps = 50
+    assert mpmath.mpf(np.pi) - mpmath.mpf(lowest) >= 2 * mpmath.pi
+    assert not np.any(starts == -np.pi)  # every lower-face cell, at every level
+    assert np.all((starts == lowest) | (starts > -np.pi + 0.1))  # the others as they are
+    assert tree.leaf_boxes()[:, 0, 0].min() == -np.pi  # the leaves keep the box
 
 
 def test_periodic_locate_wraps():

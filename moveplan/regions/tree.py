@@ -311,6 +311,11 @@ class RegionTree:
         after each level. ``estimate``, if given, is called after every level from the second
         on with an :class:`Estimate` of what is left (it may raise to stop a build that would
         not fit). The memory per cell is ``classifier.bytes_per_cell`` when it has one.
+
+        On a periodic axis the box is one period with its ends rounded to floats (one turn
+        as [-pi, pi] is 2.4e-16 short of 2 pi), so the cells on its lower face are asked
+        about on a box that starts a little lower (:func:`_glued_start`): the cells proven
+        then cover the whole period, and no point lies between the glued faces.
         """
         b = _check_box(box)
         n = b.shape[0]
@@ -332,8 +337,11 @@ class RegionTree:
         vectors = direction_vectors(n)
         per_cell = int(getattr(classifier, "bytes_per_cell", 256))
         started, history, leaves_so_far = time.perf_counter(), [], 0
+        seam = _glued_start(b)
         for lev in range(min_depth, max_depth + 1):
             lower, upper = _cell_bounds(b, cells, lev)
+            if per.any():
+                lower = np.where(per & (lower == b[:, 0]), seam, lower)
             last = lev == max_depth
             answer = classifier.classify(lower, upper, state, vectors if last else None)
             inside, outside, state = answer[:3]
@@ -405,7 +413,12 @@ class RegionTree:
         Every cell is refined to ``min_depth``; then cells whose corner labels differ are
         refined level by level down to ``max_depth``. Each lattice point of the finest level is
         evaluated once. ``periodic`` is None or n booleans (the axis' faces at lower and upper
-        are glued). ``progress``, if given, is called with the number of new evaluations after
+        are glued). On a glued face the corners of the cells below the upper face are
+        evaluated there, those of the cells above the lower face there: the two are the same
+        point only up to the rounding of the box's ends (one turn, [-pi, pi] in floats, is
+        2.4e-16 short of 2 pi), and a classifier can tell them apart where a boundary runs
+        along the face; taking either for both would favour one side (one aspect of a mirror
+        pair). ``progress``, if given, is called with the number of new evaluations after
         each batch.
 
         Examples
@@ -448,8 +461,9 @@ class RegionTree:
             # in blocks of cells: the (cells, 2^n, n) lattice of a deep level would not fit
             for start in range(0, len(cells), _BUILD_CHUNK):
                 block = cells[start:start + _BUILD_CHUNK]
+                # (no wrap on periodic axes: a cell's corners on a glued face are evaluated on
+                # its own side of the box, see the docstring)
                 lattice = (block[:, None, :] + corners) << (max_depth - lev)  # (B, 2^n, n)
-                lattice[..., per] %= side
                 ckeys = lattice @ radix  # (B, 2^n)
                 uniq, first = np.unique(ckeys, return_index=True)
                 if cache_keys.size:
@@ -867,6 +881,14 @@ def _project(history, level: int, max_depth: int, n: int, leaves: int, per_cell:
     return Estimate(level=level, max_depth=max_depth, leaves=int(future_leaves),
                     largest_level=int(largest), seconds=total_cells * seconds_per_cell,
                     bytes=int(largest * per_cell + future_leaves * 600))
+
+
+def _glued_start(box: np.ndarray) -> np.ndarray:
+    """(n,) where the cells on the lower face of a periodic axis are classified from: the
+    box's lower end minus one ulp of each end, rounded down. A box whose ends are the floats
+    nearest the two ends of one period is short of it by at most half an ulp of each end."""
+    low, high = box[:, 0], box[:, 1]
+    return np.nextafter(low - (np.spacing(np.abs(low)) + np.spacing(np.abs(high))), -np.inf)
 
 
 def _cell_bounds(box: np.ndarray, coords: np.ndarray, level) -> tuple[np.ndarray, np.ndarray]:
