@@ -80,6 +80,9 @@ def place(amap, X) -> Placement:
     leaves = tree.holding(np.where(lost[:, None], tree.box[:, 0], wrapped),
                           np.where(lost[:, None], 0.0, slack))
     leaves[lost] = -1
+    # (the leaves come first in a row: keep the columns some row uses, one for most batches)
+    width = max(1, int((leaves >= 0).sum(axis=1).max(initial=0)))
+    leaves = np.ascontiguousarray(leaves[:, :width])
     bounded = (poses >= tree.box[:, 0]) & (poses <= tree.box[:, 1])
     in_box = np.all(periodic | bounded, axis=1)
     return Placement(poses, leaves, ~np.any(slack > 0, axis=1), in_box)
@@ -95,6 +98,8 @@ def _agreeing(values: np.ndarray, among: np.ndarray) -> np.ndarray:
 
 def _first(values: np.ndarray) -> np.ndarray:
     """(N,) the first entry >= 0 of each row, -1 when there is none."""
+    if values.shape[1] == 1:
+        return np.maximum(values[:, 0], -1)
     hit = values >= 0
     column = np.argmax(hit, axis=1)
     return np.where(hit.any(axis=1), values[np.arange(len(values)), column], -1)
@@ -192,18 +197,24 @@ def locate(amap, X, plain: bool = False):
         # unproven: the component an open leaf's points are attributed to
         fallback = _first(np.where(open_, np.where(label >= 0, label, comps.owner[safe]), -1))
         component = np.where(proven >= 0, proven, fallback)
+        # proven out of aspect k: an open leaf that holds the pose lies in another outer
+        # component than k's (every open leaf, for a wrapped pose): from the smallest and the
+        # largest outer label of the open leaves of each row, and, for wrapped rows, whether
+        # one of them is k's
         outer = np.where(open_, comps.outer_labels[safe], -1)
+        placed = open_.any(axis=1)
+        low = np.where(open_, outer, np.iinfo(np.int64).max).min(axis=1)
+        high = outer.max(axis=1)
+        loose = np.flatnonzero(~where.exact & placed)
         certified = tree.certified
         for k in columns:
             aspect = aspects[k]
             home = comps.outer_of[aspect.component]
             mine = in_chart & (component == aspect.component)
             hits[:, k] = mine
-            # proven out of aspect k: an open leaf that holds the pose lies in another outer
-            # component (every open leaf of a wrapped pose's row)
-            elsewhere = open_ & (outer != home)
-            apart = np.where(where.exact, elsewhere.any(axis=1),
-                             open_.any(axis=1) & np.all(~open_ | elsewhere, axis=1))
+            apart = placed & ((low != home) | (high != home))
+            if loose.size:
+                apart[loose] = ~np.any(open_[loose] & (outer[loose] == home), axis=1)
             proven_in = mine & (proven == aspect.component) & (status[:, c] == POSITIVE)
             sure[:, k] = (certified & (proven_in | apart)) | out_chart
     return hits, sure

@@ -96,19 +96,39 @@ def _holding(tree, p: np.ndarray, s: np.ndarray) -> np.ndarray:
     first, last = (np.floor(t - reach).astype(np.int64), np.floor(t + reach).astype(np.int64))
     first = np.where(periodic, np.mod(first, side), np.clip(first, 0, side - 1))
     last = np.where(periodic, np.mod(last, side), np.clip(last, 0, side - 1))
-    # the 2^n lattice cells around the point: axis i takes `last` where bit i of the corner is
-    # set (they coincide far from a face)
-    bits = corner_offsets(n).astype(bool)  # (2^n, n)
-    cells = np.where(bits[None], last[:, None, :], first[:, None, :])  # (N, 2^n, n)
-    leaves = tree._locate_cells(cells.reshape(-1, n)).reshape(len(p), 1 << n)
-    leaves.sort(axis=1)
-    leaves[:, 1:][leaves[:, 1:] == leaves[:, :-1]] = -1  # each leaf once per row
-    boxes = tree.leaf_boxes()[np.maximum(leaves, 0)]  # (N, 2^n, n, 2)
+    out = np.full((len(p), 1 << n), -1, dtype=np.int64)
+    # far from every face (most points): one lattice cell
+    far = np.flatnonzero(np.all(first == last, axis=1))
+    leaves = tree._locate_cells(first[far])[:, None]
+    out[far, :1] = _kept(tree, p[far], s[far], in_box[far], leaves)
+    # near a face: the 2^n lattice cells around the point, axis i taking `last` where bit i of
+    # the corner is set
+    near = np.flatnonzero(np.any(first != last, axis=1))
+    if near.size:
+        bits = corner_offsets(n).astype(bool)  # (2^n, n)
+        cells = np.where(bits[None], last[near][:, None, :], first[near][:, None, :])
+        leaves = tree._locate_cells(cells.reshape(-1, n)).reshape(near.size, 1 << n)
+        leaves.sort(axis=1)
+        leaves[:, 1:][leaves[:, 1:] == leaves[:, :-1]] = -1  # each leaf once per row
+        out[near] = _kept(tree, p[near], s[near], in_box[near], leaves)
+    return out
+
+
+def _kept(tree, p: np.ndarray, s: np.ndarray, in_box: np.ndarray, leaves: np.ndarray
+          ) -> np.ndarray:
+    """``leaves`` (M, K) with -1 for those whose box is not within the slack of the point,
+    the kept ones first in each row."""
+    lo, hi = tree.box[:, 0], tree.box[:, 1]
+    periodic = tree.periodic
+    boxes = tree.leaf_boxes()[np.maximum(leaves, 0)]  # (M, K, n, 2)
     lower, upper = boxes[..., 0], boxes[..., 1]
-    point, room, wide = p[:, None, :], s[:, None, :], loose[:, None, :]
+    point, room, wide = p[:, None, :], s[:, None, :], (s > 0)[:, None, :]
     with np.errstate(invalid="ignore"):
-        ok = ((point >= np.where(wide, np.nextafter(lower - room, -np.inf), lower))
-              & (point <= np.where(wide, np.nextafter(upper + room, np.inf), upper)))
+        if wide.any():
+            ok = ((point >= np.where(wide, np.nextafter(lower - room, -np.inf), lower))
+                  & (point <= np.where(wide, np.nextafter(upper + room, np.inf), upper)))
+        else:
+            ok = (point >= lower) & (point <= upper)
         if periodic.any():
             # glued faces: a point on (or within its slack of) the box's lower face is on the
             # upper face too, and the other way round
@@ -117,5 +137,7 @@ def _holding(tree, p: np.ndarray, s: np.ndarray) -> np.ndarray:
             ok |= periodic & ((near_low & (upper == hi)) | (near_high & (lower == lo)))
     held = (leaves >= 0) & in_box[:, None] & ok.all(axis=2)
     leaves = np.where(held, leaves, -1)
-    order = np.argsort(leaves < 0, axis=1, kind="stable")
-    return np.take_along_axis(leaves, order, axis=1)
+    if leaves.shape[1] > 1:
+        order = np.argsort(leaves < 0, axis=1, kind="stable")
+        leaves = np.take_along_axis(leaves, order, axis=1)
+    return leaves
