@@ -59,7 +59,7 @@ class Components:
     attached : (L,) bool, UNDECIDED leaves whose region points are proven to connect to an
         INSIDE leaf (always False in a corner-sampled tree).
     destination : (L,) for attached leaves, the one inner component all their region points
-        are proven to connect to (-1 when not proven unique); the label of INSIDE leaves.
+        are proven to connect to (-1 when not proven unique); -1 for every other leaf.
     """
 
     labels: np.ndarray
