@@ -541,9 +541,10 @@ def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, probes: np.nd
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits = aspect_map.locate(probes, plain=plain)
-    votes = hits.sum(axis=0)
-    for k in np.argsort(-votes):
+    hits, sure = aspect_map.locate(probes, plain=plain, proven=True)
+    # the path lies in one aspect: one probe proven in an aspect names it; else the most hits
+    votes = hits.sum(axis=0) + len(probes) * (hits & sure).any(axis=0)
+    for k in np.argsort(-votes, kind="stable"):
         aspect = aspects[k]
         if votes[k] and aspect.working_mode == mode and aspect.det_sign == sign:
             cert.aspect = aspect.id
