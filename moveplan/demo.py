@@ -192,6 +192,8 @@ def _write_index(path: Path, amap, trajectories, result, figures) -> None:
     w, wf = amap.workspace_measure[0], amap.free_workspace_measure[0]
     q, qf = amap.joint_space_measure[0], amap.free_joint_space_measure[0]
     cards = _figure_sections(figures)
+    # the counts in the summary's words: how many, and what "certified" rests on
+    counts = "".join(f"<p>{html.escape(line)}.</p>" for line in amap.headline().splitlines())
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>moveplan demo: free aspects of the five-bar</title>
@@ -206,7 +208,8 @@ A path is feasible exactly when one free aspect holds all of it.</p>
 <h2>Measures</h2><table><tr><th>W</th><th>W_F</th><th>Q</th><th>Q_F</th></tr>
 <tr><td>{number(w)}</td><td>{number(wf)} ({percent(wf, w)})</td><td>{number(q)}</td>
 <td>{number(qf)} ({percent(qf, q)})</td></tr></table>
-<h2>Free aspects ({len(amap.aspects)})</h2>
+<h2>Free aspects</h2>
+{counts}
 <table><tr><th>id</th><th>working mode</th><th>det A</th><th>W area</th><th>bounds</th>
 <th>Q area</th></tr>{rows}</table>
 <h2>Trajectories</h2><table><tr><th>path</th><th>verdict</th><th>aspect</th>

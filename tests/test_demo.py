@@ -25,9 +25,19 @@ def test_demo_runs_and_summarises(demo_dir):
     _, result = demo_dir
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""  # --quiet: no progress, and no OMPL shutdown noise
-    for word in ("10 free aspect(s)", "trajectory AB: INFEASIBLE", "trajectory CD: FEASIBLE",
+    for word in ("10 free aspects (collisions counted); 10 plain aspects (collisions ignored)",
+                 "certified: every count proven exact, assuming that every aspect holds a cell "
+                 "proven inside", "trajectory AB: INFEASIBLE", "trajectory CD: FEASIBLE",
                  "trajectory EFG: INFEASIBLE", "planned motion"):
         assert word in result.stdout
+
+
+def test_the_page_says_what_the_counts_rest_on(demo_dir):
+    out, _ = demo_dir
+    page = (out / "index.html").read_text()
+    assert "<p>4 working modes; 10 free aspects (collisions counted); 10 plain aspects " \
+           "(collisions ignored).</p>" in page
+    assert "assuming that every aspect holds a cell proven inside" in page
 
 
 def test_demo_words_and_numbers_read_well(demo_dir):

@@ -12,9 +12,16 @@ from moveplan.aspects.compute import (
     default_min_depth,
     free_aspects,
 )
-from moveplan.aspects.map import FORMAT_VERSION, Aspect, AspectMap, ChartCount, robot_digest
+from moveplan.aspects.map import (
+    FORMAT_VERSION,
+    Aspect,
+    AspectMap,
+    ChartCount,
+    TotalCount,
+    robot_digest,
+)
 from moveplan.channels import ChannelLayout, Chart
 
 __all__ = ["Aspect", "AspectMap", "Chart", "ChannelLayout", "ChartCount", "FORMAT_VERSION",
            "METHODS", "MIN_CELLS", "default_depth", "default_min_depth", "free_aspects",
-           "robot_digest"]
+           "TotalCount", "robot_digest"]

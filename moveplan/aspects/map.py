@@ -39,7 +39,8 @@ from moveplan.fmt import interval, number, percent
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
-__all__ = ["Aspect", "AspectMap", "FORMAT_VERSION", "robot_digest"]
+__all__ = ["Aspect", "AspectMap", "COUNT_ASSUMPTION", "ChartCount", "FORMAT_VERSION", "TotalCount",
+           "robot_digest"]
 
 FORMAT_VERSION = 2
 
@@ -195,21 +196,76 @@ def _nan(value) -> float:
 
 @dataclass(frozen=True)
 class ChartCount:
-    """How many aspects one chart has, and how well that is known."""
+    """How many aspects one chart has, and how well that is known.
+
+    ``count`` is the number of aspects the map lists (the top of ``count_range`` for a
+    certified map), ``count_range`` the proven [lo, hi], ``estimate`` a best guess inside it
+    (the groups whose proven-inside part holds at least ``MIN_CELLS`` finest cells: slivers
+    of a cell or two are usually the edge of a larger aspect, as the corner-sampled mode
+    assumes); not a proof."""
 
     count: int
     count_range: tuple[int, int]
     resolved: bool
     unresolved: np.ndarray  # (k, n) centres of the unattached undecided cells
+    estimate: int = -1  # -1: not given (then the count)
 
     @property
     def exact(self) -> bool:
         return self.count_range[0] == self.count_range[1]
 
+    @property
+    def best(self) -> int:
+        """The estimate (the count itself when the range is exact)."""
+        return self.count if self.estimate < 0 else self.estimate
+
     def to_json(self, limit: int = 8) -> dict:
         return {"count": self.count, "count_range": list(self.count_range), "exact": self.exact,
+                "estimate": self.best,
                 "resolved": self.resolved, "unresolved_cells": len(self.unresolved),
                 "unresolved_at": self.unresolved[:limit].tolist()}
+
+
+@dataclass(frozen=True)
+class TotalCount:
+    """The free (or plain) aspects of a whole map: the proven range summed over the charts,
+    the estimate, and whether the range is exact and rests on no assumption (``resolved``:
+    every undecided cell of every chart is proven attached to an INSIDE cell)."""
+
+    count_range: tuple[int, int]
+    estimate: int
+    proven: bool  # a certified map: the range is proven
+    resolved: bool
+
+    @property
+    def exact(self) -> bool:
+        return self.count_range[0] == self.count_range[1]
+
+    def to_json(self) -> dict:
+        return {"count_range": list(self.count_range), "estimate": self.estimate,
+                "exact": self.exact, "proven": self.proven, "resolved": self.resolved}
+
+    def text(self, noun: str, qualifier: str = "") -> str:
+        """``10 free aspects``, ``4 to 19 free aspects: not certified, estimate 13`` (for a
+        certified map), ``10 free aspects (estimated)`` (a corner-sampled one); the
+        ``qualifier`` follows the noun in parentheses."""
+        lo, hi = self.count_range
+        if not self.proven:
+            return f"{_plural(lo, noun)} ({qualifier + ', ' if qualifier else ''}estimated)"
+        after = f" ({qualifier})" if qualifier else ""
+        if self.exact:
+            return _plural(lo, noun) + after
+        return f"{lo} to {_plural(hi, noun)}{after}: not certified, estimate {self.estimate}"
+
+
+def _plural(count: int, noun: str) -> str:
+    """``1 free aspect``, ``2 free aspects``."""
+    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+
+
+#: what a certified map's counts assume unless every undecided cell is proven attached
+COUNT_ASSUMPTION = ("assuming that every aspect holds a cell proven inside (an aspect thinner "
+                    "than a finest cell everywhere is not sought)")
 
 
 @dataclass
@@ -345,7 +401,25 @@ class AspectMap:
             lo = hi = comps.count
         return ChartCount(count=comps.count, count_range=(lo, hi),
                           resolved=self.w_tree.certified and not unattached.size,
-                          unresolved=centers)
+                          unresolved=centers, estimate=self._count_estimate(comps, lo, hi))
+
+    def _count_estimate(self, comps, lo: int, hi: int) -> int:
+        """The groups whose proven-inside part holds ``MIN_CELLS`` finest cells or more, kept
+        in the proven range [lo, hi]."""
+        from moveplan.aspects.compute import MIN_CELLS
+
+        tree = self.w_tree
+        cell = float(np.prod(tree.box[:, 1] - tree.box[:, 0])) / 2.0 ** (tree.n * tree.max_depth)
+        large = int(np.count_nonzero(np.asarray(comps.inner) >= MIN_CELLS * cell * (1 - 1e-9)))
+        return min(max(large, lo), hi)
+
+    def total_count(self, plain: bool = False) -> TotalCount:
+        """The free (or plain) aspects of every chart together: proven range, estimate."""
+        counts = [self.chart_count(c, plain) for c in range(len(self.charts))]
+        return TotalCount(count_range=(sum(c.count_range[0] for c in counts),
+                                       sum(c.count_range[1] for c in counts)),
+                          estimate=sum(c.best for c in counts), proven=self.w_tree.certified,
+                          resolved=all(c.resolved for c in counts))
 
     @property
     def certified(self) -> bool:
@@ -510,7 +584,8 @@ class AspectMap:
                            "unresolved_at": free.unresolved[:8].tolist(),
                            "plain_aspects": plain.count,
                            "plain_count_range": list(plain.count_range),
-                           "plain_exact": plain.exact})
+                           "plain_exact": plain.exact,
+                           "count_estimate": free.best, "plain_count_estimate": plain.best})
         return {
             "format_version": FORMAT_VERSION,
             "robot": self.robot.to_json(),
@@ -530,6 +605,8 @@ class AspectMap:
                    if self.q_trees else {}),
             },
             "working_modes": [[int(s) for s in m] for m in self.robot.working_modes()],
+            "free_aspect_count": self.total_count().to_json(),
+            "plain_aspect_count": self.total_count(plain=True).to_json(),
             "aspect_counts": counts,
             "aspects": [a.to_json() for a in self.aspects],
             "plain_aspects": [a.to_json() for a in self.plain_aspects],
@@ -676,8 +753,11 @@ class AspectMap:
 
     # ------------------------------------------------------------------------------ summary
     def summary(self) -> str:
-        """The map in words: W, W_F, Q, Q_F measures, then the free and plain aspects of every
-        chart with their W and Q measures and, for certified maps, the proven count range."""
+        """The map in words: W, W_F, Q, Q_F measures; the free aspects (collisions counted)
+        and the plain ones (collisions ignored), a count that is a range printed as the range
+        with its estimate, and what the counts assume; then the free and plain aspects of
+        every chart with their W and Q measures and, for certified maps, the proven count
+        range."""
         unit = "area" if self.robot.dof == 2 else "volume"
         w, wf = self.workspace_measure, self.free_workspace_measure
         lines = [f"{self.robot.describe()}",
@@ -691,11 +771,7 @@ class AspectMap:
                          f"{box[:-1]}; sampled)")
             lines.append(f"Q_F {unit} {number(qf[0]):>10}  {interval(qf[1], qf[2])}  "
                          f"{_share(qf[0], q[0], 'Q')}")
-        verdict = ("certified: every count proven exact" if self.certified else
-                   "certified labels; some counts are ranges" if self.w_tree.certified else
-                   "corner-sampled (fast mode): nothing proven")
-        lines.append(f"{len(self.robot.working_modes())} working mode(s); {len(self.aspects)} "
-                     f"free aspect(s), {len(self.plain_aspects)} without collisions; {verdict}")
+        lines += self.headline().splitlines()
         q_head = f"Q {unit}" if self.q_trees else "(Q not computed)"
         lines.append(f"  {'chart':<16}{'free':>7}{'plain':>7}   free aspects: id  W {unit} "
                      f"[bounds]  {q_head}")
@@ -712,6 +788,30 @@ class AspectMap:
                              f"{interval(*a.w_measure_bounds):<20} {q_text:>9}")
                 head = " " * 33
         return "\n".join(lines)
+
+    def headline(self) -> str:
+        """The counts in two lines (the headline of :meth:`summary`): the working modes, the
+        free aspects (collisions counted) and the plain ones (collisions ignored), a range
+        printed as the range with its estimate; then what the counts are (certified,
+        ranges, or corner-sampled estimates) and what they assume."""
+        free, plain = self.total_count(), self.total_count(plain=True)
+        modes = _plural(len(self.robot.working_modes()), "working mode")
+        counts = (f"{modes}; {free.text('free aspect', 'collisions counted')}; "
+                  f"{plain.text('plain aspect', 'collisions ignored')}")
+        if not self.w_tree.certified:
+            return (f"{counts}\ncorner-sampled (fast mode): nothing proven, every count and "
+                    "measure is an estimate")
+        basis = COUNT_ASSUMPTION
+        if free.resolved and plain.resolved:
+            basis = ("with no assumption (every undecided cell is proven attached to a cell "
+                     "proven inside)")
+        if self.certified:
+            return f"{counts}\ncertified: every count proven exact, {basis}"
+        from moveplan.aspects.compute import MIN_CELLS
+
+        return (f"{counts}\nnot certified: each count is a proven range, its upper end "
+                f"{basis}; the estimate counts the aspects with {MIN_CELLS} or more finest "
+                "cells proven inside")
 
     def __str__(self) -> str:
         return self.summary()
