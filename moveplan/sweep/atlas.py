@@ -4,8 +4,11 @@
   five-bar designs are drawn) of the number of free aspects, the largest free aspect, W_F / W
   and the feasibility of each path; invalid designs are grey, the preset is a star. A grid is
   drawn cell by cell; a random design as the map of its nearest design (scaled axes), with
-  the designs as dots.
-- One varying parameter: the same quantities as curves.
+  the designs as dots. Designs whose counts are not certified (a proven range, not a proven
+  count) are hatched on the count panel, which shows their estimate (the table's
+  ``free_aspects``), never the top of their range.
+- One varying parameter: the same quantities as curves; an uncertified design's count is an
+  open marker with its proven range as a bar.
 - Two or more: the Pareto front of the largest free aspect against another column (maximised,
   or minimised with ``min:NAME``), drawn in ``pareto.png`` and listed in ``pareto.csv``.
 
@@ -26,6 +29,8 @@ __all__ = ["atlas_figures", "parse_against", "pareto_front"]
 
 _DPI = 110
 _FEASIBLE, _INFEASIBLE, _INVALID = "#2ca02c", "#f2b8b5", "0.78"
+_HATCH = "////"
+_UNCERTIFIED = "not certified: estimate shown\n(proven range: free_aspects_lo/_hi)"
 _RASTER = 240  # pixels a side for the nearest-design map of a random design
 
 
@@ -88,6 +93,14 @@ def _quantities(result) -> list[tuple[str, str, np.ndarray]]:
     return panels
 
 
+def _uncertified(result) -> np.ndarray:
+    """(N,) bool: valid designs whose aspect map is not certified (some count is a range)."""
+    if "certified" not in result.table.column_names:
+        return np.zeros(len(result.valid), dtype=bool)
+    flags = result.table.column("certified").to_pylist()
+    return result.valid & np.array([flag is False for flag in flags], dtype=bool)
+
+
 def _subtitle(result) -> str:
     settings = result.settings
     fixed = [p.spec() for p in result.design.parameters if p.fixed]
@@ -107,8 +120,12 @@ def _heat_maps(result, x_name: str, y_name: str):
     axes = figure.subplots(rows, columns, squeeze=False).ravel()
     x, y = result.column(x_name), result.column(y_name)
     preset = (result.preset[x_name], result.preset[y_name])
+    uncertified = _uncertified(result)
     for ax, (title, kind, values) in zip(axes, panels):
         image = _draw_map(ax, result, x, y, values, kind)
+        if kind == "count" and uncertified.any():
+            _hatch(ax, result, x, y, uncertified)
+            title += "\n(hatched: not certified, an estimate)"
         _colorbar(figure, ax, image, kind, values)
         ax.autoscale(False)  # the map's extent, widened below only to show the preset
         ax.plot(*preset, marker="*", markersize=15, color="white", markeredgecolor="black",
@@ -120,7 +137,7 @@ def _heat_maps(result, x_name: str, y_name: str):
         _include(ax, preset)
     for ax in axes[len(panels):]:
         ax.set_visible(False)
-    _legend(axes[0], any(not v for v in result.valid))
+    _legend(axes[0], any(not v for v in result.valid), bool(uncertified.any()))
     figure.suptitle(f"Design atlas: {_subtitle(result)}")
     return figure
 
@@ -153,6 +170,40 @@ def _draw_map(ax, result, x, y, values, kind):
     ax.set_xlim(*span[0])
     ax.set_ylim(*span[1])
     return image
+
+
+def _hatch(ax, result, x, y, mask: np.ndarray) -> list:
+    """Hatch the designs of ``mask`` on a map: their grid cells, or for a random design the
+    part of the plane nearest to them (as the map draws it)."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Rectangle
+
+    shape = _plane_shape(result)
+    if shape is not None:
+        nx, ny = shape
+        edges_x, edges_y = _edges(x.reshape(nx, ny)[:, 0]), _edges(y.reshape(nx, ny)[0])
+        cells = np.flatnonzero(mask.reshape(nx, ny).ravel())
+        i, j = np.divmod(cells, ny)
+        boxes = [Rectangle((edges_x[a], edges_y[b]), edges_x[a + 1] - edges_x[a],
+                           edges_y[b + 1] - edges_y[b]) for a, b in zip(i, j)]
+        hatched = PatchCollection(boxes, facecolors="none", edgecolors="white",
+                                  linewidths=0.0, hatch=_HATCH, zorder=2)
+        ax.add_collection(hatched)
+        return [hatched]
+    from scipy.spatial import cKDTree
+
+    ranges = {p.name: (p.low, p.high) for p in result.design.parameters}
+    span = [ranges[name] for name in result.design.varying]
+    scale = np.array([hi - lo for lo, hi in span])
+    tree = cKDTree(np.column_stack([x, y]) / scale)
+    centres = [np.linspace(lo, hi, 2 * _RASTER + 1)[1::2] for lo, hi in span]
+    mesh = np.stack(np.meshgrid(*centres, indexing="xy"), axis=-1).reshape(-1, 2)
+    _, nearest = tree.query(mesh / scale)
+    field = mask[nearest].reshape(_RASTER, _RASTER).astype(float)
+    hatched = ax.contourf(*centres, field, levels=[0.5, 1.5], colors="none", hatches=[_HATCH],
+                          zorder=2)
+    hatched.set_edgecolor("white")
+    return [hatched]
 
 
 def _plane_shape(result) -> tuple[int, int] | None:
@@ -213,12 +264,15 @@ def _include(ax, point: tuple[float, float]) -> None:
             set_(min(low, value - margin), max(high, value + margin))
 
 
-def _legend(ax, with_invalid: bool) -> None:
+def _legend(ax, with_invalid: bool, with_uncertified: bool = False) -> None:
     from matplotlib.patches import Patch
 
     handles, _ = ax.get_legend_handles_labels()
     if with_invalid:
         handles.append(Patch(facecolor=_INVALID, label="invalid design"))
+    if with_uncertified:
+        handles.append(Patch(facecolor="0.55", edgecolor="white", hatch=_HATCH, linewidth=0,
+                             label=_UNCERTIFIED))
     ax.legend(handles=handles, loc="upper right", fontsize=8, framealpha=0.85)
 
 
@@ -233,10 +287,19 @@ def _curves(result, name: str):
     axes = figure.subplots(rows, columns, squeeze=False).ravel()
     x = result.column(name)
     order = np.argsort(x, kind="stable")
+    uncertified = _uncertified(result)
     for ax, (title, kind, values) in zip(axes, panels):
         step = kind in ("count", "verdict")
         ax.plot(x[order], values[order], drawstyle="steps-mid" if step else "default",
                 marker="." if not step else None)
+        if kind == "count" and uncertified.any():
+            low, high = result.column("free_aspects_lo"), result.column("free_aspects_hi")
+            ax.errorbar(x[uncertified], values[uncertified],
+                        yerr=np.abs(np.stack([values - low, high - values])[:, uncertified]),
+                        fmt="o", mfc="white", color="C3", capsize=3, zorder=4,
+                        label="not certified: estimate and proven range")
+            values = np.where(uncertified, high, values)  # the y-limits hold the bars
+            title += "\n(open markers: not certified, an estimate)"
         ax.axvline(result.preset[name], color="black", linestyle="--", linewidth=1,
                    label=f"preset ({name}={result.preset[name]:g})")
         if kind == "verdict":

@@ -35,7 +35,8 @@ def column_kinds(parameters: list[str], paths: list[str]) -> list[tuple[str, str
     columns += [(c, _KINDS[c]) for c in MAIN_COLUMNS]
     columns += [(p, "bool") for p in paths]
     columns += [("seconds", "float"), ("error", "str"), ("robot", "str")]
-    columns += [("free_aspects_lo", "int"), ("free_aspects_hi", "int"), ("certified", "bool")]
+    columns += [("free_aspects_lo", "int"), ("free_aspects_hi", "int"), ("certified", "bool"),
+                ("plain_aspects_lo", "int"), ("plain_aspects_hi", "int")]
     columns += [(f"{m}_{side}", "float") for m in _MEASURES for side in ("inner", "outer")]
     for p in paths:
         columns += [(f"{p}_charts", "str"), (f"{p}_aspect", "int"), (f"{p}_proof", "bool"),
@@ -84,17 +85,26 @@ def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
     """The result columns of one design from its :class:`~moveplan.aspects.AspectMap` and the
     :class:`~moveplan.certify.Certificate` of each named path.
 
-    Counts come with their certified range (``free_aspects_lo``, ``free_aspects_hi``) and the
-    map's ``certified`` flag when the aspect map reports them (``count_range`` in each
-    ``aspect_counts`` entry of its JSON document, ``certified`` at its top level); otherwise
-    those columns are null. A certificate's ``proof`` fills ``<path>_proof`` the same way.
+    ``free_aspects`` and ``plain_aspects`` are the counts when proven exact and otherwise the
+    map's estimate (``free_aspect_count.estimate`` of its JSON document), never the top of a
+    range: like ``W`` beside ``W_inner`` / ``W_outer``, the proven range is in
+    ``free_aspects_lo`` / ``_hi`` (``plain_aspects_lo`` / ``_hi``) with the map's
+    ``certified`` flag, when the aspect map reports them (``count_range`` and
+    ``plain_count_range`` in each ``aspect_counts`` entry, ``certified`` at its top level);
+    otherwise those columns are null. A certificate's ``proof`` fills ``<path>_proof`` the
+    same way.
     ``<path>_min_det`` and ``<path>_min_clearance`` are the smallest |det A| and the smallest
     distance between checked bodies along the path, in the chart that holds it: how far it
     stays from a parallel singularity and from a collision (null when infeasible).
     """
     document = amap.to_json()
-    record: dict = {"free_aspects": len(amap.aspects), "plain_aspects": len(amap.plain_aspects)}
-    record.update(_count_range(document.get("aspect_counts") or []))
+    entries = document.get("aspect_counts") or []
+    record: dict = {"free_aspects": _estimate(document.get("free_aspect_count"),
+                                              len(amap.aspects)),
+                    "plain_aspects": _estimate(document.get("plain_aspect_count"),
+                                               len(amap.plain_aspects))}
+    record.update(_count_range(entries, "count_range", "free_aspects"))
+    record.update(_count_range(entries, "plain_count_range", "plain_aspects"))
     certified = document.get("certified")
     record["certified"] = None if certified is None else bool(certified)
     measures = {"W": amap.workspace_measure, "W_F": amap.free_workspace_measure}
@@ -122,13 +132,22 @@ def design_record(amap, certificates: dict, joint_space: bool = True) -> dict:
     return record
 
 
-def _count_range(entries: list) -> dict:
-    ranges = [entry.get("count_range") for entry in entries]
+def _estimate(total, listed: int) -> int:
+    """The map's count estimate (the exact count when proven), or the aspects it lists when
+    its document gives none."""
+    value = total.get("estimate") if isinstance(total, dict) else None
+    return listed if value is None else int(value)
+
+
+def _count_range(entries: list, key: str, column: str) -> dict:
+    """``<column>_lo`` and ``_hi``: the charts' ``key`` ranges summed (null when one is
+    missing)."""
+    ranges = [entry.get(key) for entry in entries]
     if not entries or any(not isinstance(r, (list, tuple)) or len(r) != 2 for r in ranges):
-        return {"free_aspects_lo": None, "free_aspects_hi": None}
+        return {f"{column}_lo": None, f"{column}_hi": None}
     lows = [r[0] for r in ranges]
     highs = [r[1] for r in ranges]
-    return {"free_aspects_lo": _whole_sum(lows), "free_aspects_hi": _whole_sum(highs)}
+    return {f"{column}_lo": _whole_sum(lows), f"{column}_hi": _whole_sum(highs)}
 
 
 def _whole_sum(values: list) -> int | None:

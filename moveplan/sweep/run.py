@@ -108,9 +108,10 @@ class SweepResult:
         best = self.best()
         if best is not None:
             lines.append(f"largest free aspect {number(best['largest_free_aspect'])} at "
-                         f"{where(best)} ({best['free_aspects']} free aspects); preset "
+                         f"{where(best)} ({count_text(best)}); preset "
                          f"{where(self.preset)}: {number(self.preset['largest_free_aspect'])} "
-                         f"({self.preset['free_aspects']} free aspects)")
+                         f"({count_text(self.preset)})")
+        lines.append(self._certified_line())
         for name in self.paths:
             verdicts = self.table.column(name).to_pylist()
             feasible = sum(1 for v in verdicts if v)
@@ -118,6 +119,18 @@ class SweepResult:
             lines.append(f"path {name}: feasible in {feasible} of {int(valid.sum())} valid "
                          f"designs (preset: {preset})")
         return "\n".join(lines)
+
+    def _certified_line(self) -> str:
+        """How many designs' counts are proven exact, and what the others' counts are."""
+        valid = self.valid
+        flags = self.table.column("certified").to_pylist()
+        certified = sum(1 for ok, flag in zip(valid, flags) if ok and flag)
+        line = (f"free aspects: certified (every count proven exact) in {certified} of "
+                f"{int(valid.sum())} valid designs")
+        if certified < int(valid.sum()):
+            line += ("; the others' free_aspects is an estimate, their proven range "
+                     "free_aspects_lo to free_aspects_hi (hatched in the atlas)")
+        return line
 
     def to_json(self) -> dict:
         best = self.best()
@@ -159,6 +172,21 @@ class SweepResult:
                    workers=manifest.get("workers", 1),
                    files={"table": store.table_path, "csv": store.csv_path,
                           "manifest": store.manifest_path})
+
+
+def count_text(row: dict, noun: str = "free aspects") -> str:
+    """A row's free-aspect count in words: ``10 free aspects`` when proven exact, ``4 to 19
+    free aspects: not certified, estimate 13`` for a range, ``10 free aspects (estimated)``
+    when the row has no proven range."""
+    estimate, lo, hi = (row.get(k) for k in ("free_aspects", "free_aspects_lo",
+                                             "free_aspects_hi"))
+    if estimate is None:
+        return f"no {noun}"
+    if lo is None or hi is None:
+        return f"{estimate} {noun} (estimated)"
+    if lo == hi:
+        return f"{lo} {noun}"
+    return f"{lo} to {hi} {noun}: not certified, estimate {estimate}"
 
 
 def _short(row: dict) -> dict:

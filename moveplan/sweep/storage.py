@@ -36,7 +36,8 @@ from moveplan.sweep.evaluate import column_kinds
 
 __all__ = ["STORE_VERSION", "SweepStore", "design_key", "require_pyarrow"]
 
-STORE_VERSION = 1
+# 2: free_aspects holds the estimate (the exact count when proven), no longer a range's top
+STORE_VERSION = 2
 
 
 def require_pyarrow():
