@@ -12,10 +12,13 @@ docs/:
 - ``delta``: examples/delta_pick_and_place.py -> delta_pick_and_place.png, .gif and
   delta_aspects_3d.png (about two minutes: a certified octree);
 - ``bench``: the README's ``moveplan bench`` command -> bench/summary.md,
-  bench/times_projected.png and the README's planner table (a few minutes).
+  bench/times_projected.png and the README's planner table (a few minutes);
+- ``sweep``: examples/sweep_efg.py (the README's 441-design sweep, several minutes) ->
+  sweep_efg.png (its atlas) and sweep_efg_design.png.
 
-examples/sweep_efg.py writes its own two figures into docs/ (a long sweep: run it by hand) and
-benchmarks/scaling.py writes docs/scaling.png.
+Examples write only into the directory they are given; this script copies what the README
+shows. benchmarks/scaling.py writes docs/scaling.png (measured data: ``python
+benchmarks/scaling.py``).
 """
 
 from __future__ import annotations
@@ -33,11 +36,14 @@ sys.path.insert(0, str(ROOT))
 from benchmarks._readme import replace_between  # noqa: E402
 
 DOCS = ROOT / "docs"
-PARTS = ("demo", "rpr3", "delta", "bench")
+PARTS = ("demo", "rpr3", "delta", "bench", "sweep")
 # (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
 # page's top (tables), the free aspects of two working modes, the trajectories
 SCREENSHOTS = (("index_top", 1500, 0), ("index_aspects", 1500, 2150),
                ("index_trajectories", 1500, 4000))
+CHROMIUM_FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update",
+                  "--disable-sync")
 BENCH = ["bench", "fivebar", "--planners", "RRTConnect,RRT,PRM,BITstar,KPIECE1",
          "--spaces", "projected,atlas,tangent", "--runs", "5", "--time", "0.5", "--jobs", "2"]
 
@@ -67,10 +73,11 @@ def _screenshots(page: Path, scratch: Path) -> None:
             f"<iframe src='{page.as_uri()}' style='border:0;width:1280px;"
             f"height:{scroll + height}px;margin-top:-{scroll}px'></iframe></body></html>")
         shot = scratch / f"{name}.png"
-        subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu",
-                        "--hide-scrollbars", f"--window-size=1280,{height}",
-                        f"--screenshot={shot}", frame.as_uri()], check=True,
-                       capture_output=True, timeout=120)
+        with tempfile.TemporaryDirectory() as profile:  # a fresh profile: no state, no sync
+            subprocess.run([browser, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+                            "--hide-scrollbars", f"--window-size=1280,{height}",
+                            f"--screenshot={shot}", frame.as_uri()], check=True,
+                           capture_output=True, timeout=120)
         _copy(shot, DOCS / "screenshots" / f"{name}.png")
 
 
@@ -91,6 +98,12 @@ def delta(scratch: Path) -> None:
     _run([sys.executable, str(ROOT / "examples" / "delta_pick_and_place.py"), "out"], scratch)
     for name in ("delta_pick_and_place.png", "delta_pick_and_place.gif", "delta_aspects_3d.png"):
         _copy(scratch / "out" / name, DOCS / name)
+
+
+def sweep(scratch: Path) -> None:
+    _run([sys.executable, str(ROOT / "examples" / "sweep_efg.py"), "out"], scratch)
+    _copy(scratch / "out" / "atlas.png", DOCS / "sweep_efg.png")
+    _copy(scratch / "out" / "efg_nearest_design.png", DOCS / "sweep_efg_design.png")
 
 
 BENCH_COLUMNS = ("problem", "planner", "success_rate", "median_time_s", "p90_time_s",

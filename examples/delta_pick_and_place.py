@@ -57,7 +57,7 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     out.mkdir(parents=True, exist_ok=True)
     robot = load_robot(ROBOT)
     amap = free_aspects(robot, joint_space=False)
-    print(amap.summary().splitlines()[3])
+    print(amap.headline())
     _save(aspects_3d_figure(amap, "Free W-aspects of the Delta with conveyors and a crate "
                                   "(proven cells)"), out / "delta_aspects_3d.png")
     ends = np.array([PICK, PLACE])
@@ -104,13 +104,13 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
     right.set_ylim(-1.12, -0.35)
     draw_path(right, robot, result.X, labels={0: "pick", place: "place"}, violation=v,
               dims=(0, 2))
-    for obstacle in ROBOT["obstacles"]:  # name the sections: the conveyors and the crate
-        x, _, z = obstacle["center"]
+    for obstacle in ROBOT["obstacles"]:  # name the sections: the conveyors below, the crate
+        x, _, z = obstacle["center"]  # on its top face, clear of the straight line through it
         height = obstacle["size"][2]
         below = obstacle["name"].startswith("conveyor")
-        right.text(x, z - 0.5 * height - 0.015 if below else z, obstacle["name"].replace("_", " "),
-                   ha="center", va="top" if below else "center", fontsize="small", color="0.15",
-                   zorder=6)
+        right.text(x, z - 0.5 * height - 0.015 if below else z + 0.5 * height - 0.012,
+                   obstacle["name"].replace("_", " "), ha="center", va="top", fontsize="small",
+                   color="0.15", zorder=6)
     legend(right, outside=False, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4,
            fontsize="small", frameon=False)
     right.set_title(f"Slice y = {PICK[1]:g} m through free aspect A{result.aspect}:\n"

@@ -6,9 +6,13 @@ For the joint values rho = (14.98, 15.38, 12.00) the classic 3-RPR (Innocenti & 
 has six assembly modes; two of them, p = (14.674, -3.013), phi = 122.2 deg and
 p = (-5.496, -13.935), phi = -2.7 deg, both have det A > 0 and lie in the same aspect. The robot
 can therefore go from one to the other without crossing a parallel singularity: moveplan plans
-that motion with OMPL inside the aspect (collisions ignored, as in the classical analysis),
-certifies that det A keeps its sign along the whole path, and draws the motion and its joint
-trajectory, which starts and ends at the same rho.
+that motion with OMPL inside the aspect, certifies that det A keeps its sign along the whole
+path, and draws the motion and its joint trajectory, which starts and ends at the same rho.
+
+Collisions are ignored, as in the classical analysis of this pair (an aspect here is a plain
+aspect, singularities only): the published start pose itself collides (the platform meets the
+base point A1), so with collisions counted no free aspect holds it. The script says so, with
+how many states of the motion collide, and so does the figure's title.
 
 The planner is plan()'s default, PRM, drawing its milestones from the aspect sampler (poses from
 the map's leaves proven inside the aspect, most of them along the map's route between the two
@@ -29,7 +33,7 @@ from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
 from moveplan.files import atomic_write
 from moveplan.planning import plan
-from moveplan.plot import plot_motion
+from moveplan.plot import legend, plot_motion
 from moveplan.robots import load_robot
 
 matplotlib.use("Agg")
@@ -74,11 +78,15 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
     print(f"certified: {cert.feasible}; det A in [{det.min():.4g}, {det.max():.4g}] "
           f"(sign {result.det_sign:+d} throughout); max |F| = "
           f"{np.abs(robot.constraint(result.X, result.q)).max():.2e}")
-    figure = Figure(figsize=(12, 5))
+    print(collision_note(robot, result.X, result.q))
+    figure = Figure(figsize=(12, 6.2), layout="constrained")
     left, right = figure.subplots(1, 2)
     plot_motion(robot, result.X, result.q, ax=left, poses=8)
     left.set_aspect("equal")
-    left.set_title("Non-singular assembly-mode change (det A > 0 throughout)")
+    legend(left, outside=False, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3,
+           fontsize="x-small", frameon=False)
+    left.set_title("Non-singular assembly-mode change (det A > 0 throughout)\n"
+                   "collisions ignored: the start pose itself collides", fontsize="medium")
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(result.X[:, :2], axis=0),
                                                         axis=1))])
     for j, name in enumerate(robot.joint_names):
@@ -94,6 +102,19 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
         figure.savefig(handle, format="png", dpi=110, bbox_inches="tight")
     print(f"wrote {out / 'assembly_mode_change.png'}")
     return 0
+
+
+def collision_note(robot, X, q) -> str:
+    """How the motion fares with collisions counted: the planning above ignores them."""
+    from moveplan.collision import CollisionChecker
+
+    report = CollisionChecker(robot).check(X, q)
+    colliding = ~report.collision_free
+    start = [f"{a}/{b}" for (a, b), hit in zip(report.pairs, report.colliding[0]) if hit]
+    return (f"collisions ignored (the classical analysis): {int(colliding.sum())} of {len(X)} "
+            f"states collide, the start pose among them ({', '.join(start) or 'none'})"
+            if colliding[0] else f"collisions ignored: {int(colliding.sum())} of {len(X)} "
+            "states collide")
 
 
 if __name__ == "__main__":

@@ -7,16 +7,16 @@ the collision-free workspace, yet no free aspect holds the whole path: it is inf
 sweeps L1 in [5, 9] and L3 in [3, 7] (a side x side grid, default 21 x 21, the other lengths as
 the preset's) at the sweep's default depth, certifies EFG in every design, draws the design
 atlas, then the EFG path in the design nearest to the preset where EFG is feasible with margins
-(away from singularities and collisions): there one free aspect holds all of it. Both figures
-are also written to docs/ for the README. Rerunning resumes: designs already in OUT_DIR are not
-recomputed.
+(away from singularities and collisions): there one free aspect holds all of it. Everything is
+written into OUT_DIR (the sweep's table, ``atlas.png``, ``efg_nearest_design.png``) and nowhere
+else; ``python docs/figures.py --only sweep`` runs this script and copies the two figures the
+README shows into docs/. Rerunning resumes: designs already in OUT_DIR are not recomputed.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
 from pathlib import Path
 
 import matplotlib
@@ -32,7 +32,6 @@ from moveplan.robots import load_robot
 from moveplan.robots.base import format_mode
 from moveplan.sweep import atlas_figures, sweep
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
 SPAN = {"L1": (5.0, 9.0), "L3": (3.0, 7.0)}
 ANGLE = np.radians(10.0)  # margins of the design shown: from a parallel singularity
 CLEARANCE = 0.1  # and from a collision (length units)
@@ -55,21 +54,20 @@ def nearest_robust(result, path: str) -> dict | None:
     return result.table.slice(index, 1).to_pylist()[0]
 
 
-def main() -> None:
+def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("out", nargs="?", default="sweep-efg", help="sweep directory")
+    parser.add_argument("out", nargs="?", default="sweep-efg",
+                        help="sweep directory: the only place written to")
     parser.add_argument("--side", type=int, default=21, help="grid side (21)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (2)")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     efg = TRAJECTORIES["EFG"]
     result = sweep("fivebar", [f"{n}={lo:g}:{hi:g}:{args.side}" for n, (lo, hi) in SPAN.items()],
                    paths={"EFG": efg["points"]}, out_dir=args.out, jobs=args.jobs,
                    progress=True)
     print(result.summary())
     atlas = atlas_figures(result)[0]
-    DOCS.mkdir(exist_ok=True)
-    shutil.copyfile(atlas, DOCS / "sweep_efg.png")
-    print(f"atlas: {atlas} (and {DOCS / 'sweep_efg.png'})")
+    print(f"atlas: {atlas}")
     row = nearest_robust(result, "EFG")
     if row is None:
         print("EFG is feasible with margins in no design of this sweep")
@@ -86,7 +84,6 @@ def main() -> None:
                               Path(args.out) / "efg_nearest_design.png", labels=efg["labels"],
                               title=f"Trajectory EFG with {where}: "
                                     f"{'feasible' if cert.feasible else 'infeasible'}")
-    shutil.copyfile(figure, DOCS / "sweep_efg_design.png")
     print(f"nearest design to the preset (L1 = 7, L3 = 5) where EFG is feasible with margins: "
           f"{where}{held} (min |det A| {row['EFG_min_det']:.3g}, min clearance "
           f"{row['EFG_min_clearance']:.3g}) -> {figure}")

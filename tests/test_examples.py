@@ -28,6 +28,10 @@ def test_the_assembly_mode_change_is_planned_certified_and_drawn(assembly_mode_c
     out = capsys.readouterr().out
     assert "certified: True" in out and "solved" in out
     assert (tmp_path / "assembly_mode_change.png").stat().st_size > 0
+    # the published start pose collides (issue 27, item 11): the example says collisions are
+    # ignored, how many states collide and which bodies meet at the start
+    assert "collisions ignored (the classical analysis): " in out
+    assert "states collide, the start pose among them (platform/base1)" in out
 
 
 def test_the_assembly_mode_change_exits_1_when_no_seed_gives_a_path(assembly_mode_change,
@@ -47,3 +51,36 @@ def test_the_assembly_mode_change_exits_1_when_no_seed_gives_a_path(assembly_mod
     assert tried == list(assembly_mode_change.SEEDS)
     assert "no certified path" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_published_start_pose_collides(assembly_mode_change):
+    """Why the example must say that it ignores collisions."""
+    import numpy as np
+
+    from moveplan.collision import CollisionChecker
+    from moveplan.robots import load_robot
+
+    robot = load_robot("rpr3")
+    start = np.array([assembly_mode_change.START])
+    q, _ = robot.inverse(start, robot.working_modes()[0])
+    assert not CollisionChecker(robot).collision_free(start, q)[0]
+
+
+def _tree_digest(folder: Path) -> dict[str, tuple[int, int]]:
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns)
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_the_sweep_example_writes_only_where_it_is_told(tmp_path, capsys):
+    """examples/sweep_efg.py OUT --side N used to overwrite the tracked docs/ figures (issue
+    27, item 10): it writes into OUT and nowhere else."""
+    pytest.importorskip("pyarrow")
+    docs = _tree_digest(ROOT / "docs")
+    examples = _tree_digest(ROOT / "examples")
+    module = _example("sweep_efg")
+    module.main([str(tmp_path / "out"), "--side", "2", "--jobs", "1"])
+    assert _tree_digest(ROOT / "docs") == docs
+    assert _tree_digest(ROOT / "examples") == examples
+    written = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"atlas.png", "results.parquet", "results.csv", "sweep.json"} <= written
+    assert "docs" not in capsys.readouterr().out

@@ -55,6 +55,21 @@ def _crosses(segments: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray
     return (enter <= leave) & (leave >= 0.0) & (enter <= 1.0)
 
 
+def _segments_meet(a: np.ndarray, b: np.ndarray, segments: np.ndarray) -> bool:
+    """Whether the segment [a, b] meets any of (M, 2, 2) segments (proper or touching)."""
+    if not len(segments):
+        return False
+    p, q = segments[:, 0], segments[:, 1]
+
+    def side(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - \
+            (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+
+    d1, d2 = side(p, q, a), side(p, q, b)
+    d3, d4 = side(a, b, p), side(a, b, q)
+    return bool(np.any((d1 * d2 <= 0) & (d3 * d4 <= 0)))
+
+
 def _point_box_distance(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.linalg.norm(np.maximum(np.maximum(lo - points, points - hi), 0.0), axis=1)
 
@@ -134,6 +149,11 @@ class LabelPlacer:
                 lo, hi = centre - half, centre + half
                 inside = bool(np.all(lo >= 2.0) and np.all(hi <= self.frame - 2.0))
                 score = self.clearance(centre, half) - (0.0 if inside else 1e3)
+                # a leader line must not cross a segment either (it starts a few points out
+                # from the anchor, which may lie on the path itself)
+                if gap >= leader_beyond and _segments_meet(at + d * 4.0, at + d * gap,
+                                                           self.segments):
+                    score = min(score, -1.0)
                 if score >= need:
                     fits.append((rank, centre))
                 if best is None or score > best[0] + 1e-9:

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-# tab10 without its grey, which is kept for backgrounds and obstacles
+# tab10 without its grey (kept for backgrounds and obstacles), then eleven more chosen apart
+# from those, from each other and from the greys (CIE76 distance 25 or more between any two,
+# no pale ones: undecided cells are drawn in a lighter tint): the 3-RPR lists 19 free aspects
+# and any 20 consecutive ids get 20 different colours
 _PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-            "#bcbd22", "#17becf")
+            "#bcbd22", "#17becf", "#f032e6", "#556b2f", "#1b9e77", "#b8860b", "#e7298a",
+            "#b15928", "#911eb4", "#4363d8", "#8c6d31", "#7b4173", "#006400")
 _BACKGROUND = "0.88"
 _OBSTACLE = "0.6"
 _RASTER_LEVEL = 11  # finest lattice on which leaves are rasterised for drawing
@@ -14,7 +18,8 @@ _DPI = 110
 
 
 def aspect_color(aspect_id: int) -> str:
-    """The colour of a free aspect, the same in every figure."""
+    """The colour of a free aspect, the same in every figure (20 colours: aspects whose ids
+    differ by less than 20 never share one)."""
     return _PALETTE[int(aspect_id) % len(_PALETTE)]
 
 

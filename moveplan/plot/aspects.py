@@ -16,7 +16,7 @@ from moveplan.plot._style import (
     coordinate_units,
     measure_unit,
 )
-from moveplan.plot.paths import draw_path, legend, legend_proxy
+from moveplan.plot.paths import draw_path, legend, set_tints
 from moveplan.plot.regions import (
     _add_polygons,
     _draw_region,
@@ -34,19 +34,21 @@ from moveplan.robots.base import chart_label, format_mode
 
 
 def _measure_text(value: float, units, n: int) -> str:
-    """"area 42.5" (unit omitted when it is the generic "length"), "area 2.36 rad²"."""
+    """"area ≈ 42.5" (an estimate; unit omitted when it is the generic "length"),
+    "area ≈ 2.36 rad²"."""
     word = "area" if n == 2 else "volume"
     unit = measure_unit(units)
-    return f"{word} {value:.3g}" + ("" if "length" in unit else f" {unit}")
+    return f"{word} ≈ {value:.3g}" + ("" if "length" in unit else f" {unit}")
 
 
-def _box_measure(tree) -> float:
-    return float(np.prod(tree.box[:, 1] - tree.box[:, 0]))
+#: the share of the workspace box's larger side left free around it, so that W, which
+#: touches its bounding box, never touches the frame
+W_MARGIN = 0.04
 
 
 def _w_frame(ax, amap, axis: int) -> None:
     robot = amap.robot
-    _frame(ax, amap.w_tree, robot.pose_names, coordinate_units(robot), axis)
+    _frame(ax, amap.w_tree, robot.pose_names, coordinate_units(robot), axis, margin=W_MARGIN)
 
 
 def _q_frame(ax, amap, axis: int) -> None:
@@ -111,15 +113,6 @@ def _chart_index(amap, working_mode, det_sign: int) -> int:
                      "be +1 or -1")
 
 
-def _undecided_key(ax, bounds, box_measure: float, share: float = 0.01) -> None:
-    """A legend key for the lighter cells (undecided, owned by an aspect) when they are a
-    visible share of the drawn box: their measure, summed over the aspects, is ``share`` of
-    the box's or more."""
-    spread = sum(hi - lo for lo, hi in bounds if np.isfinite(hi - lo))
-    if box_measure > 0 and spread >= share * box_measure:
-        legend_proxy(ax, color=_lighter("0.45"), lw=6, label="lighter: undecided cells")
-
-
 def _chart_title(kind: str, working_mode, det_sign: int, plain: bool = False) -> str:
     what = f"{kind}-aspects (collisions ignored)" if plain else f"free {kind}-aspects"
     return (f"{what[0].upper()}{what[1:]} of {format_mode(working_mode)}, "
@@ -161,7 +154,6 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
                                value=value, tags=tags, avoid=avoid)
     artists += _base_hint(robot, ax, axis, value)
     _w_frame(ax, amap, axis)
-    _undecided_key(ax, [a.w_measure_bounds for a in aspects], _box_measure(tree))
     if show_legend:
         artists += legend(ax)
     count = amap.chart_count(chart, plain=plain)
@@ -198,8 +190,6 @@ def plot_q_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
         artists += _draw_region(tree, channel, ax, aspect_color(aspect.id), True, 0.75,
                                 name, axis, value, tag=f"A{aspect.id}")
     _q_frame(ax, amap, axis)
-    shown = [a for a in amap.aspects if a.chart == chart]
-    _undecided_key(ax, [a.q_measure_bounds for a in shown], _box_measure(first))
     artists += legend(ax)
     ax.set_title(_chart_title("Q", amap.charts[chart].working_mode, det_sign)
                  + _view_text(first, robot.joint_names, axis, value))
@@ -225,6 +215,8 @@ def plot_aspect(amap, aspect, ax=None, color=None, alpha: float = 0.6, label: st
                 _region_polygons(tree, owned, axis, value, minus=inside)]
     faces = [color] * len(polygons[0]) + [_lighter(color)] * len(polygons[1])
     artists = [_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha, label=label)]
+    if len(polygons[1]):
+        set_tints(artists[0], color, _lighter(color))
     if outline:
         artists.append(_outline(ax, tree, inside | owned, _darker(color, 0.15), axis, value,
                                 linewidths=1.6, zorder=3))

@@ -10,7 +10,7 @@ import numpy as np
 
 from moveplan.errors import InputError
 from moveplan.files import atomic_write
-from moveplan.plot._style import _DPI, coordinate_units
+from moveplan.plot._style import _DPI, coordinate_units, frame_picks
 from moveplan.plot.aspects import (
     plot_end_aspects,
     plot_joint_space,
@@ -20,7 +20,7 @@ from moveplan.plot.aspects import (
     plot_workspace,
 )
 from moveplan.plot.paths import legend
-from moveplan.plot.robot import plot_motion, plot_working_modes
+from moveplan.plot.robot import _body_segments, plot_motion, plot_working_modes
 from moveplan.robots.base import ParallelManipulator, chart_label
 
 
@@ -247,11 +247,13 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
             aspect_map = free_aspects(robot, joint_space=False)
         aspect = _plan_aspect(aspect_map, result)
         plain = aspect is not None and not aspect.free
+        # the aspect's tag keeps clear of the path and of the robot drawn at its poses
+        picks = frame_picks(len(result.X), 5)
+        avoid = np.concatenate([np.stack([result.X[:-1, :2], result.X[1:, :2]], axis=1),
+                                _body_segments(robot, result.X[picks], result.q[picks])])
         plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left, plain=plain,
-                       show_legend=False,
-                       avoid=np.stack([result.X[:-1, :2], result.X[1:, :2]], axis=1))
-        plot_motion(robot, result.X, result.q, ax=left)
-        _mark_vias(left, result)
+                       show_legend=False, avoid=avoid)
+        plot_motion(robot, result.X, result.q, ax=left, labels=_mark_vias(left, result))
         legend(left)
         kind = "aspect (collisions ignored)" if plain else "free aspect"
         left.set_title(f"Motion planned in {kind} A{result.aspect}\n"
@@ -267,13 +269,17 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
     return _save_figure(figure, filename)
 
 
-def _mark_vias(ax, result) -> None:
+def _mark_vias(ax, result) -> dict[int, str]:
+    """Mark the via points of a plan; returns {state index: name} for their labels, which the
+    path's label placement writes clear of the path and the robot."""
+    names = {}
     for entry in result.certificate:
         if entry["point"].startswith("via"):
             x, y = entry["X"][:2]
             ax.plot(x, y, "D", ms=8, mfc="white", mec="k", mew=1.8, zorder=8, label="via point")
-            ax.annotate(entry["point"], (x, y), xytext=(7, 7), textcoords="offset points",
-                        fontweight="bold", zorder=10)
+            k = int(np.argmin(np.linalg.norm(result.X - np.asarray(entry["X"]), axis=1)))
+            names[k] = entry["point"]
+    return names
 
 
 def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:

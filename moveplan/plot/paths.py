@@ -7,7 +7,7 @@ import numpy as np
 
 from moveplan.plot._labels import LabelPlacer
 
-__all__ = ["draw_path", "legend"]
+__all__ = ["TINTS_TITLE", "draw_path", "legend", "set_tints"]
 
 
 def _halo(width: float = 3.0):
@@ -36,6 +36,26 @@ def _data_bounds(artist):
 
 
 _PROXY = "moveplan-legend-proxy"
+_TINTS = "_moveplan_tints"  # an artist's (proven colour, undecided tint): a two-part swatch
+TINTS_TITLE = "swatch: proven inside | undecided"
+
+
+def set_tints(artist, color, tint) -> None:
+    """Make ``artist``'s legend swatch two colours side by side: ``color`` (its cells proven
+    inside) and ``tint`` (the lighter undecided cells drawn with it); :func:`legend` draws it
+    and says so in its title."""
+    setattr(artist, _TINTS, (color, tint))
+
+
+def _swatch(handle):
+    """The legend handle of an artist: two patches for one with tints, else itself."""
+    tints = getattr(handle, _TINTS, None)
+    if tints is None:
+        return handle
+    from matplotlib.patches import Patch
+
+    alpha = handle.get_alpha()
+    return tuple(Patch(facecolor=c, edgecolor="none", alpha=alpha) for c in tints)
 
 
 def legend_proxy(ax, **line_kwargs):
@@ -65,11 +85,15 @@ def legend(ax, outside: bool = True, **kwargs) -> list:
         ax.get_legend().remove()
     if not keep:
         return []
-    options = {"fontsize": "small"}
+    from matplotlib.legend_handler import HandlerTuple
+
+    options = {"fontsize": "small", "handler_map": {tuple: HandlerTuple(ndivide=None, pad=0.0)}}
+    if any(getattr(h, _TINTS, None) is not None for h, _ in keep):
+        options.update(title=TINTS_TITLE, title_fontsize="x-small")
     if outside:
         options.update(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     options.update(kwargs)
-    return [ax.legend([h for h, _ in keep], [name for _, name in keep], **options)]
+    return [ax.legend([_swatch(h) for h, _ in keep], [name for _, name in keep], **options)]
 
 
 def _expand_limits(ax, points, margin: float = 0.04) -> None:
@@ -113,13 +137,15 @@ def _base_geometry(robot) -> tuple[np.ndarray, np.ndarray]:
             np.concatenate(joints) if joints else np.zeros((0, 2)))
 
 
-def _place_texts(ax, robot, xy, markers, texts, notes) -> list:
+def _place_texts(ax, robot, xy, markers, texts, notes, avoid=None) -> list:
     """Write the point labels ``texts`` [(anchor, text)] next to their anchors and the
     ``notes`` [(anchor, text)] further out on leader lines, all clear of the path ``xy``, the
-    base, the ``markers`` [(point, radius in points)] and the texts already on the axes."""
+    base, the ``avoid`` segments ((M, 2, 2), e.g. the robot drawn under the path), the
+    ``markers`` [(point, radius in points)] and the texts already on the axes."""
     base_segments, base_joints = _base_geometry(robot)
+    extra = np.zeros((0, 2, 2)) if avoid is None else np.asarray(avoid, float).reshape(-1, 2, 2)
     segments = np.concatenate([np.stack([xy[:-1], xy[1:]], axis=1).reshape(-1, 2, 2),
-                               base_segments])
+                               base_segments, extra])
     points = [m[0] for m in markers] + list(base_joints)
     radii = [m[1] for m in markers] + [6.0] * len(base_joints)
     placer = LabelPlacer(ax, segments, np.array(points).reshape(-1, 2), radii)
@@ -144,7 +170,8 @@ def _place_texts(ax, robot, xy, markers, texts, notes) -> list:
     return artists
 
 
-def draw_path(ax, robot, path, labels=None, violation=None, color="k", dims=(0, 1)) -> list:
+def draw_path(ax, robot, path, labels=None, violation=None, color="k", dims=(0, 1),
+              avoid=None) -> list:
     """Draw a path above everything else on a 2-D view: a polyline with a white halo, its
     start (open circle) and goal (black square), its vertices named by ``labels`` (default:
     "start" and "goal") and the first ``violation`` (a :class:`moveplan.certify.Violation`)
@@ -157,6 +184,8 @@ def draw_path(ax, robot, path, labels=None, violation=None, color="k", dims=(0, 
     path : (N, n) poses; coordinates ``dims`` are drawn (x and y by default).
     labels : one name per vertex from the first (a path's corners, e.g. ["E", "F", "G"]), or
         a mapping {vertex index: name} (e.g. a motion's start and via point).
+    avoid : optional (M, 2, 2) segments, in the drawn coordinates, that the labels keep clear
+        of besides the path and the base (e.g. the links of the robot drawn under the path).
 
     Returns
     -------
@@ -188,4 +217,4 @@ def draw_path(ax, robot, path, labels=None, violation=None, color="k", dims=(0, 
     notes = []
     if violation is not None:
         notes.append((cross, f"{violation.reason.replace('_', ' ')} (t = {violation.t:.2f})"))
-    return artists + _place_texts(ax, robot, xy, markers, texts, notes)
+    return artists + _place_texts(ax, robot, xy, markers, texts, notes, avoid)

@@ -14,6 +14,7 @@ from moveplan.plot._style import (
     _lighter,
     axis_label,
 )
+from moveplan.plot.paths import set_tints
 from moveplan.regions import INSIDE, UNDECIDED, RegionTree
 
 
@@ -136,12 +137,14 @@ def _outline(ax, tree: RegionTree, mask: np.ndarray, color, axis: int = 2,
     return contour
 
 
-def _frame(ax, tree: RegionTree, names, units, axis: int = 2) -> None:
-    """Limits on the tree's box, axis labels with their units, equal scales when the two shown
-    coordinates share a unit."""
+def _frame(ax, tree: RegionTree, names, units, axis: int = 2, margin: float = 0.0) -> None:
+    """Limits on the tree's box (widened by ``margin`` times its larger shown side), axis
+    labels with their units, equal scales when the two shown coordinates share a unit."""
     dims = _view_axes(tree, axis)
-    ax.set_xlim(*tree.box[dims[0]])
-    ax.set_ylim(*tree.box[dims[1]])
+    box = tree.box[dims]
+    pad = margin * float(np.max(box[:, 1] - box[:, 0]))
+    ax.set_xlim(box[0, 0] - pad, box[0, 1] + pad)
+    ax.set_ylim(box[1, 0] - pad, box[1, 1] + pad)
     if names:
         ax.set_xlabel(axis_label(names[dims[0]], units[dims[0]] if units else None))
         ax.set_ylabel(axis_label(names[dims[1]], units[dims[1]] if units else None))
@@ -206,6 +209,8 @@ def _draw_region(tree, channel, ax, color, boundary, alpha, label, axis, value,
     if boundary:
         polygons = _region_polygons(tree, edge, axis, value, minus=inside)
         artists.append(_add_polygons(ax, polygons, _lighter(color), alpha=alpha))
+        if len(polygons):
+            set_tints(artists[0], color, _lighter(color))
     if not ax.get_xlabel():
         _frame(ax, tree, None, None, axis)
     return artists
@@ -253,6 +258,8 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
         faces = [colors[k]] * len(polygons[0]) + [_lighter(colors[k])] * len(polygons[1])
         artists.append(_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha,
                                      label=None if labels is None else labels[k]))
+        if len(polygons[1]):
+            set_tints(artists[-1], colors[k], _lighter(colors[k]))
         if tags is not None:
             written.extend(_tag(ax, polygons[0], tags[k], _darker(colors[k]), avoid,
                                 0.06 * span))

@@ -48,7 +48,8 @@ def _obstacle_shapes(robot: ParallelManipulator) -> list[np.ndarray]:
 
 
 def plot_obstacles(robot: ParallelManipulator, ax=None, color=_OBSTACLE) -> list:
-    """Draw the robot's obstacles (circles and polygons) in grey. Returns the collection(s)."""
+    """Draw the robot's obstacles (circles and polygons) in grey, labelled "obstacle(s)" for
+    legends. Returns the collection(s)."""
     ax = _axes(ax)
     shapes = _obstacle_shapes(robot)
     if not shapes:
@@ -56,7 +57,7 @@ def plot_obstacles(robot: ParallelManipulator, ax=None, color=_OBSTACLE) -> list
     from matplotlib.collections import PolyCollection
 
     collection = PolyCollection(shapes, facecolors=color, edgecolors="0.35", linewidths=0.8,
-                                zorder=1)
+                                zorder=1, label="obstacle" if len(shapes) == 1 else "obstacles")
     ax.add_collection(collection)
     ax.update_datalim(np.concatenate(shapes))
     return [collection]
@@ -219,15 +220,29 @@ def _motion(robot: ParallelManipulator, X_path, q_path) -> tuple[np.ndarray, np.
     return X_path, q_path
 
 
+def _body_segments(robot: ParallelManipulator, X, q) -> np.ndarray:
+    """(M, 2, 2) the (x, y) segments of a planar robot's links and polygon edges at
+    configurations (X, q) (labels keep clear of them)."""
+    segments = []
+    for body in robot.bodies(X, q):
+        v = np.asarray(body.vertices, dtype=float)[:, :, :2]
+        if body.kind == "segment" or (body.kind == "polygon" and v.shape[1] >= 2):
+            closed = np.concatenate([v, v[:, :1]], axis=1) if body.kind == "polygon" else v
+            segments.append(np.stack([closed[:, :-1], closed[:, 1:]], axis=2).reshape(-1, 2, 2))
+    return np.concatenate(segments) if segments else np.zeros((0, 2, 2))
+
+
 def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int = 5,
-                color=None) -> list:
+                color=None, labels=None) -> list:
     """Draw the robot at ``poses`` evenly spaced configurations of a motion, from light (the
     start) to dark (the goal), and the platform's path above them with its start and goal
-    marked; the view is widened to hold every drawn body.
+    marked and the poses between numbered along it (2, 3, ...); the view is widened to hold
+    every drawn body; the legend names the start, the numbered poses and the goal.
 
     Parameters
     ----------
     X_path, q_path : (M, n) poses and joint vectors of the motion.
+    labels : optional {state index: name} written on the path too (e.g. its via points).
 
     Returns
     -------
@@ -238,19 +253,27 @@ def plot_motion(robot: ParallelManipulator, X_path, q_path, ax=None, poses: int 
     picks = frame_picks(len(X_path), poses)
     base = "C0" if color is None else color
     artists = plot_obstacles(robot, ax)
-    for rank, k in enumerate(picks):
-        late = rank / max(len(picks) - 1, 1)
-        tint = _lighter(base, 0.72 * (1.0 - late))
+    tints = [_lighter(base, 0.72 * (1.0 - rank / max(len(picks) - 1, 1)))
+             for rank in range(len(picks))]
+    for k, tint in zip(picks, tints):
         artists += plot_robot(robot, X_path[k], q_path[k], ax=ax, color=tint,
                               show_obstacles=False)
-        if rank in (0, len(picks) - 1) and len(picks) > 1:
-            artists.append(legend_proxy(ax, color=tint, lw=2.5, label="robot at the start"
-                                        if rank == 0 else "robot at the goal"))
+    names = {0: "start", len(X_path) - 1: "goal"}
+    if len(picks) > 1:
+        artists.append(legend_proxy(ax, color=tints[0], lw=2.5, label="robot at the start"))
+        if len(picks) > 2:  # the poses between, numbered on the path
+            names.update({int(k): str(rank) for rank, k in enumerate(picks[1:-1], start=2)})
+            last = len(picks) - 1
+            artists.append(legend_proxy(ax, color=tints[len(picks) // 2], lw=2.5,
+                                        label="robot at pose 2" if last == 2 else
+                                        f"robot at poses 2 to {last} (numbered on the path)"))
+        artists.append(legend_proxy(ax, color=tints[-1], lw=2.5, label="robot at the goal"))
+    names.update({int(k) % len(X_path): str(v) for k, v in (labels or {}).items()})
     units = coordinate_units(robot)
     ax.set_xlabel(axis_label(robot.pose_names[0], units[0]))
     ax.set_ylabel(axis_label(robot.pose_names[1], units[1]))
     _expand_limits(ax, _swept_extent(robot, X_path[picks], q_path[picks]))
-    artists += draw_path(ax, robot, X_path)
+    artists += draw_path(ax, robot, X_path, labels=names)
     return artists
 
 

@@ -197,21 +197,24 @@ def plot_sections(robot: ParallelManipulator, ax, axis: int = 2,
 
 def plot_obstacles_3d(robot: ParallelManipulator, ax=None, color=_OBSTACLE,
                       alpha: float = 0.35) -> list:
-    """Draw the 3-D obstacles (boxes, spheres, the prisms of cylinders, meshes), translucent."""
+    """Draw the 3-D obstacles (boxes, spheres, the prisms of cylinders, meshes), translucent;
+    the first is labelled "obstacle(s)" for legends."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     ax = _axes3d(ax)
     artists = []
+    label = "obstacle" if len(robot.obstacles) == 1 else "obstacles"
     for obstacle in robot.obstacles:
         if obstacle.kind == "sphere":
             artists.append(ax.plot_surface(*_sphere(obstacle.center, obstacle.radius),
                                            color=color, alpha=alpha, linewidth=0))
-            continue
-        faces = _obstacle_faces(obstacle, obstacle.name)
-        collection = Poly3DCollection(faces, facecolors=color, edgecolors="0.3",
-                                      linewidths=0.4, alpha=alpha)
-        ax.add_collection3d(collection)
-        artists.append(collection)
+        else:
+            faces = _obstacle_faces(obstacle, obstacle.name)
+            artists.append(Poly3DCollection(faces, facecolors=color, edgecolors="0.3",
+                                            linewidths=0.4, alpha=alpha))
+            ax.add_collection3d(artists[-1])
+        if len(artists) == 1:  # one legend entry for them all
+            artists[0].set_label(label)
     return artists
 
 
@@ -400,10 +403,9 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
         if len(cells):  # frame the drawn cells, not the whole box
             low = np.minimum(low, [edges[d][cells[:, d].min()] for d in range(3)])
             high = np.maximum(high, [edges[d][cells[:, d].max() + 1] for d in range(3)])
-        volume = f"{aspect.w_measure:.3g}" + ("" if "length" in unit else f" {unit}")
         handles.append(Patch(color=color, label=f"A{aspect.id} "
-                             f"{chart_label(aspect.working_mode, aspect.det_sign)} "
-                             f"(volume {volume})"))
+                             f"{chart_label(aspect.working_mode, aspect.det_sign)}: "
+                             f"{_volume_text(aspect, unit)}"))
     if handles:
         artists.append(ax.legend(handles=handles, loc="upper left", fontsize="small"))
     else:
@@ -416,6 +418,16 @@ def plot_aspects_3d(amap, aspects=None, ax=None, level: int | None = None,
         box = np.stack([low - pad, high + pad], axis=1)
     _frame(ax, amap.robot, box)
     return artists
+
+
+def _volume_text(aspect, unit: str) -> str:
+    """What the voxels of an aspect show, in words: the volume of its cells proven inside (a
+    proven lower bound), then the estimate of the whole aspect."""
+    def volume(value: float) -> str:
+        return f"{value:.3g}" + ("" if "length" in unit else f" {unit}")
+
+    return (f"{volume(aspect.w_measure_bounds[0])} proven inside "
+            f"(whole aspect ≈ {volume(aspect.w_measure)})")
 
 
 def aspects_3d_figure(amap, title: str = "Free W-aspects (proven-inside cells)"):
