@@ -2,10 +2,21 @@
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
+import tempfile
+
 import matplotlib
 import pytest
 
 matplotlib.use("Agg")
+
+# `moveplan plan` keeps aspect maps in a cache directory: the tests (and the commands they run
+# in subprocesses, which inherit the environment) use a scratch one, never the user's
+_CACHE = tempfile.mkdtemp(prefix="moveplan-test-cache-")
+os.environ["MOVEPLAN_CACHE_DIR"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, ignore_errors=True)
 
 
 # The paper's five-bar and its workspace aspect map, shared by the certification and planning

@@ -26,7 +26,15 @@ def add_arguments(parser) -> None:
                         choices=("projected", "atlas", "tangent"))
     parser.add_argument("--time", type=real_number, default=2.0, help="seconds per attempt (2)")
     parser.add_argument("--seed", type=whole_number, default=None, help="seed for OMPL's RNG")
-    parser.add_argument("--aspects", metavar="FILE.npz", help="a saved aspect map")
+    parser.add_argument("--aspects", metavar="FILE.npz",
+                        help="a saved aspect map ('moveplan aspects ROBOT --out DIR' writes "
+                             "DIR/aspects.npz); default: the robot's map from the cache, "
+                             "built and cached on first use (see --no-cache)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="build the aspect map afresh and keep it nowhere (the cache: "
+                             "$MOVEPLAN_CACHE_DIR, else $XDG_CACHE_HOME/moveplan, else "
+                             "~/.cache/moveplan, one file per robot fingerprint and map "
+                             "settings)")
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="plan in the aspects with collisions ignored (singularities only)")
     parser.add_argument("--plot", metavar="FILE.png", help="draw the path and the robot")
@@ -44,15 +52,30 @@ def run(args) -> None:
     start = parse_point(args.start, robot, "--start")
     goal = parse_point(args.goal, robot, "--goal")
     via = [parse_point(v, robot, "--via") for v in args.via]
-    amap = None
+    planner = args.planner or DEFAULT_PLANNER
+    amap, origin = None, {"source": "computed, not cached (--no-cache)", "path": None,
+                          "note": None}
     if args.aspects:
         amap = load_aspect_map(args.aspects, robot)
-    result = plan(robot, start, goal, via=via, aspect_map=amap,
-                  planner=args.planner or DEFAULT_PLANNER,
+        origin = {"source": "file", "path": args.aspects, "note": None}
+    elif not args.no_cache:
+        from moveplan.aspects.cache import cached_aspect_map
+        from moveplan.planning.problem import check_sampler, check_seed, check_time, planner_class
+
+        # the cheap checks plan() makes, before a map is built for nothing
+        check_time(args.time)
+        planner_class(planner)
+        check_sampler(args.sampler)
+        if args.seed is not None:
+            check_seed(args.seed)
+        cached = cached_aspect_map(robot, progress=not args.quiet)
+        amap, origin = cached.amap, cached.to_json()
+    result = plan(robot, start, goal, via=via, aspect_map=amap, planner=planner,
                   space=args.space, time=args.time, seed=args.seed,
                   collisions=not args.ignore_collisions, sampler=args.sampler,
                   progress=not args.quiet)
-    document = {"command": "plan", "robot": robot.to_json(), **result.to_json()}
+    document = {"command": "plan", "robot": robot.to_json(), **result.to_json(),
+                "aspect_map": origin}
     if args.plot:
         from moveplan.plot import save_plan_figure
 
@@ -61,3 +84,16 @@ def run(args) -> None:
     write_answer(args, document)
     if human(args):
         print(result.summary())
+        print(_origin_line(origin))
+
+
+def _origin_line(origin: dict) -> str:
+    """Where the aspect map came from, in one line."""
+    source, path = origin["source"], origin["path"]
+    if source == "cache":
+        return f"aspect map: read from the cache ({path})"
+    if source == "computed":
+        return f"aspect map: built and cached for the next call ({path}; --no-cache skips it)"
+    if source == "file":
+        return f"aspect map: {path}"
+    return f"aspect map: built for this call only ({origin['note'] or source})"
