@@ -3,8 +3,11 @@
 Each benchmark script runs in its own process and its table is
 saved in benchmarks/RESULTS.md. The headline numbers are then measured side by side in this
 one process and written into README.md between the performance-table markers, so the table there
-can always be regenerated. ``--headline-only`` skips the full scripts and the test-suite
-timing; ``--suite-only`` times only the README's test command.
+can always be regenerated; the README's commands are timed in fresh processes (wall and CPU
+time, and the load average each ran under) into the commands table, and the Quick start's
+sentence gets the demo's and the test command's times with their loads. ``--headline-only``
+skips the full scripts and the test-suite timing; ``--commands-only`` times only the commands;
+``--suite-only`` times only the README's test command.
 
 A script that fails (non-zero exit) stops the run with exit status 1, naming the script and
 showing the end of its stderr; neither RESULTS.md nor README.md is written then.
@@ -33,6 +36,9 @@ STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 # the Quick start's sentence on how long the README's two commands take
 TIMES_START, TIMES_END = "<!-- quick-start-times:start -->", "<!-- quick-start-times:end -->"
+# the table of the README's commands as a user runs them (fresh processes, wall and CPU time)
+COMMANDS_START, COMMANDS_END = "<!-- commands-table:start -->", "<!-- commands-table:end -->"
+DELTA_START, DELTA_GOAL = "-0.2,0.05,-0.8", "0.2,-0.1,-0.9"  # the README's plan delta command
 
 
 def _times(call, repeat: int) -> list[float]:
@@ -285,32 +291,74 @@ def _delta_rows() -> list[tuple[str, str, str]]:
     return rows
 
 
-def _command_seconds(args: list[str], cwd: Path) -> float:
-    """Wall time of one fresh ``python -m moveplan ...`` process (a user's run: imports,
-    OMPL's start-up and the figures included); RuntimeError when it fails."""
+def _command_times(args: list[str], cwd: Path, env: dict | None = None
+                   ) -> tuple[float, float, str]:
+    """(wall s, CPU s, 1-minute load average at its end) of one fresh ``python -m moveplan
+    ...`` process (a user's run: imports, OMPL's start-up and the figures included);
+    RuntimeError when it fails."""
+    import os
+    import resource
+
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     began = time.perf_counter()
     run = subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                         text=True, cwd=cwd)
+                         text=True, cwd=cwd, env={**os.environ, **(env or {})})
     seconds = time.perf_counter() - began
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if run.returncode != 0:
         raise RuntimeError(f"moveplan {' '.join(args)} failed: {run.stderr.strip()[-400:]}")
-    return seconds
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return seconds, cpu, f"{os.getloadavg()[0]:.1f}"
 
 
-def demo_rows() -> list[tuple[str, str, str]]:
-    """``moveplan demo`` and ``moveplan demo --quick`` as a user runs them, in fresh processes
-    (best of 2, wall time)."""
+def command_rows() -> list[tuple[str, str, str]]:
+    """(command, wall (CPU) time, load) of the README's commands as a user runs them, each in
+    a fresh process: the demo (best of 2), the Delta's map alone and with its figures, and
+    ``plan delta`` building its map (and caching it), then reading it from the cache."""
     import tempfile
 
     rows = []
-    for extra, what in (([], "moveplan demo (the README's main command: map at depth 10, Q at "
-                             "depth 9, figures, three certificates, a planned motion, GIF)"),
-                        (["--quick"], "moveplan demo --quick (depth 8, Q depth 7)")):
+
+    def row(what: str, times: tuple[float, float, str]) -> None:
+        wall, cpu, load = times
+        rows.append((what, f"{wall:.0f} s ({cpu:.0f} s CPU)", load))
+
+    for extra, what in (([], "`moveplan demo` (the main command: map at depth 10, Q at depth 9, "
+                             "figures, three certificates, a planned motion, GIF), best of 2"),
+                        (["--quick"], "`moveplan demo --quick` (depth 8, Q depth 7), best of 2")):
         with tempfile.TemporaryDirectory() as scratch:
-            seconds = min(_command_seconds(["demo", "--quiet", "--out", "out", *extra],
-                                           Path(scratch)) for _ in range(2))
-        rows.append((what + ", fresh process, best of 2", f"{seconds:.0f} s", "-"))
+            row(what, min((_command_times(["demo", "--quiet", "--out", "out", *extra],
+                                          Path(scratch)) for _ in range(2)),
+                          key=lambda t: t[0]))
+    plan = ["plan", "delta", "--start", DELTA_START, "--goal", DELTA_GOAL, "--seed", "1",
+            "--quiet"]
+    with tempfile.TemporaryDirectory() as scratch:
+        cache = {"MOVEPLAN_CACHE_DIR": str(Path(scratch) / "cache")}
+        row("`moveplan aspects delta` (the certified map, depth 5, W only; summary)",
+            _command_times(["aspects", "delta", "--quiet"], Path(scratch)))
+        row("`moveplan aspects delta --out DIR` (the same map, its figures, aspects.npz)",
+            _command_times(["aspects", "delta", "--quiet", "--out", "out"], Path(scratch)))
+        row("`moveplan plan delta ...` (the README's query), first call: builds the map and "
+            "caches it", _command_times(plan, Path(scratch), cache))
+        row("`moveplan plan delta ...`, next calls: the map read from the cache",
+            _command_times(plan, Path(scratch), cache))
+        row("`moveplan plan delta ... --aspects DIR/aspects.npz` (the map `aspects --out` "
+            "wrote)", _command_times([*plan, "--aspects", "out/aspects.npz"], Path(scratch),
+                                     cache))
     return rows
+
+
+def _commands_table(rows) -> str:
+    from benchmarks._machine import machine
+
+    lines = [f"Measured by `python -m benchmarks --commands-only` on {machine()} "
+             f"({time.strftime('%Y-%m-%d')}): wall time, with the CPU time of the process "
+             "beside it, and the 1-minute load average when the command ended (the command "
+             "itself counts about 1; more means other jobs shared the 2 CPUs and the wall "
+             "time grew with them).", "",
+             "| command | wall (CPU) | load average |", "| --- | --- | --- |"]
+    lines += [f"| {what} | {measured} | {load} |" for what, measured, load in rows]
+    return "\n".join(lines)
 
 
 def suite_seconds() -> float:
@@ -323,22 +371,40 @@ def suite_seconds() -> float:
     return time.perf_counter() - began
 
 
-def _quick_start_sentence(demo_s: float, suite_s: float | None, machine: str) -> str:
+def _quick_start_sentence(demo_s: float, suite_s: float | None, machine: str,
+                          demo_load: str = "", suite_load: str = "") -> str:
+    """The Quick start's sentence: how long the two commands take and under which load."""
+    def under(load: str) -> str:
+        return f" (load average {load})" if load else ""
+
     suite = "" if suite_s is None else (
-        f" and the test command about {suite_s / 60:.0f} minutes")
+        f" and the test command about {suite_s / 60:.0f} minutes{under(suite_load)}")
     return (f"Measured by `python -m benchmarks`: `moveplan demo` takes about {demo_s:.0f} s"
-            f"{suite} on {machine}.")
+            f"{under(demo_load)}{suite} on {machine}; a load average above about 1 means "
+            "other jobs shared the machine.")
 
 
 def _quick_start_times(text: str) -> tuple[float | None, float | None]:
     """(demo s, test-command s) of the Quick start's sentence, None where it has none."""
-    if TIMES_START not in text or TIMES_END not in text:
-        return None, None
-    sentence = text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
+    sentence = _sentence(text)
     demo = re.search(r"takes about (\d+) s", sentence)
     suite = re.search(r"the test command about (\d+) minutes", sentence)
     return (float(demo.group(1)) if demo else None,
             60.0 * float(suite.group(1)) if suite else None)
+
+
+def _quick_start_loads(text: str) -> tuple[str, str]:
+    """(demo load, test-command load) of the Quick start's sentence, "" where it has none."""
+    sentence = _sentence(text)
+    demo = re.search(r"takes about \d+ s \(load average ([^)]*)\)", sentence)
+    suite = re.search(r"minutes \(load average ([^)]*)\)", sentence)
+    return (demo.group(1) if demo else "", suite.group(1) if suite else "")
+
+
+def _sentence(text: str) -> str:
+    if TIMES_START not in text or TIMES_END not in text:
+        return ""
+    return text.split(TIMES_START, 1)[1].split(TIMES_END, 1)[0]
 
 
 def _table(rows) -> str:
@@ -347,40 +413,69 @@ def _table(rows) -> str:
     return "\n".join(lines)
 
 
-def _suite_only(no_readme: bool) -> int:
-    from benchmarks._machine import describe
+def _write_readme(tables: dict[tuple[str, str], str], demo=None, suite=None) -> None:
+    """Rewrite the README's generated parts: ``tables`` (markers -> body), and the Quick start's
+    sentence with ``demo`` and ``suite`` ((seconds, load) each; None keeps the last one)."""
+    from benchmarks._machine import machine
     from moveplan.files import atomic_write
+
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    for (start, end), body in tables.items():
+        text = _replace_between(text, start, end, body)
+    times, loads = _quick_start_times(text), _quick_start_loads(text)
+    demo = demo or (times[0], loads[0])
+    suite = suite or (times[1], loads[1])
+    if demo[0] is not None:
+        text = _replace_between(text, TIMES_START, TIMES_END, _quick_start_sentence(
+            demo[0], suite[0], machine(), demo_load=demo[1], suite_load=suite[1]))
+    with atomic_write(readme) as handle:
+        handle.write(text)
+
+
+def _timed_suite() -> tuple[float, str]:
+    from benchmarks._machine import load_average, machine
 
     print("timing the test suite ...", file=sys.stderr, flush=True)
     suite_s = suite_seconds()
-    machine = describe().split(";")[0]
-    print(f"the test command took {suite_s:.0f} s on {machine}")
-    readme = ROOT / "README.md"
-    text = readme.read_text()
-    if no_readme or TIMES_START not in text:
-        return 0
-    demo_s, _ = _quick_start_times(text)
-    if demo_s is None:
-        print("README has no measured demo time yet: run --headline-only first", file=sys.stderr)
-        return 1
-    with atomic_write(readme) as handle:
-        handle.write(_replace_between(text, TIMES_START, TIMES_END,
-                                      _quick_start_sentence(demo_s, suite_s, machine)))
-    return 0
+    load = load_average().split(",")[0]
+    print(f"the test command took {suite_s:.0f} s on {machine()} (load average {load})")
+    return suite_s, load
+
+
+def _commands() -> tuple[str, tuple[float, str]]:
+    """The commands table, and the demo's (seconds, load) for the Quick start."""
+    print("timing the README's commands ...", file=sys.stderr, flush=True)
+    rows = command_rows()
+    table = _commands_table(rows)
+    print(table)
+    return table, (float(rows[0][1].split()[0]), rows[0][2])
 
 
 def main(argv=None) -> int:
     from moveplan.files import atomic_write
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--headline-only", action="store_true")
+    parser.add_argument("--headline-only", action="store_true",
+                        help="the performance table and the commands table only")
+    parser.add_argument("--commands-only", action="store_true",
+                        help="the commands table (the README's commands in fresh processes, "
+                             "with the load) and the Quick start's demo time only")
     parser.add_argument("--no-readme", action="store_true", help="print, do not edit README")
     parser.add_argument("--suite-only", action="store_true",
                         help="time the test command alone and rewrite the Quick start's "
                              "sentence with it (the demo's time is kept)")
     args = parser.parse_args(argv)
     if args.suite_only:
-        return _suite_only(args.no_readme)
+        suite = _timed_suite()
+        if not args.no_readme:
+            _write_readme({}, suite=suite)
+        return 0
+    if args.commands_only:
+        table, demo = _commands()
+        if not args.no_readme:
+            _write_readme({(COMMANDS_START, COMMANDS_END): table}, demo=demo)
+        return 0
     if not args.headline_only:
         sections = []
         for name in SCRIPTS:
@@ -401,26 +496,16 @@ def main(argv=None) -> int:
                          + "\n".join(sections))
     from benchmarks._machine import describe
 
-    suite_s = None
-    if not args.headline_only:
-        print("timing the test suite ...", file=sys.stderr, flush=True)
-        suite_s = suite_seconds()
+    suite = None if args.headline_only else _timed_suite()
     print("measuring the headline numbers ...", file=sys.stderr, flush=True)
-    demo = demo_rows()
-    rows = headline() + demo
-    machine = describe()
-    table = (f"Measured on {machine} ({time.strftime('%Y-%m-%d')}).\n\n" + _table(rows))
+    rows = headline()
+    table = (f"Measured on {describe()} ({time.strftime('%Y-%m-%d')}); the measuring process "
+             "itself counts about 1 of the load average.\n\n" + _table(rows))
     print(table)
+    commands, demo = _commands()
     if not args.no_readme:
-        readme = ROOT / "README.md"
-        text = _replace_between(readme.read_text(), START, END, table)
-        if suite_s is None:  # keep the suite's last measured time
-            suite_s = _quick_start_times(text)[1]
-        demo_s = float(demo[0][1].split()[0])
-        text = _replace_between(text, TIMES_START, TIMES_END,
-                                _quick_start_sentence(demo_s, suite_s, machine.split(";")[0]))
-        with atomic_write(readme) as handle:
-            handle.write(text)
+        _write_readme({(START, END): table, (COMMANDS_START, COMMANDS_END): commands},
+                      demo=demo, suite=suite)
     return 0
 
 

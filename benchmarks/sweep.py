@@ -23,6 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks._machine import load_average, machine
 from moveplan.sweep import sweep
 
 EFG = [[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]]
@@ -37,6 +38,7 @@ def run(side: int, depth: int | None, workers: int, root: Path) -> dict:
     wall = time.perf_counter() - began
     seconds = [s for s in result.table.column("seconds").to_pylist() if s is not None]
     return {"workers": workers, "designs": len(result.design), "wall": wall,
+            "load": load_average().split(",")[0],
             "rate": len(result.design) / wall, "per_worker": len(result.design) / wall / workers,
             "median": statistics.median(seconds), "depth": result.settings["depth"],
             "invalid": int((~result.valid).sum())}
@@ -52,14 +54,16 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as directory:
         rows = [run(args.side, args.depth, w, Path(directory)) for w in counts]
     print(f"five-bar sweep: {rows[0]['designs']} designs (L1 x L3 grid, path EFG), depth "
-          f"{rows[0]['depth']} with joint space, {rows[0]['invalid']} invalid\n")
+          f"{rows[0]['depth']} with joint space, {rows[0]['invalid']} invalid; on {machine()} "
+          "(load average: 1 minute, at the end of each run; the sweep's own workers count "
+          "in it)\n")
     print("| workers | wall s | designs/s | designs/s per worker | median s per design "
-          "| speed-up |")
-    print("| ---: | ---: | ---: | ---: | ---: | ---: |")
+          "| speed-up | load average |")
+    print("| ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for row in rows:
         print(f"| {row['workers']} | {row['wall']:.1f} | {row['rate']:.2f} | "
               f"{row['per_worker']:.2f} | {row['median']:.3f} | "
-              f"{rows[0]['wall'] / row['wall']:.2f} |")
+              f"{rows[0]['wall'] / row['wall']:.2f} | {row['load']} |")
     best = max(rows, key=lambda r: r["per_worker"])
     needed = math.ceil(BIG_SWEEP / (best["per_worker"] * 3600))
     verdict = "met" if all(r["wall"] < TARGET_SECONDS for r in rows if r["workers"] >= 2) \

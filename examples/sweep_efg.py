@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
 import matplotlib
@@ -66,6 +67,8 @@ def main(argv=None) -> None:
                    paths={"EFG": efg["points"]}, out_dir=args.out, jobs=args.jobs,
                    progress=True)
     print(result.summary())
+    print(f"load average at the end: {', '.join(f'{v:.1f}' for v in os.getloadavg())} "
+          "(its own workers count in it)")
     atlas = atlas_figures(result)[0]
     print(f"atlas: {atlas}")
     row = nearest_robust(result, "EFG")

@@ -30,10 +30,31 @@ def test_the_readme_keeps_the_markers_the_runner_rewrites():
     import benchmarks.__main__ as runner
 
     text = (ROOT / "README.md").read_text()
-    for marker in (runner.START, runner.END, runner.TIMES_START, runner.TIMES_END):
+    for marker in (runner.START, runner.END, runner.TIMES_START, runner.TIMES_END,
+                   runner.COMMANDS_START, runner.COMMANDS_END):
         assert text.count(marker) == 1, marker
     rewritten = runner._replace_between(text, runner.TIMES_START, runner.TIMES_END,
-                                        runner._quick_start_sentence(31.0, 300.0, "a machine"))
-    assert "`moveplan demo` takes about 31 s and the test command about 5 minutes on a " \
-           "machine." in rewritten
+                                        runner._quick_start_sentence(31.0, 300.0, "a machine",
+                                                                     "1.2", "3.4"))
+    assert "`moveplan demo` takes about 31 s (load average 1.2) and the test command about 5 " \
+           "minutes (load average 3.4) on a machine" in rewritten
     assert rewritten.count(runner.TIMES_START) == 1
+    assert runner._quick_start_times(rewritten) == (31.0, 300.0)
+    assert runner._quick_start_loads(rewritten) == ("1.2", "3.4")
+
+
+def test_every_readme_timing_says_its_load():
+    """Timings in the README (issue 27, item 14): the generated ones carry the load they were
+    measured under, and the commands table times the Delta's map with its figures and plan."""
+    text = (ROOT / "README.md").read_text()
+    sentence = text.split("<!-- quick-start-times:start -->")[1].split("<!--")[0]
+    assert sentence.count("(load average ") == 2
+    performance = text.split("<!-- performance-table:start -->")[1].split("<!--")[0]
+    assert "load average" in performance.splitlines()[1]
+    commands = text.split("<!-- commands-table:start -->")[1].split("<!--")[0]
+    rows = [line for line in commands.splitlines() if line.startswith("| `moveplan")]
+    assert any("aspects delta --out" in row for row in rows)
+    assert sum("plan delta" in row for row in rows) >= 2  # building, then from the cache
+    for row in rows:
+        load = row.rstrip(" |").rsplit("|", 1)[1].strip()
+        assert float(load) >= 0, row
