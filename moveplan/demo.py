@@ -205,13 +205,16 @@ td,th{{border:1px solid #bbb;padding:0.2em 0.6em;text-align:right}}</style></hea
 <body><h1>Free aspects of the RR-RRR five-bar</h1>
 <p>Chablat &amp; Wenger's moveability analysis (L0=8, L1=L2=7, L3=L4=5), computed by moveplan.
 A path is feasible exactly when one free aspect holds all of it.</p>
-<h2>Measures</h2><table><tr><th>W</th><th>W_F</th><th>Q</th><th>Q_F</th></tr>
-<tr><td>{number(w)}</td><td>{number(wf)} ({percent(wf, w)})</td><td>{number(q)}</td>
-<td>{number(qf)} ({percent(qf, q)})</td></tr></table>
+<h2>Measures</h2><p>Areas: W and W_F are estimates with their proven bounds [inner, outer];
+Q and Q_F are corner-sampled estimates (nothing proven).</p>
+<table><tr><th>W</th><th>W_F</th><th>Q</th><th>Q_F</th></tr>
+<tr><td>{number(w)} {interval(*amap.workspace_measure[1:])}</td>
+<td>{number(wf)} {interval(*amap.free_workspace_measure[1:])} ({percent(wf, w)})</td>
+<td>{number(q)}</td><td>{number(qf)} ({percent(qf, q)})</td></tr></table>
 <h2>Free aspects</h2>
 {counts}
-<table><tr><th>id</th><th>working mode</th><th>det A</th><th>W area</th><th>bounds</th>
-<th>Q area</th></tr>{rows}</table>
+<table><tr><th>id</th><th>working mode</th><th>det A</th><th>W area (estimate)</th>
+<th>proven bounds</th><th>Q area (sampled)</th></tr>{rows}</table>
 <h2>Trajectories</h2><table><tr><th>path</th><th>verdict</th><th>aspect</th>
 <th>start in</th><th>end in</th></tr>{verdicts}</table>
 <p>Planned motion: {html.escape(result.status)}: {html.escape(result.reason)}.</p>

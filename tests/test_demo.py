@@ -38,6 +38,9 @@ def test_the_page_says_what_the_counts_rest_on(demo_dir):
     assert "<p>4 working modes; 10 free aspects (collisions counted); 10 plain aspects " \
            "(collisions ignored).</p>" in page
     assert "assuming that every aspect holds a cell proven inside" in page
+    # the measures say what they are: estimates with proven bounds, or sampled
+    assert "estimates with their proven bounds [inner, outer]" in page
+    assert "corner-sampled estimates" in page and "<th>proven bounds</th>" in page
 
 
 def test_demo_words_and_numbers_read_well(demo_dir):

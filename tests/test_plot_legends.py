@@ -216,3 +216,19 @@ def test_a_via_points_label_keeps_clear_of_the_path(obstacle_map, monkeypatch):
     ax = drawn["f"].axes[0]
     assert "via 1" in [t.get_text() for t in ax.texts]
     assert _crossings(ax, np.stack([X[:-1], X[1:]], axis=1)) == []
+
+
+def test_sampled_cells_are_not_called_proven():
+    """The joint-space trees are corner-sampled: their swatches say inside | boundary, not
+    proven inside | undecided."""
+    from moveplan.plot import plot_q_aspects
+    from moveplan.plot.paths import TINTS_TITLE_SAMPLED
+
+    amap = free_aspects(load_robot("fivebar"), depth=6, q_depth=6)
+    ax = _ax()
+    plot_q_aspects(amap, (1, -1), 1, ax=ax)
+    assert ax.get_legend().get_title().get_text() == TINTS_TITLE_SAMPLED
+    sampled = free_aspects(load_robot("fivebar"), depth=6, joint_space=False, method="sampled")
+    ax = _ax()
+    plot_w_aspects(sampled, (1, -1), 1, ax=ax)
+    assert ax.get_legend().get_title().get_text() == TINTS_TITLE_SAMPLED

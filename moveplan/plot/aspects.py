@@ -216,7 +216,7 @@ def plot_aspect(amap, aspect, ax=None, color=None, alpha: float = 0.6, label: st
     faces = [color] * len(polygons[0]) + [_lighter(color)] * len(polygons[1])
     artists = [_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha, label=label)]
     if len(polygons[1]):
-        set_tints(artists[0], color, _lighter(color))
+        set_tints(artists[0], color, _lighter(color), tree.certified)
     if outline:
         artists.append(_outline(ax, tree, inside | owned, _darker(color, 0.15), axis, value,
                                 linewidths=1.6, zorder=3))

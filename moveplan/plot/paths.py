@@ -7,7 +7,7 @@ import numpy as np
 
 from moveplan.plot._labels import LabelPlacer
 
-__all__ = ["TINTS_TITLE", "draw_path", "legend", "set_tints"]
+__all__ = ["TINTS_TITLE", "TINTS_TITLE_SAMPLED", "draw_path", "legend", "set_tints"]
 
 
 def _halo(width: float = 3.0):
@@ -36,15 +36,17 @@ def _data_bounds(artist):
 
 
 _PROXY = "moveplan-legend-proxy"
-_TINTS = "_moveplan_tints"  # an artist's (proven colour, undecided tint): a two-part swatch
+_TINTS = "_moveplan_tints"  # an artist's (colour, lighter tint, proven): a two-part swatch
 TINTS_TITLE = "swatch: proven inside | undecided"
+TINTS_TITLE_SAMPLED = "swatch: inside | boundary cells (sampled)"
 
 
-def set_tints(artist, color, tint) -> None:
+def set_tints(artist, color, tint, proven: bool = True) -> None:
     """Make ``artist``'s legend swatch two colours side by side: ``color`` (its cells proven
-    inside) and ``tint`` (the lighter undecided cells drawn with it); :func:`legend` draws it
-    and says so in its title."""
-    setattr(artist, _TINTS, (color, tint))
+    inside, or inside by corner samples when not ``proven``) and ``tint`` (the lighter
+    undecided or boundary cells drawn with it); :func:`legend` draws it and says so in its
+    title."""
+    setattr(artist, _TINTS, (color, tint, bool(proven)))
 
 
 def _swatch(handle):
@@ -55,7 +57,7 @@ def _swatch(handle):
     from matplotlib.patches import Patch
 
     alpha = handle.get_alpha()
-    return tuple(Patch(facecolor=c, edgecolor="none", alpha=alpha) for c in tints)
+    return tuple(Patch(facecolor=c, edgecolor="none", alpha=alpha) for c in tints[:2])
 
 
 def legend_proxy(ax, **line_kwargs):
@@ -88,8 +90,12 @@ def legend(ax, outside: bool = True, **kwargs) -> list:
     from matplotlib.legend_handler import HandlerTuple
 
     options = {"fontsize": "small", "handler_map": {tuple: HandlerTuple(ndivide=None, pad=0.0)}}
-    if any(getattr(h, _TINTS, None) is not None for h, _ in keep):
-        options.update(title=TINTS_TITLE, title_fontsize="x-small")
+    tinted = [getattr(h, _TINTS) for h, _ in keep if getattr(h, _TINTS, None) is not None]
+    if tinted:
+        proven = {t[2] for t in tinted}
+        title = TINTS_TITLE if proven == {True} else TINTS_TITLE_SAMPLED \
+            if proven == {False} else f"{TINTS_TITLE}; Q: inside | boundary (sampled)"
+        options.update(title=title, title_fontsize="x-small")
     if outside:
         options.update(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     options.update(kwargs)

@@ -210,7 +210,7 @@ def _draw_region(tree, channel, ax, color, boundary, alpha, label, axis, value,
         polygons = _region_polygons(tree, edge, axis, value, minus=inside)
         artists.append(_add_polygons(ax, polygons, _lighter(color), alpha=alpha))
         if len(polygons):
-            set_tints(artists[0], color, _lighter(color))
+            set_tints(artists[0], color, _lighter(color), tree.certified)
     if not ax.get_xlabel():
         _frame(ax, tree, None, None, axis)
     return artists
@@ -259,7 +259,7 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
         artists.append(_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha,
                                      label=None if labels is None else labels[k]))
         if len(polygons[1]):
-            set_tints(artists[-1], colors[k], _lighter(colors[k]))
+            set_tints(artists[-1], colors[k], _lighter(colors[k]), tree.certified)
         if tags is not None:
             written.extend(_tag(ax, polygons[0], tags[k], _darker(colors[k]), avoid,
                                 0.06 * span))
