@@ -372,15 +372,16 @@ def suite_seconds() -> float:
 
 
 def _quick_start_sentence(demo_s: float, suite_s: float | None, machine: str,
-                          demo_load: str = "", suite_load: str = "") -> str:
-    """The Quick start's sentence: how long the two commands take and under which load."""
-    def under(load: str) -> str:
-        return f" (load average {load})" if load else ""
+                          demo_note: str = "", suite_note: str = "") -> str:
+    """The Quick start's sentence: how long the two commands take, each with a note in
+    parentheses on how it was measured (its CPU time, the load average it ran under)."""
+    def note(text: str) -> str:
+        return f" ({text})" if text else ""
 
     suite = "" if suite_s is None else (
-        f" and the test command about {suite_s / 60:.0f} minutes{under(suite_load)}")
+        f" and the test command about {suite_s / 60:.0f} minutes{note(suite_note)}")
     return (f"Measured by `python -m benchmarks`: `moveplan demo` takes about {demo_s:.0f} s"
-            f"{under(demo_load)}{suite} on {machine}; a load average above about 1 means "
+            f"{note(demo_note)}{suite} on {machine}; a load average above about 1 means "
             "other jobs shared the machine.")
 
 
@@ -393,11 +394,11 @@ def _quick_start_times(text: str) -> tuple[float | None, float | None]:
             60.0 * float(suite.group(1)) if suite else None)
 
 
-def _quick_start_loads(text: str) -> tuple[str, str]:
-    """(demo load, test-command load) of the Quick start's sentence, "" where it has none."""
+def _quick_start_notes(text: str) -> tuple[str, str]:
+    """(demo note, test-command note) of the Quick start's sentence, "" where it has none."""
     sentence = _sentence(text)
-    demo = re.search(r"takes about \d+ s \(load average ([^)]*)\)", sentence)
-    suite = re.search(r"minutes \(load average ([^)]*)\)", sentence)
+    demo = re.search(r"takes about \d+ s \(([^)]*)\)", sentence)
+    suite = re.search(r"minutes \(([^)]*)\)", sentence)
     return (demo.group(1) if demo else "", suite.group(1) if suite else "")
 
 
@@ -423,12 +424,12 @@ def _write_readme(tables: dict[tuple[str, str], str], demo=None, suite=None) -> 
     text = readme.read_text()
     for (start, end), body in tables.items():
         text = _replace_between(text, start, end, body)
-    times, loads = _quick_start_times(text), _quick_start_loads(text)
-    demo = demo or (times[0], loads[0])
-    suite = suite or (times[1], loads[1])
+    times, notes = _quick_start_times(text), _quick_start_notes(text)
+    demo = demo or (times[0], notes[0])
+    suite = suite or (times[1], notes[1])
     if demo[0] is not None:
         text = _replace_between(text, TIMES_START, TIMES_END, _quick_start_sentence(
-            demo[0], suite[0], machine(), demo_load=demo[1], suite_load=suite[1]))
+            demo[0], suite[0], machine(), demo_note=demo[1], suite_note=suite[1]))
     with atomic_write(readme) as handle:
         handle.write(text)
 
@@ -440,16 +441,17 @@ def _timed_suite() -> tuple[float, str]:
     suite_s = suite_seconds()
     load = load_average().split(",")[0]
     print(f"the test command took {suite_s:.0f} s on {machine()} (load average {load})")
-    return suite_s, load
+    return suite_s, f"load average {load}"
 
 
 def _commands() -> tuple[str, tuple[float, str]]:
-    """The commands table, and the demo's (seconds, load) for the Quick start."""
+    """The commands table, and the demo's (seconds, note) for the Quick start."""
     print("timing the README's commands ...", file=sys.stderr, flush=True)
     rows = command_rows()
     table = _commands_table(rows)
     print(table)
-    return table, (float(rows[0][1].split()[0]), rows[0][2])
+    wall, cpu = re.match(r"(\d+) s \((\d+) s CPU\)", rows[0][1]).groups()
+    return table, (float(wall), f"{cpu} s of CPU, load average {rows[0][2]}")
 
 
 def main(argv=None) -> int:

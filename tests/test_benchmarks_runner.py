@@ -34,13 +34,15 @@ def test_the_readme_keeps_the_markers_the_runner_rewrites():
                    runner.COMMANDS_START, runner.COMMANDS_END):
         assert text.count(marker) == 1, marker
     rewritten = runner._replace_between(text, runner.TIMES_START, runner.TIMES_END,
-                                        runner._quick_start_sentence(31.0, 300.0, "a machine",
-                                                                     "1.2", "3.4"))
-    assert "`moveplan demo` takes about 31 s (load average 1.2) and the test command about 5 " \
-           "minutes (load average 3.4) on a machine" in rewritten
+                                        runner._quick_start_sentence(
+                                            31.0, 300.0, "a machine",
+                                            "20 s of CPU, load average 1.2", "load average 3.4"))
+    assert "`moveplan demo` takes about 31 s (20 s of CPU, load average 1.2) and the test " \
+           "command about 5 minutes (load average 3.4) on a machine" in rewritten
     assert rewritten.count(runner.TIMES_START) == 1
     assert runner._quick_start_times(rewritten) == (31.0, 300.0)
-    assert runner._quick_start_loads(rewritten) == ("1.2", "3.4")
+    assert runner._quick_start_notes(rewritten) == ("20 s of CPU, load average 1.2",
+                                                    "load average 3.4")
 
 
 def test_every_readme_timing_says_its_load():
