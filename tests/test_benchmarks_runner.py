@@ -50,7 +50,7 @@ def test_every_readme_timing_says_its_load():
     measured under, and the commands table times the Delta's map with its figures and plan."""
     text = (ROOT / "README.md").read_text()
     sentence = text.split("<!-- quick-start-times:start -->")[1].split("<!--")[0]
-    assert sentence.count("(load average ") == 2
+    assert sentence.count("load average ") == 3  # the demo, the test command, the footnote
     performance = text.split("<!-- performance-table:start -->")[1].split("<!--")[0]
     assert "load average" in performance.splitlines()[1]
     commands = text.split("<!-- commands-table:start -->")[1].split("<!--")[0]
