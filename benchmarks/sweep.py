@@ -66,8 +66,12 @@ def main() -> None:
               f"{rows[0]['wall'] / row['wall']:.2f} | {row['load']} |")
     best = max(rows, key=lambda r: r["per_worker"])
     needed = math.ceil(BIG_SWEEP / (best["per_worker"] * 3600))
-    verdict = "met" if all(r["wall"] < TARGET_SECONDS for r in rows if r["workers"] >= 2) \
-        else "NOT met"
+    # the target is for 400 designs: a smaller grid is judged by its time scaled to 400
+    scale = 400 / rows[0]["designs"]
+    verdict = "met" if all(r["wall"] * scale < TARGET_SECONDS for r in rows
+                           if r["workers"] >= 2) else "NOT met"
+    if scale != 1:
+        verdict += f" (judged on {rows[0]['designs']} designs, times scaled by {scale:.3g})"
     print(f"\nA {BIG_SWEEP:,}-design sweep in one hour needs {BIG_SWEEP / 3600:.1f} designs/s: "
           f"{needed} workers at {best['per_worker']:.2f} designs/s each.")
     print(f"Target (400 designs under {TARGET_SECONDS:.0f} s with 2 workers): {verdict}.")

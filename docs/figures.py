@@ -128,9 +128,20 @@ def bench(scratch: Path) -> None:
     for name in ("summary.md", "times_projected.png"):
         _copy(scratch / "out" / name, DOCS / "bench" / name)
     readme = ROOT / "README.md"
-    table = bench_table((DOCS / "bench" / "summary.md").read_text())
+    table = bench_table((DOCS / "bench" / "summary.md").read_text()) + "\n\n" + bench_load()
     readme.write_text(replace_between(readme.read_text(), BENCH_START, BENCH_END, table))
     print("wrote the planner table in README.md")
+
+
+def bench_load() -> str:
+    """The sentence under the planner table: the load the runs shared the machine with (the
+    planners stop on a time limit, so a loaded machine solves less within it)."""
+    import os
+
+    load = os.getloadavg()[0]
+    return (f"Measured under a load average of {load:.1f} (1 minute, when the run ended; "
+            f"{os.cpu_count()} CPUs, the run's own 2 workers count in it): each planner run "
+            "stops at its time limit, so on a busier machine fewer runs solve within it.")
 
 
 def main(argv=None) -> int:

@@ -42,8 +42,11 @@ def test_the_summary_prints_ranges_as_ranges(mixed):
                                  f"{short['free_aspects']}")
     assert count_text(mixed.preset) == f"{mixed.preset['free_aspects']} free aspects"
     text = mixed.summary()
-    certified = sum(1 for r in mixed.table.to_pylist() if r["certified"])
-    assert f"certified (every count proven exact) in {certified} of 4 valid designs" in text
+    rows = mixed.table.to_pylist()
+    exact = sum(1 for r in rows if r["free_aspects_lo"] == r["free_aspects_hi"])
+    certified = sum(1 for r in rows if r["certified"])
+    assert f"count proven exact in {exact} of 4 valid designs (maps certified, plain counts " \
+           f"too: {certified})" in text
     assert "free_aspects_lo to free_aspects_hi" in text
 
 
@@ -51,9 +54,10 @@ def test_the_atlas_hatches_uncertified_designs(mixed):
     figure = atlas._heat_maps(mixed, "L1", "L3")
     count = figure.axes[0]
     hatched = [c for c in count.collections if c.get_hatch() == atlas._HATCH]
-    uncertified = sum(1 for r in mixed.table.to_pylist() if r["certified"] is False)
-    assert len(hatched) == 1 and len(hatched[0].get_paths()) == uncertified >= 1
-    assert "hatched: not certified" in count.get_title()
+    ranges = sum(1 for r in mixed.table.to_pylist()
+                 if r["free_aspects_lo"] != r["free_aspects_hi"])
+    assert len(hatched) == 1 and len(hatched[0].get_paths()) == ranges >= 1
+    assert "hatched: a range, its estimate shown" in count.get_title()
     labels = [t.get_text() for t in count.get_legend().get_texts()]
     assert atlas._UNCERTIFIED in labels
     for other in figure.axes[1:]:  # only the count panel: the measures are estimates anyway

@@ -4,11 +4,11 @@
   five-bar designs are drawn) of the number of free aspects, the largest free aspect, W_F / W
   and the feasibility of each path; invalid designs are grey, the preset is a star. A grid is
   drawn cell by cell; a random design as the map of its nearest design (scaled axes), with
-  the designs as dots. Designs whose counts are not certified (a proven range, not a proven
-  count) are hatched on the count panel, which shows their estimate (the table's
-  ``free_aspects``), never the top of their range.
-- One varying parameter: the same quantities as curves; an uncertified design's count is an
-  open marker with its proven range as a bar.
+  the designs as dots. Designs whose free-aspect count is not proven exact (a proven range)
+  are hatched on the count panel, which shows their estimate (the table's ``free_aspects``),
+  never the top of their range.
+- One varying parameter: the same quantities as curves; a count that is a range is an open
+  marker (its estimate) with the proven range as a bar.
 - Two or more: the Pareto front of the largest free aspect against another column (maximised,
   or minimised with ``min:NAME``), drawn in ``pareto.png`` and listed in ``pareto.csv``.
 
@@ -30,7 +30,7 @@ __all__ = ["atlas_figures", "parse_against", "pareto_front"]
 _DPI = 110
 _FEASIBLE, _INFEASIBLE, _INVALID = "#2ca02c", "#f2b8b5", "0.78"
 _HATCH = "////"
-_UNCERTIFIED = "not certified: estimate shown\n(proven range: free_aspects_lo/_hi)"
+_UNCERTIFIED = "count not proven exact: estimate\n(proven range: free_aspects_lo/_hi)"
 _RASTER = 240  # pixels a side for the nearest-design map of a random design
 
 
@@ -94,8 +94,16 @@ def _quantities(result) -> list[tuple[str, str, np.ndarray]]:
 
 
 def _uncertified(result) -> np.ndarray:
-    """(N,) bool: valid designs whose aspect map is not certified (some count is a range)."""
-    if "certified" not in result.table.column_names:
+    """(N,) bool: valid designs whose free-aspect count is not proven exact (a range: its
+    ``free_aspects`` is an estimate); a table without the range columns says so through its
+    map-level ``certified`` flag."""
+    columns = result.table.column_names
+    if "free_aspects_lo" in columns and "free_aspects_hi" in columns:
+        lo = result.table.column("free_aspects_lo").to_pylist()
+        hi = result.table.column("free_aspects_hi").to_pylist()
+        ranged = [a is not None and b is not None and a != b for a, b in zip(lo, hi)]
+        return result.valid & np.array(ranged, dtype=bool)
+    if "certified" not in columns:
         return np.zeros(len(result.valid), dtype=bool)
     flags = result.table.column("certified").to_pylist()
     return result.valid & np.array([flag is False for flag in flags], dtype=bool)
@@ -125,7 +133,7 @@ def _heat_maps(result, x_name: str, y_name: str):
         image = _draw_map(ax, result, x, y, values, kind)
         if kind == "count" and uncertified.any():
             _hatch(ax, result, x, y, uncertified)
-            title += "\n(hatched: not certified, an estimate)"
+            title += "\n(hatched: a range, its estimate shown)"
         _colorbar(figure, ax, image, kind, values)
         ax.autoscale(False)  # the map's extent, widened below only to show the preset
         ax.plot(*preset, marker="*", markersize=15, color="white", markeredgecolor="black",
@@ -297,9 +305,9 @@ def _curves(result, name: str):
             ax.errorbar(x[uncertified], values[uncertified],
                         yerr=np.abs(np.stack([values - low, high - values])[:, uncertified]),
                         fmt="o", mfc="white", color="C3", capsize=3, zorder=4,
-                        label="not certified: estimate and proven range")
+                        label="count not proven exact: estimate and proven range")
             values = np.where(uncertified, high, values)  # the y-limits hold the bars
-            title += "\n(open markers: not certified, an estimate)"
+            title += "\n(open markers: a range, its estimate shown)"
         ax.axvline(result.preset[name], color="black", linestyle="--", linewidth=1,
                    label=f"preset ({name}={result.preset[name]:g})")
         if kind == "verdict":

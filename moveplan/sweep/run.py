@@ -121,14 +121,20 @@ class SweepResult:
         return "\n".join(lines)
 
     def _certified_line(self) -> str:
-        """How many designs' counts are proven exact, and what the others' counts are."""
+        """In how many designs the free-aspect count is proven exact (and the map certified:
+        its plain counts too), and what the others' counts are."""
         valid = self.valid
-        flags = self.table.column("certified").to_pylist()
-        certified = sum(1 for ok, flag in zip(valid, flags) if ok and flag)
-        line = (f"free aspects: certified (every count proven exact) in {certified} of "
-                f"{int(valid.sum())} valid designs")
-        if certified < int(valid.sum()):
-            line += ("; the others' free_aspects is an estimate, their proven range "
+        columns = self.table.column_names
+        rows = self.table.select([c for c in ("certified", "free_aspects_lo", "free_aspects_hi")
+                                  if c in columns]).to_pylist()
+        exact = sum(1 for ok, r in zip(valid, rows)
+                    if ok and r.get("free_aspects_lo") is not None
+                    and r.get("free_aspects_lo") == r.get("free_aspects_hi"))
+        certified = sum(1 for ok, r in zip(valid, rows) if ok and r.get("certified"))
+        line = (f"free aspects: count proven exact in {exact} of {int(valid.sum())} valid "
+                f"designs (maps certified, plain counts too: {certified})")
+        if exact < int(valid.sum()):
+            line += ("; in the others free_aspects is an estimate within the proven range "
                      "free_aspects_lo to free_aspects_hi (hatched in the atlas)")
         return line
 
