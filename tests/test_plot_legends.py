@@ -232,3 +232,20 @@ def test_sampled_cells_are_not_called_proven():
     ax = _ax()
     plot_w_aspects(sampled, (1, -1), 1, ax=ax)
     assert ax.get_legend().get_title().get_text() == TINTS_TITLE_SAMPLED
+
+
+def test_tags_of_overlapping_aspects_stand_apart():
+    """The free aspects at E and G overlap: their tags used to land on one spot."""
+    import re
+
+    from moveplan.plot import plot_end_aspects
+
+    amap = free_aspects(load_robot("fivebar"), depth=8, joint_space=False)
+    ax = _ax()
+    plot_end_aspects(amap, np.array([[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]]), ax=ax,
+                     labels=list("EFG"))
+    tags = [np.array(t.get_position()) for t in ax.texts if re.fullmatch(r"A\d+", t.get_text())]
+    assert len(tags) == 3
+    span = float(np.max(amap.w_tree.box[:, 1] - amap.w_tree.box[:, 0]))
+    gaps = [np.linalg.norm(a - b) for i, a in enumerate(tags) for b in tags[i + 1:]]
+    assert min(gaps) >= 0.11 * span  # (they stood 0.095 span apart, overlapping)

@@ -99,7 +99,8 @@ def _tag(ax, polygons: np.ndarray, text: str, color, avoid: np.ndarray | None = 
          clearance: float = 0.0) -> list:
     """Write ``text`` on the region covered by ``polygons``: on the rectangle nearest to the
     region's centroid (so that it lands inside even a non-convex region) among those at least
-    ``clearance`` away from the ``avoid`` segments ((M, 2, 2), e.g. a path drawn later)."""
+    ``clearance`` away from the ``avoid`` segments ((M, 2, 2), e.g. a path drawn later) and
+    from the texts already on the axes (the tags of overlapping regions)."""
     if not len(polygons):
         return []
     from matplotlib import patheffects
@@ -110,12 +111,17 @@ def _tag(ax, polygons: np.ndarray, text: str, color, avoid: np.ndarray | None = 
     centroid = (centres * areas[:, None]).sum(axis=0) / max(areas.sum(), 1e-300)
     order = np.argsort(np.linalg.norm(centres - centroid, axis=1))
     spot = centres[order[0]]
+    clear = np.ones(len(order), dtype=bool)
     if avoid is not None and len(avoid):
         from moveplan.plot._labels import _segment_distance
 
-        clear = _segment_distance(centres[order], np.asarray(avoid, dtype=float)) >= clearance
-        if clear.any():
-            spot = centres[order[np.argmax(clear)]]
+        clear &= _segment_distance(centres[order], np.asarray(avoid, dtype=float)) >= clearance
+    written = np.array([t.get_position() for t in ax.texts], dtype=float).reshape(-1, 2)
+    if len(written) and clearance > 0:
+        apart = np.linalg.norm(centres[order][:, None] - written[None], axis=2).min(axis=1)
+        clear &= apart >= 2 * clearance  # two tags side by side need their width
+    if clear.any():
+        spot = centres[order[np.argmax(clear)]]
     outline = [patheffects.withStroke(linewidth=3, foreground="white")]
     return [ax.text(spot[0], spot[1], text, color=color, fontweight="bold", ha="center",
                     va="center", zorder=8, path_effects=outline)]
