@@ -14,6 +14,7 @@ from moveplan.plot._style import (
     _lighter,
     axis_label,
 )
+from moveplan.plot.paths import set_tints
 from moveplan.regions import INSIDE, UNDECIDED, RegionTree
 
 
@@ -98,7 +99,8 @@ def _tag(ax, polygons: np.ndarray, text: str, color, avoid: np.ndarray | None = 
          clearance: float = 0.0) -> list:
     """Write ``text`` on the region covered by ``polygons``: on the rectangle nearest to the
     region's centroid (so that it lands inside even a non-convex region) among those at least
-    ``clearance`` away from the ``avoid`` segments ((M, 2, 2), e.g. a path drawn later)."""
+    ``clearance`` away from the ``avoid`` segments ((M, 2, 2), e.g. a path drawn later) and
+    from the texts already on the axes (the tags of overlapping regions)."""
     if not len(polygons):
         return []
     from matplotlib import patheffects
@@ -109,12 +111,17 @@ def _tag(ax, polygons: np.ndarray, text: str, color, avoid: np.ndarray | None = 
     centroid = (centres * areas[:, None]).sum(axis=0) / max(areas.sum(), 1e-300)
     order = np.argsort(np.linalg.norm(centres - centroid, axis=1))
     spot = centres[order[0]]
+    clear = np.ones(len(order), dtype=bool)
     if avoid is not None and len(avoid):
         from moveplan.plot._labels import _segment_distance
 
-        clear = _segment_distance(centres[order], np.asarray(avoid, dtype=float)) >= clearance
-        if clear.any():
-            spot = centres[order[np.argmax(clear)]]
+        clear &= _segment_distance(centres[order], np.asarray(avoid, dtype=float)) >= clearance
+    written = np.array([t.get_position() for t in ax.texts], dtype=float).reshape(-1, 2)
+    if len(written) and clearance > 0:
+        apart = np.linalg.norm(centres[order][:, None] - written[None], axis=2).min(axis=1)
+        clear &= apart >= 2 * clearance  # two tags side by side need their width
+    if clear.any():
+        spot = centres[order[np.argmax(clear)]]
     outline = [patheffects.withStroke(linewidth=3, foreground="white")]
     return [ax.text(spot[0], spot[1], text, color=color, fontweight="bold", ha="center",
                     va="center", zorder=8, path_effects=outline)]
@@ -136,12 +143,14 @@ def _outline(ax, tree: RegionTree, mask: np.ndarray, color, axis: int = 2,
     return contour
 
 
-def _frame(ax, tree: RegionTree, names, units, axis: int = 2) -> None:
-    """Limits on the tree's box, axis labels with their units, equal scales when the two shown
-    coordinates share a unit."""
+def _frame(ax, tree: RegionTree, names, units, axis: int = 2, margin: float = 0.0) -> None:
+    """Limits on the tree's box (widened by ``margin`` times its larger shown side), axis
+    labels with their units, equal scales when the two shown coordinates share a unit."""
     dims = _view_axes(tree, axis)
-    ax.set_xlim(*tree.box[dims[0]])
-    ax.set_ylim(*tree.box[dims[1]])
+    box = tree.box[dims]
+    pad = margin * float(np.max(box[:, 1] - box[:, 0]))
+    ax.set_xlim(box[0, 0] - pad, box[0, 1] + pad)
+    ax.set_ylim(box[1, 0] - pad, box[1, 1] + pad)
     if names:
         ax.set_xlabel(axis_label(names[dims[0]], units[dims[0]] if units else None))
         ax.set_ylabel(axis_label(names[dims[1]], units[dims[1]] if units else None))
@@ -206,6 +215,8 @@ def _draw_region(tree, channel, ax, color, boundary, alpha, label, axis, value,
     if boundary:
         polygons = _region_polygons(tree, edge, axis, value, minus=inside)
         artists.append(_add_polygons(ax, polygons, _lighter(color), alpha=alpha))
+        if len(polygons):
+            set_tints(artists[0], color, _lighter(color), tree.certified)
     if not ax.get_xlabel():
         _frame(ax, tree, None, None, axis)
     return artists
@@ -253,6 +264,8 @@ def plot_components(tree: RegionTree, channel: int, components, ax=None, colors=
         faces = [colors[k]] * len(polygons[0]) + [_lighter(colors[k])] * len(polygons[1])
         artists.append(_add_polygons(ax, np.concatenate(polygons), faces, alpha=alpha,
                                      label=None if labels is None else labels[k]))
+        if len(polygons[1]):
+            set_tints(artists[-1], colors[k], _lighter(colors[k]), tree.certified)
         if tags is not None:
             written.extend(_tag(ax, polygons[0], tags[k], _darker(colors[k]), avoid,
                                 0.06 * span))
