@@ -20,6 +20,8 @@ its other conditions exclude the rest. Why crival and not another package is mea
 
 from __future__ import annotations
 
+import math
+
 import ival
 import numpy as np
 
@@ -129,7 +131,10 @@ def sqr(x):
 
 
 def sqrt(x):
-    """Square root; on intervals, over the part of x that is >= 0."""
+    """Square root; on intervals, over the part of x that is >= 0; on a Python float, as
+    :func:`math.sqrt` (ValueError below 0)."""
+    if type(x) is float:  # one scalar (OMPL's callbacks): math raises ValueError below 0
+        return math.sqrt(x)
     if isinstance(x, Dual):
         return x._sqrt()
     if is_interval(x):
@@ -141,6 +146,8 @@ def sqrt(x):
 
 
 def cos(x):
+    if type(x) is float:
+        return math.cos(x)
     if isinstance(x, Dual):
         return x._trig(cos, lambda v: -sin(v))
     if _is_object(x):
@@ -149,6 +156,8 @@ def cos(x):
 
 
 def sin(x):
+    if type(x) is float:
+        return math.sin(x)
     if isinstance(x, Dual):
         return x._trig(sin, cos)
     if _is_object(x):

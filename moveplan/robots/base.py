@@ -347,12 +347,6 @@ class ParallelManipulator(ABC):
                                   "certificates cannot be proven")
 
     @abstractmethod
-    def reach_margin(self, X: np.ndarray, working_mode) -> np.ndarray:
-        """Signed reachability margin per leg, (N, n): > 0 where leg i reaches X in that working
-        mode (within its joint limits), < 0 where it does not, 0 on the boundary. Continuous in X;
-        used to locate where a path leaves the workspace."""
-
-    @abstractmethod
     def direct(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Direct kinematics: every assembly mode X, (N, K, n), and a validity mask (N, K) with
         K = ``max_assembly_modes``. Invalid entries hold NaN."""
