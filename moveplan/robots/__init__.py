@@ -23,29 +23,60 @@ from typing import Any
 from moveplan.errors import RobotDefinitionError
 from moveplan.files import read_json
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
+from moveplan.robots.delta import Delta
 from moveplan.robots.fivebar import FiveBar
+from moveplan.robots.parallel import ParallelRobot
 from moveplan.robots.params import LENGTH_RANGE, length
+from moveplan.robots.rpr3 import RPR3
 
-__all__ = ["Body", "FiveBar", "Obstacle", "ParallelManipulator", "fingerprint", "load_robot",
-           "robot_from_dict", "PRESETS", "ROBOT_TYPES"]
+__all__ = ["DESCRIPTIONS", "PRESETS", "ROBOT_TYPES", "Body", "Delta", "FiveBar", "Obstacle",
+           "ParallelManipulator", "ParallelRobot", "RPR3", "fingerprint", "load_robot",
+           "robot_from_dict"]
 
 
 def _robot_types() -> dict[str, type[ParallelManipulator]]:
-    types: dict[str, type[ParallelManipulator]] = {"fivebar": FiveBar}
-    try:
-        from moveplan.robots.rpr3 import RPR3
-    except ImportError:  # pragma: no cover - rpr3 ships with the package
-        pass
-    else:
-        types["rpr3"] = RPR3
-    from moveplan.robots.delta import Delta
-
-    types["delta"] = Delta
+    """Every class whose robot files have a ``type`` of its own: the subclasses of
+    ParallelRobot that name one (a new preset class registers by being defined)."""
+    types: dict[str, type[ParallelManipulator]] = {}
+    pending = [ParallelRobot]
+    while pending:
+        cls = pending.pop(0)
+        if cls.type_name and cls.type_name not in types:
+            types[cls.type_name] = cls
+        pending.extend(cls.__subclasses__())
     return types
 
 
+def _shipped_descriptions() -> dict[str, dict]:
+    """The presets that are robot descriptions: ``moveplan/robots/presets/<name>.json``."""
+    from importlib import resources
+
+    out = {}
+    folder = resources.files("moveplan.robots") / "presets"
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".json"):
+            out[entry.name[:-5]] = json.loads(entry.read_text(encoding="utf-8"))
+    return out
+
+
+#: robot-file types (``fivebar``, ``rpr3``, ``delta``, ``parallel``) -> their class
 ROBOT_TYPES = _robot_types()
-PRESETS = tuple(ROBOT_TYPES)
+#: the shipped descriptions, by preset name
+DESCRIPTIONS = _shipped_descriptions()
+
+
+def _preset_order(name: str) -> tuple:
+    """Presets listed by kind: planar 2-DOF, planar 3-DOF, spatial; by name within."""
+    if name in DESCRIPTIONS:
+        platform = DESCRIPTIONS[name].get("platform")
+        return ({"point": 0, "planar": 1}.get(platform, 2), name)
+    cls = ROBOT_TYPES[name]
+    return (2 if cls().spatial else cls().dof - 2, name)
+
+
+#: every preset name: the classes' presets and the shipped descriptions
+PRESETS = tuple(sorted([name for name, cls in ROBOT_TYPES.items() if hasattr(cls, "preset")]
+                       + list(DESCRIPTIONS), key=_preset_order))
 
 
 def _finite(value: Any) -> bool:
@@ -140,6 +171,8 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
             f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
     cls = ROBOT_TYPES[kind]
+    if cls is ParallelRobot:
+        return _description(data, base_dir)
     _only(data, set(cls.PARAMETERS) | {"type"}, "robot file")
     missing = [key for key in getattr(cls, "REQUIRED", ()) if key not in data]
     if missing:
@@ -168,6 +201,24 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
         raise
     except (TypeError, ValueError, OverflowError) as error:  # a parameter of the wrong kind
         raise RobotDefinitionError(f"invalid {kind} parameters: {error}") from None
+
+
+def _description(data: dict, base_dir: str | None) -> ParallelRobot:
+    from moveplan.robots.description import parallel_from_dict
+
+    kind = data.get("platform")
+    obstacles = data.get("obstacles", [])
+    if not isinstance(obstacles, list):
+        raise RobotDefinitionError(f"obstacles must be a list; got {_short(obstacles)}")
+    parsed = tuple(parse_obstacle(o, i, base_dir) for i, o in enumerate(obstacles))
+    spatial = kind in ("translation", "spatial")
+    for i, obstacle in enumerate(parsed):
+        if obstacle.spatial != spatial:
+            allowed = "box, sphere, cylinder, mesh" if spatial else "circle, polygon"
+            raise RobotDefinitionError(
+                f"obstacles[{i}]: a robot with a {kind} platform takes "
+                f"{'3-D' if spatial else 'planar'} obstacles ({allowed}); got {obstacle.kind!r}")
+    return parallel_from_dict(data, parsed)
 
 
 def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> ParallelManipulator:
@@ -205,7 +256,9 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
     text = os.fspath(spec)
     if not isinstance(text, str):  # a bytes path
         text = os.fsdecode(text)
-    if text in ROBOT_TYPES:
+    if text in DESCRIPTIONS:
+        return robot_from_dict(DESCRIPTIONS[text])
+    if text in PRESETS:
         return ROBOT_TYPES[text].preset()
     if not os.path.exists(text):
         raise RobotDefinitionError(

@@ -239,10 +239,20 @@ def _short(values, limit: int = 60) -> str:
 
 
 class ParallelManipulator(ABC):
-    """A fully-parallel manipulator: the model, nothing about the algorithms that use it.
+    """The robot contract: what the layers above (regions, aspects, certification, planning,
+    figures, sweeps) call on a fully-parallel manipulator, and nothing about them.
 
-    Subclasses set the class attributes and implement the abstract methods. Every method takes
-    (N, n) arrays and returns arrays with a leading N axis.
+    The abstract members are exactly what those layers call and a robot must give: the boxes
+    (:attr:`workspace_bounds`, :attr:`joint_bounds`), F and its derivatives
+    (:meth:`constraint`, :meth:`jacobians`), the inverse kinematics on batches and on one pose
+    (:meth:`inverse`, :meth:`inverse_one`), the watched functions over the arithmetic protocol
+    (:meth:`chart_terms`, from which every proof comes), the direct kinematics
+    (:meth:`direct`), the bodies (:meth:`bodies`) and the robot file (:meth:`to_json`). The
+    data attributes below say what the coordinates are. Everything else here is derived from
+    those members. :class:`moveplan.robots.parallel.ParallelRobot` implements the contract for
+    every robot of the leg library; a robot of another kind subclasses this class.
+
+    Every method takes (N, n) arrays and returns arrays with a leading N axis.
     """
 
     #: preset or type name, e.g. ``"fivebar"``
@@ -326,25 +336,22 @@ class ParallelManipulator(ABC):
         NaN. Valid rows satisfy F(X, q) = 0 and sign(diag B) = working_mode.
         """
 
+    @abstractmethod
     def inverse_one(self, X, working_mode) -> tuple[float, ...] | None:
         """Inverse kinematics of one pose (n,) in a checked working mode: q or None.
 
-        For callers that must work one pose at a time (OMPL projections); robots with a
-        closed form override it with scalar arithmetic.
+        For callers that must work one pose at a time (OMPL's projections): it should cost
+        microseconds, not the tens of microseconds of a batch of one.
         """
-        q, valid = self.inverse(np.asarray(X, dtype=float)[None], working_mode)
-        return tuple(q[0].tolist()) if valid[0] else None
 
+    @abstractmethod
     def chart_terms(self, X: tuple, working_mode) -> ChartTerms:
         """The watched functions of working mode ``working_mode`` at poses ``X``, given as a
         tuple of n coordinate arrays of the arithmetic protocol (floats, intervals, duals).
 
         Written over :mod:`moveplan.arith` only (no branches on values, no atan2), so that the
         same code gives the exact evaluation and the enclosures that certify the verdicts.
-        Robots that do not implement it cannot produce certified maps.
         """
-        raise NotImplementedError(f"{type(self).__name__} gives no chart terms: its maps and "
-                                  "certificates cannot be proven")
 
     @abstractmethod
     def direct(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -412,9 +419,9 @@ class ParallelManipulator(ABC):
             raise InputError(f"unknown working mode {working_mode!r}; allowed: {allowed}")
         return mode.astype(int)
 
+    @abstractmethod
     def to_json(self) -> dict:
-        """The robot file that describes this robot."""
-        raise NotImplementedError
+        """The robot file that describes this robot (``load_robot`` of it gives it back)."""
 
     def describe(self) -> str:
         """A one-line human description."""
