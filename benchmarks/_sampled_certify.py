@@ -202,7 +202,7 @@ class _Evaluator:
                 continue
             mode_array = np.asarray(mode)
             Xm = X[points]
-            reach = robot.reach_margin(Xm, mode_array).min(axis=1)
+            reach = _reach_margin(robot, Xm, mode_array)
             q, valid = robot.inverse(Xm, mode_array)
             reach = np.where(valid, reach, np.minimum(reach, 0.0))
             rows = np.flatnonzero(valid)
@@ -496,3 +496,11 @@ def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts, plain
         if votes[k] and aspect.working_mode == mode and aspect.det_sign == sign:
             cert.aspect = aspect.id
             return
+
+
+def _reach_margin(robot, X: np.ndarray, mode) -> np.ndarray:
+    """The least reach function of the chart terms at X (N,): > 0 where the mode reaches X,
+    continuous (the robots' reach_margin, which this baseline used, is gone)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        terms = robot.chart_terms(tuple(X[:, k] for k in range(X.shape[1])), mode)
+        return np.min(np.stack([np.broadcast_to(t, (len(X),)) for t in terms.reach]), axis=0)

@@ -29,7 +29,7 @@ CLOSE = 1e-9
 H = 1e-6
 FD_TOL = 1e-6
 WELL_CONDITIONED = 1e-3
-MARGIN_BAND = 1e-9  # reach_margin values this close to 0 are boundary cases, not compared
+MARGIN_BAND = 1e-9  # values this close to 0 are boundary cases, not compared
 TWO_PI = 2 * np.pi
 
 PRESET = FiveBar.preset()
@@ -251,31 +251,6 @@ def test_mirror_about_the_x_axis(name, u, v, mode):
 LIMITED = FiveBar(joint_limits=[[-1.0, 2.0], [0.5, 3.0]])
 
 
-@pytest.mark.parametrize("robot", [PRESET, ASYM, LIMITED], ids=["preset", "asym", "limited"])
-def test_reach_margin_is_positive_exactly_where_inverse_is_valid(robot):
-    rng = np.random.default_rng(2)
-    b = robot.workspace_bounds
-    pad = 2.0  # sample beyond the box, where nothing is reachable
-    X = np.column_stack([rng.uniform(b[0, 0] - pad, b[0, 1] + pad, 20000),
-                         rng.uniform(b[1, 0] - pad, b[1, 1] + pad, 20000)])
-    for mode in MODES:
-        _, valid = robot.inverse(X, mode)
-        margin = robot.reach_margin(X, mode)
-        assert margin.shape == X.shape
-        worst = margin.min(axis=1)
-        clear = np.abs(worst) > MARGIN_BAND
-        assert np.array_equal(valid[clear], worst[clear] > 0)
-        assert 0.05 < valid.mean() < 0.95, mode  # both cases occur
-
-
-def test_reach_margin_is_zero_on_the_reach_circles():
-    # On |P - A1| = L1 + L2 = 14 (outer circle of leg 1) the margin of leg 1 vanishes.
-    phi = np.linspace(-0.5, 0.5, 11)
-    X = 14.0 * np.column_stack([np.cos(phi), np.sin(phi)])
-    margin = PRESET.reach_margin(X, (1, 1))
-    np.testing.assert_allclose(margin[:, 0], 0.0, atol=CLOSE)
-
-
 # ----------------------------------------------------------------------------- joint limits
 def test_joint_limits_reject_solutions_outside_them():
     rng = np.random.default_rng(3)
@@ -403,7 +378,8 @@ def test_reach_margin_is_continuous_across_a_joint_limit():
     X = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
     alpha = np.arccos((7.0**2 + r**2 - 7.0**2) / (2 * 7.0 * r))  # leg 1: L1 = L2 = 7
     theta1 = phi + mode[0] * alpha
-    margin = robot.reach_margin(X, mode)[:, 0]
+    terms = robot.chart_terms((X[:, 0], X[:, 1]), mode)
+    margin = np.asarray(terms.reach[4])  # leg 1's limit term, after the four reach factors
     near = np.abs(theta1 - (-1.0)) < 0.2
     assert near.any() and np.any(margin[near] > 0) and np.any(margin[near] < 0)
     steps = np.abs(np.diff(margin[near]))

@@ -147,7 +147,7 @@ def test_direct_is_sorted_with_invalid_last():
 
 @pytest.mark.parametrize("phi", [np.pi, -np.pi, np.pi - 1e-9, 0.0])
 def test_direct_at_half_turn(phi):
-    X = np.array([[6.0, 8.0, phi], [20.0, 15.0, phi], [3.0, 25.0, phi]])
+    X = np.array([[6.0, 8.5, phi], [20.0, 15.0, phi], [3.0, 25.0, phi]])  # (rho1 = 10: open limit)
     for robot in (ROBOT, GENERAL):
         q, valid = robot.inverse(X, MODE)
         assert valid.any()
@@ -196,16 +196,17 @@ def test_no_assembly_mode():
     assert found[1].all()
 
 
-def test_inverse_and_margin_outside_limits():
+def test_inverse_outside_limits():
     X = np.array([[14.674, -3.013, 2.133], [0.0, 0.0, 0.0], [40.0, 40.0, 0.0]])
     q, valid = ROBOT.inverse(X, MODE)
     assert valid.tolist() == [True, False, False]
     assert np.isnan(q[1:]).all() and np.isfinite(q[0]).all()
-    margin = ROBOT.reach_margin(X, MODE)
-    assert margin.shape == (3, 3)
-    assert np.array_equal(margin.min(axis=1) >= 0, valid)
+    # the reach terms are low^2 < rho^2 < high^2 per leg
+    terms = ROBOT.chart_terms(tuple(X.T), MODE)
     rho = np.linalg.norm(ROBOT.platform_joints(X) - ROBOT.base_points, axis=2)
-    assert np.allclose(margin, np.minimum(rho - 10.0, 32.0 - rho))
+    np.testing.assert_allclose(np.stack(terms.reach, axis=1),
+                               np.column_stack([rho**2 - 100.0, 1024.0 - rho**2]
+                                               )[:, [0, 3, 1, 4, 2, 5]], rtol=1e-12)
 
 
 @pytest.mark.parametrize("mode", [(1, 1, 1), (-1, -1, 1), (-1, -1), "x"])
@@ -213,8 +214,6 @@ def test_bad_working_mode(mode):
     X = np.array([[5.0, 8.0, 0.3]])
     with pytest.raises(InputError):
         ROBOT.inverse(X, mode)
-    with pytest.raises(InputError):
-        ROBOT.reach_margin(X, mode)
 
 
 def test_bad_shapes():

@@ -1,13 +1,16 @@
-"""The fast 3-RPR direct kinematics: root isolation on the circle against known roots, and
-against the companion-matrix solver it replaces, on random legs and near singularities."""
+"""The planar platform's direct kinematics (the 3-RPR's, and every planar robot's): root
+isolation on the circle against known roots, and against the companion-matrix solver it
+replaces, on random legs and near singularities; the moving-base path (3-RRR, 3-PRR) too."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-import moveplan.robots.rpr3 as rpr3_module
+import moveplan.robots.direct as direct_module
+from moveplan.robots import load_robot
 from moveplan.robots._trig_roots import evaluate, real_roots
+from moveplan.robots.direct import PlanarDirect
 from moveplan.robots.rpr3 import RPR3
 
 MODE = (-1, -1, -1)
@@ -138,17 +141,18 @@ def near_singular_legs(robot: RPR3, count: int, offset: float, seed: int) -> np.
 
 def assert_same_solutions(robot: RPR3, q: np.ndarray, atol: float) -> None:
     X, found = robot.direct(q)
-    reference, expected = robot._direct_companion(q)
+    reference, expected = PlanarDirect(robot)._companion(q)
     assert np.array_equal(found.sum(axis=1), expected.sum(axis=1))
     assert np.array_equal(found, expected)  # both sorted by phi, valid first
     delta = X[found] - reference[found]
     delta[:, 2] = wrap(delta[:, 2])
     assert np.abs(delta).max(initial=0.0) <= atol
     legs = np.repeat(q, found.sum(axis=1), axis=0)
-    assert np.all(np.abs(robot.constraint(X[found], legs)) <= 1e-9 * legs**2)
+    assert np.all(np.abs(robot.constraint(X[found], legs)) <= 1e-9 * robot.length_scale**2)
 
 
-@pytest.mark.parametrize("robot", [PRESET, GENERAL], ids=["preset", "general"])
+@pytest.mark.parametrize("robot", [PRESET, GENERAL, load_robot("rrr3"), load_robot("prr3")],
+                         ids=["preset", "general", "rrr3", "prr3"])
 def test_direct_agrees_with_the_companion_matrix_on_random_legs(robot):
     rng = np.random.default_rng(3)
     bounds = robot.joint_bounds
@@ -169,9 +173,10 @@ def test_rows_left_to_the_companion_matrix(monkeypatch):
     rng = np.random.default_rng(5)
     q = rng.uniform(10.0, 32.0, (3000, 3))
     fast, fast_found = PRESET.direct(q)
-    monkeypatch.setattr(rpr3_module, "_ROOT_SUBDIVISIONS", 0)
-    coefficients = np.einsum("nm,mc->nc", rpr3_module._monomials(q**2), PRESET._phi_basis())
-    assert real_roots(coefficients, rpr3_module._ROOT_SAMPLES, 0)[2].mean() > 0.3
+    monkeypatch.setattr(direct_module, "_ROOT_SUBDIVISIONS", 0)
+    solver = PlanarDirect(PRESET)
+    coefficients = solver._coefficients(*direct_module._legs(PRESET, q))
+    assert real_roots(coefficients, direct_module._ROOT_SAMPLES, 0)[2].mean() > 0.3
     slow, slow_found = PRESET.direct(q)
     assert np.array_equal(fast_found, slow_found)
     assert np.nanmax(np.abs(fast - slow)) <= 1e-8
@@ -181,8 +186,11 @@ def test_phi_basis_reproduces_the_sampled_polynomial():
     rng = np.random.default_rng(6)
     q = rng.uniform(10.0, 32.0, (200, 3))
     angles = 2 * np.pi * np.arange(16) / 16
-    sampled = PRESET._eliminated(np.broadcast_to(angles, (200, 16)), q)[-1]
-    coefficients = np.einsum("nm,mc->nc", rpr3_module._monomials(q**2), PRESET._phi_basis())
+    solver = PlanarDirect(PRESET)
+    bases, lengths = direct_module._legs(PRESET, q)
+    sampled = solver._eliminated(np.broadcast_to(angles, (200, 16)), bases, lengths)[-1]
+    assert solver.fixed
+    coefficients = solver._coefficients(bases, lengths)
     scale = np.abs(sampled).max(axis=1, keepdims=True)
     assert np.allclose(trig_coefficients(sampled) / scale, coefficients / scale, rtol=0,
                        atol=1e-12)

@@ -86,6 +86,7 @@ class Delta(ParallelRobot):
     """
 
     type_name = "delta"
+    spatial = True
     PARAMETERS = frozenset(
         {"R", "r", "L_a", "L_b", "joint_limits", "arm_radius", "forearm_radius", "base_radius",
          "base_thickness", "platform_radius", "platform_thickness", "obstacles"})

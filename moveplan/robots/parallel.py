@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moveplan import arith
-from moveplan.errors import RobotDefinitionError
+from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots import direct as _direct
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
 from moveplan.robots.legs import Leg, _plus
@@ -55,6 +55,17 @@ def hexagon_plate(center, radius: float, thickness: float) -> tuple:
     return tuple((_plus(center[0], circumradius * math.cos(_PI / 6 + j * _PI / 3)),
                   _plus(center[1], circumradius * math.sin(_PI / 6 + j * _PI / 3)), center[2])
                  for j in range(6))
+
+
+def _batch(values, n: int, what: str) -> np.ndarray:
+    """``values`` as an (N, n) float array (NaN rows allowed: they propagate as invalid)."""
+    array = np.asarray(values, dtype=float)
+    if array.ndim == 1:
+        array = array[None, :]
+    if array.ndim != 2 or array.shape[1] != n:
+        raise InputError(f"{what} must have shape ({n},) or (N, {n}); got shape "
+                         f"{np.shape(values)}")
+    return array
 
 
 def _ccw(points) -> bool:
@@ -210,7 +221,7 @@ class ParallelRobot(ParallelManipulator):
 
     def inverse(self, X: np.ndarray, working_mode) -> tuple[np.ndarray, np.ndarray]:
         mode = self.check_working_mode(working_mode)
-        X = np.asarray(X, dtype=float)
+        X = _batch(X, self.dof, "X")
         _, _, _, solutions = self._solve(tuple(X[:, k] for k in range(self.dof)), mode)
         valid = np.ones(len(X), dtype=bool)
         with np.errstate(invalid="ignore"):
@@ -242,18 +253,18 @@ class ParallelRobot(ParallelManipulator):
 
     def leg_points(self, q: np.ndarray) -> np.ndarray:
         """The legs' actuated points B_i(q_i), (N, n, dim)."""
-        q = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        q = _batch(q, self.dof, "q")
         return np.stack([leg.point(q[:, i]) for i, leg in enumerate(self.legs)], axis=1)
 
     def platform_joints(self, X: np.ndarray) -> np.ndarray:
         """The platform points C_i(X), (N, n, dim)."""
-        X = np.asarray(X, dtype=float).reshape(-1, self.dof)
+        X = _batch(X, self.dof, "X")
         offsets = self.platform.offsets_float(X, self.attach)
         return X[:, None, : self.platform.dim] + offsets
 
     def _closing(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """v = C - B (N, n, dim) and d (N, n)."""
-        q = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        q = _batch(q, self.dof, "q")
         v = self.platform_joints(X) - self.leg_points(q)
         d = np.stack([leg.length(q[:, i]) for i, leg in enumerate(self.legs)], axis=1)
         return v, d
@@ -263,8 +274,7 @@ class ParallelRobot(ParallelManipulator):
         return np.einsum("nij,nij->ni", v, v) - d**2
 
     def jacobians(self, X: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        X = np.asarray(X, dtype=float).reshape(-1, self.dof)
-        q = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        X, q = _batch(X, self.dof, "X"), _batch(q, self.dof, "q")
         v, d = self._closing(X, q)
         A = self.platform.jacobian(X, v, self.attach)
         rates = np.stack([leg.point_rate(q[:, i]) for i, leg in enumerate(self.legs)], axis=1)
@@ -276,7 +286,7 @@ class ParallelRobot(ParallelManipulator):
     def direct(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every assembly mode X of joints q (N, n): (N, K, n) with K =
         ``max_assembly_modes``, and the validity mask (N, K) (:mod:`moveplan.robots.direct`)."""
-        q = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        q = _batch(q, self.dof, "q")
         kind = self.platform.kind
         if kind == "point":
             return _direct.circles(self, q)
@@ -286,7 +296,7 @@ class ParallelRobot(ParallelManipulator):
 
     # -------------------------------------------------------------------------------- bodies
     def bodies(self, X: np.ndarray, q: np.ndarray) -> list[Body]:
-        X = np.asarray(X, dtype=float).reshape(-1, self.dof)
+        X = _batch(X, self.dof, "X")
         C = self.platform_joints(X)
         B = self.leg_points(q)
         coords = tuple(X[:, k] for k in range(self.dof))
