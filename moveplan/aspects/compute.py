@@ -66,6 +66,34 @@ def _check_depths(robot, depth, min_depth, q_depth):
     return int(depth), int(min_depth), int(q_depth)
 
 
+#: the largest number of pose coordinates of a global map: a cell's candidate slide directions,
+#: the 3^n - 1 nonzero vectors of {-1, 0, 1}^n, are the bits of one 64-bit word (26 in 3-D,
+#: 80 in 4-D, 728 in 6-D)
+MAX_MAP_DOF = 3
+#: the most channels of a workspace tree: its labels are two 63-bit masks per leaf, and a map
+#: uses two channels per chart (free and plain) and two for W and W_F
+MAX_CHANNELS = 63
+
+
+def check_map_limits(robot: ParallelManipulator) -> None:
+    """Refuse, before any work, a robot whose global map the region engine cannot hold: more
+    than :data:`MAX_MAP_DOF` pose coordinates, or more than :data:`MAX_CHANNELS` channels."""
+    if robot.dof > MAX_MAP_DOF:
+        raise InputError(
+            f"a global aspect map is built for robots of at most {MAX_MAP_DOF} degrees of "
+            f"freedom (a cell's 3^n - 1 slide directions are the bits of one 64-bit word: "
+            f"{3 ** robot.dof - 1} at {robot.dof} DOF); for this {robot.dof}-DOF robot, prove "
+            "what you need locally: 'moveplan verify' (boxes of poses), 'moveplan certify' "
+            "(paths), 'moveplan plan'")
+    charts = 2 * len(robot.working_modes())
+    if 2 * charts + 2 > MAX_CHANNELS:
+        raise InputError(
+            f"a global aspect map holds at most {MAX_CHANNELS} channels (two per chart, free and "
+            f"plain, and two for W and W_F); this robot has {charts} charts "
+            f"({len(robot.working_modes())} working modes x 2 signs of det A), "
+            f"{2 * charts + 2} channels")
+
+
 def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
                  min_depth: int | None = None, q_depth: int | None = None,
                  joint_space: bool = True, method: str = "certified",
@@ -113,6 +141,7 @@ def free_aspects(robot: ParallelManipulator, *, depth: int | None = None,
     >>> bool(inner <= estimate <= outer), round(estimate)
     (True, 251)
     """
+    check_map_limits(robot)
     depth, min_depth, q_depth = _check_depths(robot, depth, min_depth, q_depth)
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
