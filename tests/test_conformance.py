@@ -108,19 +108,32 @@ def random_description(platform: str, kinds: tuple[str, ...], seed: int) -> dict
 
 
 def reachable(robot, count: int, seed: int):
-    """Poses of the workspace box reached in some working mode: X, q, modes (one row each)."""
+    """Poses of the workspace box reached in some working mode: X, q, modes (one row each).
+    Uniform in the box, then (where that finds few, as in a 6-D box) around those found."""
     rng = np.random.default_rng(seed)
     box = robot.workspace_bounds
     X = rng.uniform(box[:, 0], box[:, 1], size=(40 * count, robot.dof))
-    rows, joints, modes = [], [], []
-    for mode in robot.working_modes():
-        q, valid = robot.inverse(X, mode)
-        rows.append(X[valid])
-        joints.append(q[valid])
-        modes.append(np.tile(mode, (int(valid.sum()), 1)))
-    X, q, modes = np.concatenate(rows), np.concatenate(joints), np.concatenate(modes)
-    pick = rng.permutation(len(X))[:count]
-    return X[pick], q[pick], modes[pick]
+    for _ in range(6):
+        rows, joints, modes = [], [], []
+        for mode in robot.working_modes():
+            q, valid = robot.inverse(X, mode)
+            rows.append(X[valid])
+            joints.append(q[valid])
+            modes.append(np.tile(mode, (int(valid.sum()), 1)))
+        found, q, modes = np.concatenate(rows), np.concatenate(joints), np.concatenate(modes)
+        if len(found) >= count:
+            break
+        if not len(found):  # start from poses the direct kinematics finds for mid-range joints
+            joints = robot.joint_bounds
+            assembled, ok = robot.direct(rng.uniform(joints[:, 0] * 0.7 + joints[:, 1] * 0.3,
+                                                     joints[:, 0] * 0.3 + joints[:, 1] * 0.7,
+                                                     size=(8, robot.dof)))
+            found = assembled[ok]
+        width = 0.05 * (box[:, 1] - box[:, 0])
+        X = np.clip(found[rng.integers(len(found), size=40 * count)]
+                    + rng.normal(size=(40 * count, robot.dof)) * width, box[:, 0], box[:, 1])
+    pick = rng.permutation(len(found))[:count]
+    return found[pick], q[pick], modes[pick]
 
 
 def _cases() -> dict[str, dict | str]:

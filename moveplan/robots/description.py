@@ -53,6 +53,7 @@ KEYS = frozenset({"type", "platform", "legs", "link_radius", "platform_radius", 
                   "platform_body", "obstacles", "layers", "thickness", "unit", "aspect_depth",
                   "name"})
 _COMMON = ("kind", "base", "attach", "limits", "radius")
+_SPATIAL_COMMON = ("cone_deg",)
 #: the fields of each leg kind: (required, optional)
 LEG_KEYS = {
     "RR": (("proximal", "distal"), ()),
@@ -151,7 +152,8 @@ def _leg(data: Any, index: int, platform, link_radius: float):
                                    f"{_short(kind)}")
     cls = LEG_KINDS[kind]
     required, optional = LEG_KEYS[kind]
-    _only(data, set(_COMMON) | set(required) | set(optional), f"{where} ({kind})")
+    common = set(_COMMON) | (set(_SPATIAL_COMMON) if cls.dim == 3 else set())
+    _only(data, common | set(required) | set(optional), f"{where} ({kind})")
     missing = [k for k in ("base", *required) if k not in data]
     if missing:
         raise RobotDefinitionError(f"{where}: a {kind} leg needs "
@@ -184,19 +186,23 @@ def _leg(data: Any, index: int, platform, link_radius: float):
         raise RobotDefinitionError(f"{where}: a {kind} leg needs 'limits' [low, high] "
                                    "(prismatic joints are always limited)")
     radius = _radius(data.get("radius", link_radius), cls.link_names, f"{where}.radius")
+    cones = _cones(data["cone_deg"], f"{where}.cone_deg") if "cone_deg" in data else None
 
     def size(key):
         return length(f"{where}.{key}", _number(data[key], f"{where}.{key}"))
 
     if kind == "RR":
         leg = cls(base, size("proximal"), size("distal"), limits, radius)
-    elif kind in ("RP", "UPS"):
+    elif kind == "RP":
         leg = cls(base, limits, radius)
+    elif kind == "UPS":
+        leg = cls(base, limits, radius, cones)
     elif kind == "PR":
         leg = cls(base, _unit(data["axis"], dim, f"{where}.axis"), size("distal"), limits,
                   radius)
     elif kind == "PUS":
-        leg = cls(base, _unit(data["axis"], dim, f"{where}.axis"), size("rod"), limits, radius)
+        leg = cls(base, _unit(data["axis"], dim, f"{where}.axis"), size("rod"), limits, radius,
+                  cones)
     else:  # RUS
         axis = np.array(_unit(data["axis"], dim, f"{where}.axis"))
         zero = np.array(_unit(data["zero"], dim, f"{where}.zero"))
@@ -206,8 +212,27 @@ def _leg(data: Any, index: int, platform, link_radius: float):
                 f"{_UNIT_TOLERANCE:g}); got zero . axis = {float(axis @ zero):.6g}")
         zero = zero - (axis @ zero) * axis
         zero /= np.linalg.norm(zero)
-        leg = cls(base, tuple(axis), tuple(zero), size("arm"), size("rod"), limits, radius)
+        leg = cls(base, tuple(axis), tuple(zero), size("arm"), size("rod"), limits, radius,
+                  cones)
     return leg, attach
+
+
+def _cones(value: Any, what: str) -> tuple:
+    """(base, platform) cone half-angles in radians from degrees: one number for both ends,
+    or {"base": deg, "platform": deg} (either may be left out: that end is unlimited)."""
+    def angle(v, name):
+        degrees = _number(v, name)
+        if not 0 < degrees <= 180:
+            raise RobotDefinitionError(f"{name} must be an angle in (0, 180] degrees; got "
+                                       f"{_short(v)}")
+        return math.radians(degrees)
+
+    if isinstance(value, dict):
+        _only(value, {"base", "platform"}, what)
+        return tuple(angle(value[k], f"{what}.{k}") if k in value else None
+                     for k in ("base", "platform"))
+    both = angle(value, what)
+    return (both, both)
 
 
 def _body(value: Any, allowed: tuple[str, ...], what: str, spatial: bool):

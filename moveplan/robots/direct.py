@@ -8,6 +8,11 @@ B_i(q_i), so each platform kind has one problem, whatever its legs:
 - translation platform: P on three spheres (centres B_i - attach_i, radii d_i): the
   circumcentre of the centres and the normal of their plane, then Newton polish, the lower
   solution first;
+- spatial platform (six legs): no closed form (up to 40 complex solutions for a general 6-6
+  platform); a numerical search: damped Newton on F from a fixed set of seeds (both sides of
+  the base, yaws every 60 degrees, tilts of 0 and 30 degrees), every root polished to
+  |F| <= 1e-12 |d|^2 and de-duplicated. The roots it returns are *found*, never claimed to be
+  all of them;
 - planar platform: for fixed phi, F_2 - F_1 and F_3 - F_1 are linear in p; substituting their
   solution into F_1 leaves a trigonometric polynomial of degree 3 in phi, i.e. a degree-6
   polynomial in z = exp(i phi) whose roots on the unit circle are the assembly modes. Its seven
@@ -25,7 +30,7 @@ import numpy as np
 
 from moveplan.robots._trig_roots import real_roots
 
-__all__ = ["circles", "planar", "spheres"]
+__all__ = ["circles", "planar", "spatial", "spheres"]
 
 _SAMPLES = 16  # angles at which the trigonometric polynomial is sampled (>= 7 needed)
 _NEWTON_STEPS = 16
@@ -432,3 +437,90 @@ def planar(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         solver = PlanarDirect(robot)
         robot.__dict__["_planar_direct"] = solver
     return solver(q)
+
+
+# ------------------------------------------------------------------- the spatial search
+_SPATIAL_STEPS = 40
+_SPATIAL_TOL = 1e-12  # accepted |F_i| / d_i^2 of a polished root
+_SPATIAL_DUPLICATE = 1e-8  # two roots closer than this (relative) are one
+
+
+def _spatial_seeds(robot, q: np.ndarray) -> np.ndarray:
+    """(N, S, 6) starting poses: the platform centred over the base's centroid at the height
+    that its mean leg length allows, above and below, at a grid of orientations."""
+    points, lengths = _legs(robot, q)
+    centre = points.mean(axis=1)
+    attach = np.asarray(robot.attach, dtype=float)
+    spread = np.linalg.norm(points - centre[:, None], axis=2).mean(axis=1) - np.linalg.norm(
+        attach - attach.mean(axis=0), axis=1).mean()
+    height = np.sqrt(np.maximum(lengths.mean(axis=1) ** 2 - spread**2, 0.0)) + 1e-3 * (
+        1.0 + lengths.mean(axis=1))
+    tilt = np.radians(30.0)
+    orientations = [(0.0, 0.0, y) for y in np.radians(np.arange(0, 360, 60)) - np.pi]
+    orientations += [(r, p, y) for r in (-tilt, tilt) for p in (-tilt, tilt)
+                     for y in (0.0, np.pi)]
+    seeds = []
+    for side in (1.0, -1.0):
+        for roll, pitch, yaw in orientations:
+            X = np.empty((len(q), 6))
+            X[:, :2] = centre[:, :2] - attach.mean(axis=0)[:2]
+            X[:, 2] = centre[:, 2] + side * height
+            X[:, 3:] = (roll, pitch, yaw)
+            seeds.append(X)
+    return np.stack(seeds, axis=1)
+
+
+def spatial(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Assembly modes of a spatial platform *found* by damped Newton from fixed seeds: X
+    (N, K, 6) with K = ``robot.max_assembly_modes``, sorted by descending z, and the mask
+    (N, K). Not a proof that there are no others."""
+    q = np.asarray(q, dtype=float)
+    N, K = len(q), robot.max_assembly_modes
+    seeds = _spatial_seeds(robot, q)
+    S = seeds.shape[1]
+    X = seeds.reshape(-1, 6).copy()
+    joints = np.repeat(q, S, axis=0)
+    lengths = np.stack([leg.length(joints[:, i]) for i, leg in enumerate(robot.legs)], axis=1)
+    scale = np.max(lengths**2, axis=1)
+    alive = np.all(np.isfinite(X), axis=1) & np.all(np.isfinite(joints), axis=1)
+    for _ in range(_SPATIAL_STEPS):
+        rows = np.flatnonzero(alive)
+        if not rows.size:
+            break
+        F = robot.constraint(X[rows], joints[rows])
+        A, _ = robot.jacobians(X[rows], joints[rows])
+        done = np.max(np.abs(F), axis=1) <= _SPATIAL_TOL * scale[rows]
+        rows, F, A = rows[~done], F[~done], A[~done]
+        if not rows.size:
+            break
+        try:
+            step = np.linalg.solve(A, F[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            step = np.linalg.lstsq(A.reshape(-1, 6), F.reshape(-1), rcond=None)[0]
+        step = np.nan_to_num(step, nan=0.0, posinf=0.0, neginf=0.0)
+        # damping: no step longer than a tenth of the legs in position or 0.3 rad in angle
+        size = np.maximum(np.max(np.abs(step[:, :3]), axis=1) / (0.1 * np.sqrt(scale[rows])),
+                          np.max(np.abs(step[:, 3:]), axis=1) / 0.3)
+        X[rows] -= step / np.maximum(size, 1.0)[:, None]
+    F = robot.constraint(X, joints)
+    found = np.all(np.isfinite(X), axis=1) & (np.max(np.abs(F), axis=1) <= _SPATIAL_TOL * scale)
+    X = np.where(found[:, None], X, np.nan)
+    X[:, 3:] = np.where(found[:, None], np.angle(np.exp(1j * X[:, 3:])), np.nan)
+    X = X.reshape(N, S, 6)
+    found = found.reshape(N, S)
+    out = np.full((N, K, 6), np.nan)
+    valid = np.zeros((N, K), dtype=bool)
+    length_scale = robot.length_scale
+    for n in np.flatnonzero(found.any(axis=1)):  # a few roots per row: de-duplicate them
+        roots = X[n, found[n]]
+        roots = roots[np.argsort(-roots[:, 2], kind="stable")]
+        kept: list[np.ndarray] = []
+        for root in roots:
+            if all(np.max(np.abs(np.r_[(root[:3] - k[:3]) / length_scale,
+                                       np.angle(np.exp(1j * (root[3:] - k[3:])))]))
+                   > _SPATIAL_DUPLICATE for k in kept):
+                kept.append(root)
+        kept = kept[:K]
+        out[n, :len(kept)] = kept
+        valid[n, :len(kept)] = True
+    return out, valid

@@ -153,8 +153,12 @@ class Leg(ABC):
     #: the actuated joint's point B does not move (length legs: the leg's length is q)
     fixed_point: ClassVar[bool] = False
 
-    def __init__(self, base, limits=None, radius=0.0) -> None:
+    def __init__(self, base, limits=None, radius=0.0, cones=None) -> None:
         self.base = tuple(float(c) for c in base)
+        #: (base, platform) largest angles (radians) between the leg's last link and the
+        #: joint's normal (the base's +z, the platform's +z), or None where unlimited
+        self.cones = tuple(cones) if cones is not None else (None, None)
+        self._cone_cos = tuple(None if c is None else math.cos(c) for c in self.cones)
         self.limits = None if limits is None else (float(limits[0]), float(limits[1]))
         if isinstance(radius, dict):
             self.radii = {name: float(radius.get(name, 0.0)) for name in self.link_names}
@@ -236,10 +240,29 @@ class Leg(ABC):
     def to_json(self) -> dict:
         """The leg's entry in a robot description."""
 
+    def cone_terms(self, link: tuple, platform_normal: tuple) -> tuple:
+        """One function per limited cone, > 0 strictly inside it: link . n - cos(cone) |link|,
+        for the last link (C - B) at the base (n = +z) and at the platform (n = its +z)."""
+        out = []
+        base_cos, platform_cos = self._cone_cos
+        if base_cos is None and platform_cos is None:
+            return ()
+        length = arith.sqrt(_norm2(link))
+        if base_cos is not None:
+            out.append(link[2] - base_cos * length)
+        if platform_cos is not None:
+            out.append(_dot(link, platform_normal) - platform_cos * length)
+        return tuple(out)
+
     def _common_json(self) -> dict:
         data: dict = {"kind": self.kind, "base": list(self.base)}
         if self.limits is not None:
             data["limits"] = list(self.limits)
+        if self.cones != (None, None):
+            degrees = [None if c is None else math.degrees(c) for c in self.cones]
+            data["cone_deg"] = (degrees[0] if degrees[0] == degrees[1] else
+                                {k: v for k, v in zip(("base", "platform"), degrees)
+                                 if v is not None})
         radii = set(self.radii.values())
         if len(radii) == 1:
             (radius,) = radii
@@ -258,8 +281,9 @@ class _Revolute(Leg):
     revolute = True
     link_names = ("proximal", "distal")
 
-    def __init__(self, base, arm: float, link: float, limits=None, radius=0.0) -> None:
-        super().__init__(base, limits, radius)
+    def __init__(self, base, arm: float, link: float, limits=None, radius=0.0,
+                 cones=None) -> None:
+        super().__init__(base, limits, radius, cones)
         if self.limits is not None and self.limits[1] - self.limits[0] >= _TWO_PI:
             self.limits = None  # one whole turn: no limit at all
         self.arm, self.link = float(arm), float(link)
@@ -367,8 +391,8 @@ class RUS(_Revolute):
     link_names = ("arm", "forearm")
 
     def __init__(self, base, axis, zero, arm: float, rod: float, limits=None,
-                 radius=0.0) -> None:
-        super().__init__(base, arm, rod, limits, radius)
+                 radius=0.0, cones=None) -> None:
+        super().__init__(base, arm, rod, limits, radius, cones)
         self.axis = tuple(float(c) for c in axis)
         self.zero = tuple(float(c) for c in zero)
         a, z = self.axis, self.zero
@@ -424,8 +448,8 @@ class _Length(Leg):
     link_names = ("leg",)
     fixed_point = True
 
-    def __init__(self, base, limits, radius=0.0) -> None:
-        super().__init__(base, limits, radius)
+    def __init__(self, base, limits, radius=0.0, cones=None) -> None:
+        super().__init__(base, limits, radius, cones)
         low, high = self.limits
         self._low2, self._high2 = low * low, high * high
 
@@ -479,8 +503,8 @@ class _Slider(Leg):
 
     moves_base = True
 
-    def __init__(self, base, axis, link: float, limits, radius=0.0) -> None:
-        super().__init__(base, limits, radius)
+    def __init__(self, base, axis, link: float, limits, radius=0.0, cones=None) -> None:
+        super().__init__(base, limits, radius, cones)
         self.axis = tuple(float(c) for c in axis)
         self.link = float(link)
         self._d2 = self.link * self.link
@@ -569,8 +593,8 @@ class PUS(_Slider):
     link_names = ("rail", "rod")
     _link_key = "rod"
 
-    def __init__(self, base, axis, rod: float, limits, radius=0.0) -> None:
-        super().__init__(base, axis, rod, limits, radius)
+    def __init__(self, base, axis, rod: float, limits, radius=0.0, cones=None) -> None:
+        super().__init__(base, axis, rod, limits, radius, cones)
 
     @property
     def rod(self) -> float:

@@ -147,6 +147,7 @@ class ParallelRobot(ParallelManipulator):
             f"{'theta' if leg.revolute else 'rho' if leg.fixed_point else 'p'}{i + 1}"
             for i, leg in enumerate(self.legs))
         self.joint_periodic = tuple(leg.periodic for leg in self.legs)
+        self._cones = any(leg.cones != (None, None) for leg in self.legs)
         self._bounds = platform.bounds([leg.reach_box() for leg in self.legs], self.attach)
         if np.any(self._bounds[:, 0] >= self._bounds[:, 1]):
             raise RobotDefinitionError(
@@ -197,6 +198,12 @@ class ParallelRobot(ParallelManipulator):
         C, w, extra = self._points(X)
         with np.errstate(divide="ignore", invalid="ignore"):  # floats: NaN off the reach
             solutions = [leg.solve(wi, s) for leg, wi, s in zip(self.legs, w, working_mode)]
+            if self._cones:
+                normal = self.platform.normal(extra)
+                for leg, sol, wi in zip(self.legs, solutions, w):
+                    link = wi if sol.moving is None else tuple(
+                        a - b for a, b in zip(wi, sol.moving))
+                    sol.limits = sol.limits + leg.cone_terms(link, normal)
         return C, w, extra, solutions
 
     # ---------------------------------------------------------------------------- kinematics
@@ -241,8 +248,9 @@ class ParallelRobot(ParallelManipulator):
         try:
             C, w, extra = self._points(X)
             solutions = []
-            for leg, wi, s in zip(self.legs, w, working_mode):
-                sol = leg.solve(wi, float(s))
+            solved = self._solve(X, working_mode)[3] if self._cones else None
+            for i, (leg, wi, s) in enumerate(zip(self.legs, w, working_mode)):
+                sol = leg.solve(wi, float(s)) if solved is None else solved[i]
                 for term in (*sol.reach, *sol.limits):
                     if not term > 0:
                         return None
@@ -292,6 +300,8 @@ class ParallelRobot(ParallelManipulator):
             return _direct.circles(self, q)
         if kind == "translation":
             return _direct.spheres(self, q)
+        if kind == "spatial":
+            return _direct.spatial(self, q)
         return _direct.planar(self, q)
 
     # -------------------------------------------------------------------------------- bodies

@@ -81,6 +81,10 @@ class Platform(ABC):
     def jacobian(self, X: np.ndarray, v: np.ndarray, attach: np.ndarray) -> np.ndarray:
         """A (N, dof, dof) from v = C - B (N, legs, dim): rows 2 v_i^T dC_i/dX."""
 
+    def normal(self, extra) -> tuple:
+        """The platform's +z in the world (cones at the platform's joints)."""
+        return (0.0, 0.0, 1.0)
+
     @abstractmethod
     def det(self, X: tuple, robot, solutions: list, w: list, extra) -> object:
         """det A at (X, q_s(X)) over the protocol (``w``: C_i - base_i of every leg)."""
@@ -271,6 +275,213 @@ class TranslationPlatform(Platform):
         return 8.0 * _det3(first, rows[0], rows[1])
 
 
+def _rotation(X: tuple):
+    """R = Rz(yaw) Ry(pitch) Rx(roll) over the protocol, as 3 rows of 3 entries, and the
+    cosines and sines (cr, sr, cp, sp, cy, sy)."""
+    cr, sr = arith.cos(X[3]), arith.sin(X[3])
+    cp, sp = arith.cos(X[4]), arith.sin(X[4])
+    cy, sy = arith.cos(X[5]), arith.sin(X[5])
+    spr, spc = sp * sr, sp * cr
+    R = ((cy * cp, cy * spr - sy * cr, cy * spc + sy * sr),
+         (sy * cp, sy * spr + cy * cr, sy * spc - cy * sr),
+         (-sp, cp * sr, cp * cr))
+    return R, (cr, sr, cp, sp, cy, sy)
+
+
+def _rotation_float(X: np.ndarray) -> np.ndarray:
+    """R (N, 3, 3) of poses X (N, 6)."""
+    R, _ = _rotation(tuple(X[:, k] for k in range(6)))
+    return np.stack([np.stack([np.broadcast_to(e, (len(X),)) for e in row], axis=-1)
+                     for row in R], axis=1)
+
+
+def _rotation_rates(X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """dR/droll, dR/dpitch, dR/dyaw, each (N, 3, 3), for R = Rz Ry Rx."""
+    r, p, y = X[:, 3], X[:, 4], X[:, 5]
+    zero, one = np.zeros(len(X)), np.ones(len(X))
+
+    def matrix(rows):
+        return np.stack([np.stack(row, axis=-1) for row in rows], axis=1)
+
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    Rx = matrix([[one, zero, zero], [zero, cr, -sr], [zero, sr, cr]])
+    Ry = matrix([[cp, zero, sp], [zero, one, zero], [-sp, zero, cp]])
+    Rz = matrix([[cy, -sy, zero], [sy, cy, zero], [zero, zero, one]])
+    dRx = matrix([[zero, zero, zero], [zero, -sr, -cr], [zero, cr, -sr]])
+    dRy = matrix([[-sp, zero, cp], [zero, zero, zero], [-cp, zero, -sp]])
+    dRz = matrix([[-sy, -cy, zero], [cy, -sy, zero], [zero, zero, zero]])
+    return Rz @ Ry @ dRx, Rz @ dRy @ Rx, dRz @ Ry @ Rx
+
+
+class SpatialPlatform(Platform):
+    """A rigid body in space: X = (x, y, z, roll, pitch, yaw), R = Rz(yaw) Ry(pitch) Rx(roll),
+    C_i = p + R attach_i (the Gough-Stewart platform, the 6-RUS).
+
+    A = dF/dX is the twist Jacobian times the map from Euler rates to angular velocity, whose
+    determinant is cos(pitch): pitch = +-90 deg is a parallel singularity of this X whatever
+    the legs do. det A of a 6 x 6 matrix is not expanded over intervals (720 products, heavy
+    dependency); on a box its sign is proven by the preconditioned regularity test
+    (:func:`regular_sign`)."""
+
+    kind = "spatial"
+    dof = 6
+    dim = 3
+    pose_names = ("x", "y", "z", "roll", "pitch", "yaw")
+    pose_periodic = (False,) * 6
+    pose_angles = (False, False, False, True, True, True)
+    max_assembly_modes = 40
+
+    def offsets(self, X, attach):
+        R, trig = _rotation(X)
+        out = []
+        for a in attach:
+            out.append(tuple(_plus(_plus(_times(row[0], float(a[0])), _times(row[1], float(a[1]))),
+                                   _times(row[2], float(a[2]))) for row in R))
+        return out, (R, trig)
+
+    def offsets_float(self, X, attach):
+        return np.einsum("nij,kj->nki", _rotation_float(X), np.asarray(attach, dtype=float))
+
+    def normal(self, extra) -> tuple:
+        R, _ = extra
+        return (R[0][2], R[1][2], R[2][2])
+
+    def jacobian(self, X, v, attach):
+        rates = _rotation_rates(X)
+        columns = [np.einsum("nij,kj->nki", rate, np.asarray(attach, dtype=float))
+                   for rate in rates]
+        angular = np.stack([np.einsum("nki,nki->nk", v, c) for c in columns], axis=2)
+        return 2.0 * np.concatenate([v, angular], axis=2)
+
+    def bounds(self, boxes, attach):
+        radius = np.linalg.norm(np.asarray(attach, dtype=float), axis=1)
+        box = _intersect([b + np.array([-r, r]) for b, r in zip(boxes, radius)])
+        return np.vstack([box, [[-math.pi, math.pi], [-0.5 * math.pi, 0.5 * math.pi],
+                                [-math.pi, math.pi]]])
+
+    def matrix(self, X, robot, solutions, w, extra) -> list[list]:
+        """A's 36 entries over the protocol: row i is 2 (v_i, v_i . dR/dangle attach_i)."""
+        R, (cr, sr, cp, sp, cy, sy) = extra
+        attach = robot.attach
+        # dR/droll, dR/dpitch, dR/dyaw of R = Rz Ry Rx, entry by entry
+        d_roll = ((0.0, cy * sp * cr + sy * sr, -cy * sp * sr + sy * cr),
+                  (0.0, sy * sp * cr - cy * sr, -sy * sp * sr - cy * cr),
+                  (0.0, cp * cr, -cp * sr))
+        d_pitch = ((-cy * sp, cy * cp * sr, cy * cp * cr),
+                   (-sy * sp, sy * cp * sr, sy * cp * cr),
+                   (-cp, -sp * sr, -sp * cr))
+        d_yaw = ((-R[1][0], -R[1][1], -R[1][2]), (R[0][0], R[0][1], R[0][2]), (0.0, 0.0, 0.0))
+        rows = []
+        for i, (leg, sol) in enumerate(zip(robot.legs, solutions)):
+            v = w[i] if sol.moving is None else tuple(_sub(w[i][k], sol.moving[k])
+                                                      for k in range(3))
+            a = attach[i]
+            row = [2.0 * v[k] for k in range(3)]
+            for rate in (d_roll, d_pitch, d_yaw):
+                column = [_plus(_plus(_times_any(rate[k][0], float(a[0])),
+                                      _times_any(rate[k][1], float(a[1]))),
+                                _times_any(rate[k][2], float(a[2]))) for k in range(3)]
+                row.append(2.0 * _plus(_plus(_times_any(v[0], column[0]),
+                                             _times_any(v[1], column[1])),
+                                       _times_any(v[2], column[2])))
+            rows.append(row)
+        return rows
+
+    def det(self, X, robot, solutions, w, extra):
+        return regular_sign(self.matrix(X, robot, solutions, w, extra))
+
+
+def _ends(value, count: int) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(value, arith.Dual):
+        value = value.value
+    if arith.is_interval(value):
+        return (np.broadcast_to(np.asarray(value.lo, dtype=float), (count,)),
+                np.broadcast_to(np.asarray(value.hi, dtype=float), (count,)))
+    value = np.broadcast_to(np.asarray(value, dtype=float), (count,))
+    return value, value
+
+
+def regular_sign(matrix: list[list]):
+    """det A of an n x n matrix of protocol values: on floats the determinant itself; on
+    intervals (or centred forms) an enclosure of it that proves its sign where the
+    preconditioned regularity test holds, and is unbounded elsewhere.
+
+    With C a float approximation of mid(A)^-1 and M = C A (an interval matrix), if
+    delta = ||I - M||_inf < 1 then every matrix of A is regular (|lambda - 1| <= delta for
+    every eigenvalue of every C A), so det A keeps the sign of det A(mid) on the whole box, and
+    |det A| = |det M| / |det C| >= (1 - delta)^n / prod_i |C_i| (Hadamard's inequality on C's
+    rows). The enclosure is then [that bound, +inf) with that sign, every bound rounded
+    outward; otherwise (-inf, +inf): nothing proven (Neumaier, Interval methods for systems of
+    equations, 1990)."""
+    n = len(matrix)
+    entries = [v for row in matrix for v in row]
+    if not any(arith.is_interval(v) or isinstance(v, arith.Dual) for v in entries):
+        with np.errstate(invalid="ignore", over="ignore"):
+            return np.linalg.det(_float_matrix(matrix))
+    count = max(np.size(np.asarray(arith.lower(v))) for v in entries)
+    lo = np.empty((count, n, n))
+    hi = np.empty((count, n, n))
+    for i, row in enumerate(matrix):
+        for j, v in enumerate(row):
+            lo[:, i, j], hi[:, i, j] = _ends(v, count)
+    out_lo = np.full(count, -np.inf)
+    out_hi = np.full(count, np.inf)
+    rows = np.flatnonzero(np.all(np.isfinite(lo) & np.isfinite(hi), axis=(1, 2)))
+    if rows.size:
+        mid = 0.5 * lo[rows] + 0.5 * hi[rows]
+        sign_mid, _ = np.linalg.slogdet(mid)
+        good = sign_mid != 0
+        rows, mid, sign_mid = rows[good], mid[good], sign_mid[good]
+    if rows.size:
+        C = np.linalg.inv(mid)
+        norm = None  # ||I - C A||_inf, rounded up
+        for i in range(n):
+            total = None
+            for j in range(n):
+                entry = None
+                for k in range(n):
+                    term = arith.Interval(lo[rows, k, j], hi[rows, k, j]) * \
+                        np.ascontiguousarray(C[:, i, k])
+                    entry = term if entry is None else entry + term
+                if i == j:
+                    entry = 1.0 - entry
+                size = arith.maximum(entry, -entry)  # |entry|
+                total = size if total is None else total + size
+            norm = total.hi if norm is None else np.maximum(norm, total.hi)
+        regular = norm < 1.0
+        if regular.any():
+            picked, C = rows[regular], C[regular]
+            hadamard = None  # prod_i |C_i|, rounded up
+            for i in range(n):
+                squares = None
+                for k in range(n):
+                    c = arith.Interval(C[:, i, k].copy(), C[:, i, k].copy())
+                    squares = arith.sqr(c) if squares is None else squares + arith.sqr(c)
+                length = arith.sqrt(squares)
+                hadamard = length if hadamard is None else hadamard * length
+            floor = 1.0 - arith.Interval(norm[regular], norm[regular])
+            power = floor
+            for _ in range(n - 1):
+                power = power * floor
+            bound = (power / arith.Interval(hadamard.hi, hadamard.hi)).lo
+            positive = sign_mid[regular] > 0
+            out_lo[picked] = np.where(positive, bound, -np.inf)
+            out_hi[picked] = np.where(positive, np.inf, -bound)
+    value = arith.Interval(out_lo, out_hi)
+    if any(isinstance(v, arith.Dual) for v in entries):
+        base = next(v for v in entries if isinstance(v, arith.Dual))
+        unknown = arith.Interval(np.full(count, -np.inf), np.full(count, np.inf))
+        return arith.Dual(value, value, tuple(unknown for _ in base.grad), base.radius)
+    return value
+
+
+def _float_matrix(matrix: list[list]) -> np.ndarray:
+    arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for row in matrix for v in row])
+    n = len(matrix)
+    return np.stack(arrays, axis=-1).reshape(*arrays[0].shape, n, n)
+
+
 #: the platform kinds by name
 PLATFORM_KINDS: dict[str, type[Platform]] = {cls.kind: cls for cls in
-                                             (PointPlatform, PlanarPlatform, TranslationPlatform)}
+                                             (PointPlatform, PlanarPlatform, TranslationPlatform,
+                                              SpatialPlatform)}
