@@ -3,9 +3,18 @@ on a dask cluster (the arguments and the run live in :mod:`moveplan.sweep.comman
 
 from __future__ import annotations
 
+from moveplan.cli.common import examples
 from moveplan.sweep.command import add_arguments, run
 
 NAME = "sweep"
 HELP = "design sweeps over robot parameters (Parquet table, atlases)"
+EXAMPLES = examples(
+    "moveplan sweep fivebar --param L1=5:9:21 --param L3=4:6:11 --out sweep",
+    "moveplan sweep fivebar --param L1=5:9 --design sobol --samples 64 --jobs 2 --out sobol",
+    "moveplan sweep fivebar --param L1=6:8:5 --paths paths.txt   # certify paths per design")
 
-__all__ = ["HELP", "NAME", "add_arguments", "run"]
+#: --out is checked before any work (a file, /dev/null or a read-only place is refused); it is
+#: a directory that a rerun resumes, not a set replaced whole
+OUTPUTS = {"out": "dir"}
+
+__all__ = ["EXAMPLES", "HELP", "NAME", "OUTPUTS", "add_arguments", "run"]

@@ -1,20 +1,20 @@
 """Plan motions inside one free aspect with OMPL, or prove that none exists.
 
 A continuous motion stays in one chart (working mode, sign of det A, no collision), so
-:func:`plan` first rules charts out, each with a proof: a given pose is proven outside the
-chart (its cell is proven outside, or the pose itself, as a zero-width box, is), or two given
-poses lie in different outer components of the chart (no region of the chart joins them, as
-the certified map proves). When every chart is ruled out the answer is ``infeasible`` (or
-``invalid_start`` / ``invalid_goal`` when that pose is proven outside every chart), with
-``proof: true`` and the reason for each chart, and no planner runs. Otherwise it plans with
-OMPL in the constrained (X, q) space of the remaining charts, accepting the map's proven-inside
-cells and evaluating every other pose exactly, drawing valid states from the aspect's leaves
-(most of them along the map's route between the poses; the default planner, PRM, builds its
-roadmap from them), copies the path out of OMPL and certifies it with
+:func:`plan` first rules charts out, each with a proof: a given pose is proven outside the chart
+(its cell is proven outside, or the pose itself, as a zero-width box, is), or two given poses
+lie in different outer components of the chart (no region of the chart joins them, as the
+certified map proves). When every chart is ruled out the answer is ``infeasible`` (or
+``invalid_start`` / ``invalid_goal`` / ``invalid_via`` when that pose is proven outside every
+chart), with ``proof: true`` and the reason for each chart, and no planner runs. Otherwise it
+plans with OMPL in the constrained (X, q) space of the remaining charts, accepting the map's
+proven-inside cells and evaluating every other pose exactly, drawing valid states from the
+aspect's leaves (most of them along the map's route between the poses; the default planner, PRM,
+builds its roadmap from them), copies the path out of OMPL and certifies it with
 :func:`moveplan.certify.certify_path`: a path that fails certification is never returned as
-solved. When no path is found the status is ``timeout`` if the poses are proven to lie in
-one aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing
-is proven either way).
+solved. When no path is found the status is ``timeout`` if the poses are proven to lie in one
+aspect (a motion exists; the planner ran out of time) and ``not_found`` otherwise (nothing is
+proven either way).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.angles import turn_shift, unwrap_near, unwrap_path
+from moveplan.arguments import check_flag
 from moveplan.arith import NEGATIVE
 from moveplan.errors import InputError, PlanningError
 from moveplan.fmt import number, vector
@@ -41,7 +42,8 @@ from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["DEFAULT_PLANNER", "STATUSES", "PlanResult", "plan"]
 
-STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal")
+STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal",
+            "invalid_via")
 #: PRM draws its milestones from the valid-state sampler, so it plans with the aspect sampler
 #: (RRTConnect and most other planners draw from OMPL's uniform state sampler, which the
 #: Python bindings cannot replace)
@@ -52,13 +54,14 @@ DEFAULT_PLANNER = "PRM"
 class PlanResult:
     """The answer of :func:`plan`.
 
-    ``status`` is one of solved, infeasible, timeout, not_found, invalid_start, invalid_goal.
-    ``proof`` says whether the status is proven: a solved path certified feasible, or no
-    motion at all (infeasible, invalid_*), with the reason every chart is ruled out in
-    ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
-    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is
-    False when the plan ignored collisions (its aspects are then not free ones);
-    ``aspect_map`` is the map plan() located the points and planned in (not part of the JSON).
+    ``status`` is one of solved, infeasible, timeout, not_found, invalid_start, invalid_goal,
+    invalid_via (``via_index``: which of the via poses, 0-based, is proven outside every chart;
+    None otherwise). ``proof`` says whether the status is proven: a solved path certified
+    feasible, or no motion at all (infeasible, invalid_*), with the reason every chart is ruled
+    out in ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
+    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is False
+    when the plan ignored collisions (its aspects are then not free ones); ``aspect_map`` is the
+    map plan() located the points and planned in (not part of the JSON).
     """
 
     status: str
@@ -81,6 +84,7 @@ class PlanResult:
     proof: bool = False
     exclusions: list[dict] = field(default_factory=list)
     collisions: bool = True
+    via_index: int | None = None
     aspect_map: object = field(default=None, repr=False, compare=False)
 
     @property
@@ -120,7 +124,8 @@ class PlanResult:
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible, "proof": self.proof,
-                "collisions": self.collisions, "exclusions": self.exclusions}
+                "collisions": self.collisions, "exclusions": self.exclusions,
+                "via_index": self.via_index}
 
 
 def _pose(robot: ParallelManipulator, value, what: str) -> np.ndarray:
@@ -147,7 +152,7 @@ def _points(robot: ParallelManipulator, start, goal, via) -> np.ndarray:
     return np.stack(rows)
 
 
-def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
+def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_map=None,
          planner: str = DEFAULT_PLANNER, space: str = "projected", time: float = 2.0,
          seed: int | None = None, attempts: int = 3, simplify: bool = True,
          collisions: bool = True, sampler: str = "aspect", progress: bool = False) -> PlanResult:
@@ -156,12 +161,14 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     Parameters
     ----------
     robot:
-        The manipulator.
+        The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
+        such as ``"fivebar"``, a robot-file path, a robot-file dict).
     start, goal, via:
         Cartesian poses, (n,) each.
     aspect_map:
-        A precomputed :class:`~moveplan.aspects.AspectMap` of ``robot`` (default: computed
-        here, W only); a map of another robot is refused (InputError).
+        A precomputed :class:`~moveplan.aspects.AspectMap` of ``robot``, or the path of its map
+        file (``aspects.npz``) (default: computed here, W only); a map of another robot is
+        refused (InputError).
     planner:
         Any planner of ``ompl.geometric`` by name.
     space:
@@ -191,6 +198,16 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     -------
     PlanResult
 
+    Raises
+    ------
+    RobotDefinitionError
+        ``robot`` is not a robot, nor anything :func:`~moveplan.robots.load_robot` takes.
+    InputError, PlanningError
+        An argument of the wrong type or out of range (each says what it takes); an unknown
+        planner, space or sampler.
+    FileFormatError
+        ``aspect_map`` names a file that is not an aspect map.
+
     Examples
     --------
     A certified motion inside a free aspect of the five-bar, and an answer without any planner
@@ -207,13 +224,19 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     >>> plan(robot, (4, 6), (4, -6), aspect_map=amap).status
     'infeasible'
     """
+    from moveplan.aspects.compute import aspect_map_of
+    from moveplan.robots import load_robot
+
     started = _time.perf_counter()
-    if space not in SPACES:
+    robot = load_robot(robot)
+    if not isinstance(space, str) or space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
     time = check_time(time)
     if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
             or attempts < 1:
         raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
+    simplify, collisions, progress = (check_flag(value, name) for value, name in (
+        (simplify, "simplify"), (collisions, "collisions"), (progress, "progress")))
     points = _points(robot, start, goal, _via_list(via))
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
@@ -223,7 +246,7 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
 
         aspect_map = free_aspects(robot, joint_space=False, progress=progress)
     else:
-        aspect_map.check_robot(robot)
+        aspect_map = aspect_map_of(aspect_map, robot)
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
                         seed=seed, reproducible=reproducible, collisions=bool(collisions),
                         aspect_map=aspect_map)
@@ -237,10 +260,16 @@ def plan(robot: ParallelManipulator, start, goal, via=(), aspect_map=None,
     status = aspect_map.chart_status(points, plain=plain)
     excluded, reasons = _exclusions(aspect_map, points, names, status, plain)
     result.exclusions = reasons
-    for index, outcome in ((0, "invalid_start"), (len(points) - 1, "invalid_goal")):
+    order = [(0, "invalid_start"), (len(points) - 1, "invalid_goal")]
+    order += [(index, "invalid_via") for index in range(1, len(points) - 1)]
+    for index, outcome in order:  # (the ends first, as before via points had a status)
         if np.all(status[index] == NEGATIVE):
             result.status, result.proof = outcome, True
-            result.reason = (f"the {names[index]} pose is proven outside every chart: it is "
+            where = names[index]
+            if outcome == "invalid_via":
+                result.via_index = index - 1
+                where += f" (via[{index - 1}])"
+            result.reason = (f"the {where} pose is proven outside every chart: it is "
                              "unreachable, singular" + (" or in collision" if collisions else "")
                              + " in every working mode")
             result.time_s = _time.perf_counter() - started
@@ -310,9 +339,16 @@ def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, l
                           reason=f"the {names[out[0]]} pose {points[out[0]].tolist()} is proven "
                                  "outside this chart")
         elif aspect_map.w_tree.certified:
+            # -1: proven out of the chart; -2: not determined (a wrapped pose near a face)
             outer = aspect_map.outer_component(points, c, plain=plain)
-            if np.unique(outer).size > 1:
-                a, b = 0, int(np.flatnonzero(outer != outer[0])[0])
+            known = np.flatnonzero(outer >= 0)
+            if (outer == -1).any():
+                a = int(np.flatnonzero(outer == -1)[0])
+                record.update(excluded=True,
+                              reason=f"the {names[a]} pose {points[a].tolist()} is proven "
+                                     "outside this chart (the cells that hold it)")
+            elif np.unique(outer[known]).size > 1:
+                a, b = int(known[0]), int(known[outer[known] != outer[known[0]]][0])
                 record.update(excluded=True,
                               reason=f"the {names[a]} and {names[b]} poses lie in different "
                                      "outer components of this chart (proven disconnected)")

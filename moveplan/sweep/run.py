@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,7 +16,7 @@ from moveplan.errors import InputError, MoveplanError
 from moveplan.files import to_jsonable, write_json
 from moveplan.fmt import number
 from moveplan.progress import progress_bar
-from moveplan.sweep.designs import Design, make_design
+from moveplan.sweep.designs import DESIGN_KINDS, Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
 from moveplan.sweep.parameters import ParameterRange, get_value, set_values
@@ -46,6 +47,9 @@ class SweepResult:
     computed, reused:
         Distinct designs computed by this run, and those found already done in ``out_dir``
         (the preset's row, computed first, counts only when it is one of the designs).
+    notes:
+        What was mended on the way, for a person (a damaged part file set aside and its
+        designs computed again).
     """
 
     out_dir: Path
@@ -60,6 +64,7 @@ class SweepResult:
     seconds: float = 0.0
     workers: int = 1
     files: dict[str, Path] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
         """One column as a numpy array (floats: null -> NaN; others: objects, null -> None)."""
@@ -130,7 +135,7 @@ class SweepResult:
             "best": None if best is None else _short(best),
             "path_feasible": {name: sum(1 for v in self.table.column(name).to_pylist() if v)
                               for name in self.paths},
-            "files": {k: str(v) for k, v in self.files.items()}})
+            "files": {k: str(v) for k, v in self.files.items()}, "notes": self.notes})
 
     @classmethod
     def load(cls, out_dir) -> SweepResult:
@@ -187,7 +192,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
           min_depth: int | None = None, q_depth: int | None = None, joint_space: bool = True,
           out_dir="sweep", jobs: int = 1, scheduler=None, progress: bool = False,
           flush_rows: int = 64, flush_seconds: float = 10.0,
-          on_record: Callable[[dict], None] | None = None) -> SweepResult:
+          on_record: Callable[[dict], None] | None = None,
+          notify: Callable[[str], object] | None = None) -> SweepResult:
     """Evaluate every design of a parameter sweep and write its table.
 
     Parameters
@@ -196,8 +202,8 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
         The design every sweep starts from: a preset name, a robot file, a robot
         description or a robot. Its values are the *preset* the atlases mark.
     parameters:
-        ``NAME=LO:HI:COUNT`` strings (or :class:`ParameterRange`): addresses of numbers in
-        the robot file (``L1``, ``base[1][0]``, ``obstacles[0].center[1]``; see
+        ``NAME=LO:HI:COUNT`` strings (or :class:`ParameterRange`), one or a list: addresses
+        of numbers in the robot file (``L1``, ``base[1][0]``, ``obstacles[0].center[1]``; see
         :mod:`moveplan.sweep.parameters`).
     design, samples, seed:
         ``"grid"`` (every combination of the COUNT values), or ``"sobol"`` / ``"lhs"``
@@ -220,6 +226,10 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
         seconds, whichever comes first, and when the sweep stops for any reason.
     on_record:
         Called with each computed row (a dict) as it arrives.
+    notify:
+        Called with a sentence for a person when something was mended on the way (a damaged
+        part file set aside, its designs computed again), at once; the sentences are also in
+        ``SweepResult.notes``.
 
     Returns
     -------
@@ -234,6 +244,7 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     """
     from moveplan.robots import load_robot
 
+    parameters, out_dir = _check_arguments(locals())
     require_pyarrow()
     began = time.perf_counter()
     base = load_robot(robot)
@@ -246,7 +257,10 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
     paths_list = {name: points.tolist() for name, points in named_paths.items()}
     paths_json = json.dumps(paths_list, sort_keys=True, separators=(",", ":"))
     store = SweepStore(out_dir)
-    store.root.mkdir(parents=True, exist_ok=True)
+    notes = store.prepare()  # before any design: a directory that cannot be one, damaged parts
+    for note in notes:
+        if notify is not None:
+            notify(note)
 
     def task(row: dict) -> dict:
         description = set_values(base_dict, row)
@@ -300,10 +314,57 @@ def sweep(robot, parameters, *, design: str = "grid", samples: int | None = None
                          seconds=seconds,
                          workers=workers,
                          files={"table": store.table_path, "csv": store.csv_path,
-                                "manifest": store.manifest_path})
+                                "manifest": store.manifest_path}, notes=notes)
     _write_manifest(store, base_dict, plan, settings, paths_list, preset_values, preset,
                     status="done", result=result)
     return result
+
+
+def _check_arguments(given: dict) -> tuple[list, str]:
+    """Check the types of :func:`sweep`'s arguments (``locals()`` at its start) before any
+    work; returns the parameters as a list (one ``NAME=...`` text is one parameter) and
+    ``out_dir`` as a text. InputError saying what an argument takes."""
+    from moveplan.arguments import check_choice, check_flag, check_path, check_whole, shown
+
+    parameters = given["parameters"]
+    if isinstance(parameters, (str, ParameterRange)):
+        parameters = [parameters]
+    if isinstance(parameters, (bytes, dict)) or not hasattr(parameters, "__iter__"):
+        raise InputError(f"parameters must be NAME=LO:HI:COUNT texts (or ParameterRange), one "
+                         f"or a list; got {shown(parameters)}")
+    parameters = list(parameters)
+    bad = [p for p in parameters if not isinstance(p, (str, ParameterRange))]
+    if bad:
+        raise InputError(f"parameters must be NAME=LO:HI:COUNT texts (or ParameterRange); got "
+                         f"{shown(bad[0])}")
+    check_choice(given["design"], DESIGN_KINDS, "design")
+    for name, low in (("samples", 1), ("seed", None), ("depth", 1), ("min_depth", 1),
+                      ("q_depth", 1)):
+        if given[name] is not None:
+            check_whole(given[name], name, low)
+    check_whole(given["jobs"], "jobs", 1)
+    check_whole(given["flush_rows"], "flush_rows", 1)
+    seconds = given["flush_seconds"]
+    if isinstance(seconds, (bool, np.bool_)) or not isinstance(
+            seconds, (int, float, np.integer, np.floating)) or not 0 < seconds < np.inf:
+        raise InputError(f"flush_seconds must be a positive number of seconds; got "
+                         f"{shown(seconds)}")
+    paths = given["paths"]
+    if paths is not None and not isinstance(paths, (str, os.PathLike, Mapping)):
+        raise InputError(f"paths must be None, a paths file or {{name: (N, n) points}}; got "
+                         f"{shown(paths)}")
+    scheduler = given["scheduler"]
+    if scheduler is not None and not isinstance(scheduler, str) and not any(
+            hasattr(scheduler, name) for name in ("submit", "scheduler_address")):
+        raise InputError(f"scheduler must be a dask scheduler address such as "
+                         f"tcp://host:8786, a distributed.Client or a cluster; got "
+                         f"{shown(scheduler)}")
+    check_flag(given["joint_space"], "joint_space")
+    check_flag(given["progress"], "progress")
+    if given["on_record"] is not None and not callable(given["on_record"]):
+        raise InputError(f"on_record must be None or a function of one row; got "
+                         f"{shown(given['on_record'])}")
+    return parameters, check_path(given["out_dir"], "out_dir")
 
 
 def _check_names(parameters: list[str], paths: list[str]) -> None:
