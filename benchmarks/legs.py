@@ -22,12 +22,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from benchmarks._machine import describe  # noqa: E402
-from moveplan.aspects import free_aspects  # noqa: E402
-from moveplan.robots import load_robot  # noqa: E402
 from reference.delta import Delta as HandDelta  # noqa: E402
 from reference.fivebar import FiveBar as HandFiveBar  # noqa: E402
 from reference.rpr3 import RPR3 as HandRPR3  # noqa: E402
+
+from benchmarks._machine import describe  # noqa: E402
+from moveplan.aspects import free_aspects  # noqa: E402
+from moveplan.robots import load_robot  # noqa: E402
 
 CASES = (
     ("fivebar", HandFiveBar, dict(depth=10, q_depth=9)),

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference.delta import Delta as HandDelta
+from reference.fivebar import FiveBar as HandFiveBar
+from reference.rpr3 import RPR3 as HandRPR3
 
 from moveplan import arith
 from moveplan.aspects import free_aspects
 from moveplan.pairs import plan_pairs
 from moveplan.robots import load_robot
-from reference.delta import Delta as HandDelta
-from reference.fivebar import FiveBar as HandFiveBar
-from reference.rpr3 import RPR3 as HandRPR3
 
 PAIRS = {
     "fivebar": (HandFiveBar(), load_robot("fivebar")),

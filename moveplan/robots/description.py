@@ -42,8 +42,8 @@ import numpy as np
 
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.legs import LEG_KINDS
-from moveplan.robots.params import ANGLE_ROUNDING, LENGTH_RANGE, MIN_LIMIT_WIDTH, length
 from moveplan.robots.parallel import ParallelRobot, Plate
+from moveplan.robots.params import ANGLE_ROUNDING, LENGTH_RANGE, MIN_LIMIT_WIDTH, length
 from moveplan.robots.platforms import PLATFORM_KINDS
 
 __all__ = ["KEYS", "LEG_KEYS", "parallel_from_dict"]

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan import arith
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots import direct as _direct
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
@@ -246,15 +245,16 @@ class ParallelRobot(ParallelManipulator):
         # ZeroDivisionError), which is the answer None
         X = tuple(float(v) for v in X)
         try:
-            C, w, extra = self._points(X)
-            solutions = []
-            solved = self._solve(X, working_mode)[3] if self._cones else None
-            for i, (leg, wi, s) in enumerate(zip(self.legs, w, working_mode)):
-                sol = leg.solve(wi, float(s)) if solved is None else solved[i]
+            if self._cones:
+                solutions = self._solve(X, working_mode)[3]
+            else:
+                _, w, _ = self._points(X)
+                solutions = [leg.solve(wi, float(s))
+                             for leg, wi, s in zip(self.legs, w, working_mode)]
+            for sol in solutions:
                 for term in (*sol.reach, *sol.limits):
                     if not term > 0:
                         return None
-                solutions.append(sol)
         except (ValueError, ZeroDivisionError):
             return None
         return tuple(sol.q() for sol in solutions)

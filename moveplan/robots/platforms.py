@@ -372,7 +372,7 @@ class SpatialPlatform(Platform):
                    (-cp, -sp * sr, -sp * cr))
         d_yaw = ((-R[1][0], -R[1][1], -R[1][2]), (R[0][0], R[0][1], R[0][2]), (0.0, 0.0, 0.0))
         rows = []
-        for i, (leg, sol) in enumerate(zip(robot.legs, solutions)):
+        for i, sol in enumerate(solutions):
             v = w[i] if sol.moving is None else tuple(_sub(w[i][k], sol.moving[k])
                                                       for k in range(3))
             a = attach[i]
