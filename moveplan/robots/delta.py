@@ -19,7 +19,8 @@ t_i = z x e_i, zero direction e_i, so that the arm turns down for theta > 0) on 
 library evaluates on floats, intervals and duals alike): the elbow lies on the circle of
 radius L_a about A_i in the leg's plane (e_i, z) and at distance d_i = sqrt(L_b^2 - v_i^2)
 from the point Q_i = (u_i, w_i) of that plane. With r_i^2 = u_i^2 + w_i^2,
-k_i = L_a^2 - L_b^2 + |D_i|^2, Delta_i = 4 L_a^2 r_i^2 - k_i^2 and S_i = sqrt(Delta_i), the elbow J_i - A_i = E_e e_i + E_z z has
+k_i = L_a^2 - L_b^2 + |D_i|^2, Delta_i = 4 L_a^2 r_i^2 - k_i^2 and S_i = sqrt(Delta_i), the
+elbow J_i - A_i = E_e e_i + E_z z has
 
     E_e = (k_i u_i + s_i S_i w_i) / (2 r_i^2),    E_z = (k_i w_i - s_i S_i u_i) / (2 r_i^2),
 
