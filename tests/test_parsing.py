@@ -176,9 +176,9 @@ def test_degrees_only_on_angles():
 
 
 def test_every_robot_says_which_pose_coordinates_are_angles():
-    from moveplan.robots import ROBOT_TYPES
+    from moveplan.robots import PRESETS
 
-    for kind in ROBOT_TYPES:
+    for kind in PRESETS:
         robot = load_robot(kind)
         assert len(robot.pose_angles) == robot.dof
         assert len(robot.joint_angles) == robot.dof

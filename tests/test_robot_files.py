@@ -11,7 +11,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 from moveplan.errors import InputError, MoveplanError, RobotDefinitionError
-from moveplan.robots import PRESETS, FiveBar, load_robot, robot_from_dict
+from moveplan.robots import PRESETS, ROBOT_TYPES, FiveBar, load_robot, robot_from_dict
 
 DESIGN_EXAMPLE = {
     "type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
@@ -302,7 +302,7 @@ def test_a_missing_type_is_said_missing_with_the_allowed_types(data, tmp_path):
             load_robot(spec)
         message = str(info.value)
         assert "'type' key is missing" in message and "None" not in message
-        assert all(kind in message for kind in PRESETS), message
+        assert all(kind in message for kind in ROBOT_TYPES), message
 
 
 def test_a_robot_file_that_is_not_an_object_says_what_it_holds(tmp_path):

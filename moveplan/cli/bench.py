@@ -41,25 +41,25 @@ def add_arguments(parser) -> None:
 
 
 def default_sets() -> str:
-    """The shipped problem set of each robot type, as ``type: name, name, ...``.
+    """The shipped problem set of each preset, as ``preset: name, name, ...``.
 
-    Read from the package data that ``load_problems`` reads (``problems.json`` for the
-    five-bar, ``problems_<type>.json`` otherwise) without importing the planning package, which
-    would slow every command's start.
+    Read from the package data that ``load_problems`` reads (``problems/<preset>.json``)
+    without importing the planning package, which would slow every command's start.
     """
     import json
     from importlib import resources
 
-    from moveplan.robots import ROBOT_TYPES
+    from moveplan.robots import PRESETS
 
-    folder = resources.files("moveplan").joinpath("planning")
+    folder = resources.files("moveplan").joinpath("planning", "problems")
     sets = []
-    for kind in ROBOT_TYPES:
-        shipped = folder.joinpath("problems.json" if kind == "fivebar" else f"problems_{kind}.json")
+    for name in PRESETS:
+        shipped = folder.joinpath(f"{name}.json")
         if shipped.is_file():
             names = [p["name"] for p in json.loads(shipped.read_text("utf-8"))["problems"]]
-            sets.append(f"{kind}: {', '.join(names)}")
-    return "; ".join(sets)
+            sets.append(f"{name}: {', '.join(names)}")
+    return "; ".join(sets) + "; any other robot: pairs of poses far apart in its largest free " \
+        "aspects"
 
 
 def _list(text: str | None, default) -> list[str] | tuple[str, ...]:

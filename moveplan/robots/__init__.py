@@ -14,6 +14,7 @@ polygon), spatial robots (the Delta) 3-D ones (box, sphere, cylinder, mesh:
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -31,7 +32,7 @@ from moveplan.robots.rpr3 import RPR3
 
 __all__ = ["DESCRIPTIONS", "PRESETS", "ROBOT_TYPES", "Body", "Delta", "FiveBar", "Obstacle",
            "ParallelManipulator", "ParallelRobot", "RPR3", "fingerprint", "load_robot",
-           "robot_from_dict"]
+           "preset_name", "robot_from_dict"]
 
 
 def _robot_types() -> dict[str, type[ParallelManipulator]]:
@@ -60,18 +61,21 @@ def _shipped_descriptions() -> dict[str, dict]:
 
 
 #: robot-file types (``fivebar``, ``rpr3``, ``delta``, ``parallel``) -> their class
-ROBOT_TYPES = _robot_types()
+ROBOT_TYPES = dict(sorted(_robot_types().items(), key=lambda item: (
+    item[1] is ParallelRobot, item[1]().spatial if item[1] is not ParallelRobot else True,
+    item[1]().dof if item[1] is not ParallelRobot else 9)))
 #: the shipped descriptions, by preset name
 DESCRIPTIONS = _shipped_descriptions()
 
 
 def _preset_order(name: str) -> tuple:
-    """Presets listed by kind: planar 2-DOF, planar 3-DOF, spatial; by name within."""
+    """The classes' presets first (the paper's five-bar, the 3-RPR, the Delta), then the
+    shipped descriptions by platform (point, planar, translation, spatial) and name."""
     if name in DESCRIPTIONS:
         platform = DESCRIPTIONS[name].get("platform")
-        return ({"point": 0, "planar": 1}.get(platform, 2), name)
-    cls = ROBOT_TYPES[name]
-    return (2 if cls().spatial else cls().dof - 2, name)
+        return (1, ("point", "planar", "translation", "spatial").index(platform), name)
+    robot = ROBOT_TYPES[name].preset()
+    return (0, (robot.spatial, robot.dof), name)
 
 
 #: every preset name: the classes' presets and the shipped descriptions
@@ -285,6 +289,16 @@ def _canonical(value: Any) -> Any:
         return float(value) + 0.0
     except (TypeError, ValueError):
         return str(value)
+
+
+def preset_name(robot: ParallelManipulator) -> str | None:
+    """The preset ``robot`` is (the same robot file, to the fingerprint), or None."""
+    return _preset_fingerprints().get(fingerprint(robot))
+
+
+@functools.lru_cache(maxsize=1)
+def _preset_fingerprints() -> dict[str, str]:
+    return {fingerprint(load_robot(name)): name for name in PRESETS}
 
 
 def fingerprint(robot: ParallelManipulator) -> str:

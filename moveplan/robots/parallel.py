@@ -27,7 +27,7 @@ __all__ = ["ParallelRobot", "Plate", "hexagon_plate"]
 
 _PI = math.pi
 #: poses per axis of the grid on which every leg must reach some pose of the workspace box
-_REACH_GRID = {2: 64, 3: 24}
+_REACH_GRID = {2: 64, 3: 24, 6: 5}
 
 
 @dataclass(frozen=True)

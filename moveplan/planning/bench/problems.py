@@ -1,7 +1,8 @@
 """Benchmark problem sets: loading, validating, and the robot and aspect of one problem.
 
-The shipped sets (``problems.json`` for the five-bar, ``problems_<type>.json`` otherwise) are
-package data of :mod:`moveplan.planning`.
+A preset's shipped set is ``moveplan/planning/problems/<preset>.json`` (package data). Any other
+robot, or a preset without one, gets a generated set: pairs of poses far apart inside its
+largest free aspects (:func:`generated_problems`), the same for the same robot.
 """
 
 from __future__ import annotations
@@ -29,13 +30,11 @@ def load_problems(source=None, robot=None) -> list[dict]:
     """
     where = "problem set"
     if source is None:
-        kind = "fivebar" if robot is None else robot.type_name
-        name = "problems.json" if kind == "fivebar" else f"problems_{kind}.json"
-        shipped = resources.files("moveplan.planning").joinpath(name)
-        if not shipped.is_file():
-            raise InputError(f"no default problem set for robot type {kind!r}: give one with "
-                             "--problems FILE (a JSON list of {name, start, goal})")
-        data, where = json.loads(shipped.read_text("utf-8")), "default problem set"
+        shipped = shipped_set(robot)
+        if shipped is None:
+            data, where = generated_problems(robot), "generated problem set"
+        else:
+            data, where = json.loads(shipped.read_text("utf-8")), "default problem set"
     elif isinstance(source, (str, os.PathLike)):
         where = f"problem file {os.fspath(source)!r}"
         data = read_json(source, "problem file", FileFormatError)
@@ -55,6 +54,50 @@ def load_problems(source=None, robot=None) -> list[dict]:
         names.add(problem["name"])
         problems.append(problem)
     return problems
+
+
+def shipped_set(robot):
+    """The shipped problem file of ``robot``'s preset (None: no preset, or none shipped);
+    ``robot`` None is the paper's five-bar."""
+    from moveplan.robots import preset_name
+
+    name = "fivebar" if robot is None else preset_name(robot)
+    if name is None:
+        return None
+    shipped = resources.files("moveplan.planning").joinpath("problems", f"{name}.json")
+    return shipped if shipped.is_file() else None
+
+
+#: problems of a generated set
+GENERATED = 3
+
+
+def generated_problems(robot, count: int = GENERATED, seed: int = 1) -> list[dict]:
+    """``count`` problems in the largest free aspects of ``robot``'s map (its default depth):
+    for each, two poses at the centres of INSIDE cells of that aspect, the farthest apart of a
+    seeded sample. InputError when the map holds no free aspect."""
+    from moveplan.aspects import free_aspects
+
+    amap = free_aspects(robot, joint_space=False)
+    if not amap.aspects:
+        raise InputError("no default problem set: this robot's map at its default depth holds "
+                         "no free aspect (give one with --problems FILE, or map it deeper)")
+    rng = np.random.default_rng(seed)
+    boxes = amap.w_tree.leaf_boxes()
+    centres = boxes.mean(axis=2)
+    out = []
+    aspects = sorted(amap.aspects, key=lambda a: -a.w_measure)
+    for k in range(count):
+        aspect = aspects[k % len(aspects)]
+        comps = amap.components(amap.chart_channel(aspect))
+        leaves = np.flatnonzero(comps.labels == aspect.component)
+        pick = centres[rng.choice(leaves, size=min(64, leaves.size), replace=False)]
+        gap = np.linalg.norm((pick[:, None] - pick[None]) / (
+            robot.workspace_bounds[:, 1] - robot.workspace_bounds[:, 0]), axis=2)
+        i, j = np.unravel_index(int(np.argmax(gap)), gap.shape)
+        out.append({"name": f"generated_{k + 1}_A{aspect.id}", "start": pick[i].tolist(),
+                    "goal": pick[j].tolist(), "aspect": aspect.id})
+    return out
 
 
 def _check_problem(item, where: str, dof: int | None) -> dict:
