@@ -211,7 +211,8 @@ def test_a_via_points_label_keeps_clear_of_the_path(obstacle_map, monkeypatch):
                                      {"point": "goal", "X": X[-1].tolist()}],
                         verification={"certified": True})
     drawn = {}
-    monkeypatch.setattr(files, "_save_figure", lambda figure, name, robot=None: drawn.setdefault("f", figure))
+    monkeypatch.setattr(files, "_save_figure",
+                        lambda figure, name, robot=None: drawn.setdefault("f", figure))
     files.save_plan_figure(robot, result, "plan.png", aspect_map=obstacle_map)
     ax = drawn["f"].axes[0]
     assert "via 1" in [t.get_text() for t in ax.texts]
