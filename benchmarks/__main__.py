@@ -127,7 +127,7 @@ def headline() -> list[tuple[str, str, str]]:
     )
     from moveplan.aspects import free_aspects
     from moveplan.certify import certify_path
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
     from moveplan.planning import plan, seed_ompl
     from moveplan.robots import load_robot
 
@@ -274,7 +274,7 @@ def _delta_rows() -> list[tuple[str, str, str]]:
     """The Delta: collision throughput with two boxes, and its certified map at depth 5."""
     from benchmarks.collision import DELTA_TWO_BOXES, configurations
     from moveplan.aspects import free_aspects
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
     from moveplan.robots import load_robot
 
     robot = load_robot(DELTA_TWO_BOXES)
@@ -418,7 +418,7 @@ def _write_readme(tables: dict[tuple[str, str], str], demo=None, suite=None) -> 
     """Rewrite the README's generated parts: ``tables`` (markers -> body), and the Quick start's
     sentence with ``demo`` and ``suite`` ((seconds, load) each; None keeps the last one)."""
     from benchmarks._machine import machine
-    from moveplan.files import atomic_write
+    from moveplan.core.files import atomic_write
 
     readme = ROOT / "README.md"
     text = readme.read_text()
@@ -455,7 +455,7 @@ def _commands() -> tuple[str, tuple[float, str]]:
 
 
 def main(argv=None) -> int:
-    from moveplan.files import atomic_write
+    from moveplan.core.files import atomic_write
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--headline-only", action="store_true",

@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.robots.base import ParallelManipulator, as_batch, format_mode
 
 __all__ = ["Certificate", "ChartVerdict", "REASONS", "Violation", "certify_path"]

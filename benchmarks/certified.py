@@ -48,7 +48,7 @@ from joint_space import baseline_tree, child
 
 from moveplan.aspects import compute, free_aspects
 from moveplan.aspects import joint_space as joint_space_module
-from moveplan.charts import ChartFunctions
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.regions import RegionTree
 from moveplan.robots import load_robot
 

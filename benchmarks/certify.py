@@ -35,8 +35,8 @@ from _sampled_certify import certify_path as sampled_certify_path
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.charts import ChartFunctions
-from moveplan.demo import TRAJECTORIES
+from moveplan.cli.demo_run import TRAJECTORIES
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots import load_robot
 
 SIZES = (10, 100, 1000, 10_000)

@@ -1,9 +1,9 @@
-"""Benchmark of moveplan.collision: throughput of the numpy and python-fcl backends.
+"""Benchmark of moveplan.geometry.collision: throughput of the numpy and python-fcl backends.
 
 Run as ``python benchmarks/collision.py`` (a few minutes). For the paper's five-bar, for the
 same five-bar with link and platform radii and two obstacles (a circle and a non-convex polygon),
-and for the preset Delta with two box obstacles (moveplan.collision3d: capsules, plates, boxes),
-it times
+and for the preset Delta with two box obstacles (moveplan.geometry.collision3d: capsules, plates,
+boxes), it times
 
 - ``CollisionChecker.collision_free`` (the verdict that aspects and planning use) on
   N = 10^3 ... 10^6 random valid configurations, fed in batches of at most ``BATCH`` (one call
@@ -95,8 +95,8 @@ def batched(function, X: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def main() -> int:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from moveplan.collision import CollisionChecker, FCLCollisionChecker
-    from moveplan.collision3d import FCLCollisionChecker3D
+    from moveplan.geometry.collision import CollisionChecker, FCLCollisionChecker
+    from moveplan.geometry.collision3d import FCLCollisionChecker3D
 
     header = (f"{'robot':<21}{'pairs':>6}{'N':>10}{'numpy /s':>12}{'fcl /s':>10}"
               f"{'numpy/fcl':>11}{'free':>9}{'fcl agrees':>16}")

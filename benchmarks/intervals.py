@@ -8,11 +8,11 @@ reachable in that mode, sides those of tree cells of depth 7..11): the enclosure
 
 - **crival** (``import ival``), as the library uses it: the natural interval extension of the
   formula over numpy arrays, and ``ChartFunctions.enclosures`` (natural intersected with the
-  centred form, :class:`moveplan.arith.Dual`);
+  centred form, :class:`moveplan.core.arith.Dual`);
 - **numpy + nextafter**: :class:`NextafterInterval` below, a minimal interval class over numpy
   arrays. IEEE 754 + - * / and sqrt are correctly rounded to nearest, so the exact result lies
   within half an ulp of the computed one and one ``np.nextafter`` outwards encloses it. The
-  class duck-types the protocol: :mod:`moveplan.arith` sends squares to ``x * x`` (the class
+  class duck-types the protocol: :mod:`moveplan.core.arith` sends squares to ``x * x`` (the class
   sees ``x is x`` and squares tightly) and ``sqrt`` / ``minimum`` / ``maximum`` to numpy
   ufuncs, which the class takes over with ``__array_ufunc__``; so the robot's own formula code
   runs through it unchanged;
@@ -49,8 +49,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _machine import describe
 
-from moveplan import arith
-from moveplan.charts import ChartFunctions
+from moveplan.core import arith
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots import load_robot
 
 MODE = (1, -1)

@@ -40,9 +40,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from moveplan.angles import unwrap_near
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
+from moveplan.core.angles import unwrap_near
 from moveplan.planning import plan
 from moveplan.planning.route import aspect_route
 from moveplan.planning.space import ConstrainedProblem, ompl_modules

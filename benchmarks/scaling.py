@@ -365,7 +365,7 @@ def figure(records, path: Path) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    from moveplan.files import atomic_write
+    from moveplan.core.files import atomic_write
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 9.5))
     for ax, name in zip(axes[0], ROBOTS):
@@ -456,7 +456,7 @@ def main(argv=None) -> int:
         print(json.dumps(measure(name, int(depth), int(min_depth), method, scope == "whole")))
         return 0
 
-    from moveplan.files import atomic_write, read_json, write_json
+    from moveplan.core.files import atomic_write, read_json, write_json
 
     markdown = (args.out or ROOT / "benchmarks") / "SCALING.md"
     raw = (args.out or ROOT / "benchmarks") / "scaling.json"

@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.files import atomic_write
+from moveplan.core.files import atomic_write
 from moveplan.planning import plan
 from moveplan.plot import draw_path, legend, plot_w_aspects
 from moveplan.plot.spatial import aspects_3d_figure, plot_motion_3d, save_animation_3d
@@ -123,7 +123,7 @@ def main(out_dir: str = "delta-pick-and-place") -> None:
 
 def robot_clearance(robot, X, q) -> float:
     """The least clearance of any checked pair along the motion (metres)."""
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
 
     return float(CollisionChecker(robot).check(X, q).min_clearance.min())
 

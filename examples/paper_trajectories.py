@@ -6,7 +6,7 @@ AB: P crosses the base segment, infeasible in every chart (the chart holding A f
 collision). CD: inside one free W-aspect, feasible. EFG: every point lies in the
 collision-free workspace W_F, yet no single free aspect holds the whole path, so it is
 infeasible: E lies only in a (+,-), det A < 0 aspect, G only in det A > 0 aspects.
-The same points are used by ``moveplan demo`` (moveplan.demo.TRAJECTORIES).
+The same points are used by ``moveplan demo`` (moveplan.cli.demo_run.TRAJECTORIES).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.demo import TRAJECTORIES
+from moveplan.cli.demo_run import TRAJECTORIES
 from moveplan.plot import save_path_figure
 from moveplan.robots import load_robot
 

@@ -31,7 +31,7 @@ from matplotlib.figure import Figure
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.files import atomic_write
+from moveplan.core.files import atomic_write
 from moveplan.planning import plan
 from moveplan.plot import legend, plot_motion
 from moveplan.robots import load_robot
@@ -106,7 +106,7 @@ def main(out_dir: str = "rpr3-assembly-mode-change") -> int:
 
 def collision_note(robot, X, q) -> str:
     """How the motion fares with collisions counted: the planning above ignores them."""
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
 
     report = CollisionChecker(robot).check(X, q)
     colliding = ~report.collision_free

@@ -27,7 +27,7 @@ matplotlib.use("Agg")
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.demo import TRAJECTORIES
+from moveplan.cli.demo_run import TRAJECTORIES
 from moveplan.plot import save_path_figure
 from moveplan.robots import load_robot
 from moveplan.robots.base import format_mode

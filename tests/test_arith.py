@@ -13,8 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from moveplan import arith
-from moveplan.charts import ChartFunctions
+from moveplan.core import arith
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots import load_robot
 
 HYP = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -26,8 +26,8 @@ import pytest
 from scipy import ndimage
 
 from moveplan.aspects import FORMAT_VERSION, AspectMap, free_aspects
-from moveplan.collision import CollisionChecker
 from moveplan.errors import FileFormatError, InputError, MoveplanError
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.regions import BOUNDARY, INSIDE
 from moveplan.robots import FiveBar, Obstacle, load_robot
 

@@ -10,7 +10,7 @@ import pytest
 
 from moveplan.aspects import free_aspects
 from moveplan.aspects.joint_space import _joint_space_labels
-from moveplan.collision import CollisionChecker
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.regions import INSIDE
 from moveplan.robots import load_robot
 from moveplan.robots.base import Obstacle

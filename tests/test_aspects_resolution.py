@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from moveplan.aspects import free_aspects
-from moveplan.charts import ChartFunctions
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots.base import Obstacle
 from moveplan.robots.fivebar import FiveBar
 

@@ -264,7 +264,7 @@ def test_dask_scheduler_that_does_not_answer(tmp_path, capsys, monkeypatch):
 
 
 def test_more_cells_than_workers_reuse_one_worker(tmp_path):
-    """One worker (moveplan.processes.WorkerPool, which needs nothing newer than Python 3.10's
+    """One worker (moveplan.core.processes.WorkerPool, which needs nothing newer than Python 3.10's
     multiprocessing) runs every cell, each reseeded, and gives what a worker running that cell
     alone gives (RRTConnect solves these well within the time limit, so runs are seeded
     alike)."""

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from moveplan.arith import NEGATIVE, POSITIVE
 from moveplan.aspects import free_aspects
-from moveplan.charts import ChartFunctions
+from moveplan.core.arith import NEGATIVE, POSITIVE
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.planning import plan
 from moveplan.regions import INSIDE, OUTSIDE
 from moveplan.robots import FiveBar, Obstacle, load_robot
@@ -214,7 +214,7 @@ def test_the_corner_probe_skips_only_entries_no_enclosure_decides(name):
 def test_classifier_bitmasks_pack_flag_k_as_bit_k():
     # the classifier's state words: flag k is bit k % 64 of word k // 64, for any number of
     # flags (not a multiple of 8 included), any leading shape and empty batches
-    from moveplan.channels import _words
+    from moveplan.aspects.channels import _words
 
     rng = np.random.default_rng(5)
     for shape in ((7, 3), (100, 64), (10, 2, 65), (3, 130), (0, 16), (0, 2, 18)):

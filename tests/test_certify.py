@@ -3,7 +3,7 @@ or a reach boundary between two vertices, thin collision strips, contacts, agree
 independent geometric reference and with the floating-point predicate on random paths, periodic
 coordinates, input handling and the command line.
 
-The paper's trajectories are those of the demo (moveplan.demo.TRAJECTORIES) on the preset
+The paper's trajectories are those of the demo (moveplan.cli.demo_run.TRAJECTORIES) on the preset
 five-bar (L0 = 8, L1 = L2 = 7, L3 = L4 = 5): AB (P crosses the base: infeasible), CD (inside free
 aspects of (+,+) and (+,-), det A > 0: feasible), EFG (in W_F all along, but no chart holds it).
 """
@@ -21,10 +21,10 @@ from hypothesis import strategies as st
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import REASONS, certify_path, unwrap_path
-from moveplan.charts import ChartFunctions
-from moveplan.collision import CollisionChecker
-from moveplan.demo import TRAJECTORIES
+from moveplan.cli.demo_run import TRAJECTORIES
 from moveplan.errors import InputError, MoveplanError
+from moveplan.geometry.charts import ChartFunctions
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.robots import FiveBar, Obstacle, load_robot
 from moveplan.robots.base import ParallelManipulator
 
@@ -119,7 +119,7 @@ def signed_segment_clearance(p1, q1, p2, q2) -> np.ndarray:
 
 def signed_clearance(robot, X: np.ndarray, q: np.ndarray) -> np.ndarray:
     """(N,) smallest signed clearance over every pair of bodies that share no joint and are not
-    both fixed, from the bodies' end points, independently of moveplan.collision and of the
+    both fixed, from the bodies' end points, independently of moveplan.geometry.collision and of the
     separation functions. Collision-free exactly when > 0 (touching is a collision)."""
     assert not robot.obstacles and robot.link_radius == 0 and robot.platform_radius == 0
     bodies = robot.bodies(X, q)
@@ -730,7 +730,7 @@ def test_no_body_pair_checked_reads_the_same_on_screen_and_in_json(tmp_path, cap
     screen, document = _certify_cli(["--path", "4,6 10,4"], tmp_path, capsys)
     clearance = document["margins"]["min_clearance"]
     assert clearance > 0 and "no body pair checked" not in screen
-    from moveplan.fmt import number
+    from moveplan.core.fmt import number
 
     assert f"min clearance {number(clearance)}" in screen
 

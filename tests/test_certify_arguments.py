@@ -28,9 +28,9 @@ def test_a_max_step_giving_too_many_steps_is_refused_with_the_allowed_range(robo
 
 
 def test_the_stated_lower_bound_is_accepted(robot, monkeypatch):
-    import moveplan.certify
+    import moveplan.certify.path
 
-    monkeypatch.setattr(moveplan.certify, "MAX_STEPS", 1000)  # (a million steps take 4 GB)
+    monkeypatch.setattr(moveplan.certify.path, "MAX_STEPS", 1000)  # (a million steps take 4 GB)
     with pytest.raises(InputError, match=r"\[0\.00633, inf\)"):
         certify_path(robot, CD, max_step=0.0063, collisions=False)
     cert = certify_path(robot, CD, max_step=0.00633, collisions=False)

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from moveplan.collision import CollisionChecker
-from moveplan.pose import configurations_at
+from moveplan.geometry.collision import CollisionChecker
+from moveplan.geometry.pose import configurations_at
 from moveplan.robots import FiveBar
 
 CLOSE = 1e-9

@@ -1,5 +1,5 @@
-"""Tests of moveplan.collision: verdicts against shapely, kernels against brute force, and the
-numpy backend against the python-fcl backend.
+"""Tests of moveplan.geometry.collision: verdicts against shapely, kernels against brute force, and
+the numpy backend against the python-fcl backend.
 
 Tolerances:
 
@@ -26,14 +26,14 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from moveplan.collision import (
+from moveplan.geometry.collision import (
     CollisionChecker,
     FCLCollisionChecker,
     points_in_polygon,
     segment_distance,
     segments_intersect_2d,
 )
-from moveplan.pose import configurations_at
+from moveplan.geometry.pose import configurations_at
 from moveplan.robots import FiveBar, Obstacle
 
 TANGENCY = 1e-9

@@ -23,10 +23,10 @@ import mpmath
 import numpy as np
 import pytest
 
-from moveplan import arith
-from moveplan.charts import ChartFunctions
-from moveplan.collision import CollisionChecker
+from moveplan.core import arith
 from moveplan.errors import RobotDefinitionError
+from moveplan.geometry.charts import ChartFunctions
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.robots import PRESETS, fingerprint, load_robot, robot_from_dict
 
 mpmath.mp.dps = 40

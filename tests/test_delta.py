@@ -9,15 +9,15 @@ import zlib
 import numpy as np
 import pytest
 
-from moveplan import arith
-from moveplan.charts import ChartFunctions
-from moveplan.collision import CollisionChecker
-from moveplan.collision3d import FCLCollisionChecker3D, SpatialCollisionChecker
+from moveplan.core import arith
 from moveplan.errors import RobotDefinitionError
+from moveplan.geometry.charts import ChartFunctions
+from moveplan.geometry.collision import CollisionChecker
+from moveplan.geometry.collision3d import FCLCollisionChecker3D, SpatialCollisionChecker
+from moveplan.geometry.separation3d import pair_terms
 from moveplan.robots import load_robot
 from moveplan.robots.base import Body
 from moveplan.robots.delta import Delta
-from moveplan.separation3d import pair_terms
 
 ROBOT = Delta.preset()
 BOXES = {"type": "delta", "obstacles": [
@@ -182,7 +182,7 @@ def test_separation_signs_match_the_distances(first, second):
     within 1e-9 of contact are left out), and that distance is fcl's."""
     import fcl
 
-    from moveplan.collision3d import distance
+    from moveplan.geometry.collision3d import distance
 
     # a seed per case that does not change with the interpreter's hash seed
     rng = np.random.default_rng(zlib.crc32(f"{first}-{second}".encode()))

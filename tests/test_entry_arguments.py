@@ -20,8 +20,8 @@ import pytest
 from moveplan.aspects import AspectMap, free_aspects
 from moveplan.certify import certify_path
 from moveplan.errors import FileFormatError, InputError, MoveplanError, RobotDefinitionError
+from moveplan.geometry.pose import configurations_at
 from moveplan.planning import plan
-from moveplan.pose import configurations_at
 from moveplan.robots import FiveBar, fingerprint, load_robot
 
 FIVEBAR = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5}

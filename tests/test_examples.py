@@ -57,7 +57,7 @@ def test_the_published_start_pose_collides(assembly_mode_change):
     """Why the example must say that it ignores collisions."""
     import numpy as np
 
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
     from moveplan.robots import load_robot
 
     robot = load_robot("rpr3")

@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from moveplan.errors import InputError, MoveplanError, RobotDefinitionError
-from moveplan.pose import configurations_at
+from moveplan.geometry.pose import configurations_at
 from moveplan.robots import FiveBar, Obstacle, load_robot, robot_from_dict
 
 CLOSE = 1e-9

@@ -261,7 +261,7 @@ def test_certify_path_with_extreme_max_steps(max_step):
 @PROFILE
 @given(data=st.data(), kind=st.sampled_from(["fivebar", "rpr3"]))
 def test_poses_through_the_api(data, kind, small_map):
-    from moveplan.pose import configurations_at
+    from moveplan.geometry.pose import configurations_at
     from moveplan.robots import load_robot
 
     robot = load_robot(kind)
@@ -311,7 +311,7 @@ def test_cli_certify_with_any_path_file(data, kind, encoding, capfd):
        fmt=st.sampled_from(["%.18e", "%.6g", "%+.3f", "%r"]))
 def test_path_files_round_trip(path, delimiter, header, fmt):
     """Any numbers written by numpy.savetxt read back as the same path."""
-    from moveplan.parsing import read_path_file
+    from moveplan.core.parsing import read_path_file
     from moveplan.robots import load_robot
 
     array = np.array(path)
@@ -393,8 +393,8 @@ def test_no_path_file_line_is_lost(data, kind, bom, newline, capfd):
     """Every point line of a path file is in the path, in order, or the file is refused with an
     error naming a line that is not a point; a header is only ever the first line holding
     anything, and its skip is said (issue 27.1)."""
+    from moveplan.core.parsing import load_path_file
     from moveplan.errors import InputError
-    from moveplan.parsing import load_path_file
     from moveplan.robots import load_robot
 
     robot = load_robot(kind)
@@ -473,7 +473,7 @@ def test_cli_aspects_with_any_depths(kind, depth, min_depth, q_depth, out, capfd
 
 def _whole(text):
     """The whole number the command line reads from ``text``, or None."""
-    from moveplan.parsing import whole_number
+    from moveplan.core.parsing import whole_number
 
     try:
         return None if text is None else whole_number(text)
@@ -548,7 +548,7 @@ def test_plan_with_any_arguments(small_map, start, goal, via, time_limit, seed, 
         from moveplan.planning.motion import STATUSES
 
         assert result.status in STATUSES  # the documented ones, not_found included
-        from moveplan.files import to_jsonable
+        from moveplan.core.files import to_jsonable
 
         json.dumps(to_jsonable(result.to_json()), allow_nan=False)  # as the CLI writes it
         assert isinstance(result.summary(), str)

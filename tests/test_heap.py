@@ -1,4 +1,4 @@
-"""moveplan.heap: freed memory stays in the heap while a map is built, and goes back after."""
+"""moveplan.core.heap: freed memory stays in the heap while a map is built, and goes back after."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import threading
 
 import pytest
 
-from moveplan import heap
+from moveplan.core import heap
 
 glibc = pytest.mark.skipif(heap._LIBC is None, reason="glibc's mallopt only")
 # glibc's defaults, not thresholds a user set: the comparison below needs them
@@ -27,7 +27,7 @@ def test_temporaries_do_not_fault_their_pages_in_again_inside_the_block():
     script = textwrap.dedent("""
         import resource
         import numpy as np
-        from moveplan.heap import retained_heap
+        from moveplan.core.heap import retained_heap
 
         x = np.random.default_rng(0).standard_normal(40_000)
 

@@ -10,9 +10,9 @@ import mpmath
 import numpy as np
 import pytest
 
-from moveplan.angles import TWO_PI, wrap_into, wrap_slack
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
+from moveplan.core.angles import TWO_PI, wrap_into, wrap_slack
 from moveplan.errors import InputError
 from moveplan.planning import plan
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED, RegionTree

@@ -1,4 +1,4 @@
-"""Outputs (moveplan.files and the CLI's output checks): regular files are replaced atomically
+"""Outputs (moveplan.core.files and the CLI's output checks): regular files are replaced atomically
 and durably, links are followed and kept, special files are written through, and every output
 path of every command is checked before any work starts.
 
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import pytest
 
-from moveplan import files
 from moveplan.cli import main
+from moveplan.core import files
 from moveplan.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -182,7 +182,7 @@ def no_work(monkeypatch):
         raise AssertionError("the command started working before checking its outputs")
 
     monkeypatch.setattr("moveplan.robots.load_robot", started)
-    monkeypatch.setattr("moveplan.demo.run_demo", started)
+    monkeypatch.setattr("moveplan.cli.demo_run.run_demo", started)
 
 
 def _cases(tmp: Path):
@@ -341,7 +341,7 @@ def test_aspects_over_another_robots_set_replaces_it_whole(tmp_path, capsys):
 
 def test_the_geojson_names_its_robot(tmp_path):
     from moveplan.aspects import free_aspects
-    from moveplan.geojson import write_geojson
+    from moveplan.aspects.geojson import write_geojson
     from moveplan.robots import fingerprint, load_robot
 
     robot = load_robot("fivebar")
@@ -377,7 +377,7 @@ def test_a_write_cut_short_leaves_the_old_set_whole(tmp_path, monkeypatch, capsy
     out = tmp_path / "maps"
     assert main(["aspects", "fivebar", "--depth", "4", "--quiet", "--out", str(out)]) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    from moveplan import geojson
+    from moveplan.aspects import geojson
 
     def cut_short(path, *args, **kwargs):
         Path(path).write_text("half a GeoJSON")

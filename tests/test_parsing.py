@@ -1,4 +1,4 @@
-"""Command-line text to numbers (moveplan.parsing): path files are read as numbers, a
+"""Command-line text to numbers (moveplan.core.parsing): path files are read as numbers, a
 header is only a first line of names (no digit), any other line that is not a point is an
 error naming it, and ``deg`` is refused on lengths.
 
@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from moveplan.cli import main
+from moveplan.core.parsing import parse_path, parse_point, read_path_file
 from moveplan.errors import InputError
-from moveplan.parsing import parse_path, parse_point, read_path_file
 from moveplan.robots import load_robot
 
 DEG = 1e-15
@@ -110,7 +110,7 @@ def test_a_first_line_that_is_not_a_point_nor_a_header_is_an_error(tmp_path, fir
 def test_a_header_is_skipped_and_said(tmp_path, header, capsys):
     """A header of names is not a point: skipped, and the skip is said (the library returns it,
     the command line prints it on stderr)."""
-    from moveplan.parsing import load_path_file
+    from moveplan.core.parsing import load_path_file
 
     path = _file(tmp_path, f"# EFG\n\n{header}\n3,5\n6,5\n10,4\n")
     read = load_path_file(path, FIVEBAR)
@@ -156,7 +156,7 @@ def test_path_file_from_stdin(monkeypatch, capsys):
 
 
 def test_path_file_argument_types():
-    from moveplan.parsing import load_path_file
+    from moveplan.core.parsing import load_path_file
 
     for bad in (None, 3, ["a.csv"]):
         with pytest.raises(InputError, match="a path file is a file path"):
@@ -223,7 +223,7 @@ def test_option_numbers_are_written_as_programs_print_them(argv, message, capsys
 
 
 def test_option_numbers_accept_signs_and_blanks():
-    from moveplan.parsing import real_number, whole_number
+    from moveplan.core.parsing import real_number, whole_number
 
     assert whole_number(" +3 ") == 3 and whole_number("-1") == -1
     assert real_number("1e-3") == 1e-3 and real_number("+.5") == 0.5

@@ -15,8 +15,8 @@ import pytest
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
-from moveplan.collision import CollisionChecker
 from moveplan.errors import InputError, MoveplanError, PlanningError
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.planning import plan, planner_names
 from moveplan.planning.motion import DEFAULT_PLANNER
 from moveplan.robots.base import Obstacle

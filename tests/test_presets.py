@@ -15,9 +15,9 @@ from reference.delta import Delta as HandDelta
 from reference.fivebar import FiveBar as HandFiveBar
 from reference.rpr3 import RPR3 as HandRPR3
 
-from moveplan import arith
 from moveplan.aspects import free_aspects
-from moveplan.pairs import plan_pairs
+from moveplan.core import arith
+from moveplan.geometry.pairs import plan_pairs
 from moveplan.robots import load_robot
 
 PAIRS = {

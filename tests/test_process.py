@@ -71,7 +71,7 @@ def test_repeated_plans_leak_no_ompl_object(map_file):
 
 @pytest.mark.parametrize("planner, leaks", [("RRT", False), ("BITstar", True)])
 def test_only_bitstar_benchmarks_leave_ompl_objects_alive_at_exit(planner, leaks):
-    """Why the benchmark's workers drop nanobind's exit report (moveplan.processes): a cell
+    """Why the benchmark's workers drop nanobind's exit report (moveplan.core.processes): a cell
     run in a plain process leaves nothing alive with RRT (nothing of moveplan holds an OMPL
     object at exit), but with BIT* ``ompl.tools.Benchmark`` calls getPlannerData, which keeps
     every sample in a C++ static, and through it the space information and our callbacks.
@@ -385,7 +385,7 @@ def test_killing_the_sweep_kills_its_workers(sweep_with_its_preset, tmp_path):
                 os.kill(pid, signal.SIGKILL)
     # what the killed process could not remove, the next pool does
     assert [p.name for p in scratch.iterdir()] != []
-    done = _python("from moveplan.processes import WorkerPool\n"
+    done = _python("from moveplan.core.processes import WorkerPool\n"
                    "with WorkerPool(1) as pool:\n    pool.submit(abs, -1).result()\n",
                    env={**os.environ, "TMPDIR": str(scratch)})
     assert done.returncode == 0, done.stderr

@@ -11,7 +11,7 @@ import sys
 import time
 
 from moveplan.cli import main
-from moveplan.progress import progress_bar, shows_progress, stage
+from moveplan.core.progress import progress_bar, shows_progress, stage
 
 
 class FakeTerminal(io.StringIO):

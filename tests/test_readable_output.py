@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from moveplan.cli import main
-from moveplan.fmt import interval, number, percent, vector
+from moveplan.core.fmt import interval, number, percent, vector
 
 FIXED_DECIMALS = re.compile(r"\d\.\d*0000\b")  # 0.0000, 1.5000, ...
 

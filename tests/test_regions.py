@@ -192,7 +192,7 @@ def test_certified_cells_on_a_glued_face_cover_the_whole_turn():
     # cells cover every angle (checked in 50-digit arithmetic)
     import mpmath
 
-    from moveplan import arith
+    from moveplan.core import arith
 
     seen = []
 
@@ -554,7 +554,7 @@ class IntervalRegion:
         self.calls = 0
 
     def _evaluate(self, lower, upper):
-        from moveplan import arith
+        from moveplan.core import arith
 
         duals = arith.Dual.variables(arith.box(lower, upper))
         out = []
@@ -568,7 +568,7 @@ class IntervalRegion:
         return out
 
     def classify(self, lower, upper, state, directions=None):
-        from moveplan import arith
+        from moveplan.core import arith
 
         self.calls += 1
         inside = np.zeros(len(lower), dtype=np.int64)
@@ -605,7 +605,7 @@ class IntervalRegion:
 
 
 def disk_function(cx, cy, r):
-    from moveplan import arith
+    from moveplan.core import arith
 
     return lambda x, y: r * r - arith.sqr(x - cx) - arith.sqr(y - cy)
 
@@ -638,7 +638,7 @@ def test_certified_labels_hold_at_every_point_of_their_cell():
 def test_two_disks_that_touch_at_a_point_leave_the_count_open_there():
     """The union of two disks tangent at the origin: no resolution separates their outer
     cells, so the count is the range [1, 2], and the unproven cells are at the contact."""
-    from moveplan import arith
+    from moveplan.core import arith
 
     left, right = disk_function(-0.4, 0.0, 0.4), disk_function(0.4, 0.0, 0.4)
 
@@ -657,7 +657,7 @@ def test_a_band_thinner_than_a_cell_is_not_stepped_over():
     """A disk cut by a band narrower than the finest cell: the corner-sampled tree never
     samples inside the band and reports one region; the certified one cannot prove the halves
     joined (range [1, 2]) and, once a cell is narrower than the band, proves two."""
-    from moveplan import arith
+    from moveplan.core import arith
 
     w = 0.004  # half width of the band; finest cell side 2 / 2^8 = 0.0078
     f = disk_function(0.0, 0.0, 0.7)

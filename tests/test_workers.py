@@ -1,4 +1,4 @@
-"""The worker pool of the sweep and the benchmark (moveplan.processes): results, failures,
+"""The worker pool of the sweep and the benchmark (moveplan.core.processes): results, failures,
 signals, process groups, stderr, and holding Ctrl-C back over a critical step.
 
 Tasks are functions of the standard library (a spawned worker imports them by name)."""
@@ -17,8 +17,8 @@ from concurrent.futures.process import BrokenProcessPool
 
 import pytest
 
+from moveplan.core.processes import WorkerPool, deferred_interrupt, drop_exit_report
 from moveplan.errors import RobotDefinitionError
-from moveplan.processes import WorkerPool, deferred_interrupt, drop_exit_report
 from moveplan.robots import load_robot
 
 NANOBIND_REPORT = ('nanobind: leaked 2 instances!\n'
@@ -154,7 +154,7 @@ def test_a_worker_whose_parent_is_killed_dies_too(tmp_path):
         pytest.skip("PR_SET_PDEATHSIG is Linux's")
     code = textwrap.dedent("""
         import os, time
-        from moveplan.processes import WorkerPool
+        from moveplan.core.processes import WorkerPool
         pool = WorkerPool(2)
         pids = [pool.submit(os.getpid).result() for _ in range(2)]
         pool.submit(time.sleep, 600)

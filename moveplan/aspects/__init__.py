@@ -5,6 +5,7 @@ holds the trees, the aspects, their measures and proven counts, and locates pose
 (:mod:`moveplan.aspects.map`). What each answer proves is stated in those modules.
 """
 
+from moveplan.aspects.channels import ChannelLayout, Chart
 from moveplan.aspects.compute import (
     METHODS,
     MIN_CELLS,
@@ -21,7 +22,6 @@ from moveplan.aspects.map import (
     TotalCount,
     robot_digest,
 )
-from moveplan.channels import ChannelLayout, Chart
 
 __all__ = ["Aspect", "AspectMap", "Chart", "ChannelLayout", "ChartCount", "FORMAT_VERSION",
            "METHODS", "MIN_CELLS", "TotalCount", "aspect_map_of", "default_depth",

@@ -6,9 +6,9 @@ connected components, in the workspace W, of the charts
     R_{s,sigma} = { X : q_s(X) exists, sign det A(X, q_s(X)) = sigma, no collision }.
 
 :func:`free_aspects` classifies W with one adaptive 2^n-tree whose channels are every chart
-(with and without collisions), W and W_F (:mod:`moveplan.channels`). By default every label is
-proven with interval enclosures (:class:`~moveplan.channels.ChartClassifier`); undecided cells
-are refined to the finest level. Where a chart's proven-inside cells fall into several pieces
+(with and without collisions), W and W_F (:mod:`moveplan.aspects.channels`). By default every label
+is proven with interval enclosures (:class:`~moveplan.aspects.channels.ChartClassifier`); undecided
+cells are refined to the finest level. Where a chart's proven-inside cells fall into several pieces
 inside one outer component (a thin tail cut by undecided cells, say), a certified path between
 the pieces proves them one aspect. The joint space Q is then covered by a corner-sampled tree
 (:mod:`moveplan.aspects.joint_space`).
@@ -22,30 +22,30 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from moveplan.arguments import check_flag, shown
-from moveplan.arith import NEGATIVE, POSITIVE
+from moveplan.aspects.channels import ChannelLayout, ChartClassifier
 from moveplan.aspects.map import Aspect, AspectMap
-from moveplan.channels import ChannelLayout, ChartClassifier
+from moveplan.core.arith import NEGATIVE, POSITIVE
+from moveplan.core.checks import check_flag, shown
+from moveplan.core.heap import retained_heap
+from moveplan.core.progress import progress_bar, stage
 from moveplan.errors import InputError
-from moveplan.heap import retained_heap
-from moveplan.progress import progress_bar, stage
 from moveplan.regions import INSIDE, RegionTree
 from moveplan.robots import load_robot
 from moveplan.robots.base import ParallelManipulator
 
 __all__ = ["METHODS", "MIN_CELLS", "aspect_map_of", "default_depth", "default_min_depth",
-           "free_aspects"]
+           "free_aspects", "robot_and_map"]
 
 METHODS = ("certified", "sampled")
 MIN_CELLS = 16  # corner-sampled maps: components of fewer finest cells are below resolution
 _PATH_DEPTH = 14  # bisections of one path segment before a connection proof gives up
 
 
-def aspect_map_of(value, robot: ParallelManipulator, what: str = "aspect_map"
+def aspect_map_of(value, robot: ParallelManipulator | None, what: str = "aspect_map"
                   ) -> AspectMap | None:
     """The aspect map ``value`` stands for, checked against ``robot``: an :class:`AspectMap`,
     or the path of a map file (:meth:`AspectMap.save`, ``moveplan aspects --out``), loaded;
-    None stays None.
+    None stays None. ``robot`` None: the map is not checked against a robot (it is its own).
 
     Raises
     ------
@@ -64,8 +64,33 @@ def aspect_map_of(value, robot: ParallelManipulator, what: str = "aspect_map"
         raise InputError(f"{what} must be an AspectMap or the path of a map file "
                          f"(AspectMap.save, 'moveplan aspects --out': aspects.npz); got "
                          f"{shown(value)}")
-    amap.check_robot(robot, what)
+    if robot is not None:
+        amap.check_robot(robot, what)
     return amap
+
+
+def robot_and_map(robot, aspect_map, what: str = "aspect_map"):
+    """The robot and the map a caller of ``certify_path`` or ``plan`` gave: a robot (or anything
+    :func:`~moveplan.robots.load_robot` takes) with or without ``aspect_map``, or a map alone (an
+    :class:`AspectMap` given as the robot, or ``robot=None`` with ``aspect_map``), whose robot is
+    then used. A map given with a robot is returned as given: :func:`aspect_map_of` checks it
+    against the robot once the caller's other arguments are checked.
+
+    Raises
+    ------
+    InputError
+        Neither a robot nor a map, or a map given twice.
+    """
+    if isinstance(robot, AspectMap):
+        if aspect_map is not None:
+            raise InputError(f"an aspect map was given as the robot and as {what}: give it once")
+        return robot.robot, robot
+    if robot is None:
+        if aspect_map is None:
+            raise InputError(f"give a robot, or an aspect map (as the robot or as {what})")
+        amap = aspect_map_of(aspect_map, None, what)
+        return amap.robot, amap
+    return load_robot(robot), aspect_map
 
 
 def default_depth(dof: int) -> int:
@@ -194,7 +219,7 @@ def free_aspects(robot: ParallelManipulator | str | dict, *, depth: int | None =
             or not 0 <= min_cells <= 2**62:  # (more cells than any tree has)
         raise InputError(f"min_cells must be a whole number in [0, 2**62]; got "
                          f"{str(min_cells)[:30]!r}")
-    with retained_heap():  # the enclosures' temporaries: see moveplan.heap
+    with retained_heap():  # the enclosures' temporaries: see moveplan.core.heap
         return _build(robot, depth, min_depth, q_depth, joint_space, method, min_cells,
                       progress)
 

@@ -11,8 +11,8 @@ from dataclasses import replace
 import numpy as np
 
 from moveplan.aspects.map import AspectMap
-from moveplan.collision import CollisionChecker
-from moveplan.progress import progress_bar
+from moveplan.core.progress import progress_bar
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.regions import INSIDE, OUTSIDE, RegionTree
 from moveplan.robots.base import ParallelManipulator
 

@@ -5,7 +5,7 @@ from the one leaf a rounded lattice coordinate picks (:meth:`RegionTree.locate` 
 just below a face into the leaf above it). A pose given within its box holds exactly: it lies in
 every leaf of its row, and what one of those leaves proves holds for it. A periodic coordinate
 given outside its period is wrapped with rounding: the pose is then known only to within the
-wrap's bound (:func:`moveplan.angles.wrap_slack`), its row holds every leaf that close, and a
+wrap's bound (:func:`moveplan.core.angles.wrap_slack`), its row holds every leaf that close, and a
 proof must hold for all of them. Exact checks evaluate the pose as given (the watched functions
 take periodic coordinates through their cosine and sine, so no wrap is needed there).
 
@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.angles import wrap_slack
-from moveplan.arith import NEGATIVE, POSITIVE
+from moveplan.core.angles import wrap_slack
+from moveplan.core.arith import NEGATIVE, POSITIVE
 from moveplan.regions import INSIDE, OUTSIDE, UNDECIDED
 
 __all__ = ["Placement", "chart_status", "locate", "outer_component", "place"]

@@ -32,9 +32,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from moveplan.channels import ChannelLayout, Chart
+from moveplan.aspects.channels import ChannelLayout, Chart
+from moveplan.core.fmt import interval, number, percent
 from moveplan.errors import FileFormatError, InputError, MoveplanError
-from moveplan.fmt import interval, number, percent
 from moveplan.regions import RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
@@ -276,8 +276,9 @@ class AspectMap:
     robot:
         The manipulator.
     layout:
-        The channel layout of the workspace tree (:class:`~moveplan.channels.ChannelLayout`):
-        which chart each channel is, and where W and W_F are.
+        The channel layout of the workspace tree
+        (:class:`~moveplan.aspects.channels.ChannelLayout`): which chart each channel is, and where
+        W and W_F are.
     aspects, plain_aspects:
         The free aspects, and the aspects with collisions ignored.
     w_tree:
@@ -458,7 +459,7 @@ class AspectMap:
         return out
 
     def _chart_functions(self):
-        from moveplan.charts import ChartFunctions
+        from moveplan.geometry.charts import ChartFunctions
 
         cached = getattr(self, "_functions", None)
         if cached is None:
@@ -558,7 +559,7 @@ class AspectMap:
     def save(self, path) -> None:
         """Save to one ``.npz`` file: tree arrays and JSON metadata (format version, the robot
         and its digest)."""
-        from moveplan.files import atomic_write
+        from moveplan.core.files import atomic_write
 
         arrays = {f"w_{k}": v for k, v in self.w_tree.to_arrays().items()}
         for i, tree in enumerate(self.q_trees):

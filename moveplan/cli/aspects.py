@@ -5,11 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from moveplan.cli.common import add_robot_argument, examples, human, write_answer
-from moveplan.parsing import whole_number
+from moveplan.core.parsing import whole_number
 
 NAME = "aspects"
 HELP = "free aspects, W/Q measures and figures"
-OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.core.files.output_set
 EXAMPLES = examples(
     "moveplan aspects fivebar                  # the paper's ten free aspects, proven",
     "moveplan aspects fivebar --out maps/fivebar   # and figures, aspects.npz, GeoJSON",
@@ -60,8 +60,8 @@ def run(args) -> None:
     notes = []
     if args.out:
         from moveplan import plot
-        from moveplan.files import MANIFEST, output_set
-        from moveplan.progress import progress_bar, stage
+        from moveplan.core.files import MANIFEST, output_set
+        from moveplan.core.progress import progress_bar, stage
 
         # built beside DIR, then swapped in whole: DIR never holds files of two maps
         with output_set(args.out, command="aspects", robot=robot.to_json(),
@@ -71,7 +71,7 @@ def run(args) -> None:
                 names = [p.name for p in plot.aspect_figures(amap, building)]
             names.append("aspects.npz")
             if robot.dof == 2:
-                from moveplan.geojson import write_geojson
+                from moveplan.aspects.geojson import write_geojson
 
                 bar = progress_bar(not args.quiet, desc="aspects: GeoJSON", unit="aspects",
                                    total=len(amap.aspects))

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from moveplan.cli.common import add_robot_argument, examples, human, write_answer
-from moveplan.parsing import real_number, whole_number
+from moveplan.core.parsing import real_number, whole_number
 
 NAME = "bench"
 HELP = "benchmark OMPL planners (logs, Planner Arena db)"
-OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.core.files.output_set
 EXAMPLES = examples(
     "moveplan bench fivebar --planners RRTConnect,PRM --runs 5 --time 1 --out bench",
     "moveplan bench fivebar --spaces projected --jobs 2 --json bench.json")

@@ -48,7 +48,7 @@ def add_arguments(parser) -> None:
 def _load_path(args, robot):
     """The path of ``--path`` or ``--path-file`` (the parser takes exactly one); a header the
     file holds is said on stderr."""
-    from moveplan.parsing import load_path_file, parse_path
+    from moveplan.core.parsing import load_path_file, parse_path
 
     if args.path is not None:
         return parse_path(args.path, robot)

@@ -10,8 +10,8 @@ import stat
 import tempfile
 from pathlib import Path
 
+from moveplan.core.files import check_output_set, is_stdout, write_json
 from moveplan.errors import InputError
-from moveplan.files import check_output_set, is_stdout, write_json
 
 __all__ = ["POSE_HELP", "Parser", "UsageError", "add_json_option", "add_robot_argument",
            "check_outputs", "examples", "human", "load_aspect_map", "write_answer"]
@@ -164,7 +164,7 @@ def check_outputs(args, outputs: dict[str, str]) -> None:
     ``outputs`` maps an argument name to its kind: ``file``, ``figure`` (a file whose extension
     names a figure format), ``dir`` (a directory written into, such as a sweep's, which
     resumes) or ``set`` (a directory replaced as a whole by a set of files,
-    :func:`moveplan.files.check_output_set`).
+    :func:`moveplan.core.files.check_output_set`).
     """
     for name, kind in outputs.items():
         given = getattr(args, name, None)

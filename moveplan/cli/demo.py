@@ -1,4 +1,5 @@
-"""``moveplan demo``: the paper's analysis of the five-bar, end to end (see moveplan.demo)."""
+"""``moveplan demo``: the paper's analysis of the five-bar, end to end (see
+moveplan.cli.demo_run)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from moveplan.cli.common import examples
 
 NAME = "demo"
 HELP = "the paper's whole analysis, end to end"
-OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.files.output_set
+OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.core.files.output_set
 EXAMPLES = examples(
     "moveplan demo                        # figures, report.json, index.html in moveplan-demo/",
     "moveplan demo --quick --out /tmp/demo")
@@ -21,6 +22,6 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> None:
-    from moveplan.demo import run_demo
+    from moveplan.cli.demo_run import run_demo
 
     run_demo(args.out, quick=args.quick, quiet=args.quiet, json_path=args.json)

@@ -10,7 +10,7 @@ from moveplan.cli.common import (
     load_aspect_map,
     write_answer,
 )
-from moveplan.parsing import real_number, whole_number
+from moveplan.core.parsing import real_number, whole_number
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
@@ -59,7 +59,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> None:
-    from moveplan.parsing import parse_point
+    from moveplan.core.parsing import parse_point
     from moveplan.planning import plan
     from moveplan.planning.motion import DEFAULT_PLANNER
     from moveplan.robots import load_robot

@@ -17,9 +17,9 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> None:
-    from moveplan.fmt import number, vector
-    from moveplan.parsing import parse_point
-    from moveplan.pose import configurations_at
+    from moveplan.core.fmt import number, vector
+    from moveplan.core.parsing import parse_point
+    from moveplan.geometry.pose import configurations_at
     from moveplan.robots import load_robot
     from moveplan.robots.base import format_mode
 

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from moveplan.angles import wrap_into, wrap_slack
+from moveplan.core.angles import wrap_into, wrap_slack
 from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE, UNDECIDED
 from moveplan.regions.location import lattice_margin

@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan.angles import turn_shift, unwrap_near, unwrap_path
-from moveplan.arguments import check_flag
-from moveplan.arith import NEGATIVE
+from moveplan.core.angles import turn_shift, unwrap_near, unwrap_path
+from moveplan.core.arith import NEGATIVE
+from moveplan.core.checks import check_flag
+from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError, PlanningError
-from moveplan.fmt import number, vector
 from moveplan.planning.problem import (
     PlanningProblem,
     check_sampler,
@@ -162,7 +162,9 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     ----------
     robot:
         The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
-        such as ``"fivebar"``, a robot-file path, a robot-file dict).
+        such as ``"fivebar"``, a robot-file path, a robot-file dict), or an
+        :class:`~moveplan.aspects.AspectMap`, whose robot is used (then ``aspect_map`` is not
+        given); None with ``aspect_map`` given: the map's robot.
     start, goal, via:
         Cartesian poses, (n,) each.
     aspect_map:
@@ -224,11 +226,10 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     >>> plan(robot, (4, 6), (4, -6), aspect_map=amap).status
     'infeasible'
     """
-    from moveplan.aspects.compute import aspect_map_of
-    from moveplan.robots import load_robot
+    from moveplan.aspects.compute import aspect_map_of, robot_and_map
 
     started = _time.perf_counter()
-    robot = load_robot(robot)
+    robot, aspect_map = robot_and_map(robot, aspect_map)
     if not isinstance(space, str) or space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
     time = check_time(time)

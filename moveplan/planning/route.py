@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from moveplan.angles import wrap_to_pi
+from moveplan.core.angles import wrap_to_pi
 from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE
 

@@ -33,7 +33,7 @@ import random
 import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
-from moveplan.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near, wrap_slack
+from moveplan.core.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near, wrap_slack
 from moveplan.planning._cache import cached
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.space import ompl_modules

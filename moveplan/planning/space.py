@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from moveplan.angles import nearest_turn
+from moveplan.core.angles import nearest_turn
 from moveplan.errors import PlanningError
 from moveplan.robots.base import ParallelManipulator
 

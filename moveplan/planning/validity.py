@@ -20,11 +20,12 @@ __all__ = ["AspectValidity", "ExactValidity"]
 
 class ExactValidity:
     """Validity in one chart (working mode, det sign), evaluated from scratch per pose with the
-    chart's watched functions (:class:`~moveplan.charts.ChartFunctions`, floating point)."""
+    chart's watched functions (:class:`~moveplan.geometry.charts.ChartFunctions`, floating
+    point)."""
 
     def __init__(self, robot, working_mode, det_sign: int, collisions: bool = True,
                  functions=None) -> None:
-        from moveplan.charts import ChartFunctions
+        from moveplan.geometry.charts import ChartFunctions
 
         self.robot = robot
         self.mode = np.asarray(working_mode, dtype=int)
@@ -73,7 +74,7 @@ class AspectValidity(ExactValidity):
     """
 
     def __init__(self, aspect_map, aspect) -> None:
-        from moveplan.charts import ChartFunctions
+        from moveplan.geometry.charts import ChartFunctions
 
         chart = aspect_map.charts[aspect.chart]
         robot = aspect_map.robot

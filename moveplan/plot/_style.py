@@ -85,7 +85,7 @@ def write_gif(fig, filename, picks, count: int, draw, fps: int = 10):
 
     from matplotlib.animation import PillowWriter
 
-    from moveplan.files import atomic_path
+    from moveplan.core.files import atomic_path
 
     target = Path(filename)
     ax = fig.axes[0]

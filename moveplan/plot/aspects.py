@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan.core.fmt import percent
 from moveplan.errors import InputError
-from moveplan.fmt import percent
 from moveplan.plot._style import (
     _BACKGROUND,
     _PALETTE,

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.files import atomic_write, savefig_labels
 from moveplan.errors import InputError
-from moveplan.files import atomic_write, savefig_labels
 from moveplan.plot._style import _DPI, coordinate_units, frame_picks
 from moveplan.plot.aspects import (
     plot_end_aspects,
@@ -58,7 +58,8 @@ def _mode_tag(mode) -> str:
 
 def provenance(robot, fmt: str) -> dict:
     """Keyword arguments of ``savefig`` that label a figure file of ``robot`` (format ``fmt``)
-    with moveplan's version and the robot's fingerprint (:func:`moveplan.files.savefig_labels`);
+    with moveplan's version and the robot's fingerprint
+    (:func:`moveplan.core.files.savefig_labels`);
     empty without a robot."""
     if robot is None:
         return {}

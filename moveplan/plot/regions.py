@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan.angles import wrap_into
+from moveplan.core.angles import wrap_into
 from moveplan.errors import InputError
 from moveplan.plot._style import (
     _PALETTE,

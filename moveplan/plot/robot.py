@@ -170,7 +170,7 @@ def plot_working_modes(robot: ParallelManipulator, X, axes=None) -> list:
     -------
     list of artists.
     """
-    from moveplan.collision import CollisionChecker
+    from moveplan.geometry.collision import CollisionChecker
 
     pose, _ = robot.check_poses(X)
     reaching = []

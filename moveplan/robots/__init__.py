@@ -21,8 +21,8 @@ import math
 import os
 from typing import Any
 
+from moveplan.core.files import read_json
 from moveplan.errors import RobotDefinitionError
-from moveplan.files import read_json
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
 from moveplan.robots.delta import Delta
 from moveplan.robots.fivebar import FiveBar

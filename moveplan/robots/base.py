@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan.angles import wrap_into
+from moveplan.core.angles import wrap_into
 from moveplan.errors import InputError
 
 __all__ = ["MAX_COORDINATE", "SPATIAL_OBSTACLES", "Body", "ChartTerms", "Obstacle",
@@ -42,7 +42,7 @@ class Body:
         Vertex coordinates: an (N, k, d) float array with d = 2 (planar) or 3 (spatial), or, in
         the coordinate form that :meth:`ParallelManipulator.chart_terms` returns, a tuple of k
         points, each a tuple of d arrays of the arithmetic protocol (floats, intervals or
-        duals; see :mod:`moveplan.arith`).
+        duals; see :mod:`moveplan.core.arith`).
     radius:
         Inflation radius: a segment with radius r > 0 is a capsule, a point a disk/sphere.
     joints:
@@ -92,7 +92,7 @@ class Body:
 class ChartTerms:
     """The functions that decide whether poses lie in a chart of one working mode.
 
-    Every entry is an array of the arithmetic protocol (:mod:`moveplan.arith`), of the kind the
+    Every entry is an array of the arithmetic protocol (:mod:`moveplan.core.arith`), of the kind the
     pose coordinates were given in: floats for an exact (floating-point) evaluation, intervals for
     guaranteed enclosures over boxes, duals for enclosures with gradients.
 
@@ -267,7 +267,7 @@ class ParallelManipulator(ABC):
     max_assembly_modes: int = 1
     #: the unit of lengths, as figures label their axes ("length": the robot's own unit)
     length_unit: str = "length"
-    #: bodies and obstacles are 3-D (checked by moveplan.collision3d)
+    #: bodies and obstacles are 3-D (checked by moveplan.geometry.collision3d)
     spatial: bool = False
     #: finest level of its aspect maps by default (None: moveplan.aspects.default_depth)
     aspect_depth: int | None = None
@@ -349,7 +349,7 @@ class ParallelManipulator(ABC):
         """The watched functions of working mode ``working_mode`` at poses ``X``, given as a
         tuple of n coordinate arrays of the arithmetic protocol (floats, intervals, duals).
 
-        Written over :mod:`moveplan.arith` only (no branches on values, no atan2), so that the
+        Written over :mod:`moveplan.core.arith` only (no branches on values, no atan2), so that the
         same code gives the exact evaluation and the enclosures that certify the verdicts.
         """
 

@@ -18,7 +18,7 @@ UPS     base                                                        q          -
 
 (RR, RP, PR are planar; RUS, PUS, UPS spatial.) A leg's working mode is the sign s of
 B_ii = dF_i/dq_i for the F above (docs/design.md). With w = C_i - base, each kind's inverse
-kinematics is closed form and angle-free, written over :mod:`moveplan.arith` so that floats,
+kinematics is closed form and angle-free, written over :mod:`moveplan.core.arith` so that floats,
 intervals and centred forms share it:
 
 - **revolute** (RR in the plane's frame x, y; RUS in the frame zero, axis x zero, axis): with
@@ -47,7 +47,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from moveplan import arith
+from moveplan.core import arith
 from moveplan.robots.base import Body
 
 __all__ = ["LEG_KINDS", "Leg", "LegSolution", "PR", "PUS", "RP", "RR", "RUS", "UPS"]

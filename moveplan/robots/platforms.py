@@ -9,7 +9,7 @@ kind            X                          C_i(X)                      direct ki
 ==============  =========================  ==========================  =====================
 
 For every kind A = dF/dX has rows 2 (C_i - B_i)^T dC_i/dX, and det A is written over
-:mod:`moveplan.arith` with as little dependency as the algebra allows:
+:mod:`moveplan.core.arith` with as little dependency as the algebra allows:
 
 - point platform: with each leg's C_i - B_i = (P_i e_i + M_i e_i^perp) / D_i
   (:class:`~moveplan.robots.legs.LegSolution`.form), det A = 4 [(P_1 P_2 + M_1 M_2) e_1 x e_2 +
@@ -29,7 +29,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from moveplan import arith
+from moveplan.core import arith
 from moveplan.robots.legs import _plus, _times
 
 __all__ = ["PLATFORM_KINDS", "Platform", "PlanarPlatform", "PointPlatform",

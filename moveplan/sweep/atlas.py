@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.files import atomic_write
 from moveplan.errors import InputError
-from moveplan.files import atomic_write
 
 __all__ = ["atlas_figures", "parse_against", "pareto_front"]
 
@@ -379,7 +379,7 @@ def _pareto(result, spec: str):
 def _write_front(rows, result, path: Path) -> Path:
     import pyarrow.csv as pcsv
 
-    from moveplan.files import atomic_path
+    from moveplan.core.files import atomic_path
 
     with atomic_path(path) as temporary:
         pcsv.write_csv(rows, temporary)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from moveplan.files import write_json
+from moveplan.core.files import write_json
 from moveplan.sweep.designs import DESIGN_KINDS
 
 __all__ = ["add_arguments", "run"]

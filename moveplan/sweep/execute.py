@@ -1,7 +1,7 @@
 """Run many independent tasks on local processes or a dask.distributed cluster, one code path.
 
 :func:`executor` gives a ``concurrent.futures.Executor``: in this process (``jobs=1``), a
-:class:`moveplan.processes.WorkerPool` of spawned processes (``jobs > 1``; each worker imports
+:class:`moveplan.core.processes.WorkerPool` of spawned processes (``jobs > 1``; each worker imports
 moveplan afresh, nothing is forked; Ctrl-C reaches only this process, which then terminates and
 joins the workers at once), or a dask.distributed ``Client``'s executor
 (``scheduler=ADDRESS``). :func:`stream` submits the
@@ -62,7 +62,7 @@ def executor(jobs: int = 1, scheduler=None) -> Iterator[Pool]:
     if jobs == 1:
         yield Pool(_InlineExecutor(), 1, 1)
         return
-    from moveplan.processes import WorkerPool
+    from moveplan.core.processes import WorkerPool
 
     with WorkerPool(jobs) as pool:  # an exception (Ctrl-C) terminates the workers at once
         yield Pool(pool, jobs, 2 * jobs)

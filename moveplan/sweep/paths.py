@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.parsing import parse_path
 from moveplan.errors import InputError
-from moveplan.parsing import parse_path
 
 __all__ = ["read_paths"]
 

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.files import to_jsonable, write_json
+from moveplan.core.fmt import number
+from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, MoveplanError
-from moveplan.files import to_jsonable, write_json
-from moveplan.fmt import number
-from moveplan.progress import progress_bar
 from moveplan.sweep.designs import DESIGN_KINDS, Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
 from moveplan.sweep.execute import executor, stream
@@ -159,7 +159,7 @@ class SweepResult:
     @classmethod
     def load(cls, out_dir) -> SweepResult:
         """Read a finished sweep back from its directory (sweep.json and results.parquet)."""
-        from moveplan.files import read_json
+        from moveplan.core.files import read_json
 
         store = SweepStore(out_dir)
         if not store.manifest_path.exists():
@@ -358,7 +358,7 @@ def _check_arguments(given: dict) -> tuple[list, str]:
     """Check the types of :func:`sweep`'s arguments (``locals()`` at its start) before any
     work; returns the parameters as a list (one ``NAME=...`` text is one parameter) and
     ``out_dir`` as a text. InputError saying what an argument takes."""
-    from moveplan.arguments import check_choice, check_flag, check_path, check_whole, shown
+    from moveplan.core.checks import check_choice, check_flag, check_path, check_whole, shown
 
     parameters = given["parameters"]
     if isinstance(parameters, (str, ParameterRange)):

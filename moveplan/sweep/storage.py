@@ -37,8 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.files import atomic_path
 from moveplan.errors import FileFormatError, InputError, MoveplanError
-from moveplan.files import atomic_path
 from moveplan.sweep.evaluate import column_kinds
 
 __all__ = ["STORE_VERSION", "SweepStore", "design_key", "require_pyarrow"]

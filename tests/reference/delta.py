@@ -32,9 +32,9 @@ given radius and thickness, are modelled as *plates*: a flat regular hexagon swe
 of half the thickness, so that the plate has the disc's thickness and, along each leg direction
 e_i (its flat sides face the legs), the disc's radius; between the legs its rounded corners
 stand out by at most 15 % of the radius. A plate's separation from capsules, spheres, boxes and
-other plates is exact over :mod:`moveplan.arith` (:mod:`moveplan.separation3d`); a disc's is
-not (the distance from a segment to a circle is a root of a quartic). The same model serves the
-proofs, the numpy and the fcl collision checks and the drawings.
+other plates is exact over :mod:`moveplan.core.arith` (:mod:`moveplan.geometry.separation3d`); a
+disc's is not (the distance from a segment to a circle is a root of a quartic). The same model
+serves the proofs, the numpy and the fcl collision checks and the drawings.
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ import math
 
 import numpy as np
 
-from moveplan import arith
+from moveplan.core import arith
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
 from moveplan.robots.obstacles3d import prism_boxes

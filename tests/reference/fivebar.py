@@ -30,8 +30,8 @@ import math
 
 import numpy as np
 
-from moveplan import arith
-from moveplan.angles import wrap_to_pi
+from moveplan.core import arith
+from moveplan.core.angles import wrap_to_pi
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
 from moveplan.robots.params import annuli_overlap, length

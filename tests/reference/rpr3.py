@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan import arith
-from moveplan.angles import wrap_to_pi
+from moveplan.core import arith
+from moveplan.core.angles import wrap_to_pi
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots._trig_roots import real_roots
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator

@@ -26,9 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.arguments import check_flag, check_path, shown
+from moveplan.core.checks import check_flag, check_path, shown
+from moveplan.core.files import atomic_write, check_output_set, output_set
+from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, MoveplanError
-from moveplan.files import atomic_write, check_output_set, output_set
 from moveplan.planning.bench.problems import choose_aspect, load_problems, problem_robot
 from moveplan.planning.bench.report import (
     VERIFY_NOTE,
@@ -41,7 +42,6 @@ from moveplan.planning.bench.report import (
 )
 from moveplan.planning.bench.worker import connect, run_dask, run_local
 from moveplan.planning.space import SPACES
-from moveplan.progress import progress_bar
 
 __all__ = ["PLANNERS", "BenchResult", "benchmark", "load_problems"]
 
@@ -73,7 +73,7 @@ class BenchResult:
     @property
     def files(self) -> list[Path]:
         """Every file of the set in ``out_dir``, its ``manifest.json`` last."""
-        from moveplan.files import MANIFEST
+        from moveplan.core.files import MANIFEST
 
         return [*self.logs, *self.consoles, self.database, self.summary_md, self.summary_csv,
                 *self.plots, self.out_dir / MANIFEST]
@@ -142,7 +142,7 @@ def benchmark(robot, problems=None, planners=PLANNERS, spaces=SPACES, runs: int 
         Receives ``<problem>_<space>.log`` (and ``.console``: OMPL's own messages during the
         cell), ``benchmark.db``, ``summary.md``, ``summary.csv``, ``times_<space>.png`` and
         ``manifest.json``, as one set that replaces the directory whole
-        (:func:`moveplan.files.output_set`): it must be new, empty or written by moveplan
+        (:func:`moveplan.core.files.output_set`): it must be new, empty or written by moveplan
         (InputError before any cell runs otherwise).
     jobs:
         Local worker processes (reused across cells).

@@ -14,8 +14,8 @@ from importlib import resources
 
 import numpy as np
 
+from moveplan.core.files import read_json
 from moveplan.errors import FileFormatError, InputError
-from moveplan.files import read_json
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _PROBLEM_KEYS = {"name", "start", "goal", "obstacles", "aspect"}

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.files import atomic_path, atomic_write, savefig_labels
-from moveplan.fmt import number
+from moveplan.core.files import atomic_path, atomic_write, savefig_labels
+from moveplan.core.fmt import number
 from moveplan.planning.space import ompl_modules
 
 #: what the verify_* columns count, and why they can differ from success_rate

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.angles import unwrap_near
+from moveplan.core.angles import unwrap_near
 from moveplan.errors import InputError, MoveplanError, PlanningError
 from moveplan.planning.bench.problems import choose_aspect, problem_robot
 from moveplan.planning.problem import PlanningProblem, seed_ompl
@@ -139,7 +139,7 @@ def run_local(tasks: list[dict], jobs: int,
     """Run the cells in ``jobs`` spawned worker processes (reused: every cell reseeds); the
     cells come back in the order of ``tasks``, ``done(1)`` is called as each one ends.
 
-    The workers are a :class:`moveplan.processes.WorkerPool`: Ctrl-C reaches only this
+    The workers are a :class:`moveplan.core.processes.WorkerPool`: Ctrl-C reaches only this
     process, which terminates and joins them at once; the report nanobind prints when a
     worker exits with the objects OMPL's BIT* keeps for the life of the process (see that
     module) is left out of stderr, whatever else a worker writes there is passed on.
@@ -147,7 +147,7 @@ def run_local(tasks: list[dict], jobs: int,
     from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    from moveplan.processes import WorkerPool
+    from moveplan.core.processes import WorkerPool
 
     with WorkerPool(min(jobs, len(tasks)) or 1, drop_exit_reports=True) as pool:
         try:

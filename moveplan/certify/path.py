@@ -7,8 +7,8 @@ chart at once, on the path itself and not only at its vertices.
 What is proven
 --------------
 A chart holds a pose when every function it watches is > 0 there
-(:class:`moveplan.charts.ChartFunctions`: each leg's reach functions, s_j B_jj, sigma det A and
-the separation functions of every checked body pair and body-obstacle pair). The path is the
+(:class:`moveplan.geometry.charts.ChartFunctions`: each leg's reach functions, s_j B_jj, sigma det
+A and the separation functions of every checked body pair and body-obstacle pair). The path is the
 polyline through the given vertices; each straight piece of it, and each run of consecutive
 vertices, lies in the bounding box of its end points and vertices, so guaranteed (outward-rounded)
 interval enclosures of the watched functions on that box bound them on the whole piece.
@@ -28,7 +28,7 @@ interval enclosures of the watched functions on that box bound them on the whole
   violation further on was proven as well (the search does not refine the path past a contact).
 
 Floating-point verdicts (at the vertices and at poses between them) only choose where the first
-pieces end; they decide nothing. The search itself is in :mod:`moveplan._path_search`.
+pieces end; they decide nothing. The search itself is in :mod:`moveplan.certify.search`.
 
 The certificate's ``proof`` is true when its verdict is proven: feasible in the chosen chart, or
 infeasible in every chart with a proven violation in each. What the proofs assume: the robot model
@@ -53,12 +53,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan._path_search import Polyline, Search, seed_pieces
-from moveplan.arguments import check_flag, shown
-from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.charts import ChartFunctions
+from moveplan.certify.search import Polyline, Search, seed_pieces
+from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.core.checks import check_flag, shown
+from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError
-from moveplan.fmt import number, vector
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots.base import ParallelManipulator, as_batch, chart_label
 
 __all__ = ["Certificate", "ChartVerdict", "MAX_STEPS", "REASONS", "Violation", "certify_path",
@@ -297,7 +297,9 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     ----------
     robot:
         The manipulator, or anything :func:`moveplan.robots.load_robot` takes (a preset name
-        such as ``"fivebar"``, a robot-file path, a robot-file dict).
+        such as ``"fivebar"``, a robot-file path, a robot-file dict), or an
+        :class:`~moveplan.aspects.AspectMap`, whose robot is used (then ``aspect_map`` is not
+        given); None with ``aspect_map`` given: the map's robot.
     path:
         (N, n) array of poses, a polyline followed vertex to vertex (N >= 1); periodic pose
         coordinates take the short way between vertices (see the module docstring).
@@ -349,10 +351,9 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     >>> efg.feasible, sorted({c.violation.reason for c in efg.candidates})
     (False, ['collision', 'parallel_singularity'])
     """
-    from moveplan.aspects.compute import aspect_map_of
-    from moveplan.robots import load_robot
+    from moveplan.aspects.compute import aspect_map_of, robot_and_map
 
-    robot = load_robot(robot)
+    robot, aspect_map = robot_and_map(robot, aspect_map)
     poses, _ = as_batch(path, robot.dof, "path")
     if len(poses) == 0:
         raise InputError("the path is empty: give at least one pose")
@@ -395,7 +396,7 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     probe = _margin_parameters(line, u)
     checker = None
     if collisions and functions.pairs:
-        from moveplan.collision import CollisionChecker
+        from moveplan.geometry.collision import CollisionChecker
 
         checker = CollisionChecker(robot)
     relative = {}

@@ -1,10 +1,10 @@
 """Collisions of spatial robots: exact numpy distances, vectorized, and a python-fcl reference.
 
-The bodies and obstacle pieces are the primitives of :mod:`moveplan.separation3d`: spheres
+The bodies and obstacle pieces are the primitives of :mod:`moveplan.geometry.separation3d`: spheres
 (``point``), capsules (``segment``), oriented boxes (``boxes``), plates (a flat centrally
 symmetric convex polygon swept by a sphere, ``plate``) and mesh ``triangle`` s. Bodies are closed
 sets: touching counts as colliding. The checked pairs are those of
-:func:`moveplan.pairs.plan_pairs` (bodies sharing a joint, or both fixed, are not checked).
+:func:`moveplan.geometry.pairs.plan_pairs` (bodies sharing a joint, or both fixed, are not checked).
 
 - :class:`SpatialCollisionChecker` computes, for (N, n) batches, the distance of every checked
   pair minus the radii, in numpy: the closest pair of two convex primitives has a vertex or an
@@ -19,14 +19,14 @@ sets: touching counts as colliding. The checked pairs are those of
   the managers as the prism that holds it; a pair that meets there is decided by fcl's distance
   to the plate's core polygon minus its radius.
 
-Verdicts agree with the signs of :mod:`moveplan.separation3d` (tested).
+Verdicts agree with the signs of :mod:`moveplan.geometry.separation3d` (tested).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from moveplan.pairs import CollisionReport, obstacle_names, plan_pairs
+from moveplan.geometry.pairs import CollisionReport, obstacle_names, plan_pairs
 from moveplan.robots.base import Body, ParallelManipulator
 
 __all__ = ["FCLCollisionChecker3D", "SpatialCollisionChecker", "distance"]
@@ -339,7 +339,7 @@ def _near(first, second, tolerance: float, rows: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------------- checkers
 class SpatialCollisionChecker:
     """Vectorized collision checking of a spatial robot and its 3-D obstacles (numpy; meshes
-    through python-fcl). The interface of :class:`moveplan.collision.CollisionChecker`.
+    through python-fcl). The interface of :class:`moveplan.geometry.collision.CollisionChecker`.
 
     Parameters
     ----------

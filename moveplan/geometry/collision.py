@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.pairs import CollisionReport, obstacle_names, plan_pairs
+from moveplan.geometry.pairs import CollisionReport, obstacle_names, plan_pairs
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 
 __all__ = [
@@ -248,7 +248,7 @@ class CollisionChecker:
     """Vectorized planar collision checking for one robot and its obstacles.
 
     For a spatial robot (``robot.spatial``) the constructor returns a
-    :class:`moveplan.collision3d.SpatialCollisionChecker`, which has the same interface.
+    :class:`moveplan.geometry.collision3d.SpatialCollisionChecker`, which has the same interface.
 
     Parameters
     ----------
@@ -259,9 +259,9 @@ class CollisionChecker:
     """
 
     def __new__(cls, robot: ParallelManipulator, tolerance: float | None = None):
-        # a spatial robot (3-D bodies and obstacles) is checked by moveplan.collision3d
+        # a spatial robot (3-D bodies and obstacles) is checked by moveplan.geometry.collision3d
         if cls is CollisionChecker and getattr(robot, "spatial", False):
-            from moveplan.collision3d import SpatialCollisionChecker
+            from moveplan.geometry.collision3d import SpatialCollisionChecker
 
             return SpatialCollisionChecker(robot, tolerance)
         return super().__new__(cls)
@@ -277,7 +277,7 @@ class CollisionChecker:
         self._obstacle_pairs: list[tuple[int, int]] = []
 
     def _plan_pairs(self, shapes: list[_Shape]) -> None:
-        # the shared rules (moveplan.pairs): a _Shape carries the fields they read
+        # the shared rules (moveplan.geometry.pairs): a _Shape carries the fields they read
         pairs, obstacle_pairs = plan_pairs(shapes, len(self._obstacles))
         self._pairs, self._obstacle_pairs = pairs, obstacle_pairs
         self._names = tuple((shapes[i].name, shapes[j].name) for i, j in pairs) + tuple(

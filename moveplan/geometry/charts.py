@@ -7,10 +7,11 @@ its *watched functions* is > 0 at X:
 - ``serial``: s_j B_jj for every leg (no serial singularity);
 - ``det``: sigma det A (no parallel singularity, the chart's sign);
 - ``collision``: for every checked pair of bodies (body-body and body-obstacle), the functions
-  of :func:`moveplan.separation.pair_terms` (the plain chart, collisions ignored, skips them).
+  of :func:`moveplan.geometry.separation.pair_terms` (the plain chart, collisions ignored, skips
+  them).
 
 The functions come from :meth:`ParallelManipulator.chart_terms`, written once over
-:mod:`moveplan.arith`. :class:`ChartFunctions` evaluates them on floats (the floating-point
+:mod:`moveplan.core.arith`. :class:`ChartFunctions` evaluates them on floats (the floating-point
 verdict at a pose) and on boxes, where each function is enclosed by the better of its natural
 interval extension and its mean-value form f(m) + grad f(box) . (box - m), both rounded outward:
 a sign read off such an enclosure is proven for every pose of the box. Three-valued logic then
@@ -24,12 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan import arith
-from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.pairs import obstacle_names, plan_pairs
+from moveplan.core import arith
+from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.geometry.pairs import obstacle_names, plan_pairs
+from moveplan.geometry.separation import pair_terms
 from moveplan.regions.labels import corner_offsets
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
-from moveplan.separation import pair_terms
 
 __all__ = ["ChartFunctions", "ModeStatus", "obstacle_bodies"]
 

@@ -434,7 +434,7 @@ def output_set(path: str | os.PathLike, *, command: str, robot: dict | None = No
     cannot receive the set (:func:`check_output_set`, checked again before the swap).
     """
     from moveplan import __version__
-    from moveplan.processes import deferred_interrupt
+    from moveplan.core.processes import deferred_interrupt
 
     check_output_set(path)
     target = Path(os.path.realpath(os.fspath(path)))

@@ -2,7 +2,7 @@
 
 For two bodies in space this module gives a short list of continuous functions of their vertex
 coordinates that are all > 0 exactly when the two are disjoint (bodies are closed: touching
-counts as meeting). Written over :mod:`moveplan.arith` with ``+ - * /``, squares, square roots
+counts as meeting). Written over :mod:`moveplan.core.arith` with ``+ - * /``, squares, square roots
 and min / max only, the same functions give the floating-point verdict at a configuration and
 guaranteed enclosures over a box of configurations. Values are in squared length units.
 
@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan import arith
+from moveplan.core import arith
 from moveplan.robots.base import Body
 
 __all__ = ["box_box_gap", "pair_terms", "point_box_distance2", "point_segment_distance2",

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.collision import CollisionChecker
+from moveplan.geometry.collision import CollisionChecker
 from moveplan.robots import load_robot
 from moveplan.robots.base import ParallelManipulator, format_mode
 

@@ -3,7 +3,7 @@
 For two bodies (points, segments, convex polygons, each inflated by a radius) this module gives a
 short list of continuous functions of their vertex coordinates that are all > 0 exactly when the
 two bodies are disjoint: touching counts as meeting, since bodies are closed sets. Because they
-are written over :mod:`moveplan.arith`, the same functions give the floating-point verdict at a
+are written over :mod:`moveplan.core.arith`, the same functions give the floating-point verdict at a
 configuration and guaranteed enclosures over a box of configurations.
 
 - The *separating-axis gap* of two convex shapes is the largest, over candidate axes, of the gap
@@ -21,7 +21,7 @@ Polygons must be convex and counter-clockwise. Values are in squared length unit
 
 from __future__ import annotations
 
-from moveplan import arith
+from moveplan.core import arith
 from moveplan.robots.base import Body
 
 __all__ = ["pair_terms", "point_segment_distance2", "separating_gap"]
@@ -119,9 +119,9 @@ def pair_terms(a: Body, b: Body) -> list:
     """Functions that are all > 0 exactly when bodies ``a`` and ``b`` are disjoint.
 
     Planar bodies here; spatial ones (3 coordinates per vertex) are handled by
-    :mod:`moveplan.separation3d`."""
+    :mod:`moveplan.geometry.separation3d`."""
     if len(a.coordinates()[0]) == 3:
-        from moveplan.separation3d import pair_terms as spatial
+        from moveplan.geometry.separation3d import pair_terms as spatial
 
         return spatial(a, b)
     radius = a.radius + b.radius

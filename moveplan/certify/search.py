@@ -4,12 +4,13 @@ chart at once, which pieces the chart holds and where it is first left.
 
 A piece is [ua, ub] in the parameter u of the polyline (vertex k at u = k; a point when
 ua == ub). Each round encloses every open piece's watched functions in one call of
-:meth:`moveplan.charts.ChartFunctions.box_statuses` (on a straight piece, with the mean-value form
-along the segment); pieces proven to hold are kept, proven violations end their chart there, and
-undecided pieces are split (those nearest the start first) until they are no longer than half
-the tolerance, when they become contacts. Floating-point verdicts at the vertices only choose the
-first pieces: where each chart is probably left, pieces shrink geometrically towards that point
-and the pose just past it is enclosed, so that most charts are decided in one round.
+:meth:`moveplan.geometry.charts.ChartFunctions.box_statuses` (on a straight piece, with the
+mean-value form along the segment); pieces proven to hold are kept, proven violations end their
+chart there, and undecided pieces are split (those nearest the start first) until they are no
+longer than half the tolerance, when they become contacts. Floating-point verdicts at the vertices
+only choose the first pieces: where each chart is probably left, pieces shrink geometrically
+towards that point and the pose just past it is enclosed, so that most charts are decided in one
+round.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.charts import ChartFunctions
+from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.geometry.charts import ChartFunctions
 
 __all__ = ["Pieces", "Polyline", "Search", "seed_pieces"]
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from moveplan.files import atomic_write, is_stdout, write_json
-from moveplan.fmt import interval, number, percent, vector
-from moveplan.progress import stage
+from moveplan.core.files import atomic_write, is_stdout, write_json
+from moveplan.core.fmt import interval, number, percent, vector
+from moveplan.core.progress import stage
 from moveplan.robots.base import format_mode
 
 __all__ = ["TRAJECTORIES", "PLANNED_MOTION", "run_demo"]
@@ -41,14 +41,14 @@ def run_demo(out_dir="moveplan-demo", quick: bool = False, quiet: bool = False,
              json_path: str | None = None) -> dict:
     """Run the demo, write every file into ``out_dir`` and return the report.
 
-    The files are one set (:func:`moveplan.files.output_set`): built beside ``out_dir``, then
+    The files are one set (:func:`moveplan.core.files.output_set`): built beside ``out_dir``, then
     swapped in whole with their ``manifest.json``, so ``out_dir`` never mixes two runs' files;
     it must be new, empty or written by moveplan (InputError before any work otherwise).
     """
     import matplotlib
 
     matplotlib.use("Agg")
-    from moveplan.files import check_output_set, output_set
+    from moveplan.core.files import check_output_set, output_set
     from moveplan.robots import fingerprint, load_robot
 
     started = time.perf_counter()

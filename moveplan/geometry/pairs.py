@@ -1,8 +1,8 @@
 """Which pairs a collision check looks at, the obstacles' names, and the verdict record.
 
-Shared by the planar checker (:mod:`moveplan.collision`), the spatial one
-(:mod:`moveplan.collision3d`) and the chart functions (:mod:`moveplan.charts`), so that the three
-check the same pairs under the same names; it knows no geometry.
+Shared by the planar checker (:mod:`moveplan.geometry.collision`), the spatial one
+(:mod:`moveplan.geometry.collision3d`) and the chart functions (:mod:`moveplan.geometry.charts`),
+so that the three check the same pairs under the same names; it knows no geometry.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Keep freed memory in the process heap while a batch computation runs (glibc only).
 
-The interval enclosures of :mod:`moveplan.charts` work on (rows,) arrays of a few hundred kB
-that live for one operation each. With glibc's defaults, freeing them leaves more than the trim
+The interval enclosures of :mod:`moveplan.geometry.charts` work on (rows,) arrays of a few hundred
+kB that live for one operation each. With glibc's defaults, freeing them leaves more than the trim
 threshold free at the top of the heap, which glibc hands back to the kernel, so that the next
 operation's arrays fault their pages in again: on the certified five-bar map that was about
 60,000 page faults per build and 10-15 % of its time (``benchmarks/certified.py``).

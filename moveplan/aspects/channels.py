@@ -11,8 +11,8 @@ An aspect map classifies the workspace box in one tree whose channels are, for C
 :class:`ChannelLayout` owns that arithmetic. :class:`ChartClassifier` is the
 :class:`~moveplan.regions.tree.BoxClassifier` of the workspace tree: each channel is a
 three-valued formula (an OR over working modes of ANDs of watched functions) over the proven
-signs of :class:`~moveplan.charts.ChartFunctions`. A cell's state row keeps the status of every
-watched function of every mode; children inherit it and only the functions whose sign is still
+signs of :class:`~moveplan.geometry.charts.ChartFunctions`. A cell's state row keeps the status of
+every watched function of every mode; children inherit it and only the functions whose sign is still
 open, in a channel still open, are evaluated again.
 """
 
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.charts import ChartFunctions
+from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots.base import ParallelManipulator, chart_label
 
 __all__ = ["Chart", "ChannelLayout", "ChartClassifier"]

@@ -7,8 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from moveplan.core.files import write_json
 from moveplan.errors import InputError
-from moveplan.files import write_json
 from moveplan.regions import INSIDE, UNDECIDED
 
 __all__ = ["aspect_polygons", "write_geojson"]
