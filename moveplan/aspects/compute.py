@@ -23,7 +23,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from moveplan.aspects.channels import ChannelLayout, ChartClassifier
-from moveplan.aspects.map import Aspect, AspectMap
+from moveplan.aspects.map import MIN_CELLS, Aspect, AspectMap
 from moveplan.core.arith import NEGATIVE, POSITIVE
 from moveplan.core.checks import check_flag, shown
 from moveplan.core.heap import retained_heap
@@ -37,7 +37,6 @@ __all__ = ["METHODS", "MIN_CELLS", "aspect_map_of", "default_depth", "default_mi
            "free_aspects", "robot_and_map"]
 
 METHODS = ("certified", "sampled")
-MIN_CELLS = 16  # corner-sampled maps: components of fewer finest cells are below resolution
 _PATH_DEPTH = 14  # bisections of one path segment before a connection proof gives up
 
 

@@ -38,10 +38,14 @@ from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
 
-__all__ = ["Aspect", "AspectMap", "COUNT_ASSUMPTION", "ChartCount", "FORMAT_VERSION", "TotalCount",
-           "robot_digest"]
+__all__ = ["Aspect", "AspectMap", "COUNT_ASSUMPTION", "ChartCount", "FORMAT_VERSION", "MIN_CELLS",
+           "TotalCount", "robot_digest"]
 
 FORMAT_VERSION = 2
+
+#: corner-sampled maps: components of fewer finest cells are below resolution (and the
+#: estimate of a certified map's count drops groups of fewer proven-inside cells)
+MIN_CELLS = 16
 
 
 # What a damaged or foreign file can raise while it is parsed. MemoryError is not among them:
@@ -406,8 +410,6 @@ class AspectMap:
     def _count_estimate(self, comps, lo: int, hi: int) -> int:
         """The groups whose proven-inside part holds ``MIN_CELLS`` finest cells or more, kept
         in the proven range [lo, hi]."""
-        from moveplan.aspects.compute import MIN_CELLS
-
         tree = self.w_tree
         cell = float(np.prod(tree.box[:, 1] - tree.box[:, 0])) / 2.0 ** (tree.n * tree.max_depth)
         large = int(np.count_nonzero(np.asarray(comps.inner) >= MIN_CELLS * cell * (1 - 1e-9)))
@@ -747,8 +749,6 @@ class AspectMap:
                      "proven inside)")
         if self.certified:
             return f"{counts}\ncertified: every count proven exact, {basis}"
-        from moveplan.aspects.compute import MIN_CELLS
-
         return (f"{counts}\nnot certified: each count is a proven range, its upper end "
                 f"{basis}; the estimate counts the aspects with {MIN_CELLS} or more finest "
                 "cells proven inside")
