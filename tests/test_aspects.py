@@ -19,10 +19,10 @@ from __future__ import annotations
 import itertools
 import json
 import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 from scipy import ndimage
 
 from moveplan.aspects import FORMAT_VERSION, AspectMap, free_aspects
@@ -495,8 +495,7 @@ def test_to_json_has_the_design_keys(amap):
 
 # ------------------------------------------------------------------------------------- CLI
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                          text=True, timeout=120)
+    return run_in_process(*args)
 
 
 def test_cli_aspects_json_to_stdout():

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -610,9 +610,8 @@ def test_bad_options_are_input_errors(robot):
 
 
 # ------------------------------------------------------------------------------------- CLI
-def run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "moveplan", "certify", "fivebar", *args],
-                          capture_output=True, text=True, timeout=120, cwd=cwd)
+def run_cli(*args: str, cwd=None, input=None) -> subprocess.CompletedProcess:
+    return run_in_process("certify", "fivebar", *args, cwd=cwd, input=input)
 
 
 def check_design_document(doc: dict) -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 
 from moveplan.geometry.collision import CollisionChecker
 from moveplan.geometry.pose import configurations_at
@@ -34,12 +35,18 @@ DESIGN_FILE = {
 
 
 def run(*args: str, program=None, cwd=None) -> subprocess.CompletedProcess:
-    command = [sys.executable, "-m", "moveplan"] if program is None else [str(program)]
+    """``moveplan ARGS``: in this process, or as ``program`` in a fresh one (the console
+    script and ``python -m moveplan`` are compared in fresh processes, below)."""
+    if program is None:
+        return run_in_process(*args, cwd=cwd)
+    command = list(program) if isinstance(program, tuple) else [str(program)]
     return subprocess.run([*command, *args], capture_output=True, text=True, timeout=60,
                           cwd=cwd)
 
 
 def run_many(arg_lists, program=None) -> list[subprocess.CompletedProcess]:
+    if program is None:
+        return [run(*args) for args in arg_lists]
     with ThreadPoolExecutor(max_workers=4) as pool:
         return list(pool.map(lambda args: run(*args, program=program), arg_lists))
 
@@ -217,7 +224,7 @@ SAME_ARGUMENTS = [
 
 def test_python_m_and_the_console_script_behave_the_same():
     assert CONSOLE_SCRIPT.exists()
-    module = run_many(SAME_ARGUMENTS)
+    module = run_many(SAME_ARGUMENTS, program=(sys.executable, "-m", "moveplan"))
     script = run_many(SAME_ARGUMENTS, program=CONSOLE_SCRIPT)
     for args, a, b in zip(SAME_ARGUMENTS, module, script):
         assert (a.returncode, a.stdout, a.stderr) == (b.returncode, b.stdout, b.stderr), args

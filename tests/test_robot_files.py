@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+from cli_run import run_in_process
 
 from moveplan.errors import InputError, MoveplanError, RobotDefinitionError
 from moveplan.robots import PRESETS, ROBOT_TYPES, FiveBar, load_robot, robot_from_dict
@@ -116,14 +115,12 @@ CLI_CASES = ["unknown type", "unknown key", "missing length", "negative length",
 
 
 def run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                          text=True, timeout=60, cwd=cwd)
+    return run_in_process(*args, cwd=cwd)
 
 
 def run_many(arg_lists) -> list[subprocess.CompletedProcess]:
-    """Run several command lines concurrently (the machine has 2 cores)."""
-    with ThreadPoolExecutor(max_workers=4) as pool:
-        return list(pool.map(lambda args: run_cli(*args), arg_lists))
+    """Run several command lines, one after the other, in this process."""
+    return [run_cli(*args) for args in arg_lists]
 
 
 def assert_bad_input(result: subprocess.CompletedProcess) -> str:

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
@@ -81,9 +80,7 @@ def test_path_through_a_singularity_is_infeasible(robot):
 
 
 def _cli(*args):
-    result = subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                            text=True, timeout=300)
-    return result
+    return run_in_process(*args)
 
 
 def test_every_command_runs_on_rpr3(tmp_path):
