@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import moveplan
-from moveplan.errors import InputError
+from moveplan.errors import InputError, RobotDefinitionError
 
 
 def test_import_moveplan_loads_no_layer_and_no_ompl():
@@ -45,7 +45,7 @@ def test_a_map_stands_for_its_robot(amap):
     assert not alone.feasible
     with pytest.raises(InputError, match="give it once"):
         moveplan.certify_path(amap, efg, aspect_map=amap)
-    with pytest.raises(InputError, match="give a robot, or an aspect map"):
+    with pytest.raises(RobotDefinitionError, match="preset|robot file"):
         moveplan.certify_path(None, efg)
 
 

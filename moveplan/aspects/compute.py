@@ -78,18 +78,18 @@ def robot_and_map(robot, aspect_map, what: str = "aspect_map"):
     Raises
     ------
     InputError
-        Neither a robot nor a map, or a map given twice.
+        A map given twice.
+    RobotDefinitionError
+        Neither a robot nor a map.
     """
     if isinstance(robot, AspectMap):
         if aspect_map is not None:
             raise InputError(f"an aspect map was given as the robot and as {what}: give it once")
         return robot.robot, robot
-    if robot is None:
-        if aspect_map is None:
-            raise InputError(f"give a robot, or an aspect map (as the robot or as {what})")
+    if robot is None and aspect_map is not None:
         amap = aspect_map_of(aspect_map, None, what)
         return amap.robot, amap
-    return load_robot(robot), aspect_map
+    return load_robot(robot), aspect_map  # (None alone: load_robot says what a robot is)
 
 
 def default_depth(dof: int) -> int:
