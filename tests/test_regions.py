@@ -344,13 +344,13 @@ def test_adjacency_matches_brute_force(data, n):
 @given(data=st.data(), n=st.integers(1, 3))
 def test_locate_below_the_coarse_table_matches_brute_force(data, n):
     # a one-level table: every point deeper than level 1 goes through the per-level search
-    import moveplan.regions.tree as tree_module
+    import moveplan.regions.location as location_module
 
     tree = random_tree(data, n, max_depth=6 if n < 3 else 4)
     rng = np.random.default_rng(data.draw(st.integers(0, 2**16)))
     pts = rng.uniform(-0.1, 1.1, (300, n))
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(tree_module, "_COARSE_BITS", n)
+        patch.setattr(location_module, "_COARSE_BITS", n)
         np.testing.assert_array_equal(tree.locate(pts), brute_locate(tree, pts))
 
 
@@ -381,7 +381,7 @@ def test_exit_faces_match_brute_force(data, n):
 
 
 def test_blocked_levels_build_the_same_tree(monkeypatch):
-    import moveplan.regions.tree as tree_module
+    import moveplan.regions.sampled as sampled_module
 
     def rings(X):
         r = np.sqrt((X ** 2).sum(axis=1))
@@ -392,7 +392,7 @@ def test_blocked_levels_build_the_same_tree(monkeypatch):
         box = [[-1.0, 1.0]] * n
         whole = RegionTree.build(box, rings, min_depth=2, max_depth=6 if n == 2 else 5,
                                  periodic=periodic)
-        monkeypatch.setattr(tree_module, "_BUILD_CHUNK", 37)
+        monkeypatch.setattr(sampled_module, "_BUILD_CHUNK", 37)
         blocked = RegionTree.build(box, rings, min_depth=2, max_depth=6 if n == 2 else 5,
                                    periodic=periodic)
         monkeypatch.undo()

@@ -1,4 +1,9 @@
-"""Exact point location: every leaf of a :class:`RegionTree` whose closed box holds a point.
+"""Point location in a :class:`RegionTree`: the one leaf of a lattice cell, and exact location
+(every leaf whose closed box holds a point).
+
+:func:`locate` finds a point's leaf from its rounded lattice coordinate: one look-up in a dense
+table of a coarse level (:func:`coarse_table`, built once per tree), then a binary search of the
+leaf keys per deeper level.
 
 :meth:`RegionTree.locate` gives one leaf per point from the point's lattice coordinate, a
 floating-point quotient: a point within rounding of a face can land in the leaf on either side
@@ -22,8 +27,11 @@ import numpy as np
 
 from moveplan.errors import InputError
 from moveplan.regions.labels import corner_offsets
+from moveplan.regions.lattice import leaf_keys
 
-__all__ = ["holding", "lattice_margin"]
+__all__ = ["coarse_table", "holding", "lattice_margin", "locate", "locate_cells"]
+
+_COARSE_BITS = 22  # cells of the dense location table: 2^22 at most
 
 # Margin of the lattice coordinate (finest cells) per unit of 1 + |box end| / width: it covers
 # the rounding of the quotient (a few ulps of 2^depth) and of the faces (a few ulps of the box
@@ -141,3 +149,65 @@ def _kept(tree, p: np.ndarray, s: np.ndarray, in_box: np.ndarray, leaves: np.nda
         order = np.argsort(leaves < 0, axis=1, kind="stable")
         leaves = np.take_along_axis(leaves, order, axis=1)
     return leaves
+
+
+# ------------------------------------------------------------------ one leaf per lattice cell
+def coarse_table(tree) -> tuple[int, np.ndarray]:
+    """(D0, table): for every cell of level D0 = min(max_depth, 22 // n) (at most 2^22
+    cells, 16 MB), the leaf that holds it, or -1 where it is split among deeper leaves."""
+    n = tree.n
+    d0 = min(tree.max_depth, _COARSE_BITS // n)
+    table = np.full(1 << (n * d0), -1, dtype=np.int32 if tree.n_leaves < 2**31
+                    else np.int64)
+    weights = np.left_shift(1, d0 * np.arange(n, dtype=np.int64))
+    for lev in tree._levels_present:
+        if lev > d0:
+            break
+        rows = np.flatnonzero(tree.level == lev)
+        side = 1 << (d0 - int(lev))
+        block = np.indices((side,) * n).reshape(n, -1).T.astype(np.int64)  # (s^n, n)
+        step = max(1, (1 << 20) // block.shape[0])  # leaves per pass: 2^20 entries
+        for start in range(0, rows.size, step):
+            part = rows[start:start + step]
+            cells = (tree.coords[part] * side)[:, None, :] + block[None]
+            table[cells @ weights] = part[:, None]
+    return d0, table
+
+
+def locate_cells(tree, u: np.ndarray) -> np.ndarray:
+    """Leaf index (N,) of the finest-lattice cells ``u`` ((N, n) int64 in [0, 2^max)): one
+    look-up in the tree's coarse table, then a binary search per deeper level for the cells it
+    does not settle."""
+    d0, table = tree._coarse_table()
+    weights = np.left_shift(1, d0 * np.arange(tree.n, dtype=np.int64))
+    result = table[(u >> (tree.max_depth - d0)) @ weights].astype(np.int64)
+    todo = np.flatnonzero(result < 0)
+    for lev in tree._levels_present:
+        if todo.size == 0:
+            break
+        if lev <= d0:
+            continue
+        key = leaf_keys(tree._offsets, lev, u[todo] >> (tree.max_depth - lev))
+        pos = np.minimum(np.searchsorted(tree._keys, key), tree._keys.size - 1)
+        hit = tree._keys[pos] == key
+        result[todo[hit]] = pos[hit]
+        todo = todo[~hit]
+    return result
+
+
+def locate(tree, points: object) -> np.ndarray:
+    """(N,) int64 leaf index of each (N, n) point, -1 outside the box: see
+    :meth:`RegionTree.locate`."""
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != tree.n:
+        raise InputError(f"points must have shape (N, {tree.n}), got {p.shape}")
+    side = 1 << tree.max_depth
+    lo, hi = tree.box[:, 0], tree.box[:, 1]
+    with np.errstate(invalid="ignore"):
+        t = (p - lo) / (hi - lo) * side
+        t = np.where(tree.periodic, np.mod(t, side), t)
+    ok = np.all(np.where(tree.periodic, np.isfinite(p), (p >= lo) & (p <= hi)), axis=1)
+    u = np.clip(np.floor(np.where(ok[:, None], t, 0.0)), 0, side - 1).astype(np.int64)
+    result = locate_cells(tree, u)
+    result[~ok] = -1
+    return result
