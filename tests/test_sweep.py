@@ -224,7 +224,7 @@ def test_design_record_matches_the_aspect_map_and_certificates():
     assert record["CD_proof"] is True and record["EFG_proof"] is True
 
 
-def test_design_record_reports_certified_count_ranges_when_the_map_has_them():
+def test_design_record_reports_certified_count_ranges_when_the_map_has_them(monkeypatch):
     amap = free_aspects(load_robot("fivebar"), depth=5, joint_space=False)
     plain_json = amap.to_json
 
@@ -234,7 +234,7 @@ def test_design_record_reports_certified_count_ranges_when_the_map_has_them():
             entry["count_range"] = [entry["free_aspects"], entry["free_aspects"] + 1]
         return {**document, "certified": False}
 
-    amap.to_json = certified_json
+    monkeypatch.setattr(type(amap), "to_json", lambda self: certified_json())  # (maps are frozen)
     record = design_record(amap, {}, joint_space=False)
     charts = len(amap.charts)
     assert (record["free_aspects_lo"], record["free_aspects_hi"]) == (

@@ -17,12 +17,14 @@ the pieces proves them one aspect. The joint space Q is then covered by a corner
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from moveplan.aspects.channels import ChannelLayout, ChartClassifier
+from moveplan.aspects.data import channel_components
 from moveplan.aspects.map import MIN_CELLS, Aspect, AspectMap
 from moveplan.core.arith import NEGATIVE, POSITIVE
 from moveplan.core.checks import check_flag, shown
@@ -243,24 +245,45 @@ def _build(robot, depth, min_depth, q_depth, joint_space, method, min_cells, pro
     settings = {"method": method, "depth": depth, "min_depth": min_depth, "q_depth": q_depth}
     if method == "sampled":
         settings["min_cells"] = int(min_cells)
-    amap = AspectMap(robot, layout, [], [], tree, settings=settings)
+    links: dict[int, list] = {}
     if method == "certified":
         with stage(progress, "aspects: proving links between components"):
-            amap.links = _prove_links(amap, classifier)
-    amap.aspects = _aspects_of(amap, free=True)
-    amap.plain_aspects = _aspects_of(amap, free=False, first_id=len(amap.aspects))
+            links = _prove_links(_Workspace(robot, layout, tree), classifier)
+    min_cells = settings.get("min_cells", 0)
+    aspects = _aspects_of(tree, layout, links, min_cells, free=True)
+    plain_aspects = _aspects_of(tree, layout, links, min_cells, free=False,
+                                first_id=len(aspects))
     tree.release_faces()  # the components are known: their face structures can go
+    amap = AspectMap(robot, layout, aspects, plain_aspects, tree, links=links,
+                     settings=settings)
     if joint_space:
         from moveplan.aspects.joint_space import cover_joint_space
 
-        cover_joint_space(amap, min_depth, q_depth, progress)
+        amap = cover_joint_space(amap, min_depth, q_depth, progress)
     return amap
 
 
-def _aspects_of(amap: AspectMap, free: bool, first_id: int = 0) -> list[Aspect]:
+@dataclass(frozen=True)
+class _Workspace:
+    """What the connection proofs read: the robot, its channel layout and the workspace tree
+    (the parts of the map they help to build)."""
+
+    robot: ParallelManipulator
+    layout: ChannelLayout
+    w_tree: RegionTree
+
+    @property
+    def charts(self) -> list:
+        return list(self.layout.charts)
+
+
+def _aspects_of(tree: RegionTree, layout: ChannelLayout, links: dict, min_cells: int,
+                free: bool, first_id: int = 0) -> list[Aspect]:
+    """The (free or plain) aspects: every component of every chart's channel, numbered from
+    ``first_id`` chart by chart."""
     out = []
-    for c, chart in enumerate(amap.charts):
-        comps = amap.components(amap.layout.chart_channel(c, free))
+    for c, chart in enumerate(layout.charts):
+        comps = channel_components(tree, layout.chart_channel(c, free), links, min_cells)
         for k in range(comps.count):
             out.append(Aspect(id=first_id + len(out), chart=c, component=k,
                               working_mode=chart.working_mode, det_sign=chart.det_sign,
@@ -270,30 +293,30 @@ def _aspects_of(amap: AspectMap, free: bool, first_id: int = 0) -> list[Aspect]:
 
 
 # ------------------------------------------------------------------------- connection proofs
-def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list]:
+def _prove_links(work: _Workspace, classifier: ChartClassifier) -> dict[int, list]:
     """For every chart channel whose outer component holds several inner components, try to
     join each smaller one to the largest by a path proven to lie in the chart (all channels'
     paths proven together, in a few rounds: a link can make the next one possible)."""
-    tree = amap.w_tree
+    tree = work.w_tree
     links: dict[int, list] = {}
-    channels = [(c, free) for c in range(len(amap.charts)) for free in (True, False)]
+    channels = [(c, free) for c in range(len(work.charts)) for free in (True, False)]
     geometry = None  # (leaf boxes, edge lengths): built once, for the first crowded channel
     for _ in range(3):
         jobs = []  # (channel, leaf pair, path, chart, free)
         for c, free in channels:
-            channel = amap.layout.chart_channel(c, free)
+            channel = work.layout.chart_channel(c, free)
             comps = tree.components(channel, 0, tuple(links.get(channel, ())))
             crowded = _crowded(comps)
             if not crowded:
                 continue
             if geometry is None:
-                geometry = _leaf_geometry(amap)
-            for pair, path in _candidate_paths(amap, classifier, channel, c, free, comps,
+                geometry = _leaf_geometry(work)
+            for pair, path in _candidate_paths(work, classifier, channel, c, free, comps,
                                                crowded, geometry):
                 jobs.append((channel, pair, path, c, free))
         if not jobs:
             break
-        proven = _prove_paths(classifier, amap, [(path, c, free) for _, _, path, c, free in jobs])
+        proven = _prove_paths(classifier, work, [(path, c, free) for _, _, path, c, free in jobs])
         found = False
         for (channel, pair, _, _, _), ok in zip(jobs, proven):
             if ok:
@@ -302,7 +325,7 @@ def _prove_links(amap: AspectMap, classifier: ChartClassifier) -> dict[int, list
         if not found:
             break
         channels = [(c, free) for c, free in channels
-                    if amap.layout.chart_channel(c, free) in links]
+                    if work.layout.chart_channel(c, free) in links]
     return links
 
 
@@ -314,15 +337,15 @@ def _crowded(comps) -> list:
     return [o for o in np.unique(outer) if np.count_nonzero(outer == o) > 1]
 
 
-def _leaf_geometry(amap):
+def _leaf_geometry(work):
     """The leaf boxes of the workspace tree, and its adjacency with, on every entry, the
     distance between the two leaves' centres in box sides (the short way across glued faces),
     plus 1e-12 so that no edge is free."""
-    tree = amap.w_tree
+    tree = work.w_tree
     boxes = tree.leaf_boxes()
     centers = boxes.mean(axis=2)
     side = tree.box[:, 1] - tree.box[:, 0]
-    periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
+    periodic = np.asarray(work.robot.pose_periodic, dtype=bool)
     adjacency = tree.adjacency()
     rows = np.repeat(np.arange(tree.n_leaves), np.diff(adjacency.indptr))
     step = _wrapped(centers[rows] - centers[adjacency.indices], periodic)
@@ -331,12 +354,12 @@ def _leaf_geometry(amap):
                                 shape=adjacency.shape)
 
 
-def _candidate_paths(amap, classifier, channel, chart, free, comps, crowded, geometry):
+def _candidate_paths(work, classifier, channel, chart, free, comps, crowded, geometry):
     """(leaf pair, polyline) from each smaller inner component of a crowded outer component
     (``crowded``: :func:`_crowded`) to the largest one, along the shortest chain of leaves
     through the outer component (``geometry``: :func:`_leaf_geometry`)."""
     outer = comps.outer_of
-    tree = amap.w_tree
+    tree = work.w_tree
     boxes, lengths = geometry
     out = []
     for o in crowded:
@@ -364,7 +387,7 @@ def _candidate_paths(amap, classifier, channel, chart, free, comps, crowded, geo
             while predecessor[chain[-1]] >= 0:
                 chain.append(predecessor[chain[-1]])
             leaves = members[np.array(chain)]
-            path = _waypoints(classifier, boxes[leaves], chart, free, amap, tree, channel,
+            path = _waypoints(classifier, boxes[leaves], chart, free, work, tree, channel,
                               leaves)
             if path is not None:
                 out.append(((int(leaves[0]), int(leaves[-1])), path))
@@ -377,18 +400,18 @@ def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
     return out
 
 
-def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
+def _waypoints(classifier, boxes, chart, free, work, tree, channel, leaves):
     """The path through a chain of leaves: the centre of INSIDE leaves, and in undecided
     leaves the point of a small grid (5^n in 2-D, 3^n above) that lies deepest in the chart
     (floating point; all leaves of the chain in one batch)."""
     functions = classifier.functions
-    n = amap.robot.dof
+    n = work.robot.dof
     side = 5 if n <= 2 else 3
     ticks = (np.arange(side) + 0.5) / side
     grid = np.stack(np.meshgrid(*[ticks] * n, indexing="ij"), axis=-1).reshape(-1, n)
     cls = tree.leaf_class(channel)[leaves]
-    m = functions.modes.index(tuple(amap.charts[chart].working_mode))
-    idx = functions.chart_functions(amap.charts[chart].det_sign, free)
+    m = functions.modes.index(tuple(work.charts[chart].working_mode))
+    idx = functions.chart_functions(work.charts[chart].det_sign, free)
     points = boxes.mean(axis=2)
     keep = np.ones(len(leaves), dtype=bool)
     open_ = np.flatnonzero(cls != INSIDE)
@@ -409,14 +432,14 @@ def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
     path = points[keep]
     if len(path) < 2:
         return None
-    periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
+    periodic = np.asarray(work.robot.pose_periodic, dtype=bool)
     if periodic.any():  # the short way across glued faces
         steps = _wrapped(np.diff(path, axis=0), periodic)
         path = np.vstack([path[:1], path[:1] + np.cumsum(steps, axis=0)])
     return path
 
 
-def _prove_paths(classifier, amap, paths) -> list[bool]:
+def _prove_paths(classifier, work, paths) -> list[bool]:
     """For each (polyline, chart, free): whether a path from its first vertex to its last is
     proven to lie in the chart. Every segment is bisected until each piece's bounding box has
     every watched function proven > 0; the boxes form a chain (consecutive ones share a
@@ -425,7 +448,7 @@ def _prove_paths(classifier, amap, paths) -> list[bool]:
     functions = classifier.functions
     rows_a, rows_b, owner, modes, masks = [], [], [], [], []
     for index, (path, chart, free) in enumerate(paths):
-        chart_ = amap.charts[chart]
+        chart_ = work.charts[chart]
         mask = np.zeros(functions.n_functions, dtype=bool)
         mask[functions.chart_functions(chart_.det_sign, free)] = True
         rows_a.append(path[:-1])

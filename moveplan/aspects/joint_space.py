@@ -118,8 +118,11 @@ def _joint_space_labels(amap: AspectMap, checker: CollisionChecker, everything: 
     return labels
 
 
-def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: bool) -> None:
-    """Cover Q: a joint vector belongs to aspect k when one of its assembly modes lies in it."""
+def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: bool
+                      ) -> AspectMap:
+    """The map ``amap`` (of the workspace) with Q covered: its joint-space trees, and every
+    aspect with its Q measure. A joint vector belongs to aspect k when one of its assembly
+    modes lies in it."""
     robot = amap.robot
     checker = CollisionChecker(robot)
     everything = amap.aspects + amap.plain_aspects
@@ -145,14 +148,12 @@ def cover_joint_space(amap: AspectMap, min_depth: int, depth: int, progress: boo
         if bar is not None:
             bar.close()
         channels.append(chunk)
-    amap.q_trees, amap.q_channels = trees, channels
-    updated = []
+    measured = list(everything)
     for tree, chunk in zip(trees, channels):
         for channel, k in enumerate(chunk):
             estimate, inner, outer = tree.measure(channel)
-            updated.append((k, estimate, inner, outer))
-    for k, estimate, inner, outer in updated:
-        target = amap.aspects if k < len(amap.aspects) else amap.plain_aspects
-        index = k if k < len(amap.aspects) else k - len(amap.aspects)
-        old = target[index]
-        target[index] = replace(old, q_measure=estimate, q_measure_bounds=(inner, outer))
+            measured[k] = replace(measured[k], q_measure=estimate,
+                                  q_measure_bounds=(inner, outer))
+    free = len(amap.aspects)
+    return replace(amap, aspects=measured[:free], plain_aspects=measured[free:],
+                   q_trees=trees, q_channels=channels)

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from moveplan.aspects.channels import ChannelLayout, Chart
+from moveplan.aspects.data import MapData
 from moveplan.core.fmt import interval, number, percent
 from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import RegionTree
@@ -271,9 +272,14 @@ COUNT_ASSUMPTION = ("assuming that every aspect holds a cell proven inside (an a
                     "than a finest cell everywhere is not sought)")
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class AspectMap:
     """The free aspects of a robot, with the trees that represent them.
+
+    A map is built whole from its parts (:func:`~moveplan.aspects.free_aspects` computes them
+    first, :meth:`load` reads them) and does not change; what answering questions about it
+    derives (chart functions, components with the links, planning's lookups) is kept in
+    ``data``, a :class:`~moveplan.aspects.data.MapData` created empty with the map.
 
     Attributes
     ----------
@@ -295,6 +301,9 @@ class AspectMap:
         (they merge inner components that the tree alone does not connect).
     settings:
         How the map was computed (depths, method).
+    data:
+        The scratch data derived from the map, filled on first use (not a part of the map:
+        not saved, not compared, not passed to the constructor).
     """
 
     robot: ParallelManipulator
@@ -306,6 +315,12 @@ class AspectMap:
     q_channels: list[list[int]] = field(default_factory=list)
     links: dict[int, list[tuple[int, int]]] = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
+    data: MapData = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # (frozen: the one attribute set after the parts, derived from them)
+        object.__setattr__(self, "data", MapData(self.robot, self.w_tree, self.links,
+                                                 self.settings.get("min_cells", 0)))
 
     # ------------------------------------------------------------------------------ structure
     def check_robot(self, robot: ParallelManipulator, what: str = "aspect_map") -> None:
@@ -338,8 +353,7 @@ class AspectMap:
 
     def components(self, channel: int):
         """Components of one workspace-tree channel, with the map's proven links."""
-        links = tuple(self.links.get(int(channel), ()))
-        return self.w_tree.components(channel, self.settings.get("min_cells", 0), links)
+        return self.data.components(channel)
 
     def chart_channel(self, aspect: Aspect) -> int:
         """The workspace-tree channel of an aspect's chart (free or plain)."""
@@ -461,13 +475,7 @@ class AspectMap:
         return out
 
     def _chart_functions(self):
-        from moveplan.geometry.charts import ChartFunctions
-
-        cached = getattr(self, "_functions", None)
-        if cached is None:
-            cached = ChartFunctions(self.robot)
-            self._functions = cached
-        return cached
+        return self.data.chart_functions()
 
     def locate(self, X, plain: bool = False, proven: bool = False):
         """Which aspects hold each pose: (N, K) bool, column k for ``aspects[k]`` (or

@@ -21,7 +21,6 @@ import math
 import numpy as np
 
 from moveplan.core.angles import wrap_into, wrap_slack
-from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE, UNDECIDED
 from moveplan.regions.location import lattice_margin
 
@@ -34,7 +33,7 @@ LATTICE_CELLS = 1 << 24  # one byte per finest cell: 16 MB at most per aspect
 def aspect_cells(aspect_map, aspect) -> AspectCells:
     """The :class:`AspectCells` of ``aspect``, built once per map and aspect."""
     key = ("cells", aspect.chart, aspect.component, aspect.free)
-    return cached(aspect_map, key, lambda: AspectCells(aspect_map, aspect))
+    return aspect_map.data.derived(key, lambda: AspectCells(aspect_map, aspect))
 
 
 class AspectCells:

@@ -20,7 +20,6 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from moveplan.core.angles import wrap_to_pi
-from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE
 
 __all__ = ["Route", "aspect_corridor", "aspect_route"]
@@ -68,8 +67,7 @@ def aspect_corridor(aspect_map, aspect, start, goal) -> Route | None:
     or None when the map does not connect them."""
     robot = aspect_map.robot
     key = ("route graph", aspect.chart, aspect.component, aspect.free)
-    graph = cached(aspect_map, key,
-                   lambda: _Graph(aspect_map, aspect))
+    graph = aspect_map.data.derived(key, lambda: _Graph(aspect_map, aspect))
     if not len(graph.inside):
         return None
     periodic = graph.periodic

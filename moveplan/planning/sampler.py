@@ -34,7 +34,6 @@ import numpy as np
 from scipy.sparse.csgraph import breadth_first_order, dijkstra
 
 from moveplan.core.angles import TWO_PI, nearest_turn, turn_shift, unwrap_near, wrap_slack
-from moveplan.planning._cache import cached
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.space import ompl_modules
 
@@ -54,7 +53,7 @@ def aspect_region(aspect_map, aspect, undecided: bool = False) -> AspectRegion:
     """The :class:`AspectRegion` of ``aspect``, built once per map and aspect (cached while the
     map lives)."""
     key = ("region", aspect.chart, aspect.component, aspect.free, bool(undecided))
-    return cached(aspect_map, key, lambda: AspectRegion(aspect_map, aspect, undecided))
+    return aspect_map.data.derived(key, lambda: AspectRegion(aspect_map, aspect, undecided))
 
 
 class AspectRegion:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from moveplan.planning._cache import cached
 from moveplan.planning.cells import ACCEPT, EXACT, REJECT, aspect_cells
 
 __all__ = ["AspectValidity", "ExactValidity"]
@@ -74,13 +73,10 @@ class AspectValidity(ExactValidity):
     """
 
     def __init__(self, aspect_map, aspect) -> None:
-        from moveplan.geometry.charts import ChartFunctions
-
         chart = aspect_map.charts[aspect.chart]
         robot = aspect_map.robot
         # a plain aspect (collisions ignored) lives in the plain channels of the map
-        functions = cached(aspect_map, ("chart functions", aspect.free),
-                           lambda: ChartFunctions(robot, collisions=aspect.free))
+        functions = aspect_map.data.chart_functions(collisions=aspect.free)
         super().__init__(robot, chart.working_mode, chart.det_sign, collisions=aspect.free,
                          functions=functions)
         self.map = aspect_map
