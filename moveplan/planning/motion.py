@@ -40,7 +40,7 @@ from moveplan.planning.space import SPACES
 from moveplan.planning.validity import AspectValidity
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["DEFAULT_PLANNER", "STATUSES", "PlanResult", "plan"]
+__all__ = ["DEFAULT_PLANNER", "STATUSES", "PlanResult", "PlanSettings", "plan"]
 
 STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "invalid_goal",
             "invalid_via")
@@ -48,6 +48,22 @@ STATUSES = ("solved", "infeasible", "timeout", "not_found", "invalid_start", "in
 #: (RRTConnect and most other planners draw from OMPL's uniform state sampler, which the
 #: Python bindings cannot replace)
 DEFAULT_PLANNER = "PRM"
+
+
+@dataclass(frozen=True)
+class PlanSettings:
+    """How :func:`plan` plans, its arguments checked: the planner (a name in
+    ``ompl.geometric``), the state ``space``, the ``time`` limit per run (seconds), the planner
+    runs per aspect (``attempts``), whether paths are shortcut (``simplify``), whether the
+    aspects are the free ones (``collisions``) and the valid-state ``sampler``."""
+
+    planner: str
+    space: str
+    time: float
+    attempts: int
+    simplify: bool
+    collisions: bool
+    sampler: str
 
 
 @dataclass
@@ -242,46 +258,47 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
     check_sampler(sampler)
+    settings = PlanSettings(planner=planner, space=space, time=time, attempts=int(attempts),
+                            simplify=bool(simplify), collisions=bool(collisions),
+                            sampler=sampler)
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
         aspect_map = free_aspects(robot, joint_space=False, progress=progress)
     else:
         aspect_map = aspect_map_of(aspect_map, robot)
-    result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
-                        seed=seed, reproducible=reproducible, collisions=bool(collisions),
-                        aspect_map=aspect_map)
     plain = not collisions
     aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
     hits, sure = aspect_map.locate(points, plain=plain, proven=True)
-    result.certificate = [{"point": name, "X": p.tolist(),
-                           "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
-                          for name, p, row in zip(names, points, hits)]
+    certificate = [{"point": name, "X": p.tolist(),
+                    "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
+                   for name, p, row in zip(names, points, hits)]
     status = aspect_map.chart_status(points, plain=plain)
     excluded, reasons = _exclusions(aspect_map, points, names, status, plain)
-    result.exclusions = reasons
+
+    def answer(status: str, reason: str, **outcome) -> PlanResult:
+        return PlanResult(status=status, reason=reason, planner=planner, space=space,
+                          sampler=sampler, seed=seed, reproducible=reproducible,
+                          collisions=bool(collisions), aspect_map=aspect_map,
+                          certificate=certificate, exclusions=reasons,
+                          time_s=_time.perf_counter() - started, **outcome)
+
     order = [(0, "invalid_start"), (len(points) - 1, "invalid_goal")]
     order += [(index, "invalid_via") for index in range(1, len(points) - 1)]
     for index, outcome in order:  # (the ends first, as before via points had a status)
         if np.all(status[index] == NEGATIVE):
-            result.status, result.proof = outcome, True
-            where = names[index]
+            where, via_index = names[index], None
             if outcome == "invalid_via":
-                result.via_index = index - 1
+                via_index = index - 1
                 where += f" (via[{index - 1}])"
-            result.reason = (f"the {where} pose is proven outside every chart: it is "
-                             "unreachable, singular" + (" or in collision" if collisions else "")
-                             + " in every working mode")
-            result.time_s = _time.perf_counter() - started
-            return result
+            return answer(outcome, f"the {where} pose is proven outside every chart: it is "
+                          "unreachable, singular" + (" or in collision" if collisions else "")
+                          + " in every working mode", proof=True, via_index=via_index)
     if excluded.all():
-        result.status, result.proof = "infeasible", True
-        result.reason = ("no chart can hold every point (proven for each chart, see "
-                         "exclusions), so no continuous motion exists without crossing a "
-                         "singularity" + (" or a collision" if collisions else ""))
-        result.time_s = _time.perf_counter() - started
-        return result
+        return answer("infeasible", "no chart can hold every point (proven for each chart, see "
+                      "exclusions), so no continuous motion exists without crossing a "
+                      "singularity" + (" or a collision" if collisions else ""), proof=True)
     # candidate aspects: those of the charts still open that hold the start, the largest first
     # (on a certified map with exact counts, the one aspect of the chart that holds them all)
     open_charts = np.flatnonzero(~excluded)
@@ -289,33 +306,30 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
                   if aspects[k].chart in open_charts and hits[0, k]]
     proven_common = [k for k in candidates if np.all(hits[:, k] & sure[:, k])]
     last_reason = "the planner found no path in the time allowed"
+    planner_time, route_waypoints = 0.0, 0
     for k in candidates:
         aspect = aspects[k]
-        outcome = _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time,
-                                  attempts, simplify, sampler, result)
-        if outcome is not None:
-            last_reason = outcome
+        attempt = _plan_in_aspect(robot, aspect_map, aspect, points, settings)
+        planner_time += attempt.planner_time_s
+        route_waypoints = attempt.route_waypoints or route_waypoints
+        if attempt.failure is not None:
+            last_reason = attempt.failure
             continue
-        result.status = "solved"
-        result.proof = bool(result.verification and result.verification.get("proof", True))
-        result.reason = f"planned and certified inside {_aspect_words(aspect.id, collisions)}"
-        result.aspect = aspect.id
-        result.working_mode = aspect.working_mode
-        result.det_sign = aspect.det_sign
-        break
-    else:
-        if proven_common:
-            result.status = "timeout"
-            where = _aspect_words(aspects[proven_common[0]].id, collisions)
-            result.reason = (f"{last_reason}; the points are proven to lie in {where}, so a "
-                             "motion exists")
-        else:
-            open_labels = ", ".join(aspect_map.charts[c].label() for c in open_charts)
-            result.status = "not_found"
-            result.reason = (f"no path found, and none is ruled out: chart(s) {open_labels} "
-                             "may still hold every point (nothing proven either way)")
-    result.time_s = _time.perf_counter() - started
-    return result
+        return answer("solved", "planned and certified inside "
+                      f"{_aspect_words(aspect.id, collisions)}",
+                      proof=bool(attempt.verification.get("proof", True)), aspect=aspect.id,
+                      working_mode=aspect.working_mode, det_sign=aspect.det_sign,
+                      X=attempt.X, q=attempt.q, verification=attempt.verification,
+                      planner_time_s=planner_time, route_waypoints=route_waypoints)
+    if proven_common:
+        where = _aspect_words(aspects[proven_common[0]].id, collisions)
+        return answer("timeout", f"{last_reason}; the points are proven to lie in {where}, so a "
+                      "motion exists", planner_time_s=planner_time,
+                      route_waypoints=route_waypoints)
+    open_labels = ", ".join(aspect_map.charts[c].label() for c in open_charts)
+    return answer("not_found", f"no path found, and none is ruled out: chart(s) {open_labels} "
+                  "may still hold every point (nothing proven either way)",
+                  planner_time_s=planner_time, route_waypoints=route_waypoints)
 
 
 def _aspect_words(aspect_id: int, collisions: bool) -> str:
@@ -358,29 +372,57 @@ def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, l
     return excluded, reasons
 
 
-def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limit, attempts,
-                    simplify, sampler, result: PlanResult) -> str | None:
-    """Plan every leg inside one aspect; fills ``result`` and returns None on success, else a
-    reason."""
+@dataclass(frozen=True)
+class _Attempt:
+    """What planning inside one aspect gave: the certified path (X, q) and its verification,
+    or the ``failure`` reason; the planner time it spent and the route waypoints its last
+    routed leg used (0: none)."""
+
+    failure: str | None
+    planner_time_s: float
+    route_waypoints: int = 0
+    X: np.ndarray | None = None
+    q: np.ndarray | None = None
+    verification: dict | None = None
+
+
+@dataclass(frozen=True)
+class _Leg:
+    """One certified leg (M, 2n) and its certificate, or both None; the planner time it spent
+    and the route waypoints it used (0: it did not follow the route)."""
+
+    path: np.ndarray | None
+    certificate: object
+    planner_time_s: float
+    route_waypoints: int = 0
+
+
+def _plan_in_aspect(robot, aspect_map, aspect, points, settings: PlanSettings) -> _Attempt:
+    """Plan every leg inside one aspect and certify the whole path."""
     from moveplan.certify import certify_path
 
     chart = aspect_map.charts[aspect.chart]
     validity = AspectValidity(aspect_map, aspect)
     periodic = np.asarray(robot.joint_periodic, dtype=bool)
     legs_X, legs_q = [], []
+    planner_time, route_waypoints = 0.0, 0
     end = None  # (X, q) where the previous leg ended: legs join exactly, angles continuous
     for leg in range(len(points) - 1):
         a = points[leg] if end is None else end[0]
         qa, ok_a = robot.inverse(a[None], chart.working_mode)
         qb, ok_b = robot.inverse(points[leg + 1][None], chart.working_mode)
         if not (ok_a[0] and ok_b[0]):
-            return "a point is not reachable in the aspect's working mode"
+            return _Attempt("a point is not reachable in the aspect's working mode",
+                            planner_time, route_waypoints)
         qa = qa[0] if end is None else unwrap_near(qa[0], end[1], periodic)
-        path, cert = _leg(robot, aspect_map, aspect, chart, validity, a, qa, points[leg + 1],
-                          qb[0], planner, space, time_limit, attempts, simplify, sampler,
-                          result)
+        found = _leg(robot, aspect_map, aspect, chart, validity, a, qa, points[leg + 1], qb[0],
+                     settings)
+        planner_time += found.planner_time_s
+        route_waypoints = found.route_waypoints or route_waypoints
+        path, cert = found.path, found.certificate
         if path is None:
-            return f"no certified path found in aspect A{aspect.id} within {attempts} attempts"
+            return _Attempt(f"no certified path found in aspect A{aspect.id} within "
+                            f"{settings.attempts} attempts", planner_time, route_waypoints)
         legs_X.append(path[:, : robot.dof] if leg == 0 else path[1:, : robot.dof])
         legs_q.append(path[:, robot.dof :] if leg == 0 else path[1:, robot.dof :])
         end = (path[-1, : robot.dof], path[-1, robot.dof :])
@@ -390,24 +432,23 @@ def _plan_in_aspect(robot, aspect_map, aspect, points, planner, space, time_limi
         cert = certify_path(robot, X, charts=[(chart.working_mode, chart.det_sign)],
                             collisions=aspect.free)
     if not cert.feasible:
-        return "the assembled path failed certification"
+        return _Attempt("the assembled path failed certification", planner_time,
+                        route_waypoints)
     residual = float(np.abs(robot.constraint(X, q)).max())
-    result.X, result.q = X, q
     verdict = cert.candidates[0]
-    result.verification = {"certified": True, "proof": bool(getattr(cert, "proof", True)),
-                           "max_abs_F": residual,
-                           "min_abs_det_A": verdict.min_det,
-                           "min_clearance": verdict.min_clearance,
-                           "exact_state_checks": validity.exact_calls,
-                           "state_checks": validity.calls}
-    return None
+    verification = {"certified": True, "proof": bool(getattr(cert, "proof", True)),
+                    "max_abs_F": residual,
+                    "min_abs_det_A": verdict.min_det,
+                    "min_clearance": verdict.min_clearance,
+                    "exact_state_checks": validity.exact_calls,
+                    "state_checks": validity.calls}
+    return _Attempt(None, planner_time, route_waypoints, X=X, q=q, verification=verification)
 
 
-def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, space, time_limit,
-         attempts, simplify, sampler, result: PlanResult):
-    """A certified (M, 2n) path from (a, qa) to b and its certificate, or (None, None): OMPL
-    directly, then, if that fails, OMPL along the coarse route the aspect map gives (short
-    legs between route waypoints)."""
+def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, settings: PlanSettings
+         ) -> _Leg:
+    """A certified leg from (a, qa) to b: OMPL directly, then, if that fails, OMPL along the
+    coarse route the aspect map gives (short legs between route waypoints)."""
     from moveplan.certify import certify_path
     from moveplan.planning.route import aspect_corridor
 
@@ -434,17 +475,18 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
             along = unwrap_near(along, qa, periodic)
             along += turn_shift(along[0], qa, periodic)
             goal_X, goal_q = route[-1], along[-1]
-    for _ in range(attempts):
-        path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, planner,
-                                   space, time_limit, simplify, sampler, lane)
-        result.planner_time_s += elapsed
+    planner_time = 0.0
+    for _ in range(settings.attempts):
+        path, elapsed = _solve_leg(robot, chart, validity, a, qa, goal_X, goal_q, settings,
+                                   lane)
+        planner_time += elapsed
         cert = None if path is None else certified(path)
         if cert is not None:
-            return path, cert
+            return _Leg(path, cert, planner_time)
         if path is None:
             break  # out of time: the route will help more than another identical run
     if route is None:
-        return None, None
+        return _Leg(None, None, planner_time)
     waypoints = route[np.unique(np.linspace(0, len(route) - 1, min(len(route), 16))
                                 .round().astype(int))]
     pieces = [np.concatenate([a, qa])[None]]
@@ -452,33 +494,32 @@ def _leg(robot, aspect_map, aspect, chart, validity, a, qa, b, qb, planner, spac
         here = pieces[-1][-1]
         q_target, ok = robot.inverse(target[None], chart.working_mode)
         if not ok[0]:
-            return None, None
+            return _Leg(None, None, planner_time)
         piece, elapsed = _solve_leg(robot, chart, validity, here[: robot.dof],
                                     here[robot.dof :], target,
                                     unwrap_near(q_target[0], here[robot.dof :], periodic),
-                                    planner, space, time_limit, simplify, sampler)
-        result.planner_time_s += elapsed
+                                    settings)
+        planner_time += elapsed
         if piece is None:
-            return None, None
+            return _Leg(None, None, planner_time)
         pieces.append(piece[1:])
     path = np.concatenate(pieces)
-    result.route_waypoints = len(waypoints)
     cert = certified(path)
-    return (None, None) if cert is None else (path, cert)
+    return _Leg(None if cert is None else path, cert, planner_time, len(waypoints))
 
 
-def _solve_leg(robot, chart, validity, a, qa, b, qb, planner, space, time_limit, simplify,
-               sampler, corridor=None):
+def _solve_leg(robot, chart, validity, a, qa, b, qb, settings: PlanSettings, corridor=None):
     """One planner run between configurations (a, qa) and (b, qb); returns ((M, 2n), secs)."""
     problem = PlanningProblem(robot, chart.working_mode, validity, np.concatenate([a, qa]),
-                              np.concatenate([b, qb]), space=space, planner=planner,
-                              sampler=sampler, corridor=corridor)
+                              np.concatenate([b, qb]), space=settings.space,
+                              planner=settings.planner, sampler=settings.sampler,
+                              corridor=corridor)
     n = robot.dof
-    exact, elapsed = problem.solve(time_limit)
+    exact, elapsed = problem.solve(settings.time)
     if not exact:
         return None, elapsed
     waypoints = problem.path_array()[:, :n]
-    if simplify:
+    if settings.simplify:
         # shortcut in X with whole-segment batch checks: OMPL's own simplifier interpolates
         # through full constrained geodesics, thousands of projections per call
         waypoints = _shortcut(waypoints, validity)
