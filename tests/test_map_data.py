@@ -14,6 +14,7 @@ import pytest
 
 from moveplan.aspects import free_aspects
 from moveplan.aspects.data import MapData
+from moveplan.errors import InputError
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.sampler import aspect_region
 from moveplan.planning.validity import AspectValidity
@@ -33,6 +34,10 @@ def test_a_map_is_frozen_and_its_data_is_its_own(amap):
     assert isinstance(amap.data, MapData)
     channel = amap.chart_channel(amap.aspects[0])
     assert amap.components(channel) is amap.components(channel)
+    assert amap.components(np.int64(channel)) is amap.components(channel)
+    for bad in (True, 1.5, -1, 63):  # refused by the tree, as before; nothing kept
+        with pytest.raises(InputError, match="channel must be an integer"):
+            amap.components(bad)
     assert amap.data.chart_functions() is amap.data.chart_functions(collisions=True)
     assert amap.data.chart_functions(False) is not amap.data.chart_functions(True)
     # the planning lookups are kept per map, and shared by the plans on one map

@@ -24,6 +24,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 if TYPE_CHECKING:
     from moveplan.geometry.charts import ChartFunctions
     from moveplan.regions import Components, RegionTree
@@ -72,6 +74,9 @@ class MapData:
     def components(self, channel: int) -> Components:
         """The components of one workspace-tree channel with the map's links
         (:func:`channel_components`, built once per channel)."""
+        if isinstance(channel, bool) or not isinstance(channel, (int, np.integer)):
+            # (not a channel number: the tree says what is wrong with it, nothing is kept)
+            return channel_components(self._tree, channel, self._links, self._min_cells)
         channel = int(channel)
         comps = self._components.get(channel)
         if comps is None:
