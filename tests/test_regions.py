@@ -493,7 +493,7 @@ def test_release_faces_drops_them_and_they_come_back():
     fresh = RegionTree.from_arrays(tree.to_arrays())  # nothing built yet
     for t in (tree, fresh):
         t.release_faces()
-        assert not [k for k in t._components if isinstance(k, tuple) and k[0] == "exit"]
+        assert not t._exits  # (the exit faces are kept apart from the components)
         assert t._edges is None and (t.adjacency() != adjacency).nnz == 0
     again = [tree.exit_faces(axis, sign) for axis in range(2) for sign in (1, -1)]
     for old, new in zip(before, again):

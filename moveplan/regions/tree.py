@@ -112,6 +112,7 @@ class RegionTree:
         self._coarse: tuple[int, np.ndarray] | None = None
         self._adjacency: sp.csr_matrix | None = None
         self._classes: dict[int, np.ndarray] = {}
+        self._exits: dict[tuple[int, int], tuple] = {}  # (axis, sign) -> exit_faces
         self._components: dict = {}
 
     # ------------------------------------------------------------------ construction
@@ -316,19 +317,17 @@ class RegionTree:
         """The neighbours across every leaf's face on side ``sign`` of ``axis`` in CSR form
         (indptr (L + 1,), indices sorted within each leaf), and whether that face is the box's
         own (unglued) face ((L,) bool). Cached (both sides of an axis at once)."""
-        key = ("exit", axis, sign)
-        if key not in self._components:
+        if (axis, sign) not in self._exits:
             for side, faces in _faces.axis_faces(self, axis).items():
-                self._components[("exit", axis, side)] = faces
-        return self._components[key]
+                self._exits[(axis, side)] = faces
+        return self._exits[(axis, sign)]
 
     def release_faces(self) -> None:
         """Drop the cached exit faces and face edges (the adjacency, the components and the
         rest stay). Nothing is lost: they are recomputed on demand; a large map drops them
         once its components are known, before the joint space is covered."""
         self.adjacency()  # (built from the edges and exit faces first, if it was not yet)
-        for key in [k for k in self._components if isinstance(k, tuple) and k[0] == "exit"]:
-            del self._components[key]
+        self._exits.clear()
         self._edges = None
 
     def adjacency(self) -> sp.csr_matrix:
