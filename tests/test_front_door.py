@@ -45,7 +45,7 @@ def test_a_map_stands_for_its_robot(amap):
     assert not alone.feasible
     with pytest.raises(InputError, match="give it once"):
         moveplan.certify_path(amap, efg, aspect_map=amap)
-    with pytest.raises(RobotDefinitionError, match="preset|robot file"):
+    with pytest.raises(RobotDefinitionError, match=r"preset|robot file"):
         moveplan.certify_path(None, efg)
 
 
