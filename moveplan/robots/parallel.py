@@ -163,6 +163,13 @@ class ParallelRobot(ParallelManipulator):
 
     # ------------------------------------------------------------------------------- sizes
     @property
+    def pose_angles(self) -> tuple[bool, ...]:
+        """The platform's angle coordinates (the spatial platform's roll, pitch and yaw are
+        bounded, not periodic, and still angles)."""
+        angles = getattr(self.platform, "pose_angles", None)
+        return tuple(bool(a) for a in (angles if angles is not None else self.pose_periodic))
+
+    @property
     def joint_angles(self) -> tuple[bool, ...]:
         """Revolute legs' joints are angles (limited or not); the others lengths."""
         return tuple(leg.revolute for leg in self.legs)

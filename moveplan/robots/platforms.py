@@ -394,11 +394,61 @@ class SpatialPlatform(Platform):
 def _ends(value, count: int) -> tuple[np.ndarray, np.ndarray]:
     if isinstance(value, arith.Dual):
         value = value.value
+    return _interval_ends(value, count)
+
+
+def _interval_ends(value, count: int) -> tuple[np.ndarray, np.ndarray]:
     if arith.is_interval(value):
         return (np.broadcast_to(np.asarray(value.lo, dtype=float), (count,)),
                 np.broadcast_to(np.asarray(value.hi, dtype=float), (count,)))
     value = np.broadcast_to(np.asarray(value, dtype=float), (count,))
     return value, value
+
+
+_EPS = float(np.finfo(float).eps)
+_TINY = float(np.finfo(float).tiny)
+
+
+def _up(x: np.ndarray, n: int) -> np.ndarray:
+    """x (a float sum of at most n products of non-negative floats, or of such sums) moved up
+    past its rounding error: relative 4 n eps plus n times the smallest normal number."""
+    return x * (1.0 + 4.0 * n * _EPS) + n * _TINY
+
+
+def _mid_rad(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A float midpoint m of [lo, hi] and a radius r, rounded up, with [lo, hi] in m +- r."""
+    mid = 0.5 * lo + 0.5 * hi
+    rad = np.nextafter(np.maximum(hi - mid, mid - lo), np.inf)
+    return mid, rad
+
+
+def _deviation(C: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Entry-wise upper bounds (N, n, n) on |I - C A| for every A in [lo, hi]: |I - C mid| plus
+    its rounding error plus |C| rad."""
+    n = C.shape[-1]
+    mid, rad = _mid_rad(lo, hi)
+    absC = np.abs(C)
+    residual = np.abs(np.eye(n) - C @ mid)
+    error = 2.0 * n * _EPS * (absC @ np.abs(mid) + 1.0)
+    return _up(_up(residual + error, 2) + _up(absC @ rad, n), 2)
+
+
+def _centred_deviation(C: np.ndarray, center: tuple[np.ndarray, np.ndarray], grads: list,
+                       radius: list) -> np.ndarray:
+    """Entry-wise upper bounds (N, n, n) on |I - C A(X)| over a box from A's centred form:
+    A(X) in A(c) + sum_l G_l (X_l - c_l), |X_l - c_l| <= rho_l, G_l the interval matrix of
+    dA/dX_l over the box. The products C G_l are taken as matrices (|C mid(G_l)|, not
+    |C| |mid(G_l)|), so that entries of one column that move together cancel."""
+    n = C.shape[-1]
+    out = _deviation(C, *center)
+    absC = np.abs(C)
+    for (g_lo, g_hi), rho in zip(grads, radius):
+        mid, rad = _mid_rad(g_lo, g_hi)
+        product = np.abs(C @ mid)
+        error = 2.0 * n * _EPS * (absC @ np.abs(mid))
+        slope = _up(_up(product + error, 2) + _up(absC @ rad, n), 2)
+        out = _up(out + slope * rho[:, None, None], 2)
+    return out
 
 
 def regular_sign(matrix: list[list]):
@@ -412,63 +462,75 @@ def regular_sign(matrix: list[list]):
     |det A| = |det M| / |det C| >= (1 - delta)^n / prod_i |C_i| (Hadamard's inequality on C's
     rows). The enclosure is then [that bound, +inf) with that sign, every bound rounded
     outward; otherwise (-inf, +inf): nothing proven (Neumaier, Interval methods for systems of
-    equations, 1990)."""
+    equations, 1990). Centred forms (:class:`~moveplan.core.arith.Dual` entries) bound
+    |I - M| entry by entry by the smaller of the interval product and the centred form of the
+    matrix, C A(c) + sum_l (C dA/dX_l) (X_l - c_l), with C = A(c)^-1: on a small box M is
+    then I plus a term linear in the box's half-widths."""
     n = len(matrix)
     entries = [v for row in matrix for v in row]
-    if not any(arith.is_interval(v) or isinstance(v, arith.Dual) for v in entries):
+    duals = any(isinstance(v, arith.Dual) for v in entries)
+    if not any(arith.is_interval(v) or duals for v in entries):
         with np.errstate(invalid="ignore", over="ignore"):
             return np.linalg.det(_float_matrix(matrix))
     count = max(np.size(np.asarray(arith.lower(v))) for v in entries)
-    lo = np.empty((count, n, n))
-    hi = np.empty((count, n, n))
-    for i, row in enumerate(matrix):
-        for j, v in enumerate(row):
-            lo[:, i, j], hi[:, i, j] = _ends(v, count)
+
+    def stacked(pick) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = np.empty((count, n, n)), np.empty((count, n, n))
+        for i, row in enumerate(matrix):
+            for j, v in enumerate(row):
+                lo[:, i, j], hi[:, i, j] = _interval_ends(pick(v), count)
+        return lo, hi
+
+    lo, hi = stacked(lambda v: v.value if isinstance(v, arith.Dual) else v)
+    if duals:  # A at the box's centre, and the centre the preconditioner is taken at
+        c_lo, c_hi = stacked(lambda v: v.center if isinstance(v, arith.Dual) else v)
+        mid = 0.5 * c_lo + 0.5 * c_hi
+    else:
+        mid = 0.5 * lo + 0.5 * hi
     out_lo = np.full(count, -np.inf)
     out_hi = np.full(count, np.inf)
-    rows = np.flatnonzero(np.all(np.isfinite(lo) & np.isfinite(hi), axis=(1, 2)))
-    if rows.size:
-        mid = 0.5 * lo[rows] + 0.5 * hi[rows]
-        sign_mid, _ = np.linalg.slogdet(mid)
-        good = sign_mid != 0
-        rows, mid, sign_mid = rows[good], mid[good], sign_mid[good]
-    if rows.size:
-        C = np.linalg.inv(mid)
-        norm = None  # ||I - C A||_inf, rounded up
-        for i in range(n):
-            total = None
-            for j in range(n):
-                entry = None
-                for k in range(n):
-                    term = arith.Interval(lo[rows, k, j], hi[rows, k, j]) * \
-                        np.ascontiguousarray(C[:, i, k])
-                    entry = term if entry is None else entry + term
-                if i == j:
-                    entry = 1.0 - entry
-                size = arith.maximum(entry, -entry)  # |entry|
-                total = size if total is None else total + size
-            norm = total.hi if norm is None else np.maximum(norm, total.hi)
-        regular = norm < 1.0
-        if regular.any():
-            picked, C = rows[regular], C[regular]
-            hadamard = None  # prod_i |C_i|, rounded up
-            for i in range(n):
-                squares = None
-                for k in range(n):
-                    c = arith.Interval(C[:, i, k].copy(), C[:, i, k].copy())
-                    squares = arith.sqr(c) if squares is None else squares + arith.sqr(c)
-                length = arith.sqrt(squares)
-                hadamard = length if hadamard is None else hadamard * length
-            floor = 1.0 - arith.Interval(norm[regular], norm[regular])
-            power = floor
-            for _ in range(n - 1):
-                power = power * floor
-            bound = (power / arith.Interval(hadamard.hi, hadamard.hi)).lo
-            positive = sign_mid[regular] > 0
-            out_lo[picked] = np.where(positive, bound, -np.inf)
-            out_hi[picked] = np.where(positive, np.inf, -bound)
+    with np.errstate(invalid="ignore", over="ignore"):
+        finite = np.isfinite(lo) & np.isfinite(hi) & np.isfinite(mid)
+        rows = np.flatnonzero(np.all(finite, axis=(1, 2)))
+        if rows.size:
+            sign_mid, _ = np.linalg.slogdet(mid[rows])
+            rows, sign_mid = rows[sign_mid != 0], sign_mid[sign_mid != 0]
+        if rows.size:
+            C = np.linalg.inv(mid[rows])
+            deviation = _deviation(C, lo[rows], hi[rows])
+            if duals:
+                base = next(v for v in entries if isinstance(v, arith.Dual))
+                grads = []
+                for k in range(len(base.grad)):
+                    g_lo, g_hi = stacked(lambda v, k=k: v.grad[k]
+                                         if isinstance(v, arith.Dual) else 0.0)
+                    grads.append((g_lo[rows], g_hi[rows]))
+                radius = [np.broadcast_to(np.asarray(r, dtype=float), (count,))[rows]
+                          for r in base.radius]
+                if all(np.isfinite(g).all() for pair in grads for g in pair):
+                    centred = _centred_deviation(C, (c_lo[rows], c_hi[rows]), grads, radius)
+                    deviation = np.fmin(deviation, centred)
+                else:  # row by row: an unbounded slope leaves that row to the interval product
+                    centred = _centred_deviation(
+                        C, (c_lo[rows], c_hi[rows]),
+                        [(np.nan_to_num(a, nan=-np.inf), np.nan_to_num(b, nan=np.inf))
+                         for a, b in grads], radius)
+                    deviation = np.where(np.isfinite(centred), np.fmin(deviation, centred),
+                                         deviation)
+            norm = _up(deviation.sum(axis=2), n).max(axis=1)  # ||I - C A||_inf, rounded up
+            regular = norm < 1.0
+            if regular.any():
+                picked, C, norm = rows[regular], C[regular], norm[regular]
+                # prod_i |C_i| rounded up, (1 - delta)^n rounded down
+                hadamard = np.prod(_up(np.sqrt(_up((C * C).sum(axis=2), n)), 1), axis=1)
+                hadamard = _up(hadamard, n)
+                floor = np.nextafter(1.0 - norm, -np.inf) ** n * (1.0 - 4.0 * n * _EPS)
+                bound = np.nextafter(floor / hadamard, -np.inf) * (1.0 - 4.0 * _EPS)
+                positive = sign_mid[regular] > 0
+                out_lo[picked] = np.where(positive, bound, -np.inf)
+                out_hi[picked] = np.where(positive, np.inf, -bound)
     value = arith.Interval(out_lo, out_hi)
-    if any(isinstance(v, arith.Dual) for v in entries):
+    if duals:
         base = next(v for v in entries if isinstance(v, arith.Dual))
         unknown = arith.Interval(np.full(count, -np.inf), np.full(count, np.inf))
         return arith.Dual(value, value, tuple(unknown for _ in base.grad), base.radius)
