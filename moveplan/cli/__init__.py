@@ -19,14 +19,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from moveplan.cli import aspects, bench, certify, demo, plan, pose, sweep
+from moveplan.cli import aspects, bench, certify, demo, plan, pose, sweep, verify
 from moveplan.cli.common import Parser, UsageError, add_json_option, check_outputs, examples
 from moveplan.errors import MoveplanError
 
 __all__ = ["COMMANDS", "build_parser", "entry", "main"]
 
 #: the subcommands, in the order ``moveplan --help`` lists them
-COMMANDS = (pose, aspects, certify, plan, demo, bench, sweep)
+COMMANDS = (pose, aspects, verify, certify, plan, demo, bench, sweep)
 
 
 def build_parser() -> argparse.ArgumentParser:

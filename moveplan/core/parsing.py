@@ -19,8 +19,8 @@ import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["PathFile", "load_path_file", "parse_path", "parse_path_lines", "parse_point",
-           "read_path_file", "real_number", "whole_number"]
+__all__ = ["PathFile", "load_path_file", "parse_coordinate", "parse_path", "parse_path_lines",
+           "parse_point", "read_path_file", "real_number", "whole_number"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _WHOLE = re.compile(r"[+-]?\d+", re.ASCII)
@@ -91,6 +91,16 @@ def _point(fields: list[str], robot, what: str, text: str) -> np.ndarray:
         raise InputError(f"{what} must be {len(names)} numbers ({','.join(names)}); "
                          f"got {text!r}")
     return np.array([_parse_number(f, what, a, n) for f, a, n in zip(fields, angles, names)])
+
+
+def parse_coordinate(text: str, robot, name: str, what: str) -> float:
+    """One number of pose coordinate ``name`` (``30deg`` on an angle coordinate); InputError
+    naming ``what`` otherwise, or when ``name`` is not one of the robot's coordinates."""
+    names, angles = _coordinates(robot)
+    if name not in names:
+        raise InputError(f"{what}: {name!r} is not a coordinate of this robot (its coordinates: "
+                         f"{', '.join(names)})")
+    return _parse_number(str(text), what, angles[names.index(name)], name)
 
 
 def parse_point(text: str, robot, what: str = "point") -> np.ndarray:

@@ -176,8 +176,8 @@ def check_box(robot: ParallelManipulator, box) -> np.ndarray:
         raise InputError("box: every bound must be a finite number")
     for name, (lo, hi) in zip(names, array):
         if lo > hi:
-            raise InputError(f"box: {name} has LO > HI ({lo!r} > {hi!r}); write LO:HI with "
-                             "LO <= HI")
+            raise InputError(f"box: {name} has LO > HI ({float(lo):.6g} > {float(hi):.6g}); "
+                             "write LO:HI with LO <= HI")
     bounds = robot.workspace_bounds
     angles = tuple(robot.pose_angles)
     for k, (name, (lo, hi)) in enumerate(zip(names, array)):
@@ -185,11 +185,13 @@ def check_box(robot: ParallelManipulator, box) -> np.ndarray:
             continue
         if robot.pose_periodic[k]:
             if lo < -2 * math.pi or hi > 2 * math.pi or hi - lo > 2 * math.pi:
-                raise InputError(f"box: {name} = [{lo!r}, {hi!r}] rad is out of range: a "
+                raise InputError(f"box: {name} = [{float(lo):.6g}, {float(hi):.6g}] rad is out "
+                                 "of range: a "
                                  "periodic angle within [-2 pi, 2 pi], at most one turn wide")
         elif lo < bounds[k, 0] or hi > bounds[k, 1]:
             raise InputError(
-                f"box: {name} = [{lo!r}, {hi!r}] rad is out of range: this robot's {name} "
+                f"box: {name} = [{float(lo):.6g}, {float(hi):.6g}] rad is out of range: this "
+                f"robot's {name} "
                 f"lies in [{bounds[k, 0]:.6g}, {bounds[k, 1]:.6g}] rad "
                 f"([{math.degrees(bounds[k, 0]):.6g}, {math.degrees(bounds[k, 1]):.6g}] deg)")
     return array

@@ -128,16 +128,19 @@ class ChartSearch:
             need[0, other] = True
             strict, _ = self.functions.box_statuses(X_bad[None], X_bad[None], self.mode,
                                                     needed=need)
-            if strict[0, other] == POSITIVE and self._centre_holds():
-                X2 = X_bad
-                X_bad = 0.5 * (self.lower + self.upper)
+            inside = self._inside(X[~failing][:16]) if strict[0, other] == POSITIVE else None
+            if inside is not None:
+                X2, X_bad = X_bad, inside
                 detail = "det A takes both signs in the box (X in the chart, X2 of the other sign)"
         self.counterexample = Counterexample(X_bad, reason, detail, self.functions.names[f], X2)
         return True
 
-    def _centre_holds(self) -> bool:
-        centre = 0.5 * (self.lower + self.upper)
-        return bool((self._point_status(centre[None]) == POSITIVE).all())
+    def _inside(self, X: np.ndarray) -> np.ndarray | None:
+        """A pose proven in the chart: the box's centre, else one of the poses X."""
+        poses = np.concatenate([(0.5 * (self.lower + self.upper))[None], X])
+        status = self._point_status(poses)
+        rows = np.flatnonzero((status == POSITIVE).all(axis=1))
+        return poses[rows[0]].copy() if rows.size else None
 
     # -------------------------------------------------------------------------------- run
     def run(self) -> ChartSearch:

@@ -1,0 +1,235 @@
+"""moveplan verify: boxes of poses proven in one chart, refuted, or undecided; checked against
+plain numpy (inverse kinematics, A from the robot's float Jacobians, det by LAPACK) on dense
+samples of each box, written apart from the interval code."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from moveplan.core import arith
+from moveplan.errors import InputError
+from moveplan.robots import load_robot
+from moveplan.robots.platforms import regular_sign
+from moveplan.verify import largest_box, verify
+
+DEG = np.pi / 180
+NOMINAL = [[-0.1, 0.1], [-0.1, 0.1], [0.95, 1.15], [-10 * DEG, 10 * DEG],
+           [-10 * DEG, 10 * DEG], [-10 * DEG, 10 * DEG]]
+
+
+def wide_gough() -> dict:
+    """The preset with strokes wide enough and no cones: yaw = 90 deg (Fichter's singularity)
+    is reached."""
+    with open("moveplan/robots/presets/gough.json") as handle:
+        data = json.load(handle)
+    for leg in data["legs"]:
+        leg["limits"] = [0.5, 3.0]
+        leg.pop("cone_deg")
+    return data
+
+
+def float_check(robot, X: np.ndarray, mode) -> tuple[np.ndarray, np.ndarray]:
+    """(reached within the limits, det A) at poses X, by the robot's float kinematics."""
+    q, valid = robot.inverse(X, np.asarray(mode))
+    A, _ = robot.jacobians(X, np.where(np.isnan(q), 1.0, q))
+    return valid, np.linalg.det(A)
+
+
+def samples(box, count: int, seed: int = 0) -> np.ndarray:
+    box = np.asarray(box, dtype=float)
+    rng = np.random.default_rng(seed)
+    corners = box[:, 0] + (box[:, 1] - box[:, 0]) * rng.integers(0, 2, (count // 4, len(box)))
+    inner = box[:, 0] + (box[:, 1] - box[:, 0]) * rng.random((count, len(box)))
+    return np.concatenate([corners, inner])
+
+
+# ------------------------------------------------------------------ the regularity test
+@pytest.mark.parametrize("half", [0.002, 0.02, 0.05, 0.1])
+def test_regularity_test_never_claims_a_sign_that_a_sample_contradicts(half):
+    """Random boxes about random poses, and boxes across yaw = 90 deg: wherever det A's sign is
+    proven, LAPACK's det at 200 samples of the box has that sign and at least the proven
+    magnitude (relative slack 1e-9)."""
+    robot = load_robot(wide_gough())
+    rng = np.random.default_rng(1)
+    centres = np.column_stack([rng.uniform(-0.1, 0.1, 12), rng.uniform(-0.1, 0.1, 12),
+                               rng.uniform(0.9, 1.3, 12), rng.uniform(-0.3, 0.3, 12),
+                               rng.uniform(-0.3, 0.3, 12), rng.uniform(-1.7, 1.7, 12)])
+    centres[:3, 5] = np.pi / 2  # across Fichter's singularity
+    widths = half * np.array([1, 1, 1, 2, 2, 2])
+    lower, upper = centres - widths, centres + widths
+    from moveplan.geometry.charts import ChartFunctions
+
+    functions = ChartFunctions(robot, collisions=False)
+    mode = robot.working_modes()[0]
+    proven = {False: 0, True: 0}
+    for centred in (False, True):
+        coords = arith.box(lower, upper)
+        if centred:
+            coords = arith.Dual.variables(coords)
+        det = robot.chart_terms(coords, tuple(mode)).det
+        det = det.value if isinstance(det, arith.Dual) else det
+        for b in range(len(centres)):
+            lo, hi = float(det.lo[b]), float(det.hi[b])
+            if not (lo > 0 or hi < 0):
+                continue
+            proven[centred] += 1
+            X = samples(np.stack([lower[b], upper[b]], axis=1), 160, seed=b)
+            valid, values = float_check(robot, X, mode)
+            assert valid.all()
+            if lo > 0:
+                assert (values >= lo * (1 - 1e-9)).all()
+            else:
+                assert (values <= hi * (1 - 1e-9)).all()
+    assert functions.n_functions > 0
+    if half <= 0.02:  # the centred form decides 8 of the 9 small boxes away from yaw = 90 deg
+        assert proven[True] >= 8
+    # the boxes across the singularity are never proven
+    coords = arith.Dual.variables(arith.box(lower[:3], upper[:3]))
+    det = robot.chart_terms(coords, tuple(mode)).det.value
+    assert not ((det.lo > 0) | (det.hi < 0)).any()
+
+
+def test_regular_sign_on_floats_is_the_determinant():
+    rng = np.random.default_rng(2)
+    M = rng.normal(size=(6, 6))
+    assert regular_sign([[float(v) for v in row] for row in M]) == pytest.approx(
+        np.linalg.det(M), rel=1e-12)
+
+
+# ------------------------------------------------------------------------------ verify
+def test_gough_nominal_workspace_is_proven_and_dense_samples_agree():
+    result = verify("gough", NOMINAL)
+    assert result.status == "proven"
+    assert result.chart == ((-1,) * 6, -1)
+    assert result.undecided_fraction == 0.0 and result.counterexample is None
+    robot = load_robot("gough")
+    X = samples(NOMINAL, 4000)
+    valid, det = float_check(robot, X, (-1,) * 6)
+    assert valid.all() and (det < 0).all()
+    from moveplan.geometry.collision import CollisionChecker
+
+    q, _ = robot.inverse(X, np.array((-1,) * 6))
+    assert CollisionChecker(robot).check(X, q).collision_free.all()
+    document = result.to_json()
+    for key in ("status", "chart", "counterexample", "undecided_fraction", "boxes", "time_s"):
+        assert key in document
+
+
+def test_a_box_past_a_stroke_is_violated_at_a_pose_that_is_out():
+    robot = load_robot("gough")
+    box = [[-0.01, 0.01], [-0.01, 0.01], [0.99, 1.01], [-0.01, 0.01], [-0.01, 0.01],
+           [60 * DEG, 85 * DEG]]
+    result = verify(robot, box)
+    assert result.status == "violated"
+    c = result.counterexample
+    assert c.reason == "unreachable"
+    assert all(lo <= x <= hi for x, (lo, hi) in zip(c.X, box))
+    valid, _ = float_check(robot, c.X[None], (-1,) * 6)
+    assert not valid[0]
+
+
+def test_fichter_singularity_two_poses_of_opposite_det_sign():
+    robot = load_robot(wide_gough())
+    box = [[-0.01, 0.01], [-0.01, 0.01], [0.99, 1.01], [-0.01, 0.01], [-0.01, 0.01],
+           [85 * DEG, 95 * DEG]]
+    result = verify(robot, box)
+    assert result.status == "violated"
+    c = result.counterexample
+    assert c.reason == "parallel_singularity" and c.X2 is not None
+    for X in (c.X, c.X2):
+        assert all(lo <= x <= hi for x, (lo, hi) in zip(X, box))
+    _, det = float_check(robot, np.stack([c.X, c.X2]), (-1,) * 6)
+    assert det[0] < 0 < det[1]
+
+
+@pytest.mark.parametrize("robot, box, status", [
+    ("fivebar", [[4.0, 5.0], [5.5, 6.5]], "proven"),
+    ("fivebar", [[3.0, 10.0], [4.0, 6.5]], "violated"),  # P crosses the base's reach
+    ("rpr3", [[10.0, 12.0], [10.0, 12.0], [-0.1, 0.1]], "proven"),
+])
+def test_planar_robots(robot, box, status):
+    result = verify(robot, box)
+    assert result.status == status
+    if status == "proven":
+        robot = load_robot(robot)
+        mode, sign = result.chart
+        valid, det = float_check(robot, samples(box, 2000), mode)
+        assert valid.all() and (np.sign(det) == sign).all()
+
+
+def test_a_tiny_budget_leaves_the_box_undecided():
+    result = verify("gough", NOMINAL, max_boxes=3)
+    assert result.status == "undecided"
+    assert 0 < result.undecided_fraction <= 1
+    assert result.proven_fraction + result.undecided_fraction == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("box, words", [
+    ([[0, 1], [0, 1]], r"6 \[low, high\] pairs"),
+    ([[0.1, -0.1], *NOMINAL[1:]], "LO > HI"),
+    ([*NOMINAL[:4], [-100 * DEG, 0], NOMINAL[5]], "out of range"),
+    ([*NOMINAL[:5], [-4.0, 0.0]], "out of range"),
+    ([[np.nan, 1], *NOMINAL[1:]], "finite"),
+])
+def test_bad_boxes(box, words):
+    with pytest.raises(InputError, match=words):
+        verify("gough", box)
+
+
+# ------------------------------------------------------------------------------ around
+def test_largest_box_is_proven_and_the_refuted_scale_has_its_counterexample():
+    robot = load_robot("gough")
+    unit = np.array([0.1, 0.1, 0.1, 10 * DEG, 10 * DEG, 10 * DEG])
+    home = np.array([0, 0, 1.0, 0, 0, 0])
+    result = largest_box(robot, home, unit=unit, iterations=4)
+    a = result.around
+    assert result.status == "proven" and 0 < a["scale"] <= 1
+    box = np.stack([home - a["scale"] * unit, home + a["scale"] * unit], axis=1)
+    np.testing.assert_allclose(result.box, box)
+    valid, det = float_check(robot, samples(box, 2000), (-1,) * 6)
+    assert valid.all() and (det < 0).all()
+    if a["scale_refuted"] is not None:
+        assert a["scale_refuted"] > a["scale"]
+
+
+# ------------------------------------------------------------------------- command line
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_cli_json_document():
+    out = run_cli("verify", "fivebar", "--box", "x=4:5", "--box", "y=5.5:6.5", "--json", "-")
+    assert out.returncode == 0, out.stderr
+    document = json.loads(out.stdout)
+    assert document["command"] == "verify" and document["status"] == "proven"
+    assert document["chart"]["det_sign"] in (1, -1)
+    assert document["box"] == {"x": [4.0, 5.0], "y": [5.5, 6.5]}
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--box", "x=4:5"], "missing y"),
+    (["--box", "x=5:4", "--box", "y=5:6"], "LO > HI"),
+    (["--box", "x=4:5", "--box", "q=5:6"], "not a coordinate"),
+    (["--box", "x=4deg:5", "--box", "y=5:6"], "is a length"),
+    (["--box", "x=4", "--box", "y=5:6"], "not a range"),
+    (["--box", "x=4:5", "--box", "x=4:5"], "given twice"),
+])
+def test_cli_bad_boxes_are_one_line_and_exit_2(args, words):
+    out = run_cli("verify", "fivebar", *args)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("moveplan: error: ") and words in lines[0]
+
+
+def test_cli_pitch_out_of_range():
+    out = run_cli("verify", "gough", "--box", "x=-0.1:0.1", "--box", "y=-0.1:0.1", "--box",
+                  "z=0.95:1.15", "--box", "roll=0:1", "--box", "pitch=-100deg:0",
+                  "--box", "yaw=0:1")
+    assert out.returncode == 2 and "out of range" in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
