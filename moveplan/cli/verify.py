@@ -15,12 +15,14 @@ proven at a pose (or two poses with det A of opposite signs); or say which part 
 the box is left undecided. Give the box (--box, once per coordinate) or a pose to
 grow the largest proven box around (--around)."""
 EXAMPLES = examples(
-    "moveplan verify gough --box x=-0.1:0.1 --box y=-0.1:0.1 --box z=0.95:1.15 \\\n"
-    "      --box roll=-10deg:10deg --box pitch=-10deg:10deg --box yaw=-10deg:10deg",
+    "moveplan verify gough --box x=-0.1:0.1 --box y=-0.1:0.1 --box z=0.95:1.15 "
+    "--box roll=-10deg:10deg --box pitch=-10deg:10deg --box yaw=-10deg:10deg",
     "moveplan verify fivebar --box x=4:5 --box y=5.5:6.5 --json -",
     "moveplan verify gough --around 0,0,1,0,0,0        # the largest proven box, grown uniformly",
-    "moveplan verify gough --around 0,0,1,0,0,0 --unit x=0.1 --unit y=0.1 --unit z=0.1 \\\n"
-    "      --unit roll=10deg --unit pitch=10deg --unit yaw=10deg")
+    "moveplan verify gough --around 0,0,1,0,0,0 --unit x=0.1 --unit y=0.1 --unit z=0.1 "
+    "--unit roll=10deg --unit pitch=10deg --unit yaw=10deg",
+    note="A box proven is proven for every pose in it (outward-rounded interval arithmetic); "
+         "--around's scale is a proven lower bound on the largest such uniform box.")
 
 
 def add_arguments(parser) -> None:
