@@ -11,6 +11,7 @@ The front door::
     amap = moveplan.free_aspects(robot)             # an AspectMap, proven cell by cell
     cert = moveplan.certify_path(amap, [[3, 5], [6, 5], [10, 4]])   # the map knows its robot
     result = moveplan.plan(amap, [4, 6], [10, 4])   # OMPL, imported on first use
+    box = moveplan.verify("gough", [[-0.1, 0.1]] * 2 + [[0.95, 1.15]] + [[-0.17, 0.17]] * 3)
 
 Every name below is imported on first use, so ``import moveplan`` stays light.
 """
@@ -36,16 +37,20 @@ _EXPORTS = {
     # the verbs
     "free_aspects": "moveplan.aspects",
     "certify_path": "moveplan.certify",
+    "verify": "moveplan.verification",
+    "largest_box": "moveplan.verification",
     "plan": "moveplan.planning",
     # their results
     "AspectMap": "moveplan.aspects",
     "Certificate": "moveplan.certify",
     "PlanResult": "moveplan.planning",
+    "Verification": "moveplan.verification",
 }
 
 __all__ = ["AspectMap", "Certificate", "Delta", "FiveBar", "MoveplanError", "PRESETS",
-           "ParallelManipulator", "ParallelRobot", "PlanResult", "RPR3", "__version__",
-           "certify_path", "free_aspects", "load_robot", "plan"]
+           "ParallelManipulator", "ParallelRobot", "PlanResult", "RPR3", "Verification",
+           "__version__", "certify_path", "free_aspects", "largest_box", "load_robot", "plan",
+           "verify"]
 
 
 def __getattr__(name: str):

@@ -15,6 +15,7 @@ from moveplan.certify import certify_path
 from moveplan.planning import plan
 from moveplan.regions import RegionTree
 from moveplan.robots import fingerprint, load_robot
+from moveplan.verification import verify
 
 ENTRY_POINTS = {
     "moveplan.robots.load_robot": load_robot,
@@ -23,6 +24,7 @@ ENTRY_POINTS = {
     "moveplan.aspects.free_aspects": free_aspects,
     "moveplan.certify.certify_path": certify_path,
     "moveplan.planning.plan": plan,
+    "moveplan.verification.verify": verify,
 }
 
 

@@ -15,7 +15,7 @@ from moveplan.core import arith
 from moveplan.errors import InputError
 from moveplan.robots import load_robot
 from moveplan.robots.platforms import regular_sign
-from moveplan.verify import largest_box, verify
+from moveplan.verification import largest_box, verify
 
 DEG = np.pi / 180
 NOMINAL = [[-0.1, 0.1], [-0.1, 0.1], [0.95, 1.15], [-10 * DEG, 10 * DEG],
@@ -233,3 +233,11 @@ def test_cli_pitch_out_of_range():
                   "--box", "yaw=0:1")
     assert out.returncode == 2 and "out of range" in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_front_door():
+    import moveplan
+    import moveplan.verification  # the folder's name is not the verb's
+
+    assert callable(moveplan.verify) and moveplan.verify is moveplan.verification.verify
+    assert moveplan.Verification is moveplan.verification.Verification

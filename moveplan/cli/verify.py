@@ -95,7 +95,7 @@ def parse_box(entries: list[str], robot) -> dict[str, tuple[float, float]]:
 def run(args) -> None:
     from moveplan.core.parsing import parse_coordinate, parse_point
     from moveplan.robots import load_robot
-    from moveplan.verify import largest_box, verify
+    from moveplan.verification import largest_box, verify
 
     robot = load_robot(args.robot)
     collisions = not args.ignore_collisions

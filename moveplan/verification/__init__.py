@@ -5,7 +5,7 @@
 built, this is how a workspace is proven free of singularity, limits and collisions.
 """
 
-from moveplan.verify.box import (
+from moveplan.verification.box import (
     STATUSES,
     ChartCheck,
     Counterexample,

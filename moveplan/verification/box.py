@@ -25,7 +25,7 @@ from moveplan.core.fmt import number, percent, vector
 from moveplan.errors import InputError
 from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots.base import ParallelManipulator, chart_label
-from moveplan.verify.search import ChartSearch, Counterexample, describe_function
+from moveplan.verification.search import ChartSearch, Counterexample, describe_function
 
 __all__ = ["STATUSES", "ChartCheck", "Counterexample", "Verification", "check_box", "largest_box",
            "verify"]
@@ -232,7 +232,7 @@ def verify(robot, box, *, collisions: bool = True, max_boxes: int = DEFAULT_MAX_
     Examples
     --------
     >>> import numpy as np
-    >>> from moveplan.verify import verify
+    >>> from moveplan.verification import verify
     >>> result = verify("fivebar", [[4.0, 5.0], [5.5, 6.5]])
     >>> result.status, result.chart[1] in (1, -1)
     ('proven', True)
