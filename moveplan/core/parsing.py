@@ -19,8 +19,8 @@ import numpy as np
 
 from moveplan.errors import InputError
 
-__all__ = ["PathFile", "load_path_file", "parse_coordinate", "parse_path", "parse_path_lines",
-           "parse_point", "read_path_file", "real_number", "whole_number"]
+__all__ = ["PathFile", "check_angles", "load_path_file", "parse_coordinate", "parse_path",
+           "parse_path_lines", "parse_point", "read_path_file", "real_number", "whole_number"]
 
 _NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 _WHOLE = re.compile(r"[+-]?\d+", re.ASCII)
@@ -90,7 +90,26 @@ def _point(fields: list[str], robot, what: str, text: str) -> np.ndarray:
     if len(fields) != len(names) or any(not f.strip() for f in fields):
         raise InputError(f"{what} must be {len(names)} numbers ({','.join(names)}); "
                          f"got {text!r}")
-    return np.array([_parse_number(f, what, a, n) for f, a, n in zip(fields, angles, names)])
+    point = np.array([_parse_number(f, what, a, n) for f, a, n in zip(fields, angles, names)])
+    check_angles(point, robot, what)
+    return point
+
+
+def check_angles(point: np.ndarray, robot, what: str) -> None:
+    """InputError when a bounded (not periodic) angle coordinate of ``point`` lies outside the
+    robot's range for it (the spatial platform's pitch beyond +-90 deg, roll or yaw beyond
+    +-180 deg)."""
+    angles = tuple(bool(a) for a in robot.pose_angles)
+    periodic = tuple(bool(p) for p in robot.pose_periodic)
+    if not any(a and not p for a, p in zip(angles, periodic)):
+        return
+    bounds = robot.workspace_bounds
+    for k, name in enumerate(robot.pose_names):
+        if angles[k] and not periodic[k] and not bounds[k, 0] <= point[k] <= bounds[k, 1]:
+            raise InputError(f"{what}: {name} = {math.degrees(point[k]):.6g} deg is out of "
+                             f"range: this robot's {name} lies in "
+                             f"[{math.degrees(bounds[k, 0]):.6g}, "
+                             f"{math.degrees(bounds[k, 1]):.6g}] deg")
 
 
 def parse_coordinate(text: str, robot, name: str, what: str) -> float:
@@ -164,7 +183,9 @@ class PathFile:
 def _allowed(robot) -> str:
     """What a path-file line may hold, in one clause (for error messages)."""
     names, _ = _coordinates(robot)
-    example = ",".join(str(v) for v in (4, 6, 0)[: len(names)])
+    example = ",".join(str(v) for v in ((4, 6, 0) if len(names) <= 3 else
+                                        (0, 0, 1, 0, 0, "10deg") + (0,) * (len(names) - 6)
+                                        )[: len(names)])
     return (f"a line holds one point, {len(names)} numbers {','.join(names)} separated by "
             f"commas or blanks (e.g. {example}), '#' starts a comment, and the first line may "
             f"be a header of {len(names)} names ({','.join(names)})")
@@ -179,7 +200,9 @@ def _line_point(fields: list[str], robot, where: str, content: str) -> np.ndarra
         reason = "an empty field"
     else:
         try:
-            return np.array([_parse_number(f, "", a, n) for f, a, n in zip(fields, angles, names)])
+            point = np.array([_parse_number(f, "", a, n) for f, a, n in zip(fields, angles, names)])
+            check_angles(point, robot, "")
+            return point
         except InputError as error:
             reason = str(error).removeprefix(": ")
     shown = content if len(content) <= 60 else content[:57] + "..."

@@ -329,6 +329,11 @@ def largest_box(robot, X, *, unit=None, collisions: bool = True,
     such scale; ``around["scale_refuted"]`` is the smallest scale refuted (a counterexample
     proven), else ``around["scale_upper"]`` the smallest scale tried and not proven.
 
+    Raises
+    ------
+    InputError
+        X is proven outside every chart, or an argument is out of range.
+
     Returns
     -------
     Verification
@@ -361,6 +366,11 @@ def largest_box(robot, X, *, unit=None, collisions: bool = True,
         top = min(top, (pose[k] - bounds[k, 0]) / unit[k], (bounds[k, 1] - pose[k]) / unit[k])
     point = verify(robot, np.stack([pose, pose], axis=1), collisions=collisions,
                    max_boxes=max_boxes)
+    if point.status == "violated" and point.chart is None:
+        c = point.counterexample
+        raise InputError(f"X = {vector(pose)} lies in no chart (proven: "
+                         f"{c.reason.replace('_', ' ')}, {c.detail.split(': ', 1)[-1]}): no box "
+                         "to grow around it")
     steps = [{"scale": 0.0, "status": point.status, "boxes": point.boxes}]
     best, low, high, refuted = point, 0.0, max(top, 0.0), None
     if point.status == "proven" and high > 0:

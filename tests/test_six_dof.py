@@ -1,0 +1,102 @@
+"""Six degrees of freedom on the command line and through certify_path: 6-D path files (angles
+in radians or deg), Fichter's singularity located on a yaw sweep, bad input as one line and
+exit 2, and the aspects command pointing elsewhere."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from moveplan.certify import certify_path
+from moveplan.robots import load_robot
+
+DEG = np.pi / 180
+
+
+def wide_gough() -> dict:
+    with open("moveplan/robots/presets/gough.json") as handle:
+        data = json.load(handle)
+    for leg in data["legs"]:
+        leg["limits"] = [0.5, 3.0]
+        leg.pop("cone_deg")
+    return data
+
+
+def run_cli(*args, stdin: str | None = None):
+    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
+                          text=True, timeout=300, input=stdin)
+
+
+def one_line_error(out, words: str) -> None:
+    assert out.returncode == 2, out.stdout
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("moveplan: error: "), out.stderr
+    assert words in lines[0], lines[0]
+
+
+def test_fichter_singularity_located_on_a_yaw_sweep():
+    """At the home height the platform turned by 90 deg about z is singular (Fichter 1986):
+    with strokes wide enough to get there, the sweep is infeasible exactly there, located to
+    1e-9 of the path's length; LAPACK's det A changes sign across it."""
+    robot = load_robot(wide_gough())
+    path = np.array([[0, 0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0, 120 * DEG]])
+    cert = certify_path(robot, path)
+    assert not cert.feasible and cert.proof
+    v = next(c.violation for c in cert.candidates if c.det_sign == -1)
+    assert v.reason == "parallel_singularity" and not v.contact
+    assert abs(v.X[5] - 90 * DEG) <= 1e-9 * 120 * DEG * 1.01
+    q, _ = robot.inverse(np.array([[0, 0, 1, 0, 0, 89.9 * DEG], [0, 0, 1, 0, 0, 90.1 * DEG]]),
+                         robot.working_modes()[0])
+    A, _ = robot.jacobians(np.array([[0, 0, 1, 0, 0, 89.9 * DEG], [0, 0, 1, 0, 0, 90.1 * DEG]]),
+                           q)
+    det = np.linalg.det(A)
+    assert det[0] < 0 < det[1]
+
+
+def test_the_preset_meets_a_stroke_before_fichter():
+    """With the preset's strokes (0.9 to 1.6 m) three legs reach 1.6 m near yaw = 78 deg at the
+    home height, before the singularity."""
+    cert = certify_path("gough", np.array([[0, 0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0, 90 * DEG]]))
+    v = next(c.violation for c in cert.candidates if c.det_sign == -1)
+    assert not cert.feasible and v.reason == "unreachable" and 70 * DEG < v.X[5] < 85 * DEG
+
+
+def test_cli_path_file_in_degrees(tmp_path):
+    path = tmp_path / "cue.csv"
+    t = np.linspace(0, 1, 50)
+    rows = [f"{0.05 * np.sin(6 * a):.6f},{0.05 * np.cos(4 * a):.6f},"
+            f"{1.05 + 0.05 * np.sin(3 * a):.6f},{5 * np.sin(5 * a):.6f}deg,"
+            f"{5 * np.sin(2 * a):.6f}deg,{8 * np.sin(3 * a):.6f}deg"
+            for a in t]
+    path.write_text("x,y,z,roll,pitch,yaw\n" + "\n".join(rows) + "\n")
+    out = run_cli("certify", "gough", "--path-file", str(path), "--json", "-")
+    assert out.returncode == 0, out.stderr
+    document = json.loads(out.stdout)
+    assert document["feasible"] and document["proof"] and document["det_sign"] == -1
+    np.testing.assert_allclose(document["path"][-1][5], 8 * np.sin(3) * DEG, atol=1e-8)
+
+
+@pytest.mark.parametrize("args, stdin, words", [
+    (["certify", "gough", "--path-file", "-"], "0,0,1,0,0\n0,0,1,0,0\n", "5 fields"),
+    (["certify", "gough", "--path", "0,0,1,0,0,0 0,0,1,0,100deg,0"], None,
+     "pitch = 100 deg is out of range"),
+    (["certify", "gough", "--path", "0,0,1,0,0,0 0,0,1,0,0,400deg"], None,
+     "yaw = 400 deg is out of range"),
+    (["certify", "gough", "--path", "0,0,1deg,0,0,0"], None, "z is a length"),
+    (["pose", "gough", "--X", "0,0,1,0,0"], None, "6 numbers"),
+    (["verify", "gough", "--around", "0,0,3,0,0,0"], None, "lies in no chart"),
+    (["verify", "gough", "--box", "x=0:1", "--box", "y=0:1"], None, "missing z"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, stdin, words):
+    one_line_error(run_cli(*args, stdin=stdin), words)
+
+
+def test_aspects_says_what_to_use_instead():
+    out = run_cli("aspects", "gough")
+    one_line_error(out, "moveplan verify")
+    for command in ("certify", "plan"):
+        assert f"moveplan {command}" in out.stderr
