@@ -100,3 +100,58 @@ def test_aspects_says_what_to_use_instead():
     one_line_error(out, "moveplan verify")
     for command in ("certify", "plan"):
         assert f"moveplan {command}" in out.stderr
+
+
+# ----------------------------------------------------------------------------- planning
+def test_plan_in_the_nominal_workspace_is_certified():
+    from moveplan.planning import plan
+
+    goal = [0.05, -0.05, 1.1, 5 * DEG, -5 * DEG, 8 * DEG]
+    result = plan("gough", [0, 0, 1.0, 0, 0, 0], goal, seed=1)
+    assert result.status == "solved" and result.proof
+    assert result.verification["certified"] and result.verification["max_abs_F"] < 1e-9
+    assert result.det_sign == -1 and result.working_mode == (-1,) * 6
+    np.testing.assert_allclose(result.X[-1], goal)
+
+
+def test_plan_across_fichter_is_infeasible_proven_without_a_planner():
+    from moveplan.planning import plan
+
+    result = plan(wide_gough(), [0, 0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0, 100 * DEG], seed=1)
+    assert result.status == "infeasible" and result.proof
+    assert result.planner_time_s == 0.0
+    assert all(record["excluded"] for record in result.exclusions)
+
+
+def test_plan_to_an_unreachable_goal_is_invalid_goal():
+    from moveplan.planning import plan
+
+    result = plan("gough", [0, 0, 1.0, 0, 0, 0], [0, 0, 3.0, 0, 0, 0], seed=1)
+    assert result.status == "invalid_goal" and result.proof
+
+
+def test_ompl_plans_in_the_twelve_dimensional_space():
+    """Where the straight polyline is not taken, OMPL plans in (X, q) with the chart's float
+    checks; the path it returns certifies."""
+    from moveplan.planning.chart import _plan_chart
+    from moveplan.planning.motion import PlanResult
+    from moveplan.planning.problem import seed_ompl
+    from moveplan.planning.validity import ExactValidity
+
+    robot = load_robot("gough")
+    mode = (-1,) * 6
+    seed_ompl(3)
+    points = np.array([[0, 0, 1.0, 0, 0, 0], [0.05, 0.05, 1.1, 5 * DEG, 5 * DEG, 5 * DEG]])
+    path = _plan_chart(robot, mode, ExactValidity(robot, mode, -1), points, "KPIECE1",
+                       "projected", 10.0, 2, True, PlanResult(status="", reason=""))
+    assert path is not None
+    np.testing.assert_allclose(path[[0, -1]], points)
+    assert certify_path(robot, path, charts=[(mode, -1)]).feasible
+
+
+def test_cli_plan_says_no_map():
+    out = run_cli("plan", "gough", "--start", "0,0,1,0,0,0", "--goal",
+                  "0.05,0.05,1.1,5deg,5deg,5deg", "--seed", "1", "--json", "-")
+    assert out.returncode == 0, out.stderr
+    document = json.loads(out.stdout)
+    assert document["status"] == "solved" and document["aspect_map"]["source"] == "none"

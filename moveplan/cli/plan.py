@@ -74,6 +74,10 @@ def run(args) -> None:
     if args.aspects:
         amap = load_aspect_map(args.aspects, robot)
         origin = {"source": "file", "path": args.aspects, "note": None}
+    elif robot.dof > _max_map_dof():
+        origin = {"source": "none", "path": None,
+                  "note": f"no global aspect map at {robot.dof} DOF: planned in the chart of the "
+                          "start, states checked in floating point, the path certified"}
     elif not args.no_cache:
         from moveplan.aspects.cache import cached_aspect_map
         from moveplan.planning.problem import check_sampler, check_seed, check_time, planner_class
@@ -103,9 +107,17 @@ def run(args) -> None:
         print(_origin_line(origin))
 
 
+def _max_map_dof() -> int:
+    from moveplan.aspects.compute import MAX_MAP_DOF
+
+    return MAX_MAP_DOF
+
+
 def _origin_line(origin: dict) -> str:
     """Where the aspect map came from, in one line."""
     source, path = origin["source"], origin["path"]
+    if source == "none":
+        return f"aspect map: none ({origin['note']})"
     if source == "cache":
         return f"aspect map: read from the cache ({path})"
     if source == "computed":

@@ -242,6 +242,17 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     reproducible = seed_ompl(seed)
     planner_class(planner)  # fail on a bad name before any map is computed
     check_sampler(sampler)
+    from moveplan.aspects.compute import MAX_MAP_DOF
+
+    if aspect_map is None and robot.dof > MAX_MAP_DOF:  # no global map: the start's chart
+        from moveplan.planning.chart import plan_without_map
+
+        result = PlanResult(status="", reason="", planner=planner, space=space,
+                            sampler="uniform", seed=seed, reproducible=reproducible,
+                            collisions=bool(collisions))
+        names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
+        return plan_without_map(robot, points, names, planner, space, time, attempts,
+                                simplify, collisions, result, started)
     if aspect_map is None:
         from moveplan.aspects import free_aspects
 
