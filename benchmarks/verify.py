@@ -36,6 +36,7 @@ from benchmarks._machine import load_average, machine  # noqa: E402
 from moveplan.certify import certify_path  # noqa: E402
 from moveplan.geometry.charts import ChartFunctions  # noqa: E402
 from moveplan.robots import load_robot  # noqa: E402
+from moveplan.robots.base import chart_label  # noqa: E402
 from moveplan.verification import largest_box, verify  # noqa: E402
 
 DEG = np.pi / 180
@@ -107,7 +108,7 @@ def main() -> None:
     poses = grid(NOMINAL, per_axis)
     sampled = in_chart(functions, poses, -1)
     sampled_s = time.perf_counter() - began
-    print(f"| nominal workspace | {result.status}, chart {result.chart[1]:+d} det, "
+    print(f"| nominal workspace | {result.status}, chart {chart_label(*result.chart)}, "
           f"{result.boxes} boxes | {seconds:.2f} s (target < 10 s) | "
           f"{int(sampled.sum())} of {len(poses)} grid poses in the chart | {sampled_s:.2f} s |")
 
