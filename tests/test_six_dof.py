@@ -155,3 +155,25 @@ def test_cli_plan_says_no_map():
     assert out.returncode == 0, out.stderr
     document = json.loads(out.stdout)
     assert document["status"] == "solved" and document["aspect_map"]["source"] == "none"
+
+
+def test_pose_reports_margins_and_found_assembly_modes():
+    """At home: the stroke margin and the cone margin against plain numpy from the issue's
+    geometry, and the home pose among the assembly modes found for its leg lengths."""
+    out = run_cli("pose", "gough", "--X", "0,0,1,0,0,0", "--json", "-")
+    assert out.returncode == 0, out.stderr
+    document = json.loads(out.stdout)
+    (config,) = document["configurations"]
+    beta = np.radians([-15, 15, 105, 135, 225, 255])
+    pi = np.radians([-45, 45, 75, 165, 195, 285])
+    a = np.column_stack([np.cos(beta), np.sin(beta), np.zeros(6)])
+    C = np.column_stack([0.5 * np.cos(pi), 0.5 * np.sin(pi), np.ones(6)])
+    legs = C - a
+    q = np.linalg.norm(legs, axis=1)
+    np.testing.assert_allclose(config["q"], q, rtol=1e-12)
+    assert config["stroke_margin"] == pytest.approx(min(q.min() - 0.9, 1.6 - q.max()), rel=1e-9)
+    angle = np.degrees(np.arccos(legs[:, 2] / q))  # both ends: the platform is level at home
+    assert config["cone_margin_deg"] == pytest.approx(60 - angle.max(), rel=1e-9)
+    modes = document["assembly_modes"]
+    assert not modes["proven_complete"] and modes["max_abs_F"] < 1e-10
+    assert min(np.abs(np.array(X) - [0, 0, 1, 0, 0, 0]).max() for X in modes["found"]) < 1e-9
