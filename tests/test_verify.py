@@ -241,3 +241,31 @@ def test_front_door():
 
     assert callable(moveplan.verify) and moveplan.verify is moveplan.verification.verify
     assert moveplan.Verification is moveplan.verification.Verification
+
+
+@pytest.mark.parametrize("top, status", [
+    (np.pi / 2, "undecided"),  # the face on Fichter's singularity, within rounding of det = 0
+    (np.nextafter(np.pi / 2, 0), "undecided"),
+    (np.pi / 2 - 1e-12, "proven"),
+    (np.pi / 2 - 1e-3, "proven"),
+])
+def test_a_face_on_the_singularity_is_never_proven(top, status):
+    """yaw in [80 deg, top] at home: det A < 0 below 90 deg and 0 at 90 deg (LAPACK: -8e-15 at
+    the float nearest pi / 2). A box whose face lies within rounding of det A = 0 stays
+    undecided, a thin undecided sliver at the face; 1e-12 below it the box is proven."""
+    box = [[0, 0], [0, 0], [1, 1], [0, 0], [0, 0], [80 * DEG, top]]
+    result = verify(wide_gough(), box, max_boxes=20000)
+    assert result.status == status
+    if status == "undecided":
+        assert result.undecided_fraction < 1e-6
+
+
+def test_a_face_on_the_stroke_limit_is_never_proven():
+    """z up to where leg 1 is exactly 1.6 m long at level orientation (plain numpy)."""
+    beta, angle = -15 * DEG, -45 * DEG
+    a = np.array([np.cos(beta), np.sin(beta)])
+    b = 0.5 * np.array([np.cos(angle), np.sin(angle)])
+    z = float(np.sqrt(1.6**2 - (b - a) @ (b - a)))
+    for top, status in ((z, "undecided"), (z - 1e-9, "proven")):
+        box = [[0, 0], [0, 0], [1.0, top], [0, 0], [0, 0], [0, 0]]
+        assert verify("gough", box, max_boxes=20000).status == status
