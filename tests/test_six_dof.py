@@ -177,3 +177,28 @@ def test_pose_reports_margins_and_found_assembly_modes():
     modes = document["assembly_modes"]
     assert not modes["proven_complete"] and modes["max_abs_F"] < 1e-10
     assert min(np.abs(np.array(X) - [0, 0, 1, 0, 0, 0]).max() for X in modes["found"]) < 1e-9
+
+
+def test_box_slice_statuses_agree_with_float_samples():
+    """The figure's slice cells: the nominal workspace's are all proven; over a slice reaching
+    z = 2 m (beyond the strokes) the cells proven out have no sample reached in floats, the
+    cells proven in every sample reached."""
+    from moveplan.plot.hexapod import box_slice_statuses
+
+    robot = load_robot("gough")
+    box = np.array([[-0.1, 0.1], [-0.1, 0.1], [0.95, 2.0], [-0.1, 0.1], [-0.1, 0.1],
+                    [-0.1, 0.1]])
+    status = box_slice_statuses(robot, box, (0, 2), np.zeros(6), cells=12)
+    assert (status == 1).any() and (status == -1).any()
+    edges = np.linspace(0.95, 2.0, 13)
+    rng = np.random.default_rng(0)
+    for j in range(12):
+        X = np.zeros((50, 6))
+        X[:, 0] = rng.uniform(-0.1, 0.1, 50)
+        X[:, 2] = rng.uniform(edges[j], edges[j + 1], 50)
+        _, valid = robot.inverse(X, robot.working_modes()[0])
+        column = status[:, j]
+        if (column == 1).all():
+            assert valid.all()
+        if (column == -1).all():
+            assert not valid.any()
