@@ -202,3 +202,13 @@ def test_box_slice_statuses_agree_with_float_samples():
             assert valid.all()
         if (column == -1).all():
             assert not valid.any()
+
+
+def test_plan_through_a_via_pose():
+    from moveplan.planning import plan
+
+    via = [0.05, 0.0, 1.05, 0, 5 * DEG, 0]
+    result = plan("gough", [0, 0, 1.0, 0, 0, 0], [0, 0.05, 1.1, 0, 0, 5 * DEG], via=[via],
+                  seed=1)
+    assert result.status == "solved" and result.verification["certified"]
+    assert np.abs(result.X - via).max(axis=1).min() < 1e-12  # the via pose is a vertex
