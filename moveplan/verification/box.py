@@ -318,7 +318,7 @@ def _outside_every_chart(functions: ChartFunctions, centre: np.ndarray, collisio
 
 # ----------------------------------------------------------------------------- around
 def largest_box(robot, X, *, unit=None, collisions: bool = True,
-                max_boxes: int = DEFAULT_MAX_BOXES // 10, iterations: int = 12
+                max_boxes: int = DEFAULT_MAX_BOXES // 10, iterations: int = 8
                 ) -> Verification:
     """The largest box X +- scale * unit that :func:`verify` proves, grown uniformly.
 
