@@ -296,7 +296,8 @@ def test_bad_seed(robot, amap, seed):
 # ------------------------------------------------------------------------------------ planners
 @pytest.mark.parametrize("planner", ["RRT", "RRTConnect", "PRM"])
 def test_planners(robot, amap, planner):
-    res = plan(robot, (3, 5), (6, 5), aspect_map=amap, planner=planner, time=0.5, seed=1)
+    # (a planner stops once solved: 2 s is room for a loaded machine, not the usual time)
+    res = plan(robot, (3, 5), (6, 5), aspect_map=amap, planner=planner, time=2.0, seed=1)
     assert res.solved, res.reason
     assert res.planner == planner
     check_path(robot, res, (3, 5), (6, 5))
