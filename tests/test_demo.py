@@ -59,7 +59,8 @@ def test_demo_writes_every_file(demo_dir):
     out, _ = demo_dir
     expected = ["index.html", "report.json", "joint_space.png", "workspace.png",
                 "working_modes.png", "trajectory_AB.png", "trajectory_CD.png",
-                "trajectory_EFG.png", "planned_motion.png", "planned_motion.gif"]
+                "trajectory_EFG.png", "planned_motion.png", "planned_motion.gif",
+                "hexapod.png", "verified_slices.png", "cueing_path.png"]
     expected += [f"{kind}_aspects_{mode}.png" for kind in "wq" for mode in
                  ("pp", "pm", "mp", "mm")]
     for name in expected:
@@ -94,6 +95,23 @@ def test_report_has_the_papers_counts(demo_dir):
     assert report["planned_motion"]["status"] == "solved"
 
 
+def test_the_hexapod_section_says_what_is_proven(demo_dir):
+    """Issue 24.6: the page gains a hexapod section; its verdicts are the report's."""
+    out, _ = demo_dir
+    report = json.loads((out / "report.json").read_text())["hexapod"]
+    assert report["robot"] == "gough"
+    assert report["verification"]["status"] == "proven"
+    assert report["verification"]["undecided_fraction"] == 0
+    assert report["path"]["feasible"] is True and report["path"]["proof"] is True
+    page = (out / "index.html").read_text()
+    assert "<h2>The Gough-Stewart hexapod</h2>" in page
+    assert "no global map is built" in page and "<b>proven</b> in chart (-,-,-,-,-,-) det -" \
+        in page
+    assert "1,000-vertex motion-cueing path is <b>feasible</b> (proven)" in page
+    for name in ("hexapod.png", "verified_slices.png", "cueing_path.png"):
+        assert f'src="{name}"' in page
+
+
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="Debian's chromium not installed")
 def test_index_renders_in_a_headless_browser(demo_dir, tmp_path):
     out, _ = demo_dir
@@ -126,6 +144,10 @@ def test_demo_files_are_one_set_that_names_its_robot(demo_dir):
     assert json.loads((out / "report.json").read_text())["robot_sha256"] == sha256
     assert f'<meta name="moveplan-robot-sha256" content="{sha256}">' in (
         out / "index.html").read_text()
+    gough = fingerprint(load_robot("gough"))  # the hexapod section's figures are gough's
+    hexapod = {"hexapod.png", "verified_slices.png", "cueing_path.png"}
+    assert json.loads((out / "report.json").read_text())["hexapod"]["robot_sha256"] == gough
     for png in out.glob("*.png"):
         with Image.open(png) as image:
-            assert image.text["Robot sha256"] == sha256, png.name
+            assert image.text["Robot sha256"] == (gough if png.name in hexapod else sha256), \
+                png.name

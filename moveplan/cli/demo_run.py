@@ -32,6 +32,23 @@ TRAJECTORIES = {
     # aspects of (+,+) and (+,-): no chart holds the whole path, so it is infeasible.
     "EFG": {"points": [[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]], "labels": ["E", "F", "G"]},
 }
+# The Gough-Stewart hexapod (preset gough): its nominal workspace (x, y in [-0.1, 0.1] m, z in
+# [0.95, 1.15] m, roll, pitch, yaw in [-10, 10] deg), verified as one box, and a motion-cueing
+# path of sinusoids inside it, certified. At six DOF no global map is built: boxes and paths are.
+HEXAPOD_BOX = np.array([[-0.1, 0.1], [-0.1, 0.1], [0.95, 1.15], *[[-np.pi / 18, np.pi / 18]] * 3])
+
+
+def cueing_path(vertices: int = 1000) -> np.ndarray:
+    """A motion-cueing path of the hexapod: sinusoids of 0.08 m and 8 deg about (0, 0, 1.05),
+    inside :data:`HEXAPOD_BOX`, ``vertices`` poses (x, y, z, roll, pitch, yaw)."""
+    t = np.linspace(0.0, 1.0, vertices)
+    deg = np.pi / 180
+    return np.column_stack([
+        0.08 * np.sin(6 * np.pi * t), 0.08 * np.sin(4 * np.pi * t + 1.0),
+        1.05 + 0.08 * np.sin(10 * np.pi * t), 8 * deg * np.sin(8 * np.pi * t),
+        8 * deg * np.sin(6 * np.pi * t + 0.5), 8 * deg * np.sin(4 * np.pi * t + 2)])
+
+
 # in free aspect A1 ((+,-), det A > 0), a crescent around the base: the straight segment leaves
 # the aspect, so the planner has to go around.
 PLANNED_MOTION = {"start": [1.0, 6.0], "goal": [11.0, -2.0]}
@@ -86,13 +103,13 @@ def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
 
     depth, q_depth = (8, 7) if quick else (10, 9)
     progress = not quiet
-    with stage(progress, f"demo [1/4]: free aspects of the five-bar (depth {depth}, joint "
+    with stage(progress, f"demo [1/5]: free aspects of the five-bar (depth {depth}, joint "
                          f"space {q_depth}) and their figures"):
         amap = free_aspects(robot, depth=depth, q_depth=q_depth, progress=progress)
         figures = [(p, _caption(p.name)) for p in plot.aspect_figures(amap, out)]
 
     trajectories, certificates = {}, {}
-    with stage(progress, "demo [2/4]: trajectories AB, CD, EFG"):
+    with stage(progress, "demo [2/5]: trajectories AB, CD, EFG"):
         for name, spec in TRAJECTORIES.items():
             path = np.array(spec["points"])
             cert = certify_path(robot, path, aspect_map=amap)
@@ -105,7 +122,7 @@ def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
                                         f"{'feasible' if cert.feasible else 'infeasible'}")
             figures.append((target, _trajectory_caption(name, cert)))
 
-    with stage(progress, f"demo [3/4]: planning a motion inside an aspect (OMPL "
+    with stage(progress, f"demo [3/5]: planning a motion inside an aspect (OMPL "
                          f"{DEFAULT_PLANNER}), its figure and animation"):
         result = plan(robot, PLANNED_MOTION["start"], PLANNED_MOTION["goal"], aspect_map=amap,
                       seed=1, time=2.0)
@@ -118,15 +135,38 @@ def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
                                     f"A{result.aspect} and certified: {len(result.X)} states."))
             figures.append((Path(gif), "The planned motion, animated."))
 
-    with stage(progress, "demo [4/4]: report.json and index.html"):
+    with stage(progress, "demo [4/5]: the Gough-Stewart hexapod: its nominal workspace "
+                         "verified, a motion-cueing path certified, their figures"):
+        hexapod = _hexapod(out, figures)
+
+    with stage(progress, "demo [5/5]: report.json and index.html"):
         sha256 = fingerprint(robot)
         report = {"command": "demo", "quick": quick, "robot_sha256": sha256,
                   "aspects": amap.to_json(), "trajectories": trajectories,
-                  "planned_motion": planned, "figures": [p.name for p, _ in figures],
+                  "planned_motion": planned, "hexapod": hexapod,
+                  "figures": [p.name for p, _ in figures],
                   "elapsed_s": time.perf_counter() - started}
         write_json(out / "report.json", report)
-        _write_index(out / "index.html", amap, trajectories, result, figures, sha256)
+        _write_index(out / "index.html", amap, trajectories, result, figures, sha256, hexapod)
     return report, amap, certificates, result, len(figures) + 3  # with the manifest
+
+
+def _hexapod(out: Path, figures: list) -> dict:
+    """The hexapod's part of the demo: :data:`HEXAPOD_BOX` verified, :func:`cueing_path`
+    certified, three figures appended to ``figures``; returns the report's ``hexapod``."""
+    from moveplan.certify import certify_path
+    from moveplan.plot.hexapod import save_hexapod_figures
+    from moveplan.robots import fingerprint, load_robot
+    from moveplan.verification import verify
+
+    robot = load_robot("gough")
+    box = verify(robot, HEXAPOD_BOX)
+    path = cueing_path()
+    cert = certify_path(robot, path)
+    figures += save_hexapod_figures(robot, HEXAPOD_BOX, box, path, cert, out)
+    return {"robot": "gough", "robot_sha256": fingerprint(robot),
+            "box": HEXAPOD_BOX.tolist(), "verification": box.to_json(),
+            "path_vertices": len(path), "path": cert.to_json(samples=False)}
 
 
 _CAPTIONS = {
@@ -171,6 +211,8 @@ _SECTIONS = (
     ("The paper's trajectories AB, CD and EFG",
      ("trajectory_AB", "trajectory_CD", "trajectory_EFG"), True),
     ("A planned motion", ("planned_motion", "planned_motion_gif"), True),
+    ("The Gough-Stewart hexapod (six DOF)", ("hexapod", "verified_slices", "cueing_path"),
+     False),
 )
 
 
@@ -196,7 +238,25 @@ def _figure_sections(figures) -> str:
     return "\n".join(parts)
 
 
-def _write_index(path: Path, amap, trajectories, result, figures, sha256: str) -> None:
+def _hexapod_html(hexapod: dict) -> str:
+    box, cert = hexapod["verification"], hexapod["path"]
+    chart = box.get("chart") or {}
+    mode = chart.get("working_mode")
+    where = (f" in chart {html.escape(format_mode(mode))} det "
+             f"{'+' if chart.get('det_sign', 0) > 0 else '-'}") if mode is not None else ""
+    verdict = "feasible" if cert["feasible"] else "infeasible"
+    return (f"<h2>The Gough-Stewart hexapod</h2><p>At six degrees of freedom no global map is "
+            f"built: moveplan proves boxes and paths. The nominal workspace (x, y in [-0.1, 0.1] "
+            f"m, z in [0.95, 1.15] m, roll, pitch, yaw in [-10, 10] deg) is "
+            f"<b>{html.escape(box['status'])}</b>{where} ({box['boxes']} boxes, "
+            f"{number(box['time_s'], 2)} s): every pose reachable in one working mode within "
+            f"the strokes and cones, det A of one sign, no leg touching another. A "
+            f"{hexapod['path_vertices']:,}-vertex motion-cueing path is <b>{verdict}</b> "
+            f"({'proven' if cert['proof'] else 'not proven'}).</p>")
+
+
+def _write_index(path: Path, amap, trajectories, result, figures, sha256: str,
+                 hexapod: dict | None = None) -> None:
     rows = "".join(
         f"<tr><td>A{a.id}</td><td>{html.escape(format_mode(a.working_mode))}</td>"
         f"<td>{'+' if a.det_sign > 0 else '-'}</td><td>{number(a.w_measure)}</td>"
@@ -238,6 +298,7 @@ Q and Q_F are corner-sampled estimates (nothing proven).</p>
 <h2>Trajectories</h2><table><tr><th>path</th><th>verdict</th><th>aspect</th>
 <th>start in</th><th>end in</th></tr>{verdicts}</table>
 <p>Planned motion: {html.escape(result.status)}: {html.escape(result.reason)}.</p>
+{_hexapod_html(hexapod) if hexapod else ""}
 {cards}
 </body></html>
 """

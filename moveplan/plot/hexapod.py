@@ -12,7 +12,8 @@ import numpy as np
 from moveplan.core.arith import NEGATIVE, POSITIVE
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["box_slice_statuses", "plot_box_slice", "plot_hexapod", "plot_path_margins"]
+__all__ = ["box_slice_statuses", "plot_box_slice", "plot_hexapod", "plot_path_margins",
+           "save_hexapod_figures"]
 
 _PROVEN, _REFUTED, _UNDECIDED = "#4c9a5f", "#c0504d", "#bbbbbb"
 
@@ -130,12 +131,85 @@ def plot_path_margins(robot: ParallelManipulator, X_path, mode=None, axes=None) 
     artists = []
     for k in range(q.shape[1]):
         artists += axes[0].plot(t, q[:, k], lw=1, label=robot.joint_names[k])
-    for limit in np.unique(robot.joint_bounds):
-        artists.append(axes[0].axhline(limit, color="k", ls="--", lw=0.8))
+    for i, limit in enumerate(np.unique(robot.joint_bounds)):
+        artists.append(axes[0].axhline(limit, color="k", ls="--", lw=0.8,
+                                       label="stroke limits" if i == 0 else None))
     axes[0].set_ylabel("leg length [m]")
-    axes[0].legend(ncol=6, fontsize="x-small")
+    axes[0].legend(ncol=7, fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, 1.0),
+                   framealpha=0.9)
+    low, high = np.min(robot.joint_bounds), np.max(robot.joint_bounds)
+    axes[0].set_ylim(low - 0.05 * (high - low), high + 0.2 * (high - low))  # room for the key
     artists += axes[1].plot(t, np.abs(np.linalg.det(A)), color="#1f4e79")
     axes[1].set_ylabel("|det A|")
     axes[1].set_xlabel("t (normalised arc length)")
     axes[1].set_ylim(bottom=0)
     return artists
+
+
+def _box_outline(box: np.ndarray, axes: tuple[int, int], degrees: bool):
+    from matplotlib.patches import Rectangle
+
+    i, j = axes
+    scale = 180 / np.pi if degrees else 1.0
+    return Rectangle((box[i, 0] * scale, box[j, 0] * scale), (box[i, 1] - box[i, 0]) * scale,
+                     (box[j, 1] - box[j, 0]) * scale, fill=False, lw=1.5, color="k")
+
+
+def save_hexapod_figures(robot: ParallelManipulator, box, verification, path, certificate,
+                         out_dir, pose_index: int | None = None) -> list:
+    """Write the three figures of a six-DOF robot's verified box and certified path into
+    ``out_dir``: ``hexapod.png`` (the robot at a pose of the path), ``verified_slices.png``
+    (positions at zero orientation, orientations at the box's centre position, over a box
+    twice the size of ``box``, whose outline is drawn) and ``cueing_path.png`` (leg lengths and
+    |det A| against t). ``verification`` and ``certificate`` are the results of
+    :func:`moveplan.verify` on ``box`` and :func:`moveplan.certify_path` on ``path``; their
+    verdicts go in the titles. Returns [(path, caption)] of the files written (atomically)."""
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    from moveplan.plot.files import _save_figure
+
+    out = Path(out_dir)
+    box = np.asarray(box, dtype=float)
+    path = np.asarray(path, dtype=float)
+    written = []
+
+    figure = Figure(figsize=(6, 6), layout="constrained")
+    at = len(path) // 8 if pose_index is None else pose_index
+    plot_hexapod(robot, path[at], ax=figure.add_subplot(projection="3d"))
+    figure.suptitle("at a pose of the path (legs coloured by their share of the stroke, "
+                    "viridis; cones at the joints)", fontsize="medium")
+    written.append((_save_figure(figure, out / "hexapod.png", robot),
+                    f"The hexapod at pose {at} of the path: legs coloured by the share of their "
+                    "stroke used, the joint cones drawn."))
+
+    figure = Figure(figsize=(11, 4.5), layout="constrained")
+    wide = np.column_stack([1.5 * box[:, 0] - 0.5 * box[:, 1], 1.5 * box[:, 1] - 0.5 * box[:, 0]])
+    centre = box.mean(axis=1)
+    level = centre.copy()
+    level[3:] = 0.0
+    left, right = figure.subplots(1, 2)
+    plot_box_slice(robot, wide, (0, 2), level, ax=left)
+    left.add_patch(_box_outline(box, (0, 2), False))
+    left.set_title("positions x, z at the centre's y, zero orientation")
+    plot_box_slice(robot, wide, (3, 4), centre, ax=right)
+    right.add_patch(_box_outline(box, (3, 4), True))
+    right.set_title("roll, pitch at the centre position and yaw")
+    figure.suptitle(f"the box (black): {verification.status}; slices of a box twice its size, "
+                    "cells proven in its chart (green), proven out (red), undecided (grey)",
+                    fontsize="medium")
+    written.append((_save_figure(figure, out / "verified_slices.png", robot),
+                    f"Two slices through the verified box ({verification.status}) and around "
+                    "it: cells proven in the box's chart green, proven out red, undecided "
+                    "grey."))
+
+    figure = Figure(figsize=(9, 5), layout="constrained")
+    plot_path_margins(robot, path, axes=figure.subplots(2, 1, sharex=True))
+    verdict = "feasible" if certificate.feasible else "infeasible"
+    proven = "proven" if certificate.proof else "not proven"
+    figure.suptitle(f"{len(path):,}-vertex path: {verdict} ({proven})", fontsize="medium")
+    written.append((_save_figure(figure, out / "cueing_path.png", robot),
+                    f"A {len(path):,}-vertex motion-cueing path, {verdict} ({proven}): leg "
+                    "lengths within their strokes and |det A| away from 0 along it."))
+    return written
