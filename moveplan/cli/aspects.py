@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from moveplan.cli.common import add_robot_argument, examples, human, write_answer
+from moveplan.cli.common import add_robot_argument, depth_help, examples, human, write_answer
 from moveplan.core.parsing import whole_number
 
 NAME = "aspects"
@@ -19,8 +19,7 @@ EXAMPLES = examples(
 def add_arguments(parser) -> None:
     add_robot_argument(parser)
     parser.add_argument("--depth", type=whole_number, default=None,
-                        help="finest workspace level (default: 9 for 2-DOF robots, 6 for 3-DOF, "
-                        "5 for the Delta)")
+                        help=f"finest workspace level (default: {depth_help()})")
     parser.add_argument("--min-depth", type=whole_number, default=None,
                         help="coarsest level (default: 6 for 2-DOF robots, 4 for 3-DOF)")
     parser.add_argument("--q-depth", type=whole_number, default=None,

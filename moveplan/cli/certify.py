@@ -5,11 +5,11 @@ from __future__ import annotations
 import sys
 
 from moveplan.cli.common import (
-    POSE_HELP,
     add_robot_argument,
     examples,
     human,
     load_aspect_map,
+    pose_help,
     write_answer,
 )
 
@@ -31,7 +31,7 @@ def add_arguments(parser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("--path", metavar="POINTS",
                         help=f"the path's points, separated by blanks: \"x,y x,y ...\" ("
-                             f"{POSE_HELP})")
+                             f"{pose_help()})")
     source.add_argument("--path-file", metavar="FILE",
                         help="a file of points, one per line, numbers separated by commas or "
                              "blanks ('#' comments; the first line may be a header of names); "

@@ -4,6 +4,7 @@ the check of every output path before any work starts."""
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import re
 import stat
@@ -13,12 +14,48 @@ from pathlib import Path
 from moveplan.core.files import check_output_set, is_stdout, write_json
 from moveplan.errors import InputError
 
-__all__ = ["POSE_HELP", "Parser", "UsageError", "add_json_option", "add_robot_argument",
-           "check_outputs", "examples", "human", "load_aspect_map", "write_answer"]
+__all__ = ["Parser", "UsageError", "add_json_option", "add_robot_argument", "check_outputs",
+           "depth_help", "examples", "human", "load_aspect_map", "pose_help", "write_answer"]
 
-#: how a pose is written, for the help of every option that takes one
-POSE_HELP = ("x,y (fivebar), x,y,phi (rpr3), x,y,z (delta); radians, or degrees on angles "
-             "written e.g. 30deg")
+
+@functools.lru_cache(maxsize=4)
+def _preset_robots(registry: tuple[tuple[str, str], ...]) -> tuple:
+    from moveplan.robots import load_robot
+
+    return tuple((name, load_robot(name)) for name, _ in registry)
+
+
+def _presets() -> tuple:
+    """(name, robot) for every preset of the registry as it is now (loaded once per registry:
+    every command's parser asks)."""
+    import json
+
+    from moveplan.robots import DESCRIPTIONS, PRESETS
+
+    return _preset_robots(tuple((name, json.dumps(DESCRIPTIONS.get(name), sort_keys=True))
+                                for name in PRESETS))
+
+
+def pose_help() -> str:
+    """How a pose is written, for the help of every option that takes one: each form of pose
+    with the presets that take it (``x,y (fivebar, biglide), x,y,phi (rpr3, ...), ...``)."""
+    forms: dict[str, list[str]] = {}
+    for name, robot in _presets():
+        forms.setdefault(",".join(robot.pose_names), []).append(name)
+    listed = ", ".join(f"{form} ({', '.join(names)})" for form, names in forms.items())
+    return f"{listed}; radians, or degrees on angles written e.g. 30deg"
+
+
+def depth_help() -> str:
+    """The default finest level of a map, with the presets that choose their own."""
+    from moveplan.aspects.compute import default_depth
+
+    own: dict[int, list[str]] = {}
+    for name, robot in _presets():
+        if robot.aspect_depth is not None:
+            own.setdefault(robot.aspect_depth, []).append(name)
+    text = f"{default_depth(2)} for 2-DOF robots, {default_depth(3)} for 3-DOF"
+    return text + "".join(f", {depth} for {', '.join(names)}" for depth, names in own.items())
 
 
 class UsageError(Exception):
@@ -49,12 +86,11 @@ def examples(*lines: str, note: str = "") -> str:
 
 def add_robot_argument(parser: argparse.ArgumentParser) -> None:
     """The ROBOT positional every robot command takes, with its help."""
-    from moveplan.robots import PRESETS
+    from moveplan.robots import PRESETS, ROBOT_TYPES
 
     parser.add_argument("robot", metavar="ROBOT",
-                        help=f"a preset ({', '.join(PRESETS)}) or a robot file (JSON: "
-                             "{\"type\": \"fivebar\", \"L0\": 8, ...}, docs/design.md "
-                             "section 5)")
+                        help=f"a preset ({', '.join(PRESETS)}) or a robot file (JSON with a "
+                             f"\"type\": {', '.join(ROBOT_TYPES)}; docs/design.md section 5)")
 
 
 def add_json_option(parser: argparse.ArgumentParser) -> None:

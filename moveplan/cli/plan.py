@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from moveplan.cli.common import (
-    POSE_HELP,
     add_robot_argument,
     examples,
     human,
     load_aspect_map,
+    pose_help,
     write_answer,
 )
 from moveplan.core.parsing import real_number, whole_number
@@ -25,7 +25,7 @@ EXAMPLES = examples(
 def add_arguments(parser) -> None:
     add_robot_argument(parser)
     parser.add_argument("--start", required=True, metavar="POSE",
-                        help=f"the start pose: {POSE_HELP}")
+                        help=f"the start pose: {pose_help()}")
     parser.add_argument("--goal", required=True, metavar="POSE",
                         help="the goal pose, written as --start")
     parser.add_argument("--via", action="append", default=[], metavar="POSE",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import POSE_HELP, add_robot_argument, examples, human, write_answer
+from moveplan.cli.common import add_robot_argument, examples, human, pose_help, write_answer
 
 NAME = "pose"
 HELP = "all configurations at a pose"
@@ -13,7 +13,7 @@ EXAMPLES = examples(
 
 def add_arguments(parser) -> None:
     add_robot_argument(parser)
-    parser.add_argument("--X", required=True, metavar="POSE", help=f"the pose: {POSE_HELP}")
+    parser.add_argument("--X", required=True, metavar="POSE", help=f"the pose: {pose_help()}")
 
 
 def run(args) -> None:
@@ -30,10 +30,14 @@ def run(args) -> None:
                         "configurations": [c.to_json() for c in configs]})
     if human(args):
         print(f"{robot.describe()}\npose X = {vector(X)}: {len(configs)} configuration(s)")
+        header = "q = (" + ", ".join(robot.joint_names) + ")"
+        modes = [format_mode(c.working_mode) for c in configs]
+        joints = [vector(c.q) for c in configs]
+        # columns as wide as their widest entry (a 6-DOF mode and q overflow fixed widths)
+        mode_width = max([len("working mode"), *map(len, modes)]) + 1
+        q_width = max([len(header) + 1, 30, *(len(q) + 2 for q in joints)])
         if configs:
-            names = ", ".join(robot.joint_names)
-            print(f"  {'working mode':<13}{'q = (' + names + ')':<30}{'det A':>11}  collisions")
-        for c in configs:
+            print(f"  {'working mode':<{mode_width}}{header:<{q_width}}{'det A':>11}  collisions")
+        for c, mode, q in zip(configs, modes, joints):
             hits = "; ".join(f"{a}/{b}" for a, b in c.collisions) or "none"
-            print(f"  {format_mode(c.working_mode):<13}{vector(c.q):<30}{number(c.det_A):>11}"
-                  f"  {hits}")
+            print(f"  {mode:<{mode_width}}{q:<{q_width}}{number(c.det_A):>11}  {hits}")

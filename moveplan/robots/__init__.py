@@ -1,7 +1,8 @@
 """Robot models, presets and robot files.
 
-A robot is named by a preset (``"fivebar"``, ``"rpr3"``, ``"delta"``) or by the path of a JSON
-robot file::
+A robot is named by a preset (:data:`PRESETS`: the classes' presets ``"fivebar"``, ``"rpr3"``,
+``"delta"`` and the shipped descriptions of ``moveplan/robots/presets/``; :func:`register_preset`
+adds one) or by the path of a JSON robot file::
 
     {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
      "obstacles": [{"type": "circle", "center": [4.5, 0.0], "radius": 1.0}]}
@@ -19,6 +20,8 @@ import hashlib
 import json
 import math
 import os
+import re
+import sys
 from typing import Any
 
 from moveplan.core.files import read_json
@@ -32,7 +35,7 @@ from moveplan.robots.rpr3 import RPR3
 
 __all__ = ["DESCRIPTIONS", "PRESETS", "ROBOT_TYPES", "Body", "Delta", "FiveBar", "Obstacle",
            "ParallelManipulator", "ParallelRobot", "RPR3", "fingerprint", "load_robot",
-           "preset_name", "robot_from_dict"]
+           "preset_name", "register_preset", "robot_from_dict"]
 
 
 def _robot_types() -> dict[str, type[ParallelManipulator]]:
@@ -72,8 +75,10 @@ def _preset_order(name: str) -> tuple:
     """The classes' presets first (the paper's five-bar, the 3-RPR, the Delta), then the
     shipped descriptions by platform (point, planar, translation, spatial) and name."""
     if name in DESCRIPTIONS:
+        platforms = ("point", "planar", "translation", "spatial")
         platform = DESCRIPTIONS[name].get("platform")
-        return (1, ("point", "planar", "translation", "spatial").index(platform), name)
+        # (a registered preset of a class's type, a five-bar variant say, has no platform)
+        return (1, platforms.index(platform) if platform in platforms else len(platforms), name)
     robot = ROBOT_TYPES[name].preset()
     return (0, (robot.spatial, robot.dof), name)
 
@@ -81,6 +86,35 @@ def _preset_order(name: str) -> tuple:
 #: every preset name: the classes' presets and the shipped descriptions
 PRESETS = tuple(sorted([name for name, cls in ROBOT_TYPES.items() if hasattr(cls, "preset")]
                        + list(DESCRIPTIONS), key=_preset_order))
+
+
+def register_preset(name: str, description: dict) -> None:
+    """Make the robot file ``description`` (its parsed JSON) the preset ``name``.
+
+    The preset then is in :data:`PRESETS` (read it as ``moveplan.robots.PRESETS``, the name is
+    rebound), :func:`load_robot` and :func:`preset_name` know it, and every help text and error
+    message that lists the presets lists it. The description is validated now.
+
+    Raises
+    ------
+    RobotDefinitionError
+        A name that is not a lower-case word (letters, digits, ``_``, ``-``), a name already
+        taken by a preset, or an invalid description.
+    """
+    global PRESETS
+    if not isinstance(name, str) or not re.fullmatch(r"[a-z][a-z0-9_-]{0,39}", name):
+        raise RobotDefinitionError(f"a preset name is a lower-case word (letters, digits, _ "
+                                   f"and -, at most 40); got {_short(name)}")
+    if name in PRESETS:
+        raise RobotDefinitionError(f"there is a preset {name!r} already; presets: "
+                                   f"{', '.join(PRESETS)}")
+    robot_from_dict(description)  # raises on a bad description, before anything changes
+    DESCRIPTIONS[name] = json.loads(json.dumps(description))  # a copy the caller cannot edit
+    PRESETS = tuple(sorted([*PRESETS, name], key=_preset_order))
+    _preset_fingerprints.cache_clear()
+    front = sys.modules.get("moveplan")
+    if front is not None:  # the front door keeps what it resolved: let it resolve again
+        vars(front).pop("PRESETS", None)
 
 
 def _finite(value: Any) -> bool:

@@ -17,7 +17,10 @@ __all__ = ["add_arguments", "run"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the sweep's arguments (and ``--json PATH`` unless the parser has it already)."""
-    parser.add_argument("robot", metavar="ROBOT", help="preset name (fivebar, rpr3) or robot file")
+    from moveplan.robots import PRESETS
+
+    parser.add_argument("robot", metavar="ROBOT",
+                        help=f"a preset ({', '.join(PRESETS)}) or a robot file")
     parser.add_argument("--param", action="append", required=True, metavar="NAME=LO:HI:COUNT",
                         help="a swept robot-file number (L1, link_radius, base[1][0], "
                              "obstacles[0].center[1], ...): LO:HI:COUNT for a grid, LO:HI for "
