@@ -179,6 +179,16 @@ def test_register_preset_refuses_taken_names_and_bad_descriptions(registry):
     assert (registry.PRESETS, registry.DESCRIPTIONS) == before
 
 
+def test_an_aspect_depth_a_map_cannot_have_is_refused_with_the_description(tmp_path, capsys):
+    """A description's aspect_depth is the map's default depth: one free_aspects takes (at
+    most 14), or the robot file is refused when loaded, not at the map."""
+    path = tmp_path / "deep.json"
+    path.write_text(json.dumps({**TWO_LEGS, "aspect_depth": 15}))
+    status, _, err = _run(["pose", str(path), "--X", "4,6"], capsys)
+    assert status == 2 and "aspect_depth must be a whole number in [1, 14]" in err
+    assert load_robot({**TWO_LEGS, "aspect_depth": 14}).aspect_depth == 14
+
+
 def test_the_preset_lists_are_generated_not_written():
     """No help text of the command line names fewer presets than the registry holds."""
     from moveplan.cli import build_parser

@@ -304,8 +304,8 @@ def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
         raise RobotDefinitionError(f"unit must be a name such as 'm' or 'mm'; got {unit!r}")
     depth = data.get("aspect_depth")
     if depth is not None and (isinstance(depth, bool) or not isinstance(depth, int)
-                              or not 1 <= depth <= 16):
-        raise RobotDefinitionError(f"aspect_depth must be a whole number in [1, 16]; got "
+                              or not 1 <= depth <= 14):  # free_aspects' deepest level
+        raise RobotDefinitionError(f"aspect_depth must be a whole number in [1, 14]; got "
                                    f"{_short(depth)}")
     name = data.get("name", "")
     if not isinstance(name, str):
