@@ -14,11 +14,13 @@ from __future__ import annotations
 import json
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import moveplan.robots as robots
+from moveplan.aspects import free_aspects
 from moveplan.cli import main
 from moveplan.robots import DESCRIPTIONS, load_robot, preset_name, register_preset
 
@@ -277,12 +279,23 @@ def maps(tmp_path_factory):
 
     def build(name: str) -> tuple[dict, object]:
         if name not in _MAPS:
+            depths = dict(depth=PIPELINE[name]["depth"], min_depth=3, q_depth=3)
             answer_path = folder / f"{name}.json"
-            status = main(["aspects", name, "--depth", str(PIPELINE[name]["depth"]),
-                           "--min-depth", "3", "--q-depth", "3", "--quiet",
-                           "--out", str(folder / name), "--json", str(answer_path)])
-            assert status == 0, name
-            _MAPS[name] = (json.loads(answer_path.read_text()), folder / name / "aspects.npz")
+            argv = ["aspects", name, "--depth", str(depths["depth"]), "--min-depth", "3",
+                    "--q-depth", "3", "--quiet", "--json", str(answer_path)]
+            npz = folder / name / "aspects.npz"
+            if name == "biglide":  # --out once: its figures cost 7x the 3-DOF maps
+                argv += ["--out", str(folder / name)]
+            assert main(argv) == 0, name
+            answer = json.loads(answer_path.read_text())
+            if name == "biglide":
+                assert {Path(f).name for f in answer["files"]} >= {
+                    "aspects.npz", "aspects.geojson", "manifest.json", "workspace.png"}
+                assert all(Path(f).exists() for f in answer["files"])
+            else:  # the same map through the API, for certify and plan
+                npz.parent.mkdir()
+                free_aspects(load_robot(name), progress=False, **depths).save(npz)
+            _MAPS[name] = (answer, npz)
         return _MAPS[name]
     yield build
     _MAPS.clear()
@@ -291,7 +304,8 @@ def maps(tmp_path_factory):
 @pytest.mark.parametrize("name", MAPPED)
 def test_aspects_bound_the_workspace_a_monte_carlo_estimates(name, maps):
     answer, npz = maps(name)
-    assert npz.exists() and answer["certified"] and answer["robot_sha256"]
+    assert npz.exists() and answer["certified"]
+    assert answer["robot_sha256"] == robots.fingerprint(load_robot(name))
     robot = load_robot(name)
     assert answer["working_modes"] == robot.working_modes().tolist()
     box = robot.workspace_bounds
@@ -309,7 +323,12 @@ def test_aspects_bound_the_workspace_a_monte_carlo_estimates(name, maps):
     counts = answer["free_aspect_count"]
     assert counts["proven"] and counts["count_range"][0] >= 1
     assert len(answer["aspects"]) >= counts["count_range"][0]
-    assert sum(a["w_measure_bounds"][0] for a in answer["aspects"]) <= free[1] + 1e-12
+    # the aspects of one chart are disjoint parts of W_F (those of different charts overlap)
+    charts: dict[tuple, float] = {}
+    for aspect in answer["aspects"]:
+        key = (tuple(aspect["working_mode"]), aspect["det_sign"])
+        charts[key] = charts.get(key, 0.0) + aspect["w_measure_bounds"][0]
+    assert max(charts.values()) <= free[1] + 1e-12
 
 
 def _certified(name: str, tmp_path, capsys, extra=()) -> dict:
