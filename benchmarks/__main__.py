@@ -31,7 +31,7 @@ sys.path.insert(0, str(ROOT))
 from benchmarks._readme import replace_between as _replace_between  # noqa: E402
 
 SCRIPTS = ("collision", "regions", "aspects", "joint_space", "intervals", "certified", "certify",
-           "planning", "scaling")
+           "planning", "scaling", "legs")
 STDERR_LINES = 20  # of a failed script, shown
 START, END = "<!-- performance-table:start -->", "<!-- performance-table:end -->"
 # the Quick start's sentence on how long the README's two commands take

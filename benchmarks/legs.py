@@ -26,7 +26,7 @@ from reference.delta import Delta as HandDelta  # noqa: E402
 from reference.fivebar import FiveBar as HandFiveBar  # noqa: E402
 from reference.rpr3 import RPR3 as HandRPR3  # noqa: E402
 
-from benchmarks._machine import describe  # noqa: E402
+from benchmarks._machine import describe, load_average  # noqa: E402
 from moveplan.aspects import free_aspects  # noqa: E402
 from moveplan.robots import load_robot  # noqa: E402
 
@@ -100,6 +100,8 @@ def main() -> None:
               f"{1e6 * _projection(library, X, mode):.1f} us |")
     print(f"\nWorst map ratio {worst:.2f} (target <= {TARGET}): "
           f"{'met' if worst <= TARGET else 'NOT met'}.")
+    # the rounds interleave, so a load that changes during the run weighs on both columns
+    print(f"Load average at the end: {load_average()}.")
 
 
 if __name__ == "__main__":
