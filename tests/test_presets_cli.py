@@ -331,6 +331,80 @@ def test_aspects_bound_the_workspace_a_monte_carlo_estimates(name, maps):
     assert max(charts.values()) <= free[1] + 1e-12
 
 
+def _leg_root(leg: dict, C: np.ndarray, sign: int) -> tuple[np.ndarray, np.ndarray]:
+    """q of one leg in working mode ``sign`` at C (N, dim), and where it exists: sliders
+    q = t + s sqrt(d^2 - h^2) (then B_ii = 2 s sqrt(...)); an RR leg the law of cosines,
+    theta = atan2(w) + s alpha (tests/test_rrr3.py checks that this s is sign B_ii)."""
+    base = np.array(leg["base"], float)
+    w = C - base
+    with np.errstate(invalid="ignore"):
+        if leg["kind"] == "RR":
+            l, d = leg["proximal"], leg["distal"]
+            r = np.linalg.norm(w, axis=1)
+            alpha = np.arccos(np.clip((l * l + r * r - d * d) / (2 * l * r), -1, 1))
+            q = np.arctan2(w[:, 1], w[:, 0]) + sign * alpha
+            return q, (r > abs(l - d)) & (r < l + d)
+        axis = np.array(leg["axis"], float)
+        along = w @ axis
+        off2 = np.sum((w - along[:, None] * axis) ** 2, axis=1)
+        d = leg["distal" if leg["kind"] == "PR" else "rod"]
+        q = along + sign * np.sqrt(d * d - off2)
+        lo, hi = leg["limits"]
+        return q, (off2 < d * d) & (q > lo) & (q < hi)
+
+
+def chart_masks(description: dict, X: np.ndarray) -> dict[tuple, np.ndarray]:
+    """(working mode, sign det A) -> which poses X (N, n) lie in that plain chart, with A's
+    rows written here: 2 (C_i - B_i) for a point or translating platform, 2 (v_i,
+    (R attach_i) x v_i) for a planar one."""
+    legs, platform = description["legs"], description["platform"]
+    C = _platform_points(description, X)
+    out = {}
+    for mode in np.array(np.meshgrid(*[[1, -1]] * len(legs), indexing="ij")).reshape(
+            len(legs), -1).T:
+        rows, ok = [], np.ones(len(X), bool)
+        for i, (leg, s) in enumerate(zip(legs, mode)):
+            q, valid = _leg_root(leg, C[:, i], int(s))
+            ok &= valid
+            base = np.array(leg["base"], float)
+            if leg["kind"] == "RR":
+                B = base + leg["proximal"] * np.stack([np.cos(q), np.sin(q)], -1)
+            else:
+                B = base + q[:, None] * np.array(leg["axis"], float)
+            v = C[:, i] - B
+            if platform == "planar":
+                arm = C[:, i] - X[:, :2]  # R attach_i
+                v = np.column_stack([v, arm[:, 0] * v[:, 1] - arm[:, 1] * v[:, 0]])
+            rows.append(2 * v)
+        with np.errstate(invalid="ignore"):
+            det = np.linalg.det(np.nan_to_num(np.stack(rows, axis=1)))
+        for sign in (1, -1):
+            out[(tuple(int(m) for m in mode), sign)] = ok & (np.sign(det) == sign)
+    return out
+
+
+@pytest.mark.parametrize("name", [n for n in MAPPED if n.values[0] != "rrr3"])
+def test_plain_chart_volumes_lie_in_their_proven_bounds(name, maps):
+    """Each plain chart's volume, estimated by Monte Carlo with the model above, inside the
+    bounds the map proves (the 3-RRR's own test, tests/test_rrr3.py, does the same)."""
+    from moveplan.aspects import AspectMap
+
+    _, npz = maps(name)
+    amap = AspectMap.load(npz)
+    box = amap.robot.workspace_bounds
+    count = 200_000
+    X = np.random.default_rng(5).uniform(box[:, 0], box[:, 1], size=(count, amap.robot.dof))
+    volume = float(np.prod(box[:, 1] - box[:, 0]))
+    masks = chart_masks(DESCRIPTIONS[name], X)
+    layout = amap.layout
+    for c, chart in enumerate(layout.charts):
+        p = float(masks[(chart.working_mode, chart.det_sign)].mean())
+        sigma = volume * math.sqrt(max(p * (1 - p), 1.0 / count) / count)
+        _, inner, outer = amap.w_tree.measure(layout.chart_channel(c, free=False))
+        assert inner - 5 * sigma <= p * volume <= outer + 5 * sigma, (chart.label(), p * volume,
+                                                                     inner, outer)
+
+
 def _certified(name: str, tmp_path, capsys, extra=()) -> dict:
     start, goal = PIPELINE[name]["path"]
     cert = _answer(["certify", name, "--path", f"{start} {goal}", "--trajectory", *extra],
