@@ -262,6 +262,14 @@ def test_pose_gives_every_configuration_that_closes_the_legs(name, tmp_path, cap
         # every leg closes (lengths of order 1 m: 1e-9 m is rounding, not a near miss)
         np.testing.assert_allclose(closure_residuals(description, X, c["q"]), 0, atol=1e-9)
         assert c["det_sign"] == np.sign(c["det_A"]) != 0
+    status, out, _ = _run(["pose", name, "--X", pose], capsys)
+    rows = out.splitlines()[3:]
+    header = out.splitlines()[2]
+    assert status == 0 and len(rows) == len(configs)
+    for row, c in zip(rows, configs):  # the columns stay apart, even for six legs
+        mode = "(" + ",".join("+" if m > 0 else "-" for m in c["working_mode"]) + ")"
+        assert row.split()[0] == mode, row
+        assert row.index("(", len(mode) + 2) >= header.index("q = ("), (header, row)
     status, out, _ = _run(["pose", name, "--X", FAR[name]], capsys)
     assert status == 0 and "0 configuration(s)" in out  # outside the workspace: none
     status, _, err = _run(["pose", name, "--X", "1,2,3,4,5,6,7"], capsys)
