@@ -14,7 +14,11 @@ docs/:
 - ``bench``: the README's ``moveplan bench`` command -> bench/summary.md,
   bench/times_projected.png and the README's planner table (a few minutes);
 - ``sweep``: examples/sweep_efg.py (the README's 441-design sweep, several minutes) ->
-  sweep_efg.png (its atlas) and sweep_efg_design.png.
+  sweep_efg.png (its atlas) and sweep_efg_design.png;
+- ``legs``: ``moveplan aspects`` on each new preset of the leg library (biglide, prr3, rrr3,
+  lineardelta; a few minutes, most of it the 3-RRR at depth 6) -> legs_<preset>.png (free
+  W-aspects of some charts), and the README's table of the 3-RRR's 16 plain chart volumes:
+  proven bounds beside a Monte Carlo estimate (the method of tests/test_rrr3.py).
 
 Examples write only into the directory they are given; this script copies what the README
 shows. benchmarks/scaling.py writes docs/scaling.png (measured data: ``python
@@ -36,7 +40,7 @@ sys.path.insert(0, str(ROOT))
 from benchmarks._readme import replace_between  # noqa: E402
 
 DOCS = ROOT / "docs"
-PARTS = ("demo", "rpr3", "delta", "bench", "sweep")
+PARTS = ("demo", "rpr3", "delta", "bench", "sweep", "legs")
 # (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
 # page's top (tables), the free aspects of two working modes, the trajectories
 SCREENSHOTS = (("index_top", 1500, 0), ("index_aspects", 1500, 2150),
@@ -142,6 +146,126 @@ def bench_load() -> str:
     return (f"Measured under a load average of {load:.1f} (1 minute, when the run ended; "
             f"{os.cpu_count()} CPUs, the run's own 2 workers count in it): each planner run "
             "stops at its time limit, so on a busier machine fewer runs solve within it.")
+
+
+#: the leg library's presets in the README: the ``moveplan aspects`` options, the charts drawn
+#: ((working mode, det sign); None: every chart that holds a free aspect) and the pose
+#: coordinate projected away (the linear Delta is seen from the side: x, z)
+#: one chart of each kind up to a three-legged robot's symmetry (its other twelve charts are
+#: the images of these by its turns of 120 degrees, which permute the legs, and its mirror)
+SYMMETRY_CHARTS = [((1, 1, 1), 1), ((1, 1, -1), 1), ((1, -1, -1), 1), ((-1, -1, -1), 1)]
+LEG_FIGURES = {
+    "biglide": (["--depth", "9"], None, 2),
+    "prr3": (["--depth", "6", "--q-depth", "4"], SYMMETRY_CHARTS, 2),
+    "rrr3": (["--depth", "6", "--q-depth", "4"], SYMMETRY_CHARTS, 2),
+    # the two large aspects (platform below / above the carriages) and one of each class of
+    # the small ones (one carriage on the other side of its rod from the other two)
+    "lineardelta": (["--depth", "5", "--q-depth", "4"],
+                    [((1, 1, 1), -1), ((-1, -1, -1), 1), ((1, -1, -1), 1), ((-1, 1, 1), -1)],
+                    1),
+}
+RRR3_START, RRR3_END = "<!-- rrr3-volumes:start -->", "<!-- rrr3-volumes:end -->"
+RRR3_SAMPLES = 400_000
+
+
+def _leg_figure(amap, name: str, charts, axis: int, depth: int) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from moveplan import plot
+    from moveplan.plot.files import _save
+    from moveplan.plot.paths import _base_geometry, _expand_limits
+
+    if charts is None:
+        charts = list(dict.fromkeys((tuple(a.working_mode), a.det_sign)
+                                    for a in sorted(amap.aspects, key=lambda a: -a.det_sign)))
+    import numpy as np
+
+    _, base_joints = _base_geometry(amap.robot)
+    # the sliders' rails (base + [low, high] axis, in the coordinates shown): where the
+    # actuated joints run
+    shown = [i for i in range(amap.robot.dof) if i != axis][:2]
+    rails = [(np.array(leg["base"]) + np.outer(leg["limits"], leg["axis"]))[:, shown]
+             for leg in amap.robot.to_json().get("legs", ()) if leg["kind"] in ("PR", "PUS")]
+    columns = min(2, len(charts))
+    rows = -(-len(charts) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(6.4 * columns, 4.6 * rows + 0.5),
+                             squeeze=False)
+    for ax, (mode, det_sign) in zip(axes.flat, charts):
+        plot.plot_w_aspects(amap, mode, det_sign, ax=ax, axis=axis, show_legend=False)
+        for k, rail in enumerate(rails):
+            ax.plot(rail[:, 0], rail[:, 1], color="0.35", lw=4, alpha=0.7, solid_capstyle="butt",
+                    zorder=4, label="slider rails (joint limits)" if k == 0 else None)
+        _expand_limits(ax, np.concatenate([base_joints, *rails]))  # every joint in view
+        if not any(amap.robot.pose_angles[i] for i in shown):  # two lengths: one scale
+            ax.set_aspect("equal", adjustable="box")
+        plot.legend(ax)  # right of the axes: it hides no cell
+    view = "" if amap.robot.dof == 2 else (
+        f"; projected along {amap.robot.pose_names[axis]}")
+    fig.suptitle(f"{amap.robot.describe().split(',')[0]}: free W-aspects at depth {depth}"
+                 f"{view}\n(dark: cells proven inside the aspect, light: undecided cells; grey: "
+                 "the rest of W)", fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / fig.get_figheight()))
+    target = DOCS / f"legs_{name}.png"
+    _save(fig, target, 90, amap.robot)  # atomic, labelled with the robot's fingerprint
+    plt.close(fig)
+    print(f"wrote {target.relative_to(ROOT)}")
+    return target
+
+
+def rrr3_volumes(amap, samples: int = RRR3_SAMPLES, seed: int = 12) -> str:
+    """The README's table: each plain chart's volume of the 3-RRR, proven bounds of ``amap``
+    beside a Monte Carlo estimate with the independent inverse kinematics of
+    tests/test_rrr3.py (law of cosines and atan2 in plain numpy)."""
+    import math
+
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_rrr3 import chart_fractions
+
+    box = amap.robot.workspace_bounds
+    X = np.random.default_rng(seed).uniform(box[:, 0], box[:, 1], size=(samples, 3))
+    volume = float(np.prod(box[:, 1] - box[:, 0]))
+    fractions = chart_fractions(X)
+    layout = amap.layout
+    rows = ["| chart | Monte Carlo volume (m² rad) | proven bounds at depth "
+            f"{amap.settings['depth']} | inside |", "|---|---|---|---|"]
+
+    def row(label: str, inside, channel: int) -> str:
+        p = float(inside.mean())
+        sigma = volume * math.sqrt(max(p * (1 - p), 1.0 / samples) / samples)
+        _, inner, outer = amap.w_tree.measure(channel)
+        ok = inner - 5 * sigma <= p * volume <= outer + 5 * sigma
+        return (f"| {label} | {p * volume:.4f} ± {sigma:.4f} | [{inner:.4f}, {outer:.4f}] | "
+                f"{'yes' if ok else '**no**'} |")
+
+    for c, chart in enumerate(layout.charts):
+        rows.append(row(chart.label(), fractions[(chart.working_mode, chart.det_sign)],
+                        layout.chart_channel(c, free=False)))
+    rows.append(row("W (any chart)", np.logical_or.reduce(list(fractions.values())),
+                    layout.workspace))
+    return "\n".join(rows) + (
+        f"\n\nMonte Carlo: {samples:,} poses uniform in the workspace box, ± one standard "
+        "error; *inside*: the estimate lies in the proven bounds within 5 standard errors.")
+
+
+def legs(scratch: Path, names=tuple(LEG_FIGURES)) -> None:
+    from moveplan.aspects import AspectMap
+
+    for name in names:
+        options, charts, axis = LEG_FIGURES[name]
+        _run([sys.executable, "-m", "moveplan", "aspects", name, *options, "--quiet",
+              "--out", f"out/{name}"], scratch)
+        amap = AspectMap.load(scratch / "out" / name / "aspects.npz")
+        _leg_figure(amap, name, charts, axis, amap.settings["depth"])
+        if name == "rrr3":
+            readme = ROOT / "README.md"
+            readme.write_text(replace_between(readme.read_text(), RRR3_START, RRR3_END,
+                                              rrr3_volumes(amap)))
+            print("wrote the 3-RRR's volume table in README.md")
 
 
 def main(argv=None) -> int:
