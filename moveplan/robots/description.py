@@ -7,13 +7,13 @@
               {"kind": "RR", "base": [8, 0], "proximal": 5, "distal": 5}],
      "link_radius": 0.0, "obstacles": []}
 
-Top-level fields: ``platform`` (``point``, ``planar``, ``translation``), ``legs`` (one per
-degree of freedom: 2, 3, 3), and optionally ``link_radius`` (every link's capsule radius unless
-a leg gives its own ``radius``), ``platform_radius``, ``base_body`` (``"none"``, ``"points"``,
-``"segment"``, or ``{"kind": "plate", "radius", "thickness", "center"}``), ``platform_body``
-(``"point"``, ``"polygon"``, a plate, ``"none"``; default: the point, the polygon of the attach
-points, none), ``obstacles``, ``layers`` and ``thickness`` (planar robots), ``unit``,
-``aspect_depth``, ``name``.
+Top-level fields: ``platform`` (``point``, ``planar``, ``translation``, ``spatial``), ``legs``
+(one per degree of freedom: 2, 3, 3, 6), and optionally ``link_radius`` (every link's capsule
+radius unless a leg gives its own ``radius``), ``platform_radius``, ``base_body`` (``"none"``,
+``"points"``, ``"segment"``, or ``{"kind": "plate", "radius", "thickness", "center"}``),
+``platform_body`` (``"point"``, ``"polygon"``, a plate, ``"none"``; default: the point, the
+polygon of the attach points, none), ``obstacles``, ``layers`` and ``thickness`` (planar
+robots), ``unit``, ``aspect_depth``, ``name``.
 
 Every leg: ``kind``, ``base`` (the actuated joint's fixed point), ``attach`` (the platform
 point in the platform's frame; [0, 0] and optional for a point platform), optional ``limits``
