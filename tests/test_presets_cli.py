@@ -192,8 +192,17 @@ def test_an_aspect_depth_a_map_cannot_have_is_refused_with_the_description(tmp_p
 
 
 def test_the_preset_lists_are_generated_not_written():
-    """No help text of the command line names fewer presets than the registry holds."""
+    """No help text of the command line names fewer presets than the registry holds, and the
+    default depths it writes out are the map's."""
+    from moveplan.aspects.compute import default_depth
     from moveplan.cli import build_parser
+    from moveplan.cli.common import DEFAULT_DEPTHS, depth_help
+
+    assert DEFAULT_DEPTHS == {dof: default_depth(dof) for dof in DEFAULT_DEPTHS}
+    own = {name: load_robot(name).aspect_depth for name in robots.PRESETS}
+    assert depth_help().endswith(", ".join(
+        f"{depth} for {', '.join(n for n in own if own[n] == depth)}"
+        for depth in dict.fromkeys(d for d in own.values() if d is not None)))
 
     parser = build_parser()
     (commands,) = [a for a in parser._actions if hasattr(a, "choices") and a.choices]

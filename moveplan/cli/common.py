@@ -19,43 +19,60 @@ __all__ = ["Parser", "UsageError", "add_json_option", "add_robot_argument", "che
 
 
 @functools.lru_cache(maxsize=4)
-def _preset_robots(registry: tuple[tuple[str, str], ...]) -> tuple:
-    from moveplan.robots import load_robot
+def _preset_facts(registry: tuple[tuple[str, str], ...]) -> tuple:
+    from moveplan.robots import DESCRIPTIONS, load_robot
+    from moveplan.robots.platforms import PLATFORM_KINDS
 
-    return tuple((name, load_robot(name)) for name, _ in registry)
+    facts = []
+    for name, _ in registry:
+        data = DESCRIPTIONS.get(name)
+        if data is not None and data.get("platform") in PLATFORM_KINDS:
+            # a description says both itself: building the robot would cost every command's
+            # start (its reach is checked on a grid)
+            facts.append((name, PLATFORM_KINDS[data["platform"]].pose_names,
+                          data.get("aspect_depth")))
+        else:
+            robot = load_robot(name)
+            facts.append((name, robot.pose_names, robot.aspect_depth))
+    return tuple(facts)
 
 
 def _presets() -> tuple:
-    """(name, robot) for every preset of the registry as it is now (loaded once per registry:
-    every command's parser asks)."""
+    """(name, pose names, aspect_depth) of every preset of the registry as it is now (read
+    once per registry: every command's parser asks)."""
     import json
 
     from moveplan.robots import DESCRIPTIONS, PRESETS
 
-    return _preset_robots(tuple((name, json.dumps(DESCRIPTIONS.get(name), sort_keys=True))
-                                for name in PRESETS))
+    return _preset_facts(tuple((name, json.dumps(DESCRIPTIONS.get(name), sort_keys=True))
+                               for name in PRESETS))
 
 
 def pose_help() -> str:
     """How a pose is written, for the help of every option that takes one: each form of pose
     with the presets that take it (``x,y (fivebar, biglide), x,y,phi (rpr3, ...), ...``)."""
     forms: dict[str, list[str]] = {}
-    for name, robot in _presets():
-        forms.setdefault(",".join(robot.pose_names), []).append(name)
+    for name, pose_names, _ in _presets():
+        forms.setdefault(",".join(pose_names), []).append(name)
     listed = ", ".join(f"{form} ({', '.join(names)})" for form, names in forms.items())
     return f"{listed}; radians, or degrees on angles written e.g. 30deg"
 
 
 def depth_help() -> str:
-    """The default finest level of a map, with the presets that choose their own."""
-    from moveplan.aspects.compute import default_depth
-
+    """The default finest level of a map (moveplan.aspects.compute.default_depth, written out:
+    importing the map code would cost every command's start), with the presets that choose
+    their own."""
     own: dict[int, list[str]] = {}
-    for name, robot in _presets():
-        if robot.aspect_depth is not None:
-            own.setdefault(robot.aspect_depth, []).append(name)
-    text = f"{default_depth(2)} for 2-DOF robots, {default_depth(3)} for 3-DOF"
+    for name, _, depth in _presets():
+        if depth is not None:
+            own.setdefault(depth, []).append(name)
+    text = f"{DEFAULT_DEPTHS[2]} for 2-DOF robots, {DEFAULT_DEPTHS[3]} for 3-DOF"
     return text + "".join(f", {depth} for {', '.join(names)}" for depth, names in own.items())
+
+
+#: moveplan.aspects.compute.default_depth(dof) for 2 and 3 DOF (tests/test_presets_cli.py
+#: holds the two equal)
+DEFAULT_DEPTHS = {2: 9, 3: 6}
 
 
 class UsageError(Exception):
