@@ -7,13 +7,13 @@
               {"kind": "RR", "base": [8, 0], "proximal": 5, "distal": 5}],
      "link_radius": 0.0, "obstacles": []}
 
-Top-level fields: ``platform`` (``point``, ``planar``, ``translation``), ``legs`` (one per
-degree of freedom: 2, 3, 3), and optionally ``link_radius`` (every link's capsule radius unless
-a leg gives its own ``radius``), ``platform_radius``, ``base_body`` (``"none"``, ``"points"``,
-``"segment"``, or ``{"kind": "plate", "radius", "thickness", "center"}``), ``platform_body``
-(``"point"``, ``"polygon"``, a plate, ``"none"``; default: the point, the polygon of the attach
-points, none), ``obstacles``, ``layers`` and ``thickness`` (planar robots), ``unit``,
-``aspect_depth``, ``name``.
+Top-level fields: ``platform`` (``point``, ``planar``, ``translation``, ``spatial``), ``legs``
+(one per degree of freedom: 2, 3, 3, 6), and optionally ``link_radius`` (every link's capsule
+radius unless a leg gives its own ``radius``), ``platform_radius``, ``base_body`` (``"none"``,
+``"points"``, ``"segment"``, or ``{"kind": "plate", "radius", "thickness", "center"}``),
+``platform_body`` (``"point"``, ``"polygon"``, a plate, ``"none"``; default: the point, the
+polygon of the attach points, none), ``obstacles``, ``layers`` and ``thickness`` (planar
+robots), ``unit``, ``aspect_depth``, ``name``.
 
 Every leg: ``kind``, ``base`` (the actuated joint's fixed point), ``attach`` (the platform
 point in the platform's frame; [0, 0] and optional for a point platform), optional ``limits``
@@ -304,8 +304,8 @@ def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
         raise RobotDefinitionError(f"unit must be a name such as 'm' or 'mm'; got {unit!r}")
     depth = data.get("aspect_depth")
     if depth is not None and (isinstance(depth, bool) or not isinstance(depth, int)
-                              or not 1 <= depth <= 16):
-        raise RobotDefinitionError(f"aspect_depth must be a whole number in [1, 16]; got "
+                              or not 1 <= depth <= 14):  # free_aspects' deepest level
+        raise RobotDefinitionError(f"aspect_depth must be a whole number in [1, 14]; got "
                                    f"{_short(depth)}")
     name = data.get("name", "")
     if not isinstance(name, str):
