@@ -272,7 +272,8 @@ def test_pose_gives_every_configuration_that_closes_the_legs(name, tmp_path, cap
         np.testing.assert_allclose(closure_residuals(description, X, c["q"]), 0, atol=1e-9)
         assert c["det_sign"] == np.sign(c["det_A"]) != 0
     status, out, _ = _run(["pose", name, "--X", pose], capsys)
-    rows = out.splitlines()[3:]
+    # the configuration rows (indented by two; margins and assembly modes by four)
+    rows = [line for line in out.splitlines()[3:] if line.startswith("  (")]
     header = out.splitlines()[2]
     assert status == 0 and len(rows) == len(configs)
     for row, c in zip(rows, configs):  # the columns stay apart, even for six legs

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import POSE_HELP, add_robot_argument, examples, human, write_answer
+from moveplan.cli.common import add_robot_argument, examples, human, pose_help, write_answer
 from moveplan.errors import InputError
 
 NAME = "verify"
@@ -33,7 +33,7 @@ def add_arguments(parser) -> None:
                            "(angles in radians or deg); once per coordinate, every "
                            "coordinate of the robot")
     what.add_argument("--around", metavar="POSE",
-                      help=f"grow the largest proven box about this pose ({POSE_HELP}; "
+                      help=f"grow the largest proven box about this pose ({pose_help()}; "
                            "gough: x,y,z,roll,pitch,yaw): grown uniformly, X +- scale * unit, "
                            "the scale found by bisection")
     parser.add_argument("--unit", action="append", metavar="NAME=HALF",
