@@ -18,12 +18,20 @@ HELP = "is a Cartesian path feasible?"
 DESCRIPTION = """\
 Prove whether the robot can follow a Cartesian path (the polyline through its
 points) without crossing a singularity or a collision, in every chart (working
-mode and sign of det A). Give exactly one of --path and --path-file."""
+mode and sign of det A). Give exactly one of --path and --path-file.
+
+A robot file that gives parameters as ranges ([lo, hi] or {"nominal": v, "tol":
+t}) is a box of designs: the verdict is then feasible or infeasible for every
+design (proven), or depends (a proven witness design on each side, found by a
+search), or undecided. --largest-tol bisects on a common tolerance of some
+parameters for the largest one proven feasible for every design."""
 EXAMPLES = examples(
     'moveplan certify fivebar --path "4,6 10,4"             # the paper\'s CD: feasible',
     'moveplan certify fivebar --path "3,5 6,5 10,4"         # EFG: in W_F, yet infeasible',
     "moveplan certify fivebar --path-file path.csv --aspects maps/fivebar/aspects.npz",
-    "printf '3,5\\n6,5\\n10,4\\n' | moveplan certify fivebar --path-file -")
+    "printf '3,5\\n6,5\\n10,4\\n' | moveplan certify fivebar --path-file -",
+    "moveplan certify examples/fivebar_tol.json --path \"4,6 10,4\"  # for every design",
+    "moveplan certify fivebar --path \"4,6 10,4\" --largest-tol L1,L2,L3,L4")
 
 
 def add_arguments(parser) -> None:
@@ -43,6 +51,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--trajectory", action="store_true",
                         help="include the sampled joint trajectory in the JSON (null, with "
                              "trajectory_reason, when no chart holds the path)")
+    parser.add_argument("--samples", metavar="N", type=int, default=32,
+                        help="robots with ranges: random designs the witness search tries "
+                             "after the nominal design, the centre and the corners (default "
+                             "32)")
+    parser.add_argument("--largest-tol", metavar="NAMES",
+                        help="bisect on one tolerance t given to each of these numeric "
+                             "parameters of the robot file (comma-separated, e.g. "
+                             "L1,L2,L3,L4: each nominal +- t) for the largest t proven "
+                             "feasible for every design")
 
 
 def _load_path(args, robot):
@@ -66,6 +83,10 @@ def run(args) -> None:
 
     robot = load_robot(args.robot)
     path = _load_path(args, robot)
+    if args.largest_tol is not None:
+        return _largest(args, robot, path)
+    if robot.design_box is not None:
+        return _designs(args, robot, path)
     amap = None
     if args.aspects:
         amap = load_aspect_map(args.aspects, robot)
@@ -74,3 +95,36 @@ def run(args) -> None:
                         **cert.to_json(samples=args.trajectory)})
     if human(args):
         print(cert.summary())
+
+
+def _designs(args, robot, path) -> None:
+    """A robot file with ranges: the verdict for every design of its box."""
+    from moveplan.certify.tolerance import certify_designs
+    from moveplan.errors import InputError
+
+    if args.aspects:
+        raise InputError("--aspects names aspects of one design; a robot file with ranges is a "
+                         "box of designs: leave --aspects out")
+    cert = certify_designs(robot, path, samples=args.samples,
+                           collisions=not args.ignore_collisions)
+    write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
+                        **cert.to_json()})
+    if human(args):
+        print(cert.summary())
+
+
+def _largest(args, robot, path) -> None:
+    """--largest-tol: bisect on a common tolerance."""
+    from moveplan.certify.tolerance import largest_tolerance
+    from moveplan.errors import InputError
+
+    if robot.design_box is not None:
+        raise InputError("--largest-tol gives the parameters their ranges itself: give the "
+                         "nominal robot (a preset or a robot file without ranges)")
+    names = [name.strip() for name in args.largest_tol.split(",") if name.strip()]
+    search = largest_tolerance(robot.to_json(), path, names, samples=args.samples,
+                               collisions=not args.ignore_collisions)
+    write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
+                        "largest_tolerance": search.to_json()})
+    if human(args):
+        print(search.headline())

@@ -25,6 +25,7 @@ from moveplan.core.files import read_json
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
 from moveplan.robots.delta import Delta
+from moveplan.robots.designs import DesignBox, find_ranges
 from moveplan.robots.fivebar import FiveBar
 from moveplan.robots.parallel import ParallelRobot
 from moveplan.robots.params import LENGTH_RANGE, length
@@ -179,6 +180,13 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
         raise RobotDefinitionError(
             f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
+    nominal, ranges = find_ranges(data)
+    if ranges:  # a box of designs: the nominal one, which knows its box
+        box = DesignBox(nominal, ranges, base_dir)
+        robot = robot_from_dict(nominal, base_dir)
+        box.check_buildable()
+        robot.design_box = box
+        return robot
     cls = ROBOT_TYPES[kind]
     if cls is ParallelRobot:
         return _description(data, base_dir)

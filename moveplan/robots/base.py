@@ -271,6 +271,9 @@ class ParallelManipulator(ABC):
     spatial: bool = False
     #: finest level of its aspect maps by default (None: moveplan.aspects.default_depth)
     aspect_depth: int | None = None
+    #: the box of designs its robot file gave as ranges (moveplan.robots.designs.DesignBox),
+    #: or None; the robot itself is then the nominal design
+    design_box = None
 
     @property
     def pose_angles(self) -> tuple[bool, ...]:

@@ -1,0 +1,384 @@
+"""Certify a path for every design of a box of designs (a robot file with ranges).
+
+A robot file may give parameters as ranges (:mod:`moveplan.robots.designs`); the robot it
+loads is the nominal design, and its ``design_box`` the box. :func:`certify_designs` answers,
+for the polyline ``path``:
+
+- ``feasible`` (proven for every design): :func:`~moveplan.certify.certify_path` on the
+  box's *interval robot* (kinematic parameters as intervals, bodies and obstacles grown to hold
+  every design's) proves one chart holds the whole path: every piece's enclosure, with the
+  parameters as intervals, is proven inside that chart, so every design of the box follows the
+  path in that chart.
+- ``infeasible`` (proven for every design): on the interval robot whose bodies and obstacles
+  are shrunk to be held by every design's, every chart has a violation proven for every design
+  (a watched function's enclosure, with interval parameters, proven <= 0 on a box holding a
+  pose of the path).
+- ``depends``: neither is proven, and the search found one design on each side, each
+  re-certified as a point design with the ordinary certify_path (whose verdicts, proven, are the
+  witnesses' proofs). That some design of the box follows the path and another does not is then
+  proven; the witnesses themselves were found by a search (the nominal design, the box's centre,
+  its corners, then random designs), not proven extreme in any sense.
+- ``undecided``: not proven for every design, and the search found no witness on one side.
+
+:func:`largest_tolerance` bisects on a common tolerance of some parameters for the largest one
+still proven feasible for every design.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from moveplan.certify.path import Certificate, certify_path
+from moveplan.core.fmt import number
+from moveplan.errors import InputError, RobotDefinitionError
+from moveplan.robots.base import ParallelManipulator
+
+__all__ = ["ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
+           "certify_designs", "largest_tolerance"]
+
+#: the verdicts of :func:`certify_designs`
+VERDICTS = ("feasible", "infeasible", "depends", "undecided")
+#: most corners tried in the witness search (the box's corners when 2^k is at most this)
+_MAX_CORNERS = 64
+
+
+@dataclass
+class Witness:
+    """One point design of the box, re-certified as an ordinary robot.
+
+    ``design`` maps each ranged parameter to its value; ``certificate`` is the ordinary
+    :func:`~moveplan.certify.certify_path` verdict of that design, which proves it
+    (``certificate.proof``)."""
+
+    design: dict[str, float]
+    certificate: Certificate
+
+    @property
+    def feasible(self) -> bool:
+        return self.certificate.feasible
+
+    @property
+    def proof(self) -> bool:
+        return self.certificate.proof
+
+    def to_json(self) -> dict:
+        return {"design": self.design, "feasible": self.feasible, "proof": self.proof,
+                "headline": self.certificate.headline(),
+                "certificate": self.certificate.to_json(samples=False)}
+
+
+@dataclass
+class ToleranceCertificate:
+    """The verdict of :func:`certify_designs`.
+
+    Attributes
+    ----------
+    verdict:
+        ``feasible`` or ``infeasible`` (proven for every design of the box), ``depends`` (a
+        proven witness on each side, found by a search) or ``undecided``.
+    proof:
+        The verdict is proven (true for ``feasible``, ``infeasible`` and ``depends``).
+    designs:
+        The box (:meth:`moveplan.robots.designs.DesignBox.to_json`).
+    every_design:
+        The certificate of the interval robot with bodies that hold every design's: feasible
+        there is feasible for every design.
+    every_design_inner:
+        The certificate of the interval robot with bodies that every design's hold (None when
+        no range changes a body: then it is ``every_design``): a chart refuted there is refuted
+        for every design.
+    witnesses:
+        ``depends``: a feasible and an infeasible design; ``undecided``: what was found.
+    tried:
+        Point designs certified by the witness search.
+    unbuildable:
+        Designs the witness search drew that cannot be built (each with the reason).
+    """
+
+    verdict: str
+    proof: bool
+    designs: list[dict]
+    every_design: Certificate
+    every_design_inner: Certificate | None
+    witnesses: list[Witness] = field(default_factory=list)
+    tried: int = 0
+    unbuildable: list[dict] = field(default_factory=list)
+
+    @property
+    def feasible(self) -> bool:
+        """Proven feasible for every design of the box."""
+        return self.verdict == "feasible"
+
+    def headline(self) -> str:
+        """The verdict in one line."""
+        box = ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
+                        for d in self.designs)
+        if self.verdict == "feasible":
+            cert = self.every_design
+            return (f"FEASIBLE FOR EVERY DESIGN ({box}), proven: chart "
+                    f"{cert.candidates[cert.chart_index].label} holds the whole path")
+        if self.verdict == "infeasible":
+            return (f"INFEASIBLE FOR EVERY DESIGN ({box}), proven: every chart has a "
+                    "violation proven for every design")
+        sides = {True: "feasible", False: "infeasible"}
+        found = "; ".join(f"{sides[w.feasible]} (proven) at {_design_words(w.design)}"
+                          for w in self.witnesses)
+        if self.verdict == "depends":
+            return (f"DEPENDS ON THE DESIGN ({box}): witnesses found by search, each "
+                    f"re-certified: {found}")
+        return (f"UNDECIDED ({box}): not proven for every design, and {self.tried} designs "
+                f"searched found {'only: ' + found if found else 'no proven witness'}")
+
+    def summary(self) -> str:
+        """The headline, then the interval certificates' and the witnesses' headlines."""
+        lines = [self.headline(),
+                 f"  every design (bodies grown to hold every design's): "
+                 f"{self.every_design.headline()}"]
+        if self.every_design_inner is not None:
+            lines.append(f"  every design (bodies shrunk to be held by every design's): "
+                         f"{self.every_design_inner.headline()}")
+        for w in self.witnesses:
+            lines.append(f"  witness {_design_words(w.design)}: {w.certificate.headline()}")
+        if self.unbuildable:
+            lines.append(f"  {len(self.unbuildable)} searched design(s) cannot be built, e.g. "
+                         f"{_design_words(self.unbuildable[0]['design'])}: "
+                         f"{self.unbuildable[0]['reason']}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+    def to_json(self) -> dict:
+        """The verdict as JSON: ``verdict``, ``proof``, ``feasible`` (for every design),
+        ``designs`` (the box), ``witnesses``, the interval certificates and the search."""
+        return {"verdict": self.verdict, "proof": self.proof, "feasible": self.feasible,
+                "designs": self.designs,
+                "witnesses": [w.to_json() for w in self.witnesses],
+                "every_design": self.every_design.to_json(samples=False),
+                "every_design_inner": None if self.every_design_inner is None
+                else self.every_design_inner.to_json(samples=False),
+                "witness_search": {"tried": self.tried, "unbuildable": self.unbuildable,
+                                   "found": "the witnesses were found by a search (nominal, "
+                                            "centre, corners, random designs); each one's "
+                                            "verdict is proven by its own certificate"}}
+
+
+def _design_words(design: dict) -> str:
+    return ", ".join(f"{k} = {number(v)}" for k, v in design.items())
+
+
+def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: int = 32,
+                    seed: int = 0, collisions: bool = True, **options) -> ToleranceCertificate:
+    """Prove whether every design of a robot file's box follows ``path`` (see the module).
+
+    Parameters
+    ----------
+    robot:
+        A robot loaded from a file with ranges (anything :func:`~moveplan.robots.load_robot`
+        takes), whose ``design_box`` is the box.
+    path:
+        (N, n) poses, as :func:`~moveplan.certify.certify_path` takes them.
+    samples:
+        Random designs the witness search draws after the nominal design, the centre and the
+        corners (at most 64 corners), when neither verdict is proven for every design.
+    seed:
+        Seed of the random designs.
+    collisions:
+        Watch collisions too (default).
+    **options:
+        ``max_step``, ``tolerance``, ``charts``, ``max_rounds`` of certify_path.
+
+    Returns
+    -------
+    ToleranceCertificate
+
+    Raises
+    ------
+    InputError
+        The robot has no ranges, a range the proofs do not enclose yet, or a bad argument.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from moveplan.certify.tolerance import certify_designs
+    >>> robot = {"type": "fivebar", "L0": 8, "L1": {"nominal": 7, "tol": 0.01}, "L2": 7,
+    ...          "L3": 5, "L4": 5}
+    >>> certify_designs(robot, np.array([[4.0, 6.0], [10.0, 4.0]])).verdict
+    'feasible'
+    """
+    from moveplan.robots import load_robot
+
+    unknown = set(options) - {"max_step", "tolerance", "charts", "max_rounds"}
+    if unknown:
+        raise InputError(f"certify_designs: unknown option(s) {', '.join(sorted(unknown))}")
+    if isinstance(samples, (bool, np.bool_)) or not isinstance(samples, numbers.Integral) \
+            or not 0 <= samples <= 10_000:
+        raise InputError(f"samples must be a whole number in [0, 10000]; got {samples!r}")
+    robot = load_robot(robot)
+    box = robot.design_box
+    if box is None:
+        raise InputError("this robot gives no ranges: certify it with certify_path (a robot "
+                         "file gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
+    options["collisions"] = collisions
+    outer = box.interval_robot("outer")
+    every = certify_path(outer, path, **options)
+    if every.feasible:
+        return ToleranceCertificate("feasible", True, box.to_json(), every, None)
+    changes_bodies = collisions and any(p.role == "collision" for p in box.parameters)
+    inner_cert = certify_path(box.interval_robot("inner"), path, **options) \
+        if changes_bodies else None
+    refuted = inner_cert if inner_cert is not None else every
+    if not refuted.feasible and refuted.proof:
+        return ToleranceCertificate("infeasible", True, box.to_json(), every, inner_cert)
+    witnesses, tried, unbuildable = _witnesses(box, path, samples, seed, options)
+    verdict = "depends" if len(witnesses) == 2 else "undecided"
+    return ToleranceCertificate(verdict, verdict == "depends", box.to_json(), every,
+                                inner_cert, witnesses, tried, unbuildable)
+
+
+def _candidates(box, samples: int, seed: int):
+    """The designs the witness search tries, in order: nominal, centre, corners, random."""
+    yield box.nominal
+    yield 0.5 * box.lower + 0.5 * box.upper
+    if (1 << len(box)) <= _MAX_CORNERS:
+        yield from box.corners()
+    yield from box.sample(samples, np.random.default_rng(seed))
+
+
+def _witnesses(box, path, samples: int, seed: int, options: dict):
+    """One proven feasible and one proven infeasible point design, as far as found."""
+    found: dict[bool, Witness] = {}
+    tried, unbuildable, seen = 0, [], set()
+    for values in _candidates(box, samples, seed):
+        key = tuple(float(v) for v in values)
+        if key in seen:
+            continue
+        seen.add(key)
+        design = dict(zip(box.names, key))
+        try:
+            robot = box.design(values)
+        except RobotDefinitionError as error:
+            unbuildable.append({"design": design, "reason": str(error)})
+            continue
+        cert = certify_path(robot, path, **options)
+        tried += 1
+        if cert.proof and cert.feasible not in found:
+            found[cert.feasible] = Witness(design, cert)
+        if len(found) == 2:
+            break
+    return [found[k] for k in (True, False) if k in found], tried, unbuildable
+
+
+# ---------------------------------------------------------------------------- the bisection
+@dataclass
+class ToleranceSearch:
+    """The largest common tolerance proven feasible for every design (:func:`largest_tolerance`).
+
+    ``proven`` is the largest tolerance tried whose box is proven feasible for every design
+    (0 when none: then the nominal design itself was tried); ``failed`` the smallest tolerance
+    tried that was not, with its verdict ``failed_verdict``; ``refuted`` the smallest tolerance
+    tried whose box holds a design proven infeasible (verdict ``depends`` or ``infeasible``), or
+    None. The true largest tolerance is proven to be at least ``proven`` and, when ``refuted``
+    is not None, at most ``refuted``.
+    """
+
+    parameters: tuple[str, ...]
+    proven: float
+    failed: float
+    failed_verdict: str
+    refuted: float | None
+    steps: list[tuple[float, str]]
+
+    def headline(self) -> str:
+        names = ", ".join(self.parameters)
+        text = (f"every design with {names} each within +-{number(self.proven)} of nominal is "
+                f"proven feasible")
+        text += f"; at +-{number(self.failed)} the verdict is {self.failed_verdict}"
+        if self.refuted is not None:
+            text += (f"; at +-{number(self.refuted)} a design is proven infeasible: the largest "
+                     f"tolerance lies in [{number(self.proven)}, {number(self.refuted)}] "
+                     "(proven)")
+        return text
+
+    def to_json(self) -> dict:
+        return {"parameters": list(self.parameters), "proven": self.proven,
+                "failed": self.failed, "failed_verdict": self.failed_verdict,
+                "refuted": self.refuted,
+                "steps": [{"tol": t, "verdict": v} for t, v in self.steps]}
+
+
+def largest_tolerance(robot: dict, path, parameters, *, high: float | None = None,
+                      steps: int = 12, samples: int = 16, **options) -> ToleranceSearch:
+    """Bisect on a tolerance t given to every one of ``parameters`` (each nominal +- t) for
+    the largest t proven feasible for every design.
+
+    Parameters
+    ----------
+    robot:
+        A robot file (dict) without ranges on ``parameters``: their values are the nominals.
+    path:
+        The path, as :func:`~moveplan.certify.certify_path` takes it.
+    parameters:
+        Top-level numeric keys of the robot file (e.g. ``["L1", "L2", "L3", "L4"]``).
+    high:
+        The first tolerance tried above (default: a tenth of the smallest nominal); doubled
+        while it is still proven feasible.
+    steps:
+        Bisection steps after the bracket is found.
+    samples:
+        Random designs of each witness search.
+    **options:
+        ``collisions`` and certify_path's ``max_step``, ``tolerance``, ``charts``,
+        ``max_rounds``.
+    """
+    if not isinstance(robot, dict):
+        raise InputError("largest_tolerance takes a robot file as a dict")
+    names = tuple(parameters)
+    if not names:
+        raise InputError("give at least one parameter to bisect a tolerance on")
+    nominal = {}
+    for name in names:
+        value = robot.get(name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                or not math.isfinite(value):
+            raise InputError(f"{name!r} is not a number of this robot file (give top-level "
+                             f"numeric keys such as L1); got {value!r}"[:200])
+        nominal[name] = float(value)
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= 60:
+        raise InputError(f"steps must be a whole number in [1, 60]; got {steps!r}")
+    if high is None:
+        high = 0.1 * min(abs(v) for v in nominal.values()) or 0.1
+    if not (isinstance(high, (int, float)) and math.isfinite(high) and high > 0):
+        raise InputError(f"high must be a positive tolerance; got {high!r}")
+    trail: list[tuple[float, str]] = []
+
+    def verdict(tol: float) -> str:
+        data = dict(robot)
+        data.update({name: {"nominal": nominal[name], "tol": tol} for name in names})
+        try:
+            answer = certify_designs(data, path, samples=samples, **options).verdict
+        except RobotDefinitionError:
+            answer = "unbuildable"
+        trail.append((tol, answer))
+        return answer
+
+    low, failed = 0.0, float(high)
+    answer = verdict(failed)
+    while answer == "feasible" and len(trail) < 40:
+        low, failed = failed, 2 * failed
+        answer = verdict(failed)
+    failed_verdict = answer
+    for _ in range(steps):
+        middle = 0.5 * (low + failed)
+        answer = verdict(middle)
+        if answer == "feasible":
+            low = middle
+        else:
+            failed, failed_verdict = middle, answer
+    refuted = [t for t, v in trail if v in ("depends", "infeasible")]
+    return ToleranceSearch(names, low, failed, failed_verdict,
+                           min(refuted) if refuted else None, trail)
