@@ -20,6 +20,12 @@ for the polyline ``path``:
   its corners, then random designs), not proven extreme in any sense.
 - ``undecided``: not proven for every design, and the search found no witness on one side.
 
+When the whole box is neither proven nor split by the witness search, it is bisected (breadth
+first, up to ``boxes`` sub-boxes) and each sub-box decided for every one of its designs:
+feasible on every sub-box (each maybe in a chart of its own) is feasible for every design;
+infeasible on every sub-box is infeasible for every design; a feasible and an infeasible
+sub-box give a witness each (its centre, re-certified as a point design).
+
 :func:`largest_tolerance` bisects on a common tolerance of some parameters for the largest one
 still proven feasible for every design.
 """
@@ -42,6 +48,9 @@ __all__ = ["ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
 
 #: the verdicts of :func:`certify_designs`
 VERDICTS = ("feasible", "infeasible", "depends", "undecided")
+#: certify_path's tolerance here (violations located to this fraction of the path length):
+#: coarser than its own default, as wide design boxes leave many near-contacts to refine
+DEFAULT_TOLERANCE = 1e-6
 #: most corners tried in the witness search (the box's corners when 2^k is at most this)
 _MAX_CORNERS = 64
 
@@ -97,6 +106,9 @@ class ToleranceCertificate:
         Point designs certified by the witness search.
     unbuildable:
         Designs the witness search drew that cannot be built (each with the reason).
+    design_boxes:
+        When the box was split: its sub-boxes (``designs``) and what each is proven
+        (``verdict``: feasible or infeasible for every design of it, or open).
     """
 
     verdict: str
@@ -107,6 +119,7 @@ class ToleranceCertificate:
     witnesses: list[Witness] = field(default_factory=list)
     tried: int = 0
     unbuildable: list[dict] = field(default_factory=list)
+    design_boxes: list[dict] = field(default_factory=list)
 
     @property
     def feasible(self) -> bool:
@@ -117,12 +130,16 @@ class ToleranceCertificate:
         """The verdict in one line."""
         box = ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
                         for d in self.designs)
+        split = f" on each of {len(self.design_boxes)} sub-boxes of designs" \
+            if self.design_boxes else ""
         if self.verdict == "feasible":
             cert = self.every_design
-            return (f"FEASIBLE FOR EVERY DESIGN ({box}), proven: chart "
-                    f"{cert.candidates[cert.chart_index].label} holds the whole path")
+            chart = (f"chart {cert.candidates[cert.chart_index].label}" if cert.feasible
+                     else "one chart")
+            return f"FEASIBLE FOR EVERY DESIGN ({box}), proven: {chart} holds the whole " \
+                   f"path{split}"
         if self.verdict == "infeasible":
-            return (f"INFEASIBLE FOR EVERY DESIGN ({box}), proven: every chart has a "
+            return (f"INFEASIBLE FOR EVERY DESIGN ({box}), proven{split}: every chart has a "
                     "violation proven for every design")
         sides = {True: "feasible", False: "infeasible"}
         found = "; ".join(f"{sides[w.feasible]} (proven) at {_design_words(w.design)}"
@@ -130,8 +147,11 @@ class ToleranceCertificate:
         if self.verdict == "depends":
             return (f"DEPENDS ON THE DESIGN ({box}): witnesses found by search, each "
                     f"re-certified: {found}")
-        return (f"UNDECIDED ({box}): not proven for every design, and {self.tried} designs "
-                f"searched found {'only: ' + found if found else 'no proven witness'}")
+        opened = sum(leaf["verdict"] == "open" for leaf in self.design_boxes)
+        split = (f", {opened} of {len(self.design_boxes)} sub-boxes of designs still open"
+                 if self.design_boxes else "")
+        return (f"UNDECIDED ({box}): not proven for every design{split}, and {self.tried} "
+                f"designs searched found {'only: ' + found if found else 'no proven witness'}")
 
     def summary(self) -> str:
         """The headline, then the interval certificates' and the witnesses' headlines."""
@@ -158,6 +178,7 @@ class ToleranceCertificate:
         return {"verdict": self.verdict, "proof": self.proof, "feasible": self.feasible,
                 "designs": self.designs,
                 "witnesses": [w.to_json() for w in self.witnesses],
+                "design_boxes": self.design_boxes,
                 "every_design": self.every_design.to_json(samples=False),
                 "every_design_inner": None if self.every_design_inner is None
                 else self.every_design_inner.to_json(samples=False),
@@ -172,7 +193,8 @@ def _design_words(design: dict) -> str:
 
 
 def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: int = 32,
-                    seed: int = 0, collisions: bool = True, **options) -> ToleranceCertificate:
+                    seed: int = 0, boxes: int = 16, collisions: bool = True,
+                    **options) -> ToleranceCertificate:
     """Prove whether every design of a robot file's box follows ``path`` (see the module).
 
     Parameters
@@ -187,10 +209,16 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
         corners (at most 64 corners), when neither verdict is proven for every design.
     seed:
         Seed of the random designs.
+    boxes:
+        Most sub-boxes of designs decided when the whole box is neither proven nor split by
+        the witness search: the box is bisected (breadth first, along each sub-box's widest
+        parameter) and each sub-box decided for every one of its designs; every sub-box
+        feasible (each in a chart of its own) is feasible for every design.
     collisions:
         Watch collisions too (default).
     **options:
-        ``max_step``, ``tolerance``, ``charts``, ``max_rounds`` of certify_path.
+        ``max_step``, ``tolerance`` (default here :data:`DEFAULT_TOLERANCE`, 1e-6),
+        ``charts``, ``max_rounds`` of certify_path.
 
     Returns
     -------
@@ -223,21 +251,89 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
     if box is None:
         raise InputError("this robot gives no ranges: certify it with certify_path (a robot "
                          "file gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
+    if isinstance(boxes, (bool, np.bool_)) or not isinstance(boxes, numbers.Integral) \
+            or not 1 <= boxes <= 4096:
+        raise InputError(f"boxes must be a whole number in [1, 4096]; got {boxes!r}")
     options["collisions"] = collisions
-    outer = box.interval_robot("outer")
-    every = certify_path(outer, path, **options)
-    if every.feasible:
-        return ToleranceCertificate("feasible", True, box.to_json(), every, None)
-    changes_bodies = collisions and any(p.role == "collision" for p in box.parameters)
-    inner_cert = certify_path(box.interval_robot("inner"), path, **options) \
-        if changes_bodies else None
-    refuted = inner_cert if inner_cert is not None else every
-    if not refuted.feasible and refuted.proof:
-        return ToleranceCertificate("infeasible", True, box.to_json(), every, inner_cert)
+    options.setdefault("tolerance", DEFAULT_TOLERANCE)
+    state, every, inner_cert = _decide(box, path, options)
+    if state != "open":
+        return ToleranceCertificate(state, True, box.to_json(), every, inner_cert)
     witnesses, tried, unbuildable = _witnesses(box, path, samples, seed, options)
-    verdict = "depends" if len(witnesses) == 2 else "undecided"
+    if len(witnesses) == 2:
+        return ToleranceCertificate("depends", True, box.to_json(), every, inner_cert,
+                                    witnesses, tried, unbuildable)
+    leaves = _split(box, path, boxes, options)
+    states = {leaf["verdict"] for leaf in leaves}
+    if len(leaves) > 1 and states in ({"feasible"}, {"infeasible"}):
+        (state,) = states
+        return ToleranceCertificate(state, True, box.to_json(), every, inner_cert, [], tried,
+                                    unbuildable, leaves)
+    sides = {w.feasible for w in witnesses}
+    for leaf in leaves:  # a sub-box decided for every design: its centre is a witness
+        feasible = leaf["verdict"] == "feasible"
+        if leaf["verdict"] in ("feasible", "infeasible") and feasible not in sides:
+            design = dict(zip(box.names, (d["nominal"] for d in leaf["designs"])))
+            cert = certify_path(box.design(design), path, **options)
+            if cert.proof and cert.feasible == feasible:
+                witnesses.append(Witness(design, cert))
+                sides.add(feasible)
+    witnesses.sort(key=lambda w: not w.feasible)
+    verdict = "depends" if len(sides) == 2 else "undecided"
     return ToleranceCertificate(verdict, verdict == "depends", box.to_json(), every,
-                                inner_cert, witnesses, tried, unbuildable)
+                                inner_cert, witnesses, tried, unbuildable,
+                                leaves if len(leaves) > 1 else [])
+
+
+def _decide(box, path, options: dict) -> tuple[str, Certificate, Certificate | None]:
+    """``feasible`` or ``infeasible`` when proven for every design of ``box``, else ``open``;
+    with the interval certificates (outer bodies, and inner ones when a range changes a
+    body)."""
+    every = certify_path(box.interval_robot("outer"), path, **options)
+    if every.feasible:
+        return "feasible", every, None
+    changes_bodies = options["collisions"] and any(p.role == "collision"
+                                                   for p in box.parameters)
+    inner = certify_path(box.interval_robot("inner"), path, **options) \
+        if changes_bodies else None
+    refuted = inner if inner is not None else every
+    if not refuted.feasible and refuted.proof:
+        return "infeasible", every, inner
+    return "open", every, inner
+
+
+def _split(box, path, budget: int, options: dict) -> list[dict]:
+    """Bisect the design box, breadth first, each sub-box along its widest parameter
+    (relative to the whole box), deciding each for every one of its designs, until every
+    leaf is decided, both verdicts are found, or ``budget`` sub-boxes were decided: the
+    leaves, each ``{"designs": its ranges, "verdict": feasible | infeasible | open}``."""
+    width = np.where(box.upper > box.lower, box.upper - box.lower, 1.0)
+    pending = [(box.lower, box.upper)]
+    leaves: list[dict] = []
+    used = 0
+    while pending and used + 2 <= budget:
+        lower, upper = pending.pop(0)
+        k = int(np.argmax((upper - lower) / width))
+        if not upper[k] > lower[k]:
+            leaves.append({"designs": box.restricted(lower, upper).to_json(),
+                           "verdict": "open"})
+            continue
+        middle = min(max(0.5 * lower[k] + 0.5 * upper[k], lower[k]), upper[k])
+        for lo, hi in ((lower, np.where(np.arange(len(box)) == k, middle, upper)),
+                       (np.where(np.arange(len(box)) == k, middle, lower), upper)):
+            sub = box.restricted(lo, hi)
+            state, _, _ = _decide(sub, path, options)
+            used += 1
+            if state == "open":
+                pending.append((lo, hi))
+            else:
+                leaves.append({"designs": sub.to_json(), "verdict": state})
+        found = {leaf["verdict"] for leaf in leaves}
+        if {"feasible", "infeasible"} <= found:
+            break
+    leaves.extend({"designs": box.restricted(lo, hi).to_json(), "verdict": "open"}
+                  for lo, hi in pending)
+    return leaves or [{"designs": box.to_json(), "verdict": "open"}]
 
 
 def _candidates(box, samples: int, seed: int):
@@ -312,7 +408,8 @@ class ToleranceSearch:
 
 
 def largest_tolerance(robot: dict, path, parameters, *, high: float | None = None,
-                      steps: int = 12, samples: int = 16, **options) -> ToleranceSearch:
+                      steps: int = 12, samples: int = 16, boxes: int = 16,
+                      **options) -> ToleranceSearch:
     """Bisect on a tolerance t given to every one of ``parameters`` (each nominal +- t) for
     the largest t proven feasible for every design.
 
@@ -329,8 +426,9 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
         while it is still proven feasible.
     steps:
         Bisection steps after the bracket is found.
-    samples:
-        Random designs of each witness search.
+    samples, boxes:
+        Random designs of each witness search, and sub-boxes of designs decided at each
+        tolerance (see :func:`certify_designs`).
     **options:
         ``collisions`` and certify_path's ``max_step``, ``tolerance``, ``charts``,
         ``max_rounds``.
@@ -360,7 +458,8 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
         data = dict(robot)
         data.update({name: {"nominal": nominal[name], "tol": tol} for name in names})
         try:
-            answer = certify_designs(data, path, samples=samples, **options).verdict
+            answer = certify_designs(data, path, samples=samples, boxes=boxes,
+                                     **options).verdict
         except RobotDefinitionError:
             answer = "unbuildable"
         trail.append((tol, answer))

@@ -256,6 +256,19 @@ class DesignBox:
     def __len__(self) -> int:
         return len(self.parameters)
 
+    def restricted(self, lower, upper) -> DesignBox:
+        """The sub-box [lower, upper] ((k,) arrays within this box) of the same robot file;
+        its nominal design is its centre."""
+        lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+        if lower.shape != (len(self),) or upper.shape != (len(self),) or np.any(
+                lower > upper) or np.any(lower < self.lower) or np.any(upper > self.upper):
+            raise InputError(f"a sub-box of the design box needs {len(self)} ranges within it")
+        parameters = tuple(
+            DesignParameter(p.name, p.path, float(lo), float(hi),
+                            float(min(max(0.5 * lo + 0.5 * hi, lo), hi)), p.role)
+            for p, lo, hi in zip(self.parameters, lower, upper))
+        return DesignBox(self.data, parameters, self.base_dir)
+
     # ---------------------------------------------------------------------------- designs
     def values(self, design=None) -> np.ndarray:
         """A design as its (k,) parameter values: None for the nominal design, a (k,) vector,

@@ -1,0 +1,309 @@
+"""Design parameters as ranges (issue 26): the design box, the interval robot, and verdicts for
+every design, checked against point designs certified one by one and against a plain-numpy
+model of the five-bar written apart from the library."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from moveplan.certify import certify_path
+from moveplan.certify.tolerance import certify_designs, largest_tolerance
+from moveplan.errors import InputError, RobotDefinitionError
+from moveplan.geometry.charts import ChartFunctions
+from moveplan.robots import fingerprint, load_robot
+from moveplan.robots.designs import find_ranges
+
+CD = np.array([[4.0, 6.0], [10.0, 4.0]])
+EFG = np.array([[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]])
+#: P crosses the base segment A1 A2: infeasible in every chart (the paper)
+THROUGH_BASE = np.array([[4.0, 1.0], [4.0, -1.0]])
+NOMINAL = {"L1": 7.0, "L2": 7.0, "L3": 5.0, "L4": 5.0}
+
+
+def fivebar(tol: float, **extra) -> dict:
+    data = {"type": "fivebar", "L0": 8}
+    data.update({k: {"nominal": v, "tol": tol} for k, v in NOMINAL.items()})
+    data.update(extra)
+    return data
+
+
+# ------------------------------------------------------------------ an independent five-bar
+def _segment_distance(a, b, c, d):
+    """Distance between planar segments ab and cd, (N,) (plain numpy, apart from moveplan)."""
+    def cross(u, v):
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    def point_segment(p, s, e):
+        t = np.clip(np.einsum("ij,ij->i", p - s, e - s)
+                    / np.maximum(np.einsum("ij,ij->i", e - s, e - s), 1e-300), 0, 1)
+        return np.linalg.norm(p - (s + t[:, None] * (e - s)), axis=1)
+
+    d1, d2 = cross(b - a, c - a), cross(b - a, d - a)
+    d3, d4 = cross(d - c, a - c), cross(d - c, b - c)
+    crossing = (d1 * d2 < 0) & (d3 * d4 < 0)
+    out = np.minimum.reduce([point_segment(a, c, d), point_segment(b, c, d),
+                             point_segment(c, a, b), point_segment(d, a, b)])
+    return np.where(crossing, 0.0, out)
+
+
+def independent_margin(lengths, P, mode, det_sign) -> float:
+    """The smallest margin of the five-bar chart ``(mode, det_sign)`` at poses P (N, 2): the
+    reach, sign det A and the clearance of the pairs that share no joint, in plain numpy from
+    the paper's model (docs/design.md section 1). > 0 at every pose exactly when every pose is
+    in the chart."""
+    L0, L1, L2, L3, L4 = lengths
+    A = np.array([[0.0, 0.0], [L0, 0.0]])
+    margins, B = [], []
+    for i, (l, d) in enumerate(((L1, L2), (L3, L4))):
+        w = P - A[i]
+        r = np.linalg.norm(w, axis=1)
+        margins += [r - abs(l - d), l + d - r]
+        cos_alpha = np.clip((l * l + r * r - d * d) / (2 * l * r), -1, 1)
+        theta = np.arctan2(w[:, 1], w[:, 0]) + mode[i] * np.arccos(cos_alpha)
+        B.append(A[i] + l * np.stack([np.cos(theta), np.sin(theta)], axis=1))
+    v1, v2 = P - B[0], P - B[1]
+    margins.append(det_sign * 4 * (v1[:, 0] * v2[:, 1] - v1[:, 1] * v2[:, 0]))
+    A1, A2 = (np.broadcast_to(a, P.shape) for a in A)
+    pairs = [(A1, B[0], A2, B[1]), (A1, B[0], B[1], P), (B[0], P, A2, B[1]),
+             (A1, A2, B[0], P), (A1, A2, B[1], P)]
+    margins += [_segment_distance(*pair) for pair in pairs]
+    # a proximal link meets the base away from its own joint: its elbow on the base segment
+    for b in B:
+        margins.append(_segment_distance(b, b, A1, A2))
+    return float(np.min(margins))
+
+
+def dense(path: np.ndarray, count: int = 2001) -> np.ndarray:
+    """``count`` poses per segment of the polyline."""
+    t = np.linspace(0, 1, count)[:, None]
+    return np.concatenate([a + t * (b - a) for a, b in itertools.pairwise(path)])
+
+
+# ------------------------------------------------------------------------------ the design box
+def test_a_file_without_ranges_reads_as_before():
+    data = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+            "obstacles": [{"type": "circle", "center": [4.5, 0], "radius": 1}]}
+    nominal, ranges = find_ranges(data)
+    assert ranges == () and nominal == data
+    robot = load_robot(data)
+    assert robot.design_box is None
+    assert fingerprint(load_robot("fivebar")) == fingerprint(load_robot(fivebar(0.0) | {
+        "L1": 7, "L2": 7, "L3": 5, "L4": 5}))
+
+
+def test_the_box_gives_its_designs():
+    robot = load_robot(fivebar(0.05, L0=[7.9, 8.1]))
+    box = robot.design_box
+    assert box.names == ("L0", "L1", "L2", "L3", "L4")
+    # {"nominal", "tol"} is rounded outward: the box holds nominal +- tol exactly
+    assert box.lower[1] <= 7 - 0.05 and box.upper[1] >= 7 + 0.05
+    assert box.upper[1] - box.lower[1] < 0.1 + 1e-12
+    assert fingerprint(robot) == fingerprint(load_robot("fivebar"))  # the nominal design
+    assert fingerprint(box.design()) == fingerprint(load_robot("fivebar"))
+    corner = box.design(box.corner(0b00011))
+    assert (corner.L0, corner.L1, corner.L2) == (box.upper[0], box.upper[1], box.lower[2])
+    assert box.design({"L3": 5.01}).L3 == 5.01
+    with pytest.raises(InputError, match="outside its range"):
+        box.design({"L3": 5.2})
+    with pytest.raises(InputError, match="no ranged parameter"):
+        box.design({"L9": 1})
+    samples = box.sample(50, np.random.default_rng(1))
+    assert np.all((samples >= box.lower) & (samples <= box.upper))
+
+
+def test_ranges_on_legs_points_and_obstacles():
+    data = {"type": "parallel", "platform": "point",
+            "legs": [{"kind": "RR", "base": [0, [-0.1, 0.1]], "proximal": [6.9, 7.1],
+                      "distal": 7, "radius": {"proximal": [0, 0.05], "distal": 0}},
+                     {"kind": "RR", "base": [8, 0], "proximal": 5, "distal": 5}],
+            "obstacles": [{"type": "circle", "center": [{"nominal": 4, "tol": 0.1}, 9],
+                           "radius": [0.4, 0.5]}]}
+    box = load_robot(data).design_box
+    assert box.names == ("legs[0].proximal", "legs[0].base[1]", "legs[0].radius.proximal",
+                         "obstacles[0].center[0]", "obstacles[0].radius")
+    assert [p.role for p in box.parameters] == ["kinematic", "kinematic", "collision",
+                                                "collision", "collision"]
+    outer = box.interval_robot("outer").point.obstacles[0]
+    inner = box.interval_robot("inner").point.obstacles[0]
+    # every design's circle lies in the outer one and holds the inner one (plain geometry)
+    for cx in (box.lower[3], box.upper[3]):
+        for r in (box.lower[4], box.upper[4]):
+            assert np.hypot(cx - outer.center[0], 9 - outer.center[1]) + r <= outer.radius
+            assert np.hypot(cx - inner.center[0], 9 - inner.center[1]) + inner.radius <= r
+    legs = box.interval_robot("outer").point.legs
+    assert legs[0].radii["proximal"] == 0.05
+    assert box.interval_robot("inner").point.legs[0].radii["proximal"] == 0.0
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"L1": [7.1, 7.0]}, "needs lo <= hi"),
+    ({"L1": {"nominal": 7, "tol": -0.1}}, "tol must be >= 0"),
+    ({"L1": {"nominal": 7, "tol": float("inf")}}, "finite"),
+    ({"L1": {"nominal": 7}}, "a range is"),
+    ({"L1": [True, 7]}, "L1 must be a number"),
+    ({"joint_limits": {"nominal": 1, "tol": 0.1}}, "a range is allowed only"),
+    ({"L0": [8, 30]}, "cannot be built, at L0 = 30"),
+    ({"L1": [-1, 7]}, "cannot be built"),
+])
+def test_bad_ranges_are_one_line(change, message):
+    with pytest.raises(RobotDefinitionError, match=message):
+        load_robot({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5} | change)
+
+
+def test_ranges_on_counts_flags_and_names_are_refused():
+    legs = [{"kind": "RR", "base": [0, 0], "proximal": 7, "distal": 7},
+            {"kind": "RR", "base": [8, 0], "proximal": 5, "distal": 5}]
+    for key, value in (("aspect_depth", {"nominal": 6, "tol": 1}),
+                       ("name", {"nominal": "a", "tol": 0}),
+                       ("base_body", {"nominal": 1, "tol": 1})):
+        with pytest.raises(RobotDefinitionError, match="a range is allowed only"):
+            load_robot({"type": "parallel", "platform": "point", "legs": legs, key: value})
+
+
+# ---------------------------------------------------------------------- the interval robot
+def test_enclosures_hold_every_design_and_pose():
+    """The interval robot's enclosures on pose boxes hold the watched functions of point
+    designs drawn from the box at poses drawn from the pose box (both floating point, with a
+    relative slack of 1e-9 for their rounding)."""
+    robot = load_robot(fivebar(0.05, L0=[7.95, 8.05], link_radius=[0.0, 0.1],
+                               obstacles=[{"type": "circle", "center": [4, [8.5, 9.5]],
+                                           "radius": 0.5}]))
+    box = robot.design_box
+    functions = ChartFunctions(box.interval_robot("outer"))
+    rng = np.random.default_rng(7)
+    corners = rng.uniform([2.0, 1.0], [10.0, 8.0], (60, 2))
+    lower, upper = corners, corners + rng.uniform(0.0, 0.3, (60, 2))
+    designs = box.sample(12, rng)
+    assert box.names[5:] == ("link_radius", "obstacles[0].center[1]")
+    designs[:, 5] = box.upper[5]  # radius: the outer bodies are those of the largest radius
+    designs[:, 6] = box.nominal[6]  # the obstacle at the centre of its box
+    first = functions.first_collision
+    apart_checked = 0
+    for m in range(4):
+        lo, hi = functions.enclosures(lower, upper, m)
+        for values in designs:
+            point = ChartFunctions(box.design(values))
+            assert point.pairs == functions.pairs
+            X = lower + rng.random(lower.shape) * (upper - lower)
+            v = point.point_values(X, m)
+            known = ~np.isnan(lo[:first]) & ~np.isnan(v[:first])
+            slack = 1e-9 * (1 + np.abs(v[:first]))
+            assert np.all(v[:first][known] >= lo[:first][known] - slack[known])
+            assert np.all(v[:first][known] <= hi[:first][known] + slack[known])
+            for p in range(len(functions.pairs)):
+                terms = first + np.flatnonzero(functions.pair_of_term == p)
+                apart = np.all(lo[terms] > 0, axis=0)
+                assert np.all(v[terms][:, apart] > 0)
+                apart_checked += int(apart.sum())
+    assert apart_checked > 1000
+
+
+def test_unenclosed_ranges_say_so():
+    robot = load_robot({"type": "parallel", "platform": "point",
+                        "legs": [{"kind": "PR", "base": [0, 0], "axis": [1, 0],
+                                  "distal": [5.9, 6.1], "limits": [-2, 6]},
+                                 {"kind": "PR", "base": [8, 0], "axis": [1, 0], "distal": 6,
+                                  "limits": [2, 10]}]})
+    with pytest.raises(InputError, match="not yet"):
+        certify_designs(robot, CD)
+
+
+# ---------------------------------------------------------------- verdicts for every design
+def test_cd_is_feasible_for_every_design_and_each_design_agrees():
+    robot = load_robot(fivebar(0.05))
+    cert = certify_designs(robot, CD)
+    assert cert.verdict == "feasible" and cert.proof
+    doc = cert.to_json()
+    assert doc["designs"][0]["name"] == "L1" and doc["witnesses"] == []
+    chart = cert.every_design.candidates[cert.every_design.chart_index]
+    box = robot.design_box
+    for values in np.vstack([box.corners(), box.sample(24, np.random.default_rng(3))]):
+        design = box.design(values)
+        single = certify_path(design, CD)
+        assert single.feasible and single.proof
+        lengths = (8.0, *values)
+        assert independent_margin(lengths, dense(CD), chart.working_mode, chart.det_sign) > 0
+
+
+def test_a_path_through_the_base_is_infeasible_for_every_design():
+    robot = load_robot(fivebar(0.05))
+    cert = certify_designs(robot, THROUGH_BASE)
+    assert cert.verdict == "infeasible" and cert.proof
+    box = robot.design_box
+    for values in box.sample(12, np.random.default_rng(4)):
+        single = certify_path(box.design(values), THROUGH_BASE)
+        assert not single.feasible and single.proof
+
+
+def test_efg_depends_and_its_witnesses_recertify():
+    """EFG is infeasible for the nominal design, where the elbow B2 = (3, 0) touches the base
+    at E = (3, 5) in chart (+,+) det+; shorter links clear it: the verdict depends."""
+    robot = load_robot(fivebar(0.05))
+    cert = certify_designs(robot, EFG)
+    assert cert.verdict == "depends" and cert.proof
+    feasible, infeasible = cert.witnesses
+    assert feasible.feasible and not infeasible.feasible
+    box = robot.design_box
+    for witness in (feasible, infeasible):
+        again = certify_path(box.design(witness.design), EFG)
+        assert (again.feasible, again.proof) == (witness.feasible, True)
+    chosen = feasible.certificate.candidates[feasible.certificate.chart_index]
+    lengths = (8.0, *(feasible.design[k] for k in ("L1", "L2", "L3", "L4")))
+    assert independent_margin(lengths, dense(EFG), chosen.working_mode, chosen.det_sign) > 0
+    nominal = (8.0, 7.0, 7.0, 5.0, 5.0)
+    assert independent_margin(nominal, EFG[:1], (1, 1), 1) == pytest.approx(0, abs=1e-12)
+
+
+def test_the_largest_tolerance_is_proven_where_it_says():
+    search = largest_tolerance({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5,
+                                "L4": 5}, CD, ["L1", "L3"], high=0.1, steps=1, samples=0,
+                               boxes=1)
+    assert search.proven >= 0.1
+    assert [v for t, v in search.steps if t == search.proven] == ["feasible"]
+    with pytest.raises(InputError, match="not a number"):
+        largest_tolerance({"type": "fivebar"}, CD, ["L9"])
+
+
+def test_certify_command_under_tolerance(tmp_path):
+    robot = tmp_path / "fivebar_tol.json"
+    robot.write_text(json.dumps(fivebar(0.05)))
+    out = tmp_path / "answer.json"
+    run = subprocess.run([sys.executable, "-m", "moveplan", "certify", str(robot), "--path",
+                          "3,5 6,5 10,4", "--json", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    doc = json.loads(out.read_text())
+    assert doc["verdict"] == "depends" and len(doc["witnesses"]) == 2
+    assert {w["feasible"] for w in doc["witnesses"]} == {True, False}
+    assert "found by a search" in doc["witness_search"]["found"]
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(fivebar(0.05) | {"L1": [7.2, 7.1]}))
+    run = subprocess.run([sys.executable, "-m", "moveplan", "certify", str(bad), "--path",
+                          "4,6 10,4"], capture_output=True, text=True)
+    assert run.returncode == 2 and run.stderr.count("\n") == 1 and "lo <= hi" in run.stderr
+
+
+def test_a_box_proven_by_its_sub_boxes():
+    """L1 in [6, 8]: no one chart is proven for the whole box at once, but each half is; the
+    halves cover the box, and designs drawn from it are each feasible, in plain numpy too."""
+    robot = load_robot({"type": "fivebar", "L0": 8, "L1": [6.0, 8.0], "L2": 7, "L3": 5,
+                        "L4": 5})
+    cert = certify_designs(robot, CD, samples=4, boxes=8)
+    assert cert.verdict == "feasible" and cert.proof
+    leaves = cert.design_boxes
+    assert len(leaves) >= 2 and {leaf["verdict"] for leaf in leaves} == {"feasible"}
+    ends = sorted((leaf["designs"][0]["low"], leaf["designs"][0]["high"]) for leaf in leaves)
+    assert ends[0][0] == 6.0 and ends[-1][1] == 8.0
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(ends))
+    box = robot.design_box
+    for values in box.sample(10, np.random.default_rng(5)):
+        single = certify_path(box.design(values), CD)
+        assert single.feasible and single.proof
+        chart = single.candidates[single.chart_index]
+        assert independent_margin((8.0, values[0], 7.0, 5.0, 5.0), dense(CD),
+                                  chart.working_mode, chart.det_sign) > 0
