@@ -307,3 +307,30 @@ def test_a_box_proven_by_its_sub_boxes():
         chart = single.candidates[single.chart_index]
         assert independent_margin((8.0, values[0], 7.0, 5.0, 5.0), dense(CD),
                                   chart.working_mode, chart.det_sign) > 0
+
+
+def test_an_upper_bound_is_a_design_proven_infeasible():
+    """At +-0.75 on every link a corner of the box (L1 = 6.25, L3 = 5.75, L4 = 4.25) cannot
+    follow CD; at +-0.05 none can fail (the box is proven feasible)."""
+    from moveplan.certify.tolerance import _infeasible_design
+
+    assert _infeasible_design(fivebar(0.75), CD, 0, {})
+    assert not _infeasible_design(fivebar(0.05), CD, 0, {})
+    corner = load_robot({"type": "fivebar", "L0": 8, "L1": 6.25, "L2": 6.25, "L3": 5.75,
+                         "L4": 4.25})
+    single = certify_path(corner, CD)
+    assert not single.feasible and single.proof
+
+
+def test_the_docstring_example_runs():
+    import doctest
+
+    from moveplan.certify import tolerance
+
+    tests = doctest.DocTestFinder(recurse=False).find(tolerance.certify_designs,
+                                                      "certify_designs", globs={})
+    runner = doctest.DocTestRunner()
+    for test in tests:
+        runner.run(test)
+    failed, attempted = runner.summarize(verbose=False)
+    assert attempted >= 2 and failed == 0

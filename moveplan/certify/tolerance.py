@@ -378,8 +378,9 @@ class ToleranceSearch:
     (0 when none: then the nominal design itself was tried); ``failed`` the smallest tolerance
     tried that was not, with its verdict ``failed_verdict``; ``refuted`` the smallest tolerance
     tried whose box holds a design proven infeasible (verdict ``depends`` or ``infeasible``), or
-    None. The true largest tolerance is proven to be at least ``proven`` and, when ``refuted``
-    is not None, at most ``refuted``.
+    None (when the bisection met none, corners and random designs of boxes up to four times
+    ``failed`` are searched for one). The true largest tolerance is proven to be at least
+    ``proven`` and, when ``refuted`` is not None, at most ``refuted``.
     """
 
     parameters: tuple[str, ...]
@@ -408,7 +409,7 @@ class ToleranceSearch:
 
 
 def largest_tolerance(robot: dict, path, parameters, *, high: float | None = None,
-                      steps: int = 12, samples: int = 16, boxes: int = 16,
+                      steps: int = 8, samples: int = 16, boxes: int = 16,
                       **options) -> ToleranceSearch:
     """Bisect on a tolerance t given to every one of ``parameters`` (each nominal +- t) for
     the largest t proven feasible for every design.
@@ -479,5 +480,35 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
         else:
             failed, failed_verdict = middle, answer
     refuted = [t for t, v in trail if v in ("depends", "infeasible")]
+    if not refuted:  # look above for a design proven infeasible: a proven upper bound
+        for factor in (1.0, 1.5, 2.0, 3.0, 4.0):
+            data = dict(robot)
+            data.update({name: {"nominal": nominal[name], "tol": failed * factor}
+                         for name in names})
+            if _infeasible_design(data, path, samples, options):
+                refuted = [failed * factor]
+                trail.append((failed * factor, "a design proven infeasible"))
+                break
     return ToleranceSearch(names, low, failed, failed_verdict,
                            min(refuted) if refuted else None, trail)
+
+
+def _infeasible_design(data: dict, path, samples: int, options: dict) -> bool:
+    """Whether the witness search finds a design of the box proven infeasible."""
+    from moveplan.robots import load_robot
+
+    try:
+        box = load_robot(data).design_box
+    except RobotDefinitionError:
+        return False
+    options = dict(options)
+    options.setdefault("tolerance", DEFAULT_TOLERANCE)
+    for values in _candidates(box, samples, 0):
+        try:
+            robot = box.design(values)
+        except RobotDefinitionError:
+            continue
+        cert = certify_path(robot, path, **options)
+        if cert.proof and not cert.feasible:
+            return True
+    return False
