@@ -139,9 +139,11 @@ class _Scan:
         container[key] = nominal
 
     def point(self, container, key, where: str, path: tuple, role: str) -> None:
-        if key not in container or not isinstance(container[key], list):
+        if isinstance(container, dict) and key not in container:
             return
         value = container[key]
+        if not isinstance(value, list):
+            return
         if all(_is_number(v) for v in value):
             return  # an ordinary point (the robot file's own checks follow)
         for k in range(len(value)):
