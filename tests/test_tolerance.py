@@ -93,6 +93,9 @@ def test_a_file_without_ranges_reads_as_before():
     assert ranges == () and nominal == data
     robot = load_robot(data)
     assert robot.design_box is None
+    preset = load_robot("fivebar")
+    assert (certify_path(load_robot(data | {"obstacles": []}), EFG).to_json()
+            == certify_path(preset, EFG).to_json())
     assert fingerprint(load_robot("fivebar")) == fingerprint(load_robot(fivebar(0.0) | {
         "L1": 7, "L2": 7, "L3": 5, "L4": 5}))
 
@@ -236,9 +239,12 @@ def test_a_path_through_the_base_is_infeasible_for_every_design():
     cert = certify_designs(robot, THROUGH_BASE)
     assert cert.verdict == "infeasible" and cert.proof
     box = robot.design_box
+    charts = [(mode, sign) for sign in (1, -1) for mode in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
     for values in box.sample(12, np.random.default_rng(4)):
         single = certify_path(box.design(values), THROUGH_BASE)
         assert not single.feasible and single.proof
+        for mode, sign in charts:  # no chart holds it in plain numpy either
+            assert independent_margin((8.0, *values), dense(THROUGH_BASE), mode, sign) <= 0
 
 
 def test_efg_depends_and_its_witnesses_recertify():
