@@ -241,6 +241,10 @@ def _description(data: dict, base_dir: str | None) -> ParallelRobot:
 def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> ParallelManipulator:
     """A robot from a preset name, a robot-file path, a parsed dict, or a robot (returned as is).
 
+    A robot file that gives parameters as ranges loads as its nominal design, whose
+    ``design_box`` is the box (:mod:`moveplan.robots.designs`); otherwise ``design_box`` is
+    None.
+
     Raises
     ------
     RobotDefinitionError
@@ -257,6 +261,10 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
     (2, 1)
     >>> load_robot("rpr3").pose_names
     ('x', 'y', 'phi')
+    >>> ranged = load_robot({"type": "fivebar", "L0": 8, "L1": {"nominal": 7, "tol": 0.05},
+    ...                      "L2": 7, "L3": 5, "L4": [4.9, 5.1]})
+    >>> ranged.L1, ranged.L4, ranged.design_box.describe()  # the nominal design, and its box
+    (7.0, 5.0, 'L1 in [6.95, 7.05], L4 in [4.9, 5.1]')
     >>> load_robot("sixbar")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
