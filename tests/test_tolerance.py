@@ -351,3 +351,13 @@ def test_polygon_points_build_point_designs_but_are_not_enclosed():
     assert box.design([2.1]).obstacles[0].points[0] == (10.0, 2.1)
     with pytest.raises(InputError, match="do not yet enclose"):
         certify_designs(data, CD)
+
+
+def test_the_interval_robot_s_workspace_holds_every_design_s():
+    box = load_robot(fivebar(0.3, L0=[7.5, 8.5])).design_box
+    bounds = box.interval_robot().workspace_bounds
+    for values in box.sample(40, np.random.default_rng(6)):
+        inner = box.design(values).workspace_bounds
+        assert np.all(bounds[:, 0] <= inner[:, 0]) and np.all(inner[:, 1] <= bounds[:, 1])
+    nominal = load_robot("fivebar").workspace_bounds
+    assert np.all(bounds[:, 0] < nominal[:, 0]) and np.all(nominal[:, 1] < bounds[:, 1])

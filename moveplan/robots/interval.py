@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from moveplan.core import arith
-from moveplan.errors import InputError
+from moveplan.errors import InputError, MoveplanError
 from moveplan.robots.base import ChartTerms, ParallelManipulator
 from moveplan.robots.designs import DesignBox, DesignParameter, _put
 
@@ -254,6 +254,7 @@ class IntervalRobot(ParallelManipulator):
         self._enclosed = enclosed
         self.design_box = design_box
         self.bodies_bound = bodies
+        self._bounds = None
         for name in ("pose_names", "pose_periodic", "joint_names", "joint_periodic", "spatial",
                      "max_assembly_modes", "aspect_depth", "length_unit"):
             if hasattr(point, name):
@@ -265,7 +266,28 @@ class IntervalRobot(ParallelManipulator):
 
     @property
     def workspace_bounds(self) -> np.ndarray:
-        return self.point.workspace_bounds
+        """The hull of the workspace boxes of the box's corner designs (at most 8 ranged
+        parameters; else of the designs with one parameter at an end), widened by 1e-9 of
+        its size: for legs whose reach boxes are monotone in each parameter (RR legs: base +-
+        (proximal + distal)) it holds every design's."""
+        if self._bounds is None:
+            box = self.design_box
+            if len(box) <= 8:
+                designs = box.corners()
+            else:
+                designs = [np.where(np.arange(len(box)) == k, end, box.nominal)
+                           for k in range(len(box)) for end in (box.lower[k], box.upper[k])]
+            bounds = [self.point.workspace_bounds]
+            for values in designs:
+                try:
+                    bounds.append(box.design(values).workspace_bounds)
+                except MoveplanError:  # a design that cannot be built reaches nothing
+                    continue
+            hull = np.stack([np.min([b[:, 0] for b in bounds], axis=0),
+                             np.max([b[:, 1] for b in bounds], axis=0)], axis=1)
+            pad = 1e-9 * (hull[:, 1] - hull[:, 0]) + 1e-300
+            self._bounds = np.stack([hull[:, 0] - pad, hull[:, 1] + pad], axis=1)
+        return self._bounds.copy()
 
     @property
     def joint_bounds(self) -> np.ndarray:
