@@ -182,7 +182,9 @@ def test_enclosures_hold_every_design_and_pose():
     rng = np.random.default_rng(7)
     corners = rng.uniform([2.0, 1.0], [10.0, 8.0], (60, 2))
     lower, upper = corners, corners + rng.uniform(0.0, 0.3, (60, 2))
-    designs = box.sample(12, rng)
+    upper[:10] = lower[:10]  # poses: boxes of width zero
+    # designs at the box's corners (each range at an end) and inside it
+    designs = np.vstack([box.corner(0), box.corner((1 << len(box)) - 1), box.sample(10, rng)])
     assert box.names[5:] == ("link_radius", "obstacles[0].center[1]")
     designs[:, 5] = box.upper[5]  # radius: the outer bodies are those of the largest radius
     designs[:, 6] = box.nominal[6]  # the obstacle at the centre of its box
@@ -361,3 +363,14 @@ def test_the_interval_robot_s_workspace_holds_every_design_s():
         assert np.all(bounds[:, 0] <= inner[:, 0]) and np.all(inner[:, 1] <= bounds[:, 1])
     nominal = load_robot("fivebar").workspace_bounds
     assert np.all(bounds[:, 0] < nominal[:, 0]) and np.all(nominal[:, 1] < bounds[:, 1])
+
+
+def test_a_box_of_one_design_answers_as_that_design():
+    """tol = 0: the interval robot's parameters are points, and EFG, whose infeasibility on
+    the paper's design rests on a touch at E, is proven infeasible as for the point robot."""
+    for path, verdict in ((EFG, "infeasible"), (CD, "feasible")):
+        cert = certify_designs(fivebar(0.0), path, samples=0, boxes=1)
+        assert cert.verdict == verdict and cert.proof
+        single = certify_path(load_robot("fivebar"), path)
+        assert [c.feasible for c in cert.every_design.candidates] == [
+            c.feasible for c in single.candidates]
