@@ -40,6 +40,7 @@ import numpy as np
 
 from moveplan.certify.path import Certificate, certify_path
 from moveplan.core.fmt import number
+from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import ParallelManipulator
 
@@ -410,7 +411,7 @@ class ToleranceSearch:
 
 def largest_tolerance(robot: dict, path, parameters, *, high: float | None = None,
                       steps: int = 8, samples: int = 16, boxes: int = 16,
-                      **options) -> ToleranceSearch:
+                      progress: bool = False, **options) -> ToleranceSearch:
     """Bisect on a tolerance t given to every one of ``parameters`` (each nominal +- t) for
     the largest t proven feasible for every design.
 
@@ -430,6 +431,8 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     samples, boxes:
         Random designs of each witness search, and sub-boxes of designs decided at each
         tolerance (see :func:`certify_designs`).
+    progress:
+        Show a bar of the tolerances tried on stderr (when it is a terminal).
     **options:
         ``collisions`` and certify_path's ``max_step``, ``tolerance``, ``charts``,
         ``max_rounds``.
@@ -454,6 +457,7 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     if not (isinstance(high, (int, float)) and math.isfinite(high) and high > 0):
         raise InputError(f"high must be a positive tolerance; got {high!r}")
     trail: list[tuple[float, str]] = []
+    bar = progress_bar(progress, desc="largest tolerance", unit="tolerances")
 
     def verdict(tol: float) -> str:
         data = dict(robot)
@@ -464,6 +468,8 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
         except RobotDefinitionError:
             answer = "unbuildable"
         trail.append((tol, answer))
+        if bar is not None:
+            bar.update()
         return answer
 
     low, failed = 0.0, float(high)
@@ -479,6 +485,8 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
             low = middle
         else:
             failed, failed_verdict = middle, answer
+    if bar is not None:
+        bar.close()
     refuted = [t for t, v in trail if v in ("depends", "infeasible")]
     if not refuted:  # look above for a design proven infeasible: a proven upper bound
         for factor in (1.0, 1.5, 2.0, 3.0, 4.0):

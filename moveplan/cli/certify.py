@@ -105,8 +105,11 @@ def _designs(args, robot, path) -> None:
     if args.aspects:
         raise InputError("--aspects names aspects of one design; a robot file with ranges is a "
                          "box of designs: leave --aspects out")
-    cert = certify_designs(robot, path, samples=args.samples,
-                           collisions=not args.ignore_collisions)
+    from moveplan.core.progress import stage
+
+    with stage(True, "certify: every design"):
+        cert = certify_designs(robot, path, samples=args.samples,
+                               collisions=not args.ignore_collisions)
     write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
                         **cert.to_json()})
     if human(args):
@@ -123,7 +126,7 @@ def _largest(args, robot, path) -> None:
                          "nominal robot (a preset or a robot file without ranges)")
     names = [name.strip() for name in args.largest_tol.split(",") if name.strip()]
     search = largest_tolerance(robot.to_json(), path, names, samples=args.samples,
-                               collisions=not args.ignore_collisions)
+                               collisions=not args.ignore_collisions, progress=True)
     write_answer(args, {"command": "certify", "robot": robot.to_json(), "path": path.tolist(),
                         "largest_tolerance": search.to_json()})
     if human(args):
