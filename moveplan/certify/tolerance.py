@@ -275,7 +275,11 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
         feasible = leaf["verdict"] == "feasible"
         if leaf["verdict"] in ("feasible", "infeasible") and feasible not in sides:
             design = dict(zip(box.names, (d["nominal"] for d in leaf["designs"])))
-            cert = certify_path(box.design(design), path, **options)
+            try:
+                cert = certify_path(box.design(design), path, **options)
+            except RobotDefinitionError as error:
+                unbuildable.append({"design": design, "reason": str(error)})
+                continue
             if cert.proof and cert.feasible == feasible:
                 witnesses.append(Witness(design, cert))
                 sides.add(feasible)
