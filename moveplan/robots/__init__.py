@@ -28,6 +28,7 @@ from moveplan.core.files import read_json
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
 from moveplan.robots.delta import Delta
+from moveplan.robots.designs import DesignBox, find_ranges
 from moveplan.robots.fivebar import FiveBar
 from moveplan.robots.parallel import ParallelRobot
 from moveplan.robots.params import LENGTH_RANGE, length
@@ -213,6 +214,13 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
         raise RobotDefinitionError(
             f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
+    nominal, ranges = find_ranges(data)
+    if ranges:  # a box of designs: the nominal one, which knows its box
+        box = DesignBox(nominal, ranges, base_dir)
+        robot = robot_from_dict(nominal, base_dir)
+        box.check_buildable()
+        robot.design_box = box
+        return robot
     cls = ROBOT_TYPES[kind]
     if cls is ParallelRobot:
         return _description(data, base_dir)
@@ -267,6 +275,10 @@ def _description(data: dict, base_dir: str | None) -> ParallelRobot:
 def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> ParallelManipulator:
     """A robot from a preset name, a robot-file path, a parsed dict, or a robot (returned as is).
 
+    A robot file that gives parameters as ranges loads as its nominal design, whose
+    ``design_box`` is the box (:mod:`moveplan.robots.designs`); otherwise ``design_box`` is
+    None.
+
     Raises
     ------
     RobotDefinitionError
@@ -283,6 +295,10 @@ def load_robot(spec: str | os.PathLike | dict | ParallelManipulator) -> Parallel
     (2, 1)
     >>> load_robot("rpr3").pose_names
     ('x', 'y', 'phi')
+    >>> ranged = load_robot({"type": "fivebar", "L0": 8, "L1": {"nominal": 7, "tol": 0.05},
+    ...                      "L2": 7, "L3": 5, "L4": [4.9, 5.1]})
+    >>> ranged.L1, ranged.L4, ranged.design_box.describe()  # the nominal design, and its box
+    (7.0, 5.0, 'L1 in [6.95, 7.05], L4 in [4.9, 5.1]')
     >>> load_robot("sixbar")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
