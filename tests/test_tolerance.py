@@ -8,6 +8,7 @@ import itertools
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -374,3 +375,23 @@ def test_a_box_of_one_design_answers_as_that_design():
         single = certify_path(load_robot("fivebar"), path)
         assert [c.feasible for c in cert.every_design.candidates] == [
             c.feasible for c in single.candidates]
+
+
+@pytest.mark.parametrize("argv", [["pose", "--X", "4,6"],
+                                  ["verify", "--box", "x=3.9:4.1", "--box", "y=5.9:6.1"]])
+def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
+    """A robot file with ranges given to a command that answers for one design: the answer is
+    the nominal design's, and stderr says so in one line (never silently)."""
+    from cli_run import run_in_process
+
+    robot = str(Path(__file__).parent.parent / "examples" / "fivebar_tol.json")
+    ranged = run_in_process(argv[0], robot, *argv[1:])
+    nominal = run_in_process(argv[0], "fivebar", *argv[1:])
+    assert ranged.returncode == nominal.returncode == 0, ranged.stderr
+    assert ranged.stderr.splitlines() == [
+        f"moveplan: note: {robot} gives design ranges (L1, L2, L3, L4); '{argv[0]}' answers "
+        "for the nominal design only ('moveplan certify' proves for every design)"]
+    assert nominal.stderr == ""
+    untimed = [[line for line in run.stdout.splitlines() if " s" not in line]
+               for run in (ranged, nominal)]  # (timings differ)
+    assert untimed[0] == untimed[1] and untimed[0]

@@ -4,7 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from moveplan.cli.common import add_robot_argument, depth_help, examples, human, write_answer
+from moveplan.cli.common import (
+    add_robot_argument,
+    depth_help,
+    examples,
+    human,
+    load_nominal,
+    write_answer,
+)
 from moveplan.core.parsing import whole_number
 
 NAME = "aspects"
@@ -48,9 +55,9 @@ def _check_measures(amap, depth) -> None:
 
 def run(args) -> None:
     from moveplan.aspects import free_aspects
-    from moveplan.robots import fingerprint, load_robot
+    from moveplan.robots import fingerprint
 
-    robot = load_robot(args.robot)
+    robot = load_nominal(args, "aspects")
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)
     _check_measures(amap, amap.settings["depth"])  # (the depth the map was built at)

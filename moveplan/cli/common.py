@@ -235,3 +235,21 @@ def check_outputs(args, outputs: dict[str, str]) -> None:
                 raise InputError(f"{option}: {error}") from None
         else:
             check_output_file(str(given), option, figure=kind == "figure")
+
+
+def load_nominal(args, command: str):
+    """The robot of ``args.robot`` for a command that answers for one design: a robot file
+    that gives design ranges is loaded as its nominal design, and stderr says so in one line
+    (only ``certify`` proves for every design of the box)."""
+    import sys
+
+    from moveplan.robots import load_robot
+
+    robot = load_robot(args.robot)
+    box = getattr(robot, "design_box", None)
+    if box is not None:
+        names = ", ".join(box.names)
+        print(f"moveplan: note: {args.robot} gives design ranges ({names}); '{command}' answers "
+              "for the nominal design only ('moveplan certify' proves for every design)",
+              file=sys.stderr)
+    return robot

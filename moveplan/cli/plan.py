@@ -7,6 +7,7 @@ from moveplan.cli.common import (
     examples,
     human,
     load_aspect_map,
+    load_nominal,
     pose_help,
     write_answer,
 )
@@ -62,9 +63,8 @@ def run(args) -> None:
     from moveplan.core.parsing import parse_point
     from moveplan.planning import plan
     from moveplan.planning.motion import DEFAULT_PLANNER
-    from moveplan.robots import load_robot
 
-    robot = load_robot(args.robot)
+    robot = load_nominal(args, "plan")
     start = parse_point(args.start, robot, "--start")
     goal = parse_point(args.goal, robot, "--goal")
     via = [parse_point(v, robot, "--via") for v in args.via]

@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import add_robot_argument, examples, human, pose_help, write_answer
+from moveplan.cli.common import (
+    add_robot_argument,
+    examples,
+    human,
+    load_nominal,
+    pose_help,
+    write_answer,
+)
 
 NAME = "pose"
 HELP = "all configurations at a pose"
@@ -84,10 +91,9 @@ def run(args) -> None:
     from moveplan.core.fmt import number, vector
     from moveplan.core.parsing import parse_point
     from moveplan.geometry.pose import configurations_at
-    from moveplan.robots import load_robot
     from moveplan.robots.base import format_mode
 
-    robot = load_robot(args.robot)
+    robot = load_nominal(args, "pose")
     X = parse_point(args.X, robot, "--X")
     configs = configurations_at(robot, X)
     extra = margins(robot, configs)

@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from moveplan.cli.common import add_robot_argument, examples, human, pose_help, write_answer
+from moveplan.cli.common import (
+    add_robot_argument,
+    examples,
+    human,
+    load_nominal,
+    pose_help,
+    write_answer,
+)
 from moveplan.errors import InputError
 
 NAME = "verify"
@@ -94,10 +101,9 @@ def parse_box(entries: list[str], robot) -> dict[str, tuple[float, float]]:
 
 def run(args) -> None:
     from moveplan.core.parsing import parse_coordinate, parse_point
-    from moveplan.robots import load_robot
     from moveplan.verification import largest_box, verify
 
-    robot = load_robot(args.robot)
+    robot = load_nominal(args, "verify")
     collisions = not args.ignore_collisions
     if args.around is not None:
         X = parse_point(args.around, robot, "--around")
