@@ -755,11 +755,29 @@ class AspectMap:
         if free.resolved and plain.resolved:
             basis = ("with no assumption (every undecided cell is proven attached to a cell "
                      "proven inside)")
+        hidden = self._charts_without_aspects_but_undecided()
+        caution = "" if not hidden else (
+            f"\n{hidden} of {len(self.charts)} charts show no aspect, yet hold cells not proven "
+            "outside: a region thinner than the finest cell, or enclosures too loose at this "
+            "depth (a finer --depth may find aspects there)")
         if self.certified:
-            return f"{counts}\ncertified: every count proven exact, {basis}"
+            return f"{counts}\ncertified: every count proven exact, {basis}{caution}"
         return (f"{counts}\nnot certified: each count is a proven range, its upper end "
                 f"{basis}; the estimate counts the aspects with {MIN_CELLS} or more finest "
-                "cells proven inside")
+                f"cells proven inside{caution}")
+
+    def _charts_without_aspects_but_undecided(self) -> int:
+        """How many charts count no aspect (collisions ignored: no plain aspect, so no free
+        one) while some of their cells are undecided: the count 0 rests on the assumption that
+        an aspect holds a cell proven inside."""
+        if not self.w_tree.certified:
+            return 0
+        hidden = 0
+        for i, _ in enumerate(self.charts):
+            channel = self.layout.chart_channel(i, False)  # (the plain chart)
+            _, inner, outer = self.w_tree.measure(channel)
+            hidden += inner == 0 and outer > 0
+        return hidden
 
     def __str__(self) -> str:
         return self.summary()
