@@ -77,14 +77,6 @@ class ChannelLayout:
     def channels(self) -> int:
         return 2 * self.n_charts + 2
 
-    def chart_of_channel(self, channel: int) -> tuple[int, bool] | None:
-        """(chart index, free) of a chart channel; None for W and W_F."""
-        if channel < self.n_charts:
-            return channel, True
-        if channel < 2 * self.n_charts:
-            return channel - self.n_charts, False
-        return None
-
 
 def _words(flags: np.ndarray, words: int) -> np.ndarray:
     """(..., K) bool -> (..., words) uint64 bitmasks, flag k as bit k % 64 of word k // 64."""

@@ -28,7 +28,7 @@ import struct
 import tokenize
 import zipfile
 import zlib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -344,10 +344,6 @@ class AspectMap:
     def chart_channel(self, aspect: Aspect) -> int:
         """The workspace-tree channel of an aspect's chart (free or plain)."""
         return self.layout.chart_channel(aspect.chart, aspect.free)
-
-    def chart_of(self, aspect: Aspect) -> Chart:
-        """The chart (working mode, det sign) an aspect belongs to."""
-        return self.charts[aspect.chart]
 
     # ------------------------------------------------------------------------------ measures
     @property
@@ -688,10 +684,6 @@ class AspectMap:
                 if not 0 <= a.component < self.components(self.chart_channel(a)).count:
                     return f"aspect A{a.id} names component {a.component} its chart lacks"
         return ""
-
-    def with_aspects(self, aspects: list[Aspect], plain_aspects: list[Aspect]) -> AspectMap:
-        """A copy with other aspect lists (the trees are shared)."""
-        return replace(self, aspects=aspects, plain_aspects=plain_aspects)
 
     # ------------------------------------------------------------------------------ summary
     def summary(self) -> str:

@@ -21,18 +21,16 @@ misses it when one is proven <= 0 there; otherwise the box is undecided.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from moveplan.core import arith
-from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
+from moveplan.core.arith import UNKNOWN
 from moveplan.geometry.pairs import obstacle_names, plan_pairs
 from moveplan.geometry.separation import pair_terms
 from moveplan.regions.labels import corner_offsets
 from moveplan.robots.base import Body, Obstacle, ParallelManipulator
 
-__all__ = ["ChartFunctions", "ModeStatus", "obstacle_bodies"]
+__all__ = ["ChartFunctions", "obstacle_bodies"]
 
 
 def _ccw(points):
@@ -72,34 +70,6 @@ def obstacle_bodies(obstacles: tuple[Obstacle, ...], names: list[str]) -> list[l
             bodies.append(Body(name, "polygon", tuple(piece), 0.0, frozenset(), fixed=True))
         out.append(bodies)
     return out
-
-
-@dataclass
-class ModeStatus:
-    """Three-valued verdicts of one working mode's conditions on a batch of N boxes (or points).
-
-    Every array is (N,) int8 of POSITIVE (proven to hold on the whole box), NEGATIVE (proven to
-    fail on the whole box) or UNKNOWN (neither proven).
-    """
-
-    exists: np.ndarray
-    regular: np.ndarray
-    det_positive: np.ndarray
-    det_negative: np.ndarray
-    free: np.ndarray
-
-    def chart(self, det_sign: int, collisions: bool) -> np.ndarray:
-        """The chart of this mode with sign ``det_sign``, with or without collisions."""
-        det = self.det_positive if det_sign > 0 else self.det_negative
-        out = np.minimum(np.minimum(self.exists, self.regular), det)
-        return np.minimum(out, self.free) if collisions else out
-
-
-def _and(statuses: np.ndarray) -> np.ndarray:
-    """Three-valued AND over axis 1 of (N, k) statuses: NEGATIVE < UNKNOWN < POSITIVE."""
-    if statuses.shape[1] == 0:
-        return np.full(statuses.shape[0], POSITIVE, dtype=np.int8)
-    return statuses.min(axis=1)
 
 
 #: corner points evaluated per batch by the probe of :meth:`ChartFunctions.box_statuses`
@@ -194,10 +164,6 @@ class ChartFunctions:
                                          else entries[0][2])))
                 for entries in groups.values()]
 
-    def _pair_bodies(self, p: int) -> tuple[int, ...]:
-        return self._pairs[p] if p < len(self._pairs) else (
-            self._obstacle_pairs[p - len(self._pairs)][0],)
-
     def chart_functions(self, det_sign: int, collisions: bool) -> np.ndarray:
         """Indices of the functions one chart of a mode watches."""
         r = self.n_reach + self.n_serial
@@ -261,15 +227,6 @@ class ChartFunctions:
                     for f, v in zip(range(a, b), self._pair_values(terms.bodies, p)):
                         out[f] = v
         return out
-
-    def point_status(self, X: np.ndarray, mode_index: int, collisions: bool = True
-                     ) -> ModeStatus:
-        """Floating-point verdicts at poses X (N, n): every entry POSITIVE or NEGATIVE."""
-        values = self.point_values(X, mode_index, collisions)
-        status = np.where(values > 0, POSITIVE, NEGATIVE).astype(np.int8).T
-        if not (collisions and self.collisions):
-            status[:, self.first_collision:] = POSITIVE
-        return self.combine(status)
 
     # -------------------------------------------------------------------------------- boxes
     def signs(self, mode_rows: np.ndarray) -> tuple:
@@ -475,15 +432,6 @@ class ChartFunctions:
         self._evaluate(arith.Dual.variables(arith.box(lower, upper)), signs, rows, needed,
                        store)
 
-    # -------------------------------------------------------------------------------- logic
-    def combine(self, status: np.ndarray) -> ModeStatus:
-        """Group the statuses (N, F) of one mode into its conditions."""
-        r, s = self.n_reach, self.n_serial
-        return ModeStatus(exists=_and(status[:, :r]), regular=_and(status[:, r:r + s]),
-                          det_positive=status[:, r + s].copy(),
-                          det_negative=status[:, r + s + 1].copy(),
-                          free=_and(status[:, self.first_collision:]))
-
 
 def _joined(bodies: list[Body], picks: list[np.ndarray], lengths: list[int],
             radius: tuple | None) -> Body:
@@ -505,11 +453,6 @@ def _joined(bodies: list[Body], picks: list[np.ndarray], lengths: list[int],
         for v in range(len(first.vertices)))
     return Body(first.name, first.kind, vertices, bodies[0].radius, first.joints, first.layer,
                 first.thickness, first.fixed)
-
-
-def _take_body(body: Body, rows: np.ndarray) -> Body:
-    return Body(body.name, body.kind, arith.take_points(body.vertices, rows), body.radius,
-                body.joints, body.layer, body.thickness, body.fixed)
 
 
 def _rows_of(value, mask: np.ndarray, size: int) -> arith.Interval:
