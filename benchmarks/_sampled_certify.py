@@ -435,7 +435,7 @@ def certify_path(robot: ParallelManipulator, path, *, aspect_map=None, max_step:
                        aspect=None, t=t, X=pose_at(s),
                        q=None if chosen is None else joints[chosen], path_length=length)
     if aspect_map is not None:
-        _name_aspect(cert, aspect_map, poses, charts, plain=not collisions)
+        _name_aspect(cert, aspect_map, poses, charts, collisions=collisions)
     return cert
 
 
@@ -481,15 +481,16 @@ def _describe(evaluate, charts: np.ndarray, s_event: np.ndarray, pose_at, length
     return out
 
 
-def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts, plain: bool) -> None:
-    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
-    ends = aspect_map.locate(poses[[0, -1]], plain=plain)
+def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, charts,
+                 collisions: bool) -> None:
+    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
+    ends = aspect_map.locate(poses[[0, -1]], collisions=collisions)
     cert.aspects_at_start, cert.aspects_at_end = (
         [aspects[k].id for k in np.flatnonzero(row)] for row in ends)
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits = aspect_map.locate(cert.X, plain=plain)
+    hits = aspect_map.locate(cert.X, collisions=collisions)
     votes = hits.sum(axis=0)
     for k in np.argsort(-votes):
         aspect = aspects[k]

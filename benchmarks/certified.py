@@ -275,7 +275,7 @@ def undecided_table(runs: dict, configs) -> None:
             cells = []
             for free in (True, False):
                 estimate, inner, outer = tree.measure(amap.layout.chart_channel(c, free))
-                lo, hi = amap.chart_count(c, plain=not free).count_range
+                lo, hi = amap.chart_count(c, collisions=free).count_range
                 share = 100.0 * (outer - inner) / estimate if estimate > 0 else float("nan")
                 cells.append(f"{estimate:9.3f} {100.0 * (outer - inner) / w:8.3f} "
                              f"{share:7.2f} {f'[{lo},{hi}]':>7s}")

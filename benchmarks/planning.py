@@ -288,7 +288,7 @@ def plain(args, five, three) -> None:
     print(f"  five-bar paper queries, {args.plain_runs} runs each: {_plain_summary(runs, limit)}"
           f"; with the aspect sampler: {five['aware_ms']:.1f} ms median per query, all solved")
     robot, amap = three["robot"], three["amap"]
-    hits = amap.locate(np.array([RPR3_START, RPR3_GOAL]), plain=True)
+    hits = amap.locate(np.array([RPR3_START, RPR3_GOAL]), collisions=False)
     aspect = amap.plain_aspects[int(np.flatnonzero(hits.all(axis=0))[0])]
     # the goal in the representative of phi the motion reaches (the map's route winds once):
     # the plain setup plans to the same configuration as plan() does

@@ -429,8 +429,8 @@ def test_save_load_round_trip(tmp_path, amap, random_points):
     assert loaded.charts == amap.charts
     assert loaded.robot.to_json() == amap.robot.to_json()
     assert np.array_equal(loaded.locate(random_points), amap.locate(random_points))
-    assert np.array_equal(loaded.locate(random_points, plain=True),
-                          amap.locate(random_points, plain=True))
+    assert np.array_equal(loaded.locate(random_points, collisions=False),
+                          amap.locate(random_points, collisions=False))
     assert loaded.free_workspace_measure == amap.free_workspace_measure
     assert loaded.free_joint_space_measure == amap.free_joint_space_measure
     assert loaded.to_json() == amap.to_json()

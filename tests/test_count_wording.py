@@ -40,7 +40,7 @@ def _estimate_by_hand(amap, plain: bool = False) -> int:
     pool = amap.plain_aspects if plain else amap.aspects
     total = 0
     for c in range(len(amap.charts)):
-        lo, hi = amap.chart_count(c, plain).count_range
+        lo, hi = amap.chart_count(c, collisions=not plain).count_range
         large = sum(1 for a in pool if a.chart == c and a.w_measure_bounds[0] >= MIN_CELLS * cell
                     * (1 - 1e-9))
         total += min(max(large, lo), hi)
@@ -88,8 +88,8 @@ def test_certified_says_what_it_assumes(paper):
 def test_a_resolved_map_needs_no_assumption(paper, monkeypatch):
     original = AspectMap.chart_count
 
-    def resolved(self, chart, plain=False):
-        return replace(original(self, chart, plain), resolved=True)
+    def resolved(self, chart, collisions=True):
+        return replace(original(self, chart, collisions), resolved=True)
 
     monkeypatch.setattr(AspectMap, "chart_count", resolved)
     _, basis = _headline(paper)

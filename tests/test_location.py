@@ -174,7 +174,7 @@ def test_chart_status_reads_only_cells_that_hold_the_pose(amap):
     rng = np.random.default_rng(5)
     points = np.clip(face_points(tree, rng, 400), tree.box[:, 0], tree.box[:, 1])
     status = amap.chart_status(points)
-    exact = amap._point_status(points, plain=False)
+    exact = amap._point_status(points, collisions=True)
     held = brute_holding(tree, points[:300])
     for c in range(len(amap.charts)):
         cls = tree.leaf_class(amap.layout.chart_channel(c, True))

@@ -122,8 +122,8 @@ def test_solved_inside_one_aspect(robot, amap):
     aspect = next(a for a in amap.aspects if a.id == res.aspect)
     assert aspect.working_mode == tuple(res.working_mode)
     assert aspect.det_sign == res.det_sign
-    assert res.aspect in res.certificate[0]["aspects"]
-    assert res.aspect in res.certificate[-1]["aspects"]
+    assert res.aspect in res.point_aspects[0]["aspects"]
+    assert res.aspect in res.point_aspects[-1]["aspects"]
     assert res.verification["certified"]
     assert res.time_s >= res.planner_time_s > 0
 
@@ -163,7 +163,7 @@ def test_cross_aspect_query_is_infeasible(robot, amap):
     assert res.planner_time_s == 0
     assert len(res.X) == 0 and len(res.q) == 0
     assert res.aspect is None and res.working_mode is None
-    cert = res.certificate
+    cert = res.point_aspects
     assert [c["point"] for c in cert] == ["start", "goal"]
     assert cert[0]["aspects"] == amap.aspect_ids([(4, 6)])[0] and cert[0]["aspects"]
     assert cert[1]["aspects"] == amap.aspect_ids([(4, -6)])[0] and cert[1]["aspects"]
@@ -176,7 +176,7 @@ def test_infeasible_via_point(robot, amap):
     res = plan(robot, (3, 5), (6, 5), via=[(4, -6)], aspect_map=amap, seed=1)
     assert res.status == "infeasible"
     assert res.planner_time_s == 0
-    assert [c["point"] for c in res.certificate] == ["start", "via 1", "goal"]
+    assert [c["point"] for c in res.point_aspects] == ["start", "via 1", "goal"]
 
 
 @pytest.mark.parametrize("bad", [(4, 0), (30, 0)])
@@ -204,7 +204,7 @@ def test_via_point(robot, amap):
     assert res.solved, res.reason
     check_path(robot, res, start, goal)
     assert np.linalg.norm(res.X - np.asarray(via, float), axis=1).min() < 1e-9
-    assert [c["point"] for c in res.certificate] == ["start", "via 1", "goal"]
+    assert [c["point"] for c in res.point_aspects] == ["start", "via 1", "goal"]
 
 
 # ----------------------------------------------------------------------------- reproducibility

@@ -105,7 +105,7 @@ def test_space_and_aspect_plots(amap):
         for function, ax in ((plot.plot_workspace, axes[0, 0]), (plot.plot_joint_space,
                                                                 axes[0, 1])):
             assert function(amap, ax=ax)
-            assert function(amap, free=True, ax=axes[1, 0])
+            assert function(amap, collisions=True, ax=axes[1, 0])
         artists = plot.plot_w_aspects(amap, (-1, 1), 1, ax=axes[0, 2])
         assert any("A3" in t.get_text() for t in axes[0, 2].get_legend().get_texts())
         assert artists

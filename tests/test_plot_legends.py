@@ -180,7 +180,7 @@ def test_labels_and_leaders_keep_clear_of_the_path(obstacle_map):
 @pytest.mark.parametrize("free", [False, True])
 def test_the_workspace_never_touches_the_frame(obstacle_map, free):
     ax = _ax()
-    plot_workspace(obstacle_map, free=free, ax=ax)
+    plot_workspace(obstacle_map, collisions=free, ax=ax)
     tree = obstacle_map.w_tree
     channel = obstacle_map.layout.free_workspace if free else obstacle_map.layout.workspace
     cls = tree.leaf_class(channel)
@@ -206,9 +206,9 @@ def test_a_via_points_label_keeps_clear_of_the_path(obstacle_map, monkeypatch):
     assert valid.all()
     result = PlanResult(status="solved", reason="test", aspect=obstacle_map.aspects[0].id,
                         working_mode=(1, 1), det_sign=1, X=X, q=q, planner="PRM",
-                        certificate=[{"point": "start", "X": X[0].tolist()},
-                                     {"point": "via 1", "X": [5.0, 6.0]},
-                                     {"point": "goal", "X": X[-1].tolist()}],
+                        point_aspects=[{"point": "start", "X": X[0].tolist()},
+                                       {"point": "via 1", "X": [5.0, 6.0]},
+                                       {"point": "goal", "X": X[-1].tolist()}],
                         verification={"certified": True})
     drawn = {}
     monkeypatch.setattr(files, "_save_figure",

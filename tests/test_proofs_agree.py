@@ -230,7 +230,7 @@ def check_statuses_against_cells(amap, points: np.ndarray, plain: bool) -> None:
     tree = amap.w_tree
     wrapped = amap.robot.wrap_poses(points)
     exact = np.all(wrapped == points, axis=1)
-    status = amap.chart_status(points, plain=plain)
+    status = amap.chart_status(points, collisions=not plain)
     for i, leaves in enumerate(brute_holding(tree, wrapped)):
         if not exact[i] or not leaves.size:
             continue
@@ -267,14 +267,14 @@ def check_pair(amap, a: np.ndarray, b: np.ndarray, plain: bool, planned: list) -
     if not proven:
         return 0
     both = np.stack([a, b])
-    status = amap.chart_status(both, plain=plain)
-    hits, sure = amap.locate(both, plain=plain, proven=True)
+    status = amap.chart_status(both, collisions=not plain)
+    hits, sure = amap.locate(both, collisions=not plain, proven=True)
     aspects = amap.plain_aspects if plain else amap.aspects
     for verdict in proven:
         c = chart_index(amap, verdict)
         where = (a.tolist(), b.tolist(), amap.charts[c].label())
         assert status[0, c] != -1 and status[1, c] != -1, where
-        outer = amap.outer_component(both, c, plain=plain)
+        outer = amap.outer_component(both, c, collisions=not plain)
         assert -1 not in outer.tolist(), (where, outer)
         if np.all(outer >= 0):
             assert outer[0] == outer[1], (where, outer)
@@ -283,7 +283,7 @@ def check_pair(amap, a: np.ndarray, b: np.ndarray, plain: bool, planned: list) -
         proven_out = ~hits[:, columns] & sure[:, columns]
         assert not np.any(proven_in[0] & proven_out[1]), where
         assert not np.any(proven_in[1] & proven_out[0]), where
-        if amap.chart_count(c, plain=plain).exact:
+        if amap.chart_count(c, collisions=not plain).exact:
             assert not np.any(proven_in[0] & proven_in[1].any() & ~proven_in[1]), where
     if planned is not None:
         result = plan(robot, a, b, aspect_map=amap, time=0.05, seed=1, attempts=1,

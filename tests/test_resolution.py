@@ -69,7 +69,7 @@ def test_the_paper_s_charts_keep_cells_where_their_boundary_is_not_smooth(maps):
     amap = maps[9]
     for c in range(len(amap.charts)):
         for plain in (True, False):
-            count = amap.chart_count(c, plain=plain)
+            count = amap.chart_count(c, collisions=not plain)
             assert not count.resolved and len(count.unresolved) > 0
     # plain (+,+) det+: cells with no direction at all around the base joints A1 = (0, 0),
     # A2 = (8, 0) (within a few cells), the rest along the arc where det A = 0 meets leg 2's

@@ -42,7 +42,7 @@ def test_octree_finds_one_aspect_per_det_sign(amap):
 
 
 def test_published_pair_is_in_one_aspect(amap):
-    hits = amap.locate(np.stack([START, GOAL]), plain=True)
+    hits = amap.locate(np.stack([START, GOAL]), collisions=False)
     assert hits.shape[1] == len(amap.plain_aspects)
     assert (hits[0] & hits[1]).sum() == 1
 

@@ -87,6 +87,6 @@ def test_plain_chart_volumes_and_W_lie_in_the_proven_bounds(reference):
     layout = amap.layout
     for c, chart in enumerate(layout.charts):
         inside = fractions[(chart.working_mode, chart.det_sign)]
-        check(inside.mean(), layout.chart_channel(c, free=False), chart.label())
+        check(inside.mean(), layout.chart_channel(c, collisions=False), chart.label())
     W = np.logical_or.reduce([m for m in fractions.values()])
     check(W.mean(), layout.workspace, "W")

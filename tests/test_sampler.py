@@ -320,7 +320,7 @@ def test_a_sampler_that_cannot_be_built_fails_the_solve_not_the_process(amap, mo
     def broken(*args, **kwargs):
         raise RuntimeError("no sampler today")
 
-    monkeypatch.setattr(sampler_module, "AspectSampler", broken)
+    monkeypatch.setattr(sampler_module, "aspect_sampler", broken)
     left, right = _horns(amap)
     problem = _problem(amap, amap.aspects[CRESCENT], left, right, planner="PRM")
     with pytest.raises(PlanningError, match="no sampler today"):

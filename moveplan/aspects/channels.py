@@ -59,9 +59,10 @@ class ChannelLayout:
     def n_charts(self) -> int:
         return len(self.charts)
 
-    def chart_channel(self, chart: int, free: bool = True) -> int:
-        """The channel of chart ``chart``: its free version, or its plain one."""
-        return chart if free else self.n_charts + chart
+    def chart_channel(self, chart: int, collisions: bool = True) -> int:
+        """The channel of chart ``chart``: its free version (collisions counted), or with
+        ``collisions=False`` its plain one."""
+        return chart if collisions else self.n_charts + chart
 
     @property
     def workspace(self) -> int:

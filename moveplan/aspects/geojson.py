@@ -14,11 +14,12 @@ from moveplan.regions import INSIDE, UNDECIDED
 __all__ = ["aspect_polygons", "write_geojson"]
 
 
-def aspect_polygons(aspect_map, plain: bool = False,
+def aspect_polygons(aspect_map, collisions: bool = True,
                     progress: Callable[[int], object] | None = None) -> list[tuple[object, object]]:
     """Shapely (multi)polygons of the 2-D W-aspects: [(aspect, geometry), ...].
 
-    Each aspect is the union of its inside leaves and of the boundary leaves it owns.
+    The free aspects, or with ``collisions=False`` the plain ones. Each aspect is the union
+    of its inside leaves and of the boundary leaves it owns.
     ``progress``, when given, is called with 1 after each aspect (a tqdm bar's ``update``).
     """
     import shapely
@@ -30,7 +31,7 @@ def aspect_polygons(aspect_map, plain: bool = False,
     # snapping to half the finest cell nodes the T-junctions of the quadtree exactly
     grid = 0.5 * float(np.min(boxes[:, :, 1] - boxes[:, :, 0]))
     out = []
-    for aspect in aspect_map.plain_aspects if plain else aspect_map.aspects:
+    for aspect in aspect_map.aspects if collisions else aspect_map.plain_aspects:
         channel = aspect_map.chart_channel(aspect)
         comps = aspect_map.components(channel)
         cls = tree.leaf_class(channel)

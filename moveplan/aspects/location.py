@@ -105,7 +105,7 @@ def _first(values: np.ndarray) -> np.ndarray:
     return np.where(hit.any(axis=1), values[np.arange(len(values)), column], -1)
 
 
-def chart_status(amap, X, plain: bool = False, placement: Placement | None = None
+def chart_status(amap, X, collisions: bool = True, placement: Placement | None = None
                  ) -> np.ndarray:
     """(N, C) int8 per chart: POSITIVE (proven in), NEGATIVE (proven out), UNKNOWN (within
     rounding of the chart's boundary). See :meth:`AspectMap.chart_status`."""
@@ -116,7 +116,7 @@ def chart_status(amap, X, plain: bool = False, placement: Placement | None = Non
     status = np.zeros((N, C), dtype=np.int8)
     todo = np.zeros((N, C), dtype=bool)
     for c in range(C):
-        cls = tree.leaf_class(amap.layout.chart_channel(c, not plain))[safe]
+        cls = tree.leaf_class(amap.layout.chart_channel(c, collisions))[safe]
         inside, outside = valid & (cls == INSIDE), valid & (cls == OUTSIDE)
         if tree.certified:
             # exact rows: one leaf that holds the pose decides; wrapped rows: all must agree
@@ -133,19 +133,19 @@ def chart_status(amap, X, plain: bool = False, placement: Placement | None = Non
         todo[:, c] = where.in_box & ~proven_in & ~proven_out
     rows = np.flatnonzero(todo.any(axis=1))
     if rows.size:
-        exact = amap._point_status(where.poses[rows], plain)
+        exact = amap._point_status(where.poses[rows], collisions)
         status[rows] = np.where(todo[rows], exact, status[rows])
     return status
 
 
-def outer_component(amap, X, chart: int, plain: bool = False,
+def outer_component(amap, X, chart: int, collisions: bool = True,
                     placement: Placement | None = None) -> np.ndarray:
     """(N,) the outer component of the chart's channel that holds each pose if the chart
     does; -1 when it is proven not to, -2 (:data:`UNDETERMINED`) when the leaves of a wrapped
     pose disagree. See :meth:`AspectMap.outer_component`."""
     where = place(amap, X) if placement is None else placement
     tree = amap.w_tree
-    channel = amap.layout.chart_channel(amap._chart_index(chart), not plain)
+    channel = amap.layout.chart_channel(amap._chart_index(chart), collisions)
     comps = amap.components(channel)
     cls = tree.leaf_class(channel)[where.safe]
     open_ = where.valid & (cls != OUTSIDE)
@@ -159,13 +159,14 @@ def outer_component(amap, X, chart: int, plain: bool = False,
     return np.where(undetermined | unplaced, UNDETERMINED, agreed)
 
 
-def locate(amap, X, plain: bool = False):
-    """(hits, sure), each (N, K) bool over the (free or plain) aspects: which aspects hold
+def locate(amap, X, collisions: bool = True):
+    """(hits, sure), each (N, K) bool over the free aspects (the plain ones without
+    ``collisions``): which aspects hold
     each pose, and where that answer is proven. See :meth:`AspectMap.locate`."""
     where = place(amap, X)
     tree = amap.w_tree
-    aspects = amap.plain_aspects if plain else amap.aspects
-    status = chart_status(amap, X, plain, placement=where)
+    aspects = amap.aspects if collisions else amap.plain_aspects
+    status = chart_status(amap, X, collisions, placement=where)
     valid, safe = where.valid, where.safe
     N = len(where.poses)
     hits = np.zeros((N, len(aspects)), dtype=bool)
@@ -181,10 +182,10 @@ def locate(amap, X, plain: bool = False):
             if functions is None:
                 functions = amap._chart_functions()
             values = functions.point_values(where.poses[unknown], amap._mode_index(c),
-                                            collisions=not plain)
-            idx = functions.chart_functions(amap.charts[c].det_sign, not plain)
+                                            collisions=collisions)
+            idx = functions.chart_functions(amap.charts[c].det_sign, collisions)
             in_chart[unknown] = np.all(values[idx] > 0, axis=0)
-        channel = amap.layout.chart_channel(c, not plain)
+        channel = amap.layout.chart_channel(c, collisions)
         comps = amap.components(channel)
         cls = tree.leaf_class(channel)[safe]
         open_ = valid & (cls != OUTSIDE)

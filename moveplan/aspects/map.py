@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.aspects.channels import ChannelLayout, Chart
+from moveplan.core.checks import check_flag
 from moveplan.core.fmt import interval, number, percent
 from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import RegionTree
@@ -375,11 +376,16 @@ class AspectMap:
         return float(np.prod(bounds[:, 1] - bounds[:, 0]))
 
     # -------------------------------------------------------------------------------- counts
-    def counts(self, plain: bool = False) -> dict[tuple[tuple[int, ...], int], int]:
-        """Number of free (or plain) aspects per (working mode, det sign)."""
-        aspects = self.plain_aspects if plain else self.aspects
+    def counts(self, collisions: bool = True) -> dict[tuple[tuple[int, ...], int], int]:
+        """Number of free aspects (or, with ``collisions=False``, plain ones) per (working
+        mode, det sign)."""
+        aspects = self._aspects(collisions)
         return {(c.working_mode, c.det_sign): sum(1 for a in aspects if a.chart == i)
                 for i, c in enumerate(self.charts)}
+
+    def _aspects(self, collisions) -> list[Aspect]:
+        """The free aspects (collisions counted) or the plain ones (``collisions`` False)."""
+        return self.aspects if check_flag(collisions, "collisions") else self.plain_aspects
 
     def _chart_index(self, chart) -> int:
         """``chart`` checked: a whole number in [0, number of charts)."""
@@ -389,9 +395,11 @@ class AspectMap:
                              f"got {chart!r}")
         return int(chart)
 
-    def chart_count(self, chart: int, plain: bool = False) -> ChartCount:
-        """The aspect count of one chart with its proven range."""
-        channel = self.layout.chart_channel(self._chart_index(chart), not plain)
+    def chart_count(self, chart: int, collisions: bool = True) -> ChartCount:
+        """The aspect count of one chart with its proven range: of its free aspects, or with
+        ``collisions=False`` of its plain ones."""
+        channel = self.layout.chart_channel(self._chart_index(chart),
+                                            check_flag(collisions, "collisions"))
         comps = self.components(channel)
         lo, hi = comps.count_range()
         unattached = comps.unattached() if self.w_tree.certified else np.zeros(0, dtype=int)
@@ -411,9 +419,10 @@ class AspectMap:
         large = int(np.count_nonzero(np.asarray(comps.inner) >= MIN_CELLS * cell * (1 - 1e-9)))
         return min(max(large, lo), hi)
 
-    def total_count(self, plain: bool = False) -> TotalCount:
-        """The free (or plain) aspects of every chart together: proven range, estimate."""
-        counts = [self.chart_count(c, plain) for c in range(len(self.charts))]
+    def total_count(self, collisions: bool = True) -> TotalCount:
+        """The free aspects (or, with ``collisions=False``, the plain ones) of every chart
+        together: proven range, estimate."""
+        counts = [self.chart_count(c, collisions) for c in range(len(self.charts))]
         return TotalCount(count_range=(sum(c.count_range[0] for c in counts),
                                        sum(c.count_range[1] for c in counts)),
                           estimate=sum(c.best for c in counts), proven=self.w_tree.certified,
@@ -424,23 +433,23 @@ class AspectMap:
         """Whether every chart's count (free and plain) is proven exact."""
         if not self.w_tree.certified:
             return False
-        return all(self.chart_count(c, plain).exact
-                   for c in range(len(self.charts)) for plain in (False, True))
+        return all(self.chart_count(c, collisions).exact
+                   for c in range(len(self.charts)) for collisions in (True, False))
 
     # ------------------------------------------------------------------------------ location
-    def chart_status(self, X, plain: bool = False) -> np.ndarray:
-        """(N, C) int8: per chart, POSITIVE when the pose is proven in it, NEGATIVE when proven
-        out, UNKNOWN when its enclosure cannot tell (the pose is within rounding of the
-        chart's boundary). A pose in a cell proven inside or outside is decided by the cell
-        (a pose on a face by any cell that holds it; one whose periodic coordinate was wrapped
-        with rounding only when every cell it may lie in agrees: see
-        :mod:`moveplan.aspects.location`); any other pose is evaluated itself, as given, as a
-        zero-width box."""
+    def chart_status(self, X, collisions: bool = True) -> np.ndarray:
+        """(N, C) int8: per chart (free, or plain with ``collisions=False``), POSITIVE when the
+        pose is proven in it, NEGATIVE when proven out, UNKNOWN when its enclosure cannot tell
+        (the pose is within rounding of the chart's boundary). A pose in a cell proven inside
+        or outside is decided by the cell (a pose on a face by any cell that holds it; one
+        whose periodic coordinate was wrapped with rounding only when every cell it may lie in
+        agrees: see :mod:`moveplan.aspects.location`); any other pose is evaluated itself, as
+        given, as a zero-width box."""
         from moveplan.aspects.location import chart_status
 
-        return chart_status(self, X, plain)
+        return chart_status(self, X, check_flag(collisions, "collisions"))
 
-    def _point_status(self, poses: np.ndarray, plain: bool) -> np.ndarray:
+    def _point_status(self, poses: np.ndarray, collisions: bool) -> np.ndarray:
         """(N, C) proven chart statuses of poses as zero-width boxes."""
         functions = self._chart_functions()
         modes = functions.modes
@@ -452,7 +461,7 @@ class AspectMap:
         status = status.reshape(N, len(modes), -1)
         for c, chart in enumerate(self.charts):
             m = modes.index(tuple(chart.working_mode))
-            idx = functions.chart_functions(chart.det_sign, not plain)
+            idx = functions.chart_functions(chart.det_sign, collisions)
             out[:, c] = status[:, m, idx].min(axis=1)
         return out
 
@@ -465,10 +474,10 @@ class AspectMap:
             self._functions = cached
         return cached
 
-    def locate(self, X, plain: bool = False, proven: bool = False):
-        """Which aspects hold each pose: (N, K) bool, column k for ``aspects[k]`` (or
-        ``plain_aspects``). With ``proven=True`` also returns an (N, K) bool that says where
-        the answer is proven (membership and non-membership alike).
+    def locate(self, X, collisions: bool = True, proven: bool = False):
+        """Which aspects hold each pose: (N, K) bool, column k for ``aspects[k]`` (or, with
+        ``collisions=False``, ``plain_aspects[k]``). With ``proven=True`` also returns an (N, K)
+        bool that says where the answer is proven (membership and non-membership alike).
 
         A pose in a cell proven inside belongs to that cell's aspect. Any other pose is
         evaluated itself: proven out of a chart, it is in none of its aspects; in the chart, it
@@ -481,8 +490,8 @@ class AspectMap:
         """
         from moveplan.aspects.location import locate
 
-        hits, sure = locate(self, X, plain)
-        return (hits, sure) if proven else hits
+        hits, sure = locate(self, X, check_flag(collisions, "collisions"))
+        return (hits, sure) if check_flag(proven, "proven") else hits
 
     def _mode_index(self, chart: int) -> int:
         return self._chart_functions().modes.index(tuple(self.charts[chart].working_mode))
@@ -492,8 +501,9 @@ class AspectMap:
         hits = self.locate(X)
         return [[self.aspects[k].id for k in np.flatnonzero(row)] for row in hits]
 
-    def outer_component(self, X, chart: int, plain: bool = False) -> np.ndarray:
-        """(N,) the outer component (of the chart's channel) that holds each pose if the chart
+    def outer_component(self, X, chart: int, collisions: bool = True) -> np.ndarray:
+        """(N,) the outer component (of the chart's channel: free, or plain with
+        ``collisions=False``) that holds each pose if the chart
         holds it: -1 when the pose is proven not in the chart (outside the box, every cell
         that may hold it proven outside, or the cells that hold it in different outer
         components), -2 when a pose whose periodic coordinate was wrapped with rounding may
@@ -501,7 +511,7 @@ class AspectMap:
         different labels >= 0, nor -1 (on a certified map)."""
         from moveplan.aspects.location import outer_component
 
-        return outer_component(self, X, chart, plain)
+        return outer_component(self, X, chart, check_flag(collisions, "collisions"))
 
     # ------------------------------------------------------------------------------ output
     def to_json(self) -> dict:
@@ -513,7 +523,7 @@ class AspectMap:
 
         counts = []
         for c, chart in enumerate(self.charts):
-            free, plain = self.chart_count(c), self.chart_count(c, plain=True)
+            free, plain = self.chart_count(c), self.chart_count(c, collisions=False)
             counts.append({"working_mode": list(chart.working_mode),
                            "det_sign": chart.det_sign, "free_aspects": free.count,
                            "count_range": list(free.count_range), "exact": free.exact,
@@ -544,7 +554,7 @@ class AspectMap:
             },
             "working_modes": [[int(s) for s in m] for m in self.robot.working_modes()],
             "free_aspect_count": self.total_count().to_json(),
-            "plain_aspect_count": self.total_count(plain=True).to_json(),
+            "plain_aspect_count": self.total_count(collisions=False).to_json(),
             "aspect_counts": counts,
             "aspects": [a.to_json() for a in self.aspects],
             "plain_aspects": [a.to_json() for a in self.plain_aspects],
@@ -711,7 +721,7 @@ class AspectMap:
                      f"[bounds]  {q_head}")
         for index, chart in enumerate(self.charts):
             free = [a for a in self.aspects if a.chart == index]
-            count, plain = self.chart_count(index), self.chart_count(index, plain=True)
+            count, plain = self.chart_count(index), self.chart_count(index, collisions=False)
             head = (f"  {chart_label(chart.working_mode, chart.det_sign):<16}"
                     f"{_range_text(count):>7}{_range_text(plain):>7}   ")
             if not free:
@@ -728,7 +738,7 @@ class AspectMap:
         free aspects (collisions counted) and the plain ones (collisions ignored), a range
         printed as the range with its estimate; then what the counts are (certified,
         ranges, or corner-sampled estimates) and what they assume."""
-        free, plain = self.total_count(), self.total_count(plain=True)
+        free, plain = self.total_count(), self.total_count(collisions=False)
         modes = _plural(len(self.robot.working_modes()), "working mode")
         counts = (f"{modes}; {free.text('free aspect', 'collisions counted')}; "
                   f"{plain.text('plain aspect', 'collisions ignored')}")

@@ -416,7 +416,7 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
                        rounds=search.rounds, boxes=search.boxes, vertices=len(poses))
     if aspect_map is not None:
         _name_aspect(cert, aspect_map, poses, line.pose(probe)[0], charts,
-                     plain=not collisions)
+                     collisions=collisions)
     return cert
 
 
@@ -585,15 +585,15 @@ def _minimum(function, line: Polyline, u: np.ndarray, values: np.ndarray) -> flo
 
 
 def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, probes: np.ndarray, charts,
-                 plain: bool) -> None:
-    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
-    ends = aspect_map.locate(poses[[0, -1]], plain=plain)
+                 collisions: bool) -> None:
+    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
+    ends = aspect_map.locate(poses[[0, -1]], collisions=collisions)
     cert.aspects_at_start, cert.aspects_at_end = (
         [aspects[k].id for k in np.flatnonzero(row)] for row in ends)
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits, sure = aspect_map.locate(probes, plain=plain, proven=True)
+    hits, sure = aspect_map.locate(probes, collisions=collisions, proven=True)
     # the path lies in one aspect: one probe proven in an aspect names it; else the most hits
     votes = hits.sum(axis=0) + len(probes) * (hits & sure).any(axis=0)
     for k in np.argsort(-votes, kind="stable"):

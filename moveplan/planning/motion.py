@@ -59,9 +59,11 @@ class PlanResult:
     None otherwise). ``proof`` says whether the status is proven: a solved path certified
     feasible, or no motion at all (infeasible, invalid_*), with the reason every chart is ruled
     out in ``exclusions``. ``X`` and ``q`` are the path as (M, n) arrays (empty unless solved);
-    ``certificate`` maps every given point to the aspects that hold it; ``collisions`` is False
-    when the plan ignored collisions (its aspects are then not free ones); ``aspect_map`` is the
-    map plan() located the points and planned in (not part of the JSON).
+    ``point_aspects`` names, for every given point, the aspects that hold it (a list of
+    ``{point, X, aspects}``; the proof of the path itself is ``verification``);
+    ``collisions`` is False when the plan ignored collisions (its aspects are then not free
+    ones); ``aspect_map`` is the map plan() located the points and planned in (not part of the
+    JSON).
     """
 
     status: str
@@ -76,7 +78,7 @@ class PlanResult:
     sampler: str = ""
     time_s: float = 0.0
     planner_time_s: float = 0.0
-    certificate: list[dict] = field(default_factory=list)
+    point_aspects: list[dict] = field(default_factory=list)
     verification: dict | None = None
     seed: int | None = None
     reproducible: bool = False
@@ -101,7 +103,7 @@ class PlanResult:
         solved, the path's size, length and timings."""
         lines = [f"{self.status}: {self.reason}"]
         kind = "free aspects" if self.collisions else "aspects (collisions ignored)"
-        for entry in self.certificate:
+        for entry in self.point_aspects:
             ids = ", ".join(f"A{i}" for i in entry["aspects"]) or "none"
             lines.append(f"  {entry['point']:<8} X = {vector(entry['X'])}  {kind}: {ids}")
         if self.solved:
@@ -120,7 +122,7 @@ class PlanResult:
                 "path": [{"X": x.tolist(), "q": q.tolist()} for x, q in zip(self.X, self.q)],
                 "path_length": self.path_length(), "planner": self.planner,
                 "space": self.space, "sampler": self.sampler, "time_s": self.time_s,
-                "planner_time_s": self.planner_time_s, "certificate": self.certificate,
+                "planner_time_s": self.planner_time_s, "point_aspects": self.point_aspects,
                 "verification": self.verification, "seed": self.seed,
                 "route_waypoints": self.route_waypoints,
                 "reproducible": self.reproducible, "proof": self.proof,
@@ -251,15 +253,14 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     result = PlanResult(status="", reason="", planner=planner, space=space, sampler=sampler,
                         seed=seed, reproducible=reproducible, collisions=bool(collisions),
                         aspect_map=aspect_map)
-    plain = not collisions
-    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
+    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
     names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
-    hits, sure = aspect_map.locate(points, plain=plain, proven=True)
-    result.certificate = [{"point": name, "X": p.tolist(),
-                           "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
-                          for name, p, row in zip(names, points, hits)]
-    status = aspect_map.chart_status(points, plain=plain)
-    excluded, reasons = _exclusions(aspect_map, points, names, status, plain)
+    hits, sure = aspect_map.locate(points, collisions=collisions, proven=True)
+    result.point_aspects = [{"point": name, "X": p.tolist(),
+                             "aspects": [aspects[k].id for k in np.flatnonzero(row)]}
+                            for name, p, row in zip(names, points, hits)]
+    status = aspect_map.chart_status(points, collisions=collisions)
+    excluded, reasons = _exclusions(aspect_map, points, names, status, collisions)
     result.exclusions = reasons
     order = [(0, "invalid_start"), (len(points) - 1, "invalid_goal")]
     order += [(index, "invalid_via") for index in range(1, len(points) - 1)]
@@ -326,7 +327,7 @@ def _aspect_words(aspect_id: int, collisions: bool) -> str:
     return f"aspect A{aspect_id} (collisions ignored)"
 
 
-def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, list[dict]]:
+def _exclusions(aspect_map, points, names, status, collisions) -> tuple[np.ndarray, list[dict]]:
     """Which charts are proven unable to hold every point, and why (one record per chart)."""
     charts = aspect_map.charts
     excluded = np.zeros(len(charts), dtype=bool)
@@ -341,7 +342,7 @@ def _exclusions(aspect_map, points, names, status, plain) -> tuple[np.ndarray, l
                                  "outside this chart")
         elif aspect_map.w_tree.certified:
             # -1: proven out of the chart; -2: not determined (a wrapped pose near a face)
-            outer = aspect_map.outer_component(points, c, plain=plain)
+            outer = aspect_map.outer_component(points, c, collisions=collisions)
             known = np.flatnonzero(outer >= 0)
             if (outer == -1).any():
                 a = int(np.flatnonzero(outer == -1)[0])

@@ -163,7 +163,7 @@ class PlanningProblem:
         Names the problem in error messages (and a benchmark experiment).
     sampler:
         ``"aspect"`` (default): the space information allocates
-        :class:`~moveplan.planning.sampler.AspectSampler` valid-state samplers (drawing from
+        :func:`~moveplan.planning.sampler.aspect_sampler` valid-state samplers (drawing from
         the leaves of ``validity``'s aspect, which must be an AspectValidity) and the space's
         default projection is the pose X with cells sized from the map's leaves. ``"uniform"``:
         OMPL's own valid-state sampler and default projection.
@@ -231,7 +231,7 @@ class PlanningProblem:
     def _aspect_sampling(self, validity, start: np.ndarray, goal: np.ndarray,
                          corridor) -> None:
         """Valid states drawn from the aspect's leaves, and KPIECE's grid over X."""
-        from moveplan.planning.sampler import AspectSampler, aspect_region, pose_projection
+        from moveplan.planning.sampler import aspect_region, aspect_sampler, pose_projection
 
         ob, _, ou = ompl_modules()
         if getattr(validity, "map", None) is None or getattr(validity, "aspect", None) is None:
@@ -262,9 +262,9 @@ class PlanningProblem:
                 return ob.UniformValidStateSampler(si)
             samplers = problem.samplers
             try:
-                sampler = AspectSampler(si, region, validity, problem.constrained.write, ends,
-                                        shift, seed + len(samplers), errors, lane,
-                                        CORRIDOR_SHARE)
+                sampler = aspect_sampler(si, region, validity, problem.constrained.write, ends,
+                                         shift, seed + len(samplers), errors, lane,
+                                         CORRIDOR_SHARE)
             except Exception as error:  # an exception must not cross into C++
                 errors.append(error.with_traceback(None))
                 # OMPL's uniform valid-state sampler (a ConstrainedValidStateSampler made in

@@ -6,10 +6,11 @@ almost every draw is wasted. The aspect map already holds the aspect as a union 
 :class:`AspectRegion` draws poses uniformly from its leaves proven inside (leaf chosen with
 probability proportional to its volume, then a uniform point in it), optionally from its
 undecided leaves too (checked exactly), and completes each pose with q = q_s(X) in the chart's
-working mode. :class:`AspectSampler` (an ``ob.ValidStateSampler``) hands these states to OMPL's
-planners that draw valid states (PRM, PRMstar, BKPIECE1); :func:`pose_projection` (an
-``ob.ProjectionEvaluator`` over X, cells sized from the map's leaves) is the grid of KPIECE1,
-BKPIECE1 and LBKPIECE1. :class:`~moveplan.planning.problem.PlanningProblem` registers both.
+working mode. :func:`aspect_sampler` builds the ``ob.ValidStateSampler`` that hands these
+states to OMPL's planners that draw valid states (PRM, PRMstar, BKPIECE1);
+:func:`pose_projection` (an ``ob.ProjectionEvaluator`` over X, cells sized from the map's
+leaves) is the grid of KPIECE1, BKPIECE1 and LBKPIECE1.
+:class:`~moveplan.planning.problem.PlanningProblem` registers both.
 
 Periodic joints: a pose has infinitely many joint vectors q_s(X) + 2 pi k. The region lifts the
 joints continuously over its leaves (a breadth-first walk of the leaf adjacency from a root
@@ -38,7 +39,7 @@ from moveplan.planning._cache import cached
 from moveplan.planning.cells import aspect_cells
 from moveplan.planning.space import ompl_modules
 
-__all__ = ["SAMPLERS", "AspectRegion", "AspectSampler", "aspect_region", "pose_projection"]
+__all__ = ["SAMPLERS", "AspectRegion", "aspect_region", "aspect_sampler", "pose_projection"]
 
 SAMPLERS = ("aspect", "uniform")
 _BATCH = 256  # poses drawn per refill: one numpy batch, then one list pop per OMPL call
@@ -319,8 +320,8 @@ def _sampler_class():
     return _AspectSampler
 
 
-def AspectSampler(si, region, validity, writer, ends, joint_shift, seed, errors,
-                  corridor=None, share=0.0):
+def aspect_sampler(si, region, validity, writer, ends, joint_shift, seed, errors,
+                   corridor=None, share=0.0):
     """Build the aspect's ``ob.ValidStateSampler`` (see :func:`_sampler_class`)."""
     return _sampler_class()(si, region, validity, writer, np.asarray(ends, float),
                             np.asarray(joint_shift, float), int(seed), errors, corridor,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from moveplan.core.checks import check_flag
 from moveplan.core.fmt import percent
 from moveplan.errors import InputError
 from moveplan.plot._style import (
@@ -56,15 +57,17 @@ def _q_frame(ax, amap, axis: int) -> None:
     _frame(ax, amap.q_trees[0], robot.joint_names, coordinate_units(robot, joints=True), axis)
 
 
-def plot_workspace(amap, free: bool = False, ax=None, axis: int = 2,
+def plot_workspace(amap, collisions: bool = False, ax=None, axis: int = 2,
                    value: float | None = None) -> list:
-    """Draw the workspace W (or the free workspace W_F) with the robot's base and obstacles.
+    """Draw the workspace W (or, with ``collisions=True``, the free workspace W_F) with the
+    robot's base and obstacles.
 
     3-D workspaces are drawn as the projection along ``axis`` (``value=None``) or the slice
     coordinate[axis] == ``value``. Returns the artists.
     """
     ax = _axes(ax)
     tree, robot = amap.w_tree, amap.robot
+    free = check_flag(collisions, "collisions")
     channel = amap.layout.free_workspace if free else amap.layout.workspace
     color = "C2" if free else "C0"
     artists = _draw_region(tree, channel, ax, color, True, 0.8, None, axis, value)
@@ -83,14 +86,16 @@ def _require_q(amap) -> None:
                          "free_aspects(..., joint_space=True)")
 
 
-def plot_joint_space(amap, free: bool = False, ax=None, axis: int = 2,
+def plot_joint_space(amap, collisions: bool = False, ax=None, axis: int = 2,
                      value: float | None = None) -> list:
-    """Draw the joint space Q (joint vectors with an assembly mode) or Q_F (a collision-free
-    one), from the first joint-space tree; axes are the robot's joints. Returns the artists."""
+    """Draw the joint space Q (joint vectors with an assembly mode) or, with
+    ``collisions=True``, Q_F (a collision-free one), from the first joint-space tree; axes are
+    the robot's joints. Returns the artists."""
     _require_q(amap)
     ax = _axes(ax)
     tree, robot = amap.q_trees[0], amap.robot
-    channel = len(amap.q_channels[0]) + int(bool(free))
+    free = check_flag(collisions, "collisions")
+    channel = len(amap.q_channels[0]) + int(free)
     color = "C2" if free else "C0"
     artists = _draw_region(tree, channel, ax, color, True, 0.8, None, axis, value)
     measure = (amap.free_joint_space_measure if free else amap.joint_space_measure)[0]
@@ -113,19 +118,19 @@ def _chart_index(amap, working_mode, det_sign: int) -> int:
                      "be +1 or -1")
 
 
-def _chart_title(kind: str, working_mode, det_sign: int, plain: bool = False) -> str:
-    what = f"{kind}-aspects (collisions ignored)" if plain else f"free {kind}-aspects"
+def _chart_title(kind: str, working_mode, det_sign: int, collisions: bool = True) -> str:
+    what = f"free {kind}-aspects" if collisions else f"{kind}-aspects (collisions ignored)"
     return (f"{what[0].upper()}{what[1:]} of {format_mode(working_mode)}, "
             f"det A {'>' if det_sign > 0 else '<'} 0")
 
 
 def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2,
-                   value: float | None = None, plain: bool = False,
+                   value: float | None = None, collisions: bool = True,
                    show_legend: bool = True, avoid=None) -> list:
     """Draw the free W-aspects of one chart over W (light grey), one colour per aspect, each
     tagged "A<id>" and listed in a legend "A<id> (area ...)" right of the axes. 3-D maps:
-    projection along ``axis`` or slice at ``value``. ``plain=True`` draws the chart's aspects
-    with collisions ignored instead; tags keep clear of the ``avoid`` segments ((M, 2, 2),
+    projection along ``axis`` or slice at ``value``. ``collisions=False`` draws the chart's
+    aspects with collisions ignored instead; tags keep clear of the ``avoid`` segments ((M, 2, 2),
     e.g. a path drawn on top).
 
     Returns
@@ -137,8 +142,9 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     tree, robot = amap.w_tree, amap.robot
     artists = _draw_region(tree, amap.layout.workspace, ax, _BACKGROUND, False, 1.0, None, axis,
                            value)
-    channel = amap.layout.chart_channel(chart, free=not plain)
-    pool = amap.plain_aspects if plain else amap.aspects
+    collisions = check_flag(collisions, "collisions")
+    channel = amap.layout.chart_channel(chart, collisions)
+    pool = amap.aspects if collisions else amap.plain_aspects
     aspects = sorted((a for a in pool if a.chart == chart), key=lambda a: a.component)
     components = amap.components(channel)
     colors = [_PALETTE[0]] * components.count
@@ -156,9 +162,9 @@ def plot_w_aspects(amap, working_mode, det_sign: int = 1, ax=None, axis: int = 2
     _w_frame(ax, amap, axis)
     if show_legend:
         artists += legend(ax)
-    count = amap.chart_count(chart, plain=plain)
+    count = amap.chart_count(chart, collisions)
     low, high = count.count_range
-    ax.set_title(_chart_title("W", amap.charts[chart].working_mode, det_sign, plain)
+    ax.set_title(_chart_title("W", amap.charts[chart].working_mode, det_sign, collisions)
                  + ("" if count.exact else f" ({low} to {high} aspects)")
                  + _view_text(tree, robot.pose_names, axis, value))
     return artists
@@ -206,7 +212,7 @@ def plot_aspect(amap, aspect, ax=None, color=None, alpha: float = 0.6, label: st
     ax = _axes(ax)
     tree = amap.w_tree
     color = aspect_color(aspect.id) if color is None else color
-    channel = amap.layout.chart_channel(aspect.chart, free=aspect.free)
+    channel = amap.layout.chart_channel(aspect.chart, collisions=aspect.free)
     components = amap.components(channel)
     classes = tree.leaf_class(channel)
     inside = (classes == INSIDE) & (components.labels == aspect.component)
@@ -268,7 +274,7 @@ def plot_path(amap_or_robot, path, certificate=None, ax=None, working_mode=None,
         artists += plot_w_aspects(amap, chart[0], chart[1], ax=ax, show_legend=False,
                                   avoid=np.stack([poses[:-1, :2], poses[1:, :2]], axis=1))
     elif amap is not None:
-        artists += plot_workspace(amap, free=True, ax=ax)
+        artists += plot_workspace(amap, collisions=True, ax=ax)
     else:
         artists += _base_hint(robot, ax)
     verdict = None

@@ -112,9 +112,9 @@ def aspect_figures(amap, out_dir, dpi: int = _DPI) -> list[Path]:
 
     if amap.q_trees:
         panels("joint_space.png", lambda ax, c, axis, value: plot_joint_space(
-            amap, free=bool(c), ax=ax, axis=axis, value=value), q_views, 2)
+            amap, collisions=bool(c), ax=ax, axis=axis, value=value), q_views, 2)
     panels("workspace.png", lambda ax, c, axis, value: plot_workspace(
-        amap, free=bool(c), ax=ax, axis=axis, value=value), views, 2)
+        amap, collisions=bool(c), ax=ax, axis=axis, value=value), views, 2)
     modes = robot.working_modes()
     columns = int(np.ceil(np.sqrt(len(modes))))
     fig, axes = figure(columns, int(np.ceil(len(modes) / columns)))
@@ -191,9 +191,9 @@ def _plan_aspect(amap, result):
     for aspect in pool:
         if aspect.id == result.aspect and (aspect.working_mode, aspect.det_sign) == chart:
             return aspect
-    for plain in (False, True):
-        aspects = amap.plain_aspects if plain else amap.aspects
-        hits = amap.locate(result.X[:1], plain=plain)[0]
+    for collisions in (True, False):
+        aspects = amap.aspects if collisions else amap.plain_aspects
+        hits = amap.locate(result.X[:1], collisions=collisions)[0]
         for k in np.flatnonzero(hits):
             if (aspects[k].working_mode, aspects[k].det_sign) == chart:
                 return aspects[k]
@@ -218,7 +218,7 @@ def _draw_joint_trajectory(ax, robot, result) -> None:
         ax.plot(steps[[0]], result.q[:1, j], "o", ms=8, mfc="white", mec=line.get_color(),
                 mew=2, zorder=5)
         ax.plot(steps[[-1]], result.q[-1:, j], "s", ms=7, color=line.get_color(), zorder=5)
-    for entry in result.certificate:
+    for entry in result.point_aspects:
         if entry["point"].startswith("via"):
             k = int(np.argmin(np.linalg.norm(result.X - np.asarray(entry["X"]), axis=1)))
             ax.axvline(steps[k], color="0.5", ls=":", lw=1)
@@ -259,16 +259,17 @@ def save_plan_figure(robot, result, filename, aspect_map=None) -> Path:
 
             aspect_map = free_aspects(robot, joint_space=False)
         aspect = _plan_aspect(aspect_map, result)
-        plain = aspect is not None and not aspect.free
+        collisions = aspect is None or aspect.free
         # the aspect's tag keeps clear of the path and of the robot drawn at its poses
         picks = frame_picks(len(result.X), 5)
         avoid = np.concatenate([np.stack([result.X[:-1, :2], result.X[1:, :2]], axis=1),
                                 _body_segments(robot, result.X[picks], result.q[picks])])
-        plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left, plain=plain,
+        plot_w_aspects(aspect_map, result.working_mode, result.det_sign, ax=left,
+                       collisions=collisions,
                        show_legend=False, avoid=avoid)
         plot_motion(robot, result.X, result.q, ax=left, labels=_mark_vias(left, result))
         legend(left)
-        kind = "aspect (collisions ignored)" if plain else "free aspect"
+        kind = "free aspect" if collisions else "aspect (collisions ignored)"
         left.set_title(f"Motion planned in {kind} A{result.aspect}\n"
                        f"{chart_label(result.working_mode, result.det_sign)}, "
                        f"{len(result.X)} states, {result.planner}")
@@ -286,7 +287,7 @@ def _mark_vias(ax, result) -> dict[int, str]:
     """Mark the via points of a plan; returns {state index: name} for their labels, which the
     path's label placement writes clear of the path and the robot."""
     names = {}
-    for entry in result.certificate:
+    for entry in result.point_aspects:
         if entry["point"].startswith("via"):
             x, y = entry["X"][:2]
             ax.plot(x, y, "D", ms=8, mfc="white", mec="k", mew=1.8, zorder=8, label="via point")
@@ -337,7 +338,7 @@ def spatial_aspect_figures(amap, out_dir, dpi: int = 110) -> list[Path]:
     axes = fig.subplots(2, len(heights), squeeze=False)
     for column, z in enumerate(heights):
         for row in range(2):
-            plot_workspace(amap, free=bool(row), ax=axes[row, column], axis=2, value=z)
+            plot_workspace(amap, collisions=bool(row), ax=axes[row, column], axis=2, value=z)
             axes[row, column].set_aspect("equal")
     written.append(_save(fig, out / "workspace.png", dpi, robot))
     # the robot inside each free aspect, at the aspect's deepest proven cell
