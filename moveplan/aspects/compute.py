@@ -24,8 +24,9 @@ from scipy.sparse.csgraph import dijkstra
 
 from moveplan.aspects.channels import ChannelLayout, ChartClassifier
 from moveplan.aspects.map import MIN_CELLS, Aspect, AspectMap
+from moveplan.core.angles import wrap_steps
 from moveplan.core.arith import NEGATIVE, POSITIVE
-from moveplan.core.checks import check_flag, shown
+from moveplan.core.checks import check_flag, check_whole, is_whole, shown
 from moveplan.core.heap import retained_heap
 from moveplan.core.progress import progress_bar, stage
 from moveplan.errors import InputError
@@ -107,19 +108,15 @@ def default_min_depth(dof: int) -> int:
 def _check_depths(robot, depth, min_depth, q_depth):
     if depth is None:  # a robot may choose its own (the Delta's maps are slower per cell)
         depth = getattr(robot, "aspect_depth", None) or default_depth(robot.dof)
-    if min_depth is None and isinstance(depth, (int, np.integer)):
+    if min_depth is None and is_whole(depth):
         min_depth = min(default_min_depth(robot.dof), depth)
-    for name, value in (("depth", depth), ("min_depth", min_depth)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise InputError(f"{name} must be a whole number; got {value!r}")
+    depth, min_depth = check_whole(depth, "depth"), check_whole(min_depth, "min_depth")
     if not 1 <= min_depth <= depth <= 14:
         raise InputError(f"need 1 <= min_depth <= depth <= 14; got min_depth={min_depth}, "
                          f"depth={depth}")
     q_depth = depth if q_depth is None else q_depth
-    if isinstance(q_depth, bool) or not isinstance(q_depth, (int, np.integer)) or not (
-            min_depth <= q_depth <= 14):
-        raise InputError(f"q_depth must be a whole number in [min_depth, 14]; got {q_depth!r}")
-    return int(depth), int(min_depth), int(q_depth)
+    q_depth = check_whole(q_depth, "q_depth", min_depth, 14, "in [min_depth, 14]")
+    return depth, min_depth, q_depth
 
 
 #: the largest number of pose coordinates of a global map: a cell's candidate slide directions,
@@ -214,10 +211,8 @@ def free_aspects(robot: ParallelManipulator | str | dict, *, depth: int | None =
                                                                                "progress")
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    if isinstance(min_cells, (bool, np.bool_)) or not isinstance(min_cells, (int, np.integer)) \
-            or not 0 <= min_cells <= 2**62:  # (more cells than any tree has)
-        raise InputError(f"min_cells must be a whole number in [0, 2**62]; got "
-                         f"{str(min_cells)[:30]!r}")
+    # (2**62: more cells than any tree has)
+    min_cells = check_whole(min_cells, "min_cells", 0, 2**62, "in [0, 2**62]")
     with retained_heap():  # the enclosures' temporaries: see moveplan.core.heap
         return _build(robot, depth, min_depth, q_depth, joint_space, method, min_cells,
                       progress)
@@ -325,7 +320,7 @@ def _leaf_geometry(amap):
     periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     adjacency = tree.adjacency()
     rows = np.repeat(np.arange(tree.n_leaves), np.diff(adjacency.indptr))
-    step = _wrapped(centers[rows] - centers[adjacency.indices], periodic)
+    step = wrap_steps(centers[rows] - centers[adjacency.indices], periodic)
     lengths = np.sqrt(((step / side) ** 2).sum(axis=1)) + 1e-12
     return boxes, sp.csr_matrix((lengths, adjacency.indices, adjacency.indptr),
                                 shape=adjacency.shape)
@@ -371,12 +366,6 @@ def _candidate_paths(amap, classifier, channel, chart, free, comps, crowded, geo
     return out
 
 
-def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
-    out = np.array(delta, dtype=float, copy=True)
-    out[..., periodic] = (out[..., periodic] + np.pi) % (2 * np.pi) - np.pi
-    return out
-
-
 def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
     """The path through a chain of leaves: the centre of INSIDE leaves, and in undecided
     leaves the point of a small grid (5^n in 2-D, 3^n above) that lies deepest in the chart
@@ -411,7 +400,7 @@ def _waypoints(classifier, boxes, chart, free, amap, tree, channel, leaves):
         return None
     periodic = np.asarray(amap.robot.pose_periodic, dtype=bool)
     if periodic.any():  # the short way across glued faces
-        steps = _wrapped(np.diff(path, axis=0), periodic)
+        steps = wrap_steps(np.diff(path, axis=0), periodic)
         path = np.vstack([path[:1], path[:1] + np.cumsum(steps, axis=0)])
     return path
 

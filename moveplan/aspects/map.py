@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.aspects.channels import ChannelLayout, Chart
-from moveplan.core.checks import check_flag
+from moveplan.core.checks import check_flag, check_whole, is_whole
 from moveplan.core.fmt import interval, number, percent
 from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import RegionTree
@@ -389,11 +389,8 @@ class AspectMap:
 
     def _chart_index(self, chart) -> int:
         """``chart`` checked: a whole number in [0, number of charts)."""
-        if isinstance(chart, (bool, np.bool_)) or not isinstance(chart, (int, np.integer)) \
-                or not 0 <= chart < self.layout.n_charts:
-            raise InputError(f"chart must be a whole number in [0, {self.layout.n_charts}); "
-                             f"got {chart!r}")
-        return int(chart)
+        n = self.layout.n_charts
+        return check_whole(chart, "chart", 0, n - 1, f"in [0, {n})")
 
     def chart_count(self, chart: int, collisions: bool = True) -> ChartCount:
         """The aspect count of one chart with its proven range: of its free aspects, or with
@@ -678,8 +675,7 @@ class AspectMap:
             if any(k >= everything for k in chunk):
                 return f"joint-space tree {i} covers aspects the map does not hold"
         min_cells = self.settings.get("min_cells", 0)
-        if isinstance(min_cells, bool) or not isinstance(min_cells, int) \
-                or not 0 <= min_cells <= 2**62:
+        if not (is_whole(min_cells) and 0 <= min_cells <= 2**62):
             return f"setting min_cells = {str(min_cells)[:30]!r} is not a count"
         for channel, pairs in self.links.items():
             if channel >= tree.channels or any(max(p) >= tree.n_leaves for p in pairs):

@@ -54,8 +54,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.certify.search import Polyline, Search, seed_pieces
+from moveplan.core.angles import unwrap_near
 from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.core.checks import check_flag, shown
+from moveplan.core.checks import check_flag, check_whole, shown
 from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError
 from moveplan.geometry.charts import ChartFunctions
@@ -282,7 +283,7 @@ def unwrap_path(robot: ParallelManipulator, poses: np.ndarray) -> np.ndarray:
     periodic = np.flatnonzero(np.asarray(robot.pose_periodic, dtype=bool))
     if periodic.size and len(poses) > 1:
         step = np.diff(poses[:, periodic], axis=0)
-        step -= 2 * np.pi * np.round(step / (2 * np.pi))
+        step = unwrap_near(step, 0.0)  # the short way: within half a turn of no step
         poses[1:, periodic] = poses[0, periodic] + np.cumsum(step, axis=0)
     return poses
 
@@ -362,9 +363,7 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     tolerance = _real(tolerance, "tolerance")
     if not (0 < tolerance < 1e-2):
         raise InputError(f"tolerance must lie in (0, 0.01); got {tolerance!r}")
-    if isinstance(max_rounds, (bool, np.bool_)) or not (
-            isinstance(max_rounds, (int, np.integer)) and max_rounds >= 1):
-        raise InputError(f"max_rounds must be a positive integer; got {max_rounds!r}")
+    max_rounds = check_whole(max_rounds, "max_rounds", 1)
     if max_step is not None:
         max_step = _real(max_step, "max_step")
         if not (max_step > 0 and math.isfinite(max_step)):

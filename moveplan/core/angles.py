@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 __all__ = ["TWO_PI", "nearest_turn", "turn_shift", "unwrap_near", "unwrap_path", "wrap_into",
-           "wrap_slack", "wrap_to_pi"]
+           "wrap_slack", "wrap_steps", "wrap_to_pi"]
 
 TWO_PI = 2 * math.pi
 
@@ -21,6 +21,14 @@ TWO_PI = 2 * math.pi
 def wrap_to_pi(angle):
     """``angle`` mapped into [-pi, pi)."""
     return (angle + math.pi) % TWO_PI - math.pi
+
+
+def wrap_steps(steps, periodic) -> np.ndarray:
+    """Differences of coordinates (..., n), the periodic columns (``periodic``: (n,) bool)
+    taken the short way, into [-pi, pi) (:func:`wrap_to_pi`); a new float array."""
+    out = np.array(steps, dtype=float, copy=True)
+    out[..., periodic] = wrap_to_pi(out[..., periodic])
+    return out
 
 
 def wrap_into(angle, low, period=TWO_PI):

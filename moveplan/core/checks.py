@@ -14,17 +14,22 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from moveplan.errors import InputError
+from moveplan.errors import InputError, MoveplanError
 
-__all__ = ["check_choice", "check_flag", "check_path", "check_whole", "shown"]
+__all__ = ["check_choice", "check_flag", "check_path", "check_whole", "is_whole", "short",
+           "shown"]
+
+
+def short(value, limit: int = 60) -> str:
+    """``value``'s ``repr``, cut to ``limit`` characters (ending "...") when longer: what a
+    message quotes of a value that may be huge (a whole robot file, a long list)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def shown(value, limit: int = 40) -> str:
     """``value``'s type and a short ``repr``, for messages: ``int 3``, ``str 'fivebar'``."""
-    text = repr(value)
-    if len(text) > limit:
-        text = text[: limit - 3] + "..."
-    return f"{type(value).__name__} {text}"
+    return f"{type(value).__name__} {short(value, limit)}"
 
 
 def check_flag(value, name: str) -> bool:
@@ -43,16 +48,28 @@ def check_choice(value, allowed: Iterable[str], name: str) -> str:
     raise InputError(f"{name} must be one of {', '.join(allowed)}; got {shown(value)}")
 
 
-def check_whole(value, name: str, low: int | None = None, high: int | None = None) -> int:
-    """``value`` as an int: a whole number (Python's or numpy's, not a bool) in [low, high]."""
-    ok = isinstance(value, (numbers.Integral, np.integer)) and not isinstance(
+def is_whole(value) -> bool:
+    """Whether ``value`` is a whole number: Python's or numpy's, not a bool (True is not 1
+    here), not a float with no fraction (2.0 is a mistake where a count is asked for)."""
+    return isinstance(value, (numbers.Integral, np.integer)) and not isinstance(
         value, (bool, np.bool_))
-    ok = ok and (low is None or value >= low) and (high is None or value <= high)
+
+
+def check_whole(value, name: str, low: int | None = None, high: int | None = None,
+                bounds: str | None = None, error: type[MoveplanError] = InputError) -> int:
+    """``value`` as an int: a whole number (:func:`is_whole`) in [low, high] (either end
+    None: open); ``error`` (InputError unless told) otherwise, saying "NAME must be a whole
+    number BOUNDS; got ...", BOUNDS ``bounds`` when given (``"in [0, 8)"``, ``"from 1 to
+    2**32 - 1"``: the range as the caller's users think of it), else written from low and
+    high."""
+    ok = is_whole(value) and (low is None or value >= low) and (high is None or value <= high)
     if not ok:
-        bounds = (f" in [{low}, {high}]" if low is not None and high is not None
-                  else f" >= {low}" if low is not None else
-                  f" <= {high}" if high is not None else "")
-        raise InputError(f"{name} must be a whole number{bounds}; got {shown(value)}")
+        if bounds is None:
+            bounds = (f"in [{low}, {high}]" if low is not None and high is not None
+                      else f">= {low}" if low is not None else
+                      f"<= {high}" if high is not None else "")
+        bounds = f" {bounds}" if bounds else ""
+        raise error(f"{name} must be a whole number{bounds}; got {shown(value)}")
     return int(value)
 
 

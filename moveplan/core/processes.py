@@ -54,6 +54,8 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing.reduction import ForkingPickler
 from pathlib import Path
 
+from moveplan.core.checks import check_whole
+
 __all__ = ["GRACE", "WorkerPool", "deferred_interrupt"]
 
 #: seconds a terminated worker is given to die of SIGTERM before it gets SIGKILL
@@ -191,8 +193,7 @@ class WorkerPool(Executor):
     def __init__(self, workers: int, drop_exit_reports: bool = False) -> None:
         import multiprocessing
 
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise ValueError(f"workers must be a whole number >= 1; got {workers!r}")
+        workers = check_whole(workers, "workers", 1)
         context = multiprocessing.get_context("spawn")
         self._lock = threading.Lock()
         self._queue: collections.deque = collections.deque()

@@ -26,7 +26,7 @@ import numpy as np
 
 from moveplan.core.angles import turn_shift, unwrap_near, unwrap_path
 from moveplan.core.arith import NEGATIVE
-from moveplan.core.checks import check_flag
+from moveplan.core.checks import check_flag, check_whole
 from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.problem import (
@@ -235,9 +235,7 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     if not isinstance(space, str) or space not in SPACES:
         raise PlanningError(f"unknown state space {space!r}; allowed: {', '.join(SPACES)}")
     time = check_time(time)
-    if isinstance(attempts, (bool, np.bool_)) or not isinstance(attempts, (int, np.integer)) \
-            or attempts < 1:
-        raise InputError(f"attempts must be a whole number >= 1; got {attempts!r}")
+    attempts = check_whole(attempts, "attempts", 1)
     simplify, collisions, progress = (check_flag(value, name) for value, name in (
         (simplify, "simplify"), (collisions, "collisions"), (progress, "progress")))
     points = _points(robot, start, goal, _via_list(via))

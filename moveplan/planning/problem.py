@@ -23,6 +23,7 @@ import weakref
 
 import numpy as np
 
+from moveplan.core.checks import check_whole
 from moveplan.errors import InputError, PlanningError
 from moveplan.planning.space import ConstrainedProblem, ompl_modules
 
@@ -77,11 +78,8 @@ def planner_class(name: str):
 def check_seed(seed) -> int:
     """``seed`` as an int within :data:`SEED_RANGE`; InputError otherwise."""
     low, high = SEED_RANGE
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) \
-            or not low <= seed <= high:
-        raise InputError(f"seed must be a whole number from {low} to {high} (OMPL's seeds are "
-                         f"32-bit; 0 is ignored); got {seed!r}")
-    return int(seed)
+    return check_whole(seed, "seed", low, high,
+                       f"from {low} to {high} (OMPL's seeds are 32-bit; 0 is ignored)")
 
 
 def seed_ompl(seed: int | None) -> bool:

@@ -19,17 +19,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from moveplan.core.angles import wrap_to_pi
+from moveplan.core.angles import wrap_steps
 from moveplan.planning._cache import cached
 from moveplan.regions import INSIDE
 
 __all__ = ["Route", "aspect_corridor", "aspect_route"]
-
-
-def _wrapped(delta: np.ndarray, periodic: np.ndarray) -> np.ndarray:
-    out = delta.copy()
-    out[..., periodic] = wrap_to_pi(out[..., periodic])
-    return out
 
 
 @dataclass(frozen=True)
@@ -56,7 +50,7 @@ class _Graph:
         self.side = tree.box[:, 1] - tree.box[:, 0]
         self.centers = tree.leaf_boxes()[self.inside].mean(axis=2)
         graph = tree.adjacency()[self.inside][:, self.inside].tocoo()
-        steps = _wrapped(self.centers[graph.row] - self.centers[graph.col],
+        steps = wrap_steps(self.centers[graph.row] - self.centers[graph.col],
                          self.periodic) / self.side
         weights = np.sqrt(np.einsum("ki,ki->k", steps, steps))
         self.matrix = sp.csr_matrix((weights, (graph.row, graph.col)),
@@ -76,7 +70,7 @@ def aspect_corridor(aspect_map, aspect, start, goal) -> Route | None:
     ends = np.stack([np.asarray(start, float), np.asarray(goal, float)])
     # the nearest inside leaf of the aspect to each end (the end itself may be in a boundary
     # leaf): the first and last legs are short
-    gaps = _wrapped(graph.centers[None] - robot.wrap_poses(ends)[:, None], periodic) / graph.side
+    gaps = wrap_steps(graph.centers[None] - robot.wrap_poses(ends)[:, None], periodic) / graph.side
     source, target = np.argmin(np.einsum("eki,eki->ek", gaps, gaps), axis=1)
     distance, predecessor = dijkstra(graph.matrix, indices=source, return_predecessors=True)
     if not np.isfinite(distance[target]):
@@ -87,7 +81,7 @@ def aspect_corridor(aspect_map, aspect, start, goal) -> Route | None:
     chain = np.array(chain[::-1])
     points = np.vstack([ends[:1], graph.centers[chain], ends[1:]])
     # continuous periodic coordinates: accumulate wrapped increments from the start
-    increments = _wrapped(np.diff(points, axis=0), periodic)
+    increments = wrap_steps(np.diff(points, axis=0), periodic)
     points = np.vstack([points[:1], points[:1] + np.cumsum(increments, axis=0)])
     return Route(points=points, leaves=graph.inside[chain])
 

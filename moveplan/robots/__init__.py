@@ -21,6 +21,7 @@ import math
 import os
 from typing import Any
 
+from moveplan.core.checks import short
 from moveplan.core.files import read_json
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import SPATIAL_OBSTACLES, Body, Obstacle, ParallelManipulator
@@ -95,22 +96,18 @@ def _finite(value: Any) -> bool:
 
 def _number(value: Any, what: str) -> float:
     if not _finite(value):
-        raise RobotDefinitionError(f"{what} must be a finite number; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be a finite number; got {short(value)}")
     return float(value)
 
-
-def _short(value: Any, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _point(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be a point [x, y]; got {short(value)}")
     point = (_number(value[0], f"{what}[0]"), _number(value[1], f"{what}[1]"))
     if max(abs(point[0]), abs(point[1])) > LENGTH_RANGE[1]:
         raise RobotDefinitionError(f"{what}: coordinates must be at most {LENGTH_RANGE[1]:g} in "
-                                   f"size; got {_short(value)}")
+                                   f"size; got {short(value)}")
     return point
 
 
@@ -170,14 +167,14 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
     if not isinstance(data, dict):
         raise RobotDefinitionError(f"a robot file must hold a JSON object with a 'type' key "
                                    f"({', '.join(ROBOT_TYPES)}); got {type(data).__name__} "
-                                   f"{_short(data)}")
+                                   f"{short(data)}")
     if "type" not in data:
         raise RobotDefinitionError(f"robot file: the 'type' key is missing; give one of "
                                    f"{', '.join(ROBOT_TYPES)} (e.g. \"type\": \"fivebar\")")
     kind = data["type"]
     if not isinstance(kind, str) or kind not in ROBOT_TYPES:
         raise RobotDefinitionError(
-            f"unknown robot type {_short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
+            f"unknown robot type {short(kind)}; allowed: {', '.join(ROBOT_TYPES)}"
         )
     cls = ROBOT_TYPES[kind]
     if cls is ParallelRobot:
@@ -203,7 +200,7 @@ def robot_from_dict(data: Any, base_dir: str | None = None) -> ParallelManipulat
                 f"{obstacle.kind!r}")
     for key, value in params.items():
         if isinstance(value, bool) or (isinstance(value, (int, float)) and not _finite(value)):
-            raise RobotDefinitionError(f"{key} must be a finite number; got {_short(value)}")
+            raise RobotDefinitionError(f"{key} must be a finite number; got {short(value)}")
     try:
         return cls(**params)
     except RobotDefinitionError:
@@ -218,7 +215,7 @@ def _description(data: dict, base_dir: str | None) -> ParallelRobot:
     kind = data.get("platform")
     obstacles = data.get("obstacles", [])
     if not isinstance(obstacles, list):
-        raise RobotDefinitionError(f"obstacles must be a list; got {_short(obstacles)}")
+        raise RobotDefinitionError(f"obstacles must be a list; got {short(obstacles)}")
     parsed = tuple(parse_obstacle(o, i, base_dir) for i, o in enumerate(obstacles))
     spatial = kind in ("translation", "spatial")
     for i, obstacle in enumerate(parsed):

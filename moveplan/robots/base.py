@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.core.angles import wrap_into
+from moveplan.core.checks import short
 from moveplan.errors import InputError
 
 __all__ = ["MAX_COORDINATE", "SPATIAL_OBSTACLES", "Body", "ChartTerms", "Obstacle",
@@ -217,7 +218,7 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
             array = np.asarray(raw, dtype=float)
     except (TypeError, ValueError, OverflowError, Warning) as error:
         raise InputError(f"{what} must be finite numbers, shape ({width},) or (N, {width}); "
-                         f"got {_short(values)} ({str(error).split('.')[0]})") from None
+                         f"got {short(values)} ({str(error).split('.')[0]})") from None
     single = array.ndim == 1
     if single:
         array = array[None, :]
@@ -232,10 +233,6 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
                          f"(the robots' lengths are); got {np.max(np.abs(array)):g}")
     return array, single
 
-
-def _short(values, limit: int = 60) -> str:
-    text = repr(values)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class ParallelManipulator(ABC):

@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from moveplan.core.checks import check_whole, short
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.legs import LEG_KINDS
 from moveplan.robots.parallel import ParallelRobot, Plate
@@ -66,31 +67,27 @@ LEG_KEYS = {
 _UNIT_TOLERANCE = 1e-6  # |norm - 1| of a given unit vector (it is then normalized exactly)
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
 
 def _number(value: Any, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RobotDefinitionError(f"{what} must be a number; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be a number; got {short(value)}")
     try:
         number = float(value)
     except OverflowError:
         number = math.inf
     if not math.isfinite(number):
-        raise RobotDefinitionError(f"{what} must be a finite number; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be a finite number; got {short(value)}")
     return number
 
 
 def _point(value: Any, dim: int, what: str) -> tuple[float, ...]:
     form = "[x, y]" if dim == 2 else "[x, y, z]"
     if not isinstance(value, (list, tuple)) or len(value) != dim:
-        raise RobotDefinitionError(f"{what} must be a point {form}; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be a point {form}; got {short(value)}")
     point = tuple(_number(v, f"{what}[{k}]") for k, v in enumerate(value))
     if max(abs(c) for c in point) > LENGTH_RANGE[1]:
         raise RobotDefinitionError(f"{what}: coordinates must be at most {LENGTH_RANGE[1]:g} in "
-                                   f"size; got {_short(value)}")
+                                   f"size; got {short(value)}")
     return point
 
 
@@ -101,7 +98,7 @@ def _unit(value: Any, dim: int, what: str) -> tuple[float, ...]:
         raise RobotDefinitionError(f"{what} must be a unit vector; got the zero vector")
     if abs(norm - 1.0) > _UNIT_TOLERANCE:
         raise RobotDefinitionError(f"{what} must be a unit vector (length 1 within "
-                                   f"{_UNIT_TOLERANCE:g}); got {_short(value)} of length "
+                                   f"{_UNIT_TOLERANCE:g}); got {short(value)} of length "
                                    f"{norm:.6g}")
     return tuple(float(c) for c in vector / norm)
 
@@ -115,20 +112,20 @@ def _only(data: dict, allowed, where: str) -> None:
 
 def _limits(value: Any, revolute: bool, what: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise RobotDefinitionError(f"{what} must be [low, high]; got {_short(value)}")
+        raise RobotDefinitionError(f"{what} must be [low, high]; got {short(value)}")
     low, high = (_number(v, f"{what}[{k}]") for k, v in enumerate(value))
     if revolute:
         if max(abs(low), abs(high)) > math.pi + ANGLE_ROUNDING:
             raise RobotDefinitionError(f"{what} of a revolute joint must lie in [-pi, pi] "
-                                       f"(radians); got {_short(value)}")
+                                       f"(radians); got {short(value)}")
         low, high = (math.copysign(math.pi, v) if abs(abs(v) - math.pi) <= ANGLE_ROUNDING
                      else v for v in (low, high))
     if not low < high or high - low < MIN_LIMIT_WIDTH:
         raise RobotDefinitionError(f"{what} needs low < high (at least {MIN_LIMIT_WIDTH:g} "
-                                   f"apart); got {_short(value)}")
+                                   f"apart); got {short(value)}")
     if not revolute and max(abs(low), abs(high)) > LENGTH_RANGE[1]:
         raise RobotDefinitionError(f"{what}: at most {LENGTH_RANGE[1]:g} in size; got "
-                                   f"{_short(value)}")
+                                   f"{short(value)}")
     return low, high
 
 
@@ -145,11 +142,11 @@ def _leg(data: Any, index: int, platform, link_radius: float):
     where = f"legs[{index}]"
     if not isinstance(data, dict):
         raise RobotDefinitionError(f"{where} must be an object with a 'kind'; got "
-                                   f"{_short(data)}")
+                                   f"{short(data)}")
     kind = data.get("kind")
     if kind not in LEG_KINDS:
         raise RobotDefinitionError(f"{where}.kind must be one of {', '.join(LEG_KINDS)}; got "
-                                   f"{_short(kind)}")
+                                   f"{short(kind)}")
     cls = LEG_KINDS[kind]
     required, optional = LEG_KEYS[kind]
     common = set(_COMMON) | (set(_SPATIAL_COMMON) if cls.dim == 3 else set())
@@ -170,7 +167,7 @@ def _leg(data: Any, index: int, platform, link_radius: float):
         attach = _point(data["attach"], dim, f"{where}.attach")
         if platform.kind == "point" and any(attach):
             raise RobotDefinitionError(f"{where}.attach: every leg of a point platform ends "
-                                       f"at P (attach [0, 0]); got {_short(data['attach'])}")
+                                       f"at P (attach [0, 0]); got {short(data['attach'])}")
     else:
         if platform.kind not in ("point",):
             raise RobotDefinitionError(f"{where}: a {platform.kind} platform needs each leg's "
@@ -181,7 +178,7 @@ def _leg(data: Any, index: int, platform, link_radius: float):
         limits = _limits(data["limits"], cls.revolute, f"{where}.limits")
         if cls.fixed_point and limits[0] < 0:
             raise RobotDefinitionError(f"{where}.limits: leg lengths need 0 <= low < high; "
-                                       f"got {_short(data['limits'])}")
+                                       f"got {short(data['limits'])}")
     elif kind in ("RP", "PR", "PUS", "UPS"):
         raise RobotDefinitionError(f"{where}: a {kind} leg needs 'limits' [low, high] "
                                    "(prismatic joints are always limited)")
@@ -224,7 +221,7 @@ def _cones(value: Any, what: str) -> tuple:
         degrees = _number(v, name)
         if not 0 < degrees <= 180:
             raise RobotDefinitionError(f"{name} must be an angle in (0, 180] degrees; got "
-                                       f"{_short(v)}")
+                                       f"{short(v)}")
         return math.radians(degrees)
 
     if isinstance(value, dict):
@@ -246,7 +243,7 @@ def _body(value: Any, allowed: tuple[str, ...], what: str, spatial: bool):
         _only(value, {"kind", "radius", "thickness", "center"}, what)
         if value.get("kind") != "plate":
             raise RobotDefinitionError(f"{what}.kind must be 'plate'; got "
-                                       f"{_short(value.get('kind'))}")
+                                       f"{short(value.get('kind'))}")
         for key in ("radius", "thickness"):
             if key not in value:
                 raise RobotDefinitionError(f"{what}: a plate needs 'radius' and 'thickness'")
@@ -259,7 +256,7 @@ def _body(value: Any, allowed: tuple[str, ...], what: str, spatial: bool):
         center = _point(value.get("center", [0.0, 0.0, 0.0]), 3, f"{what}.center")
         return Plate(radius, thickness, center)
     raise RobotDefinitionError(f"{what} must be one of {', '.join(map(repr, allowed))}"
-                               f"{' or a plate object' if spatial else ''}; got {_short(value)}")
+                               f"{' or a plate object' if spatial else ''}; got {short(value)}")
 
 
 def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
@@ -269,13 +266,13 @@ def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
     kind = data.get("platform")
     if kind not in PLATFORM_KINDS:
         raise RobotDefinitionError(f"platform must be one of {', '.join(PLATFORM_KINDS)}; got "
-                                   f"{_short(kind)}")
+                                   f"{short(kind)}")
     platform = PLATFORM_KINDS[kind]()
     legs_data = data.get("legs")
     if not isinstance(legs_data, list):
         raise RobotDefinitionError(f"legs must be a list of {platform.dof} legs (one per "
                                    f"degree of freedom of a {kind} platform); got "
-                                   f"{_short(legs_data)}")
+                                   f"{short(legs_data)}")
     if len(legs_data) != platform.dof:
         raise RobotDefinitionError(f"a {kind} platform has {platform.dof} degrees of freedom "
                                    f"and needs {platform.dof} legs; got {len(legs_data)}")
@@ -303,13 +300,11 @@ def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
     if not isinstance(unit, str) or not unit:
         raise RobotDefinitionError(f"unit must be a name such as 'm' or 'mm'; got {unit!r}")
     depth = data.get("aspect_depth")
-    if depth is not None and (isinstance(depth, bool) or not isinstance(depth, int)
-                              or not 1 <= depth <= 16):
-        raise RobotDefinitionError(f"aspect_depth must be a whole number in [1, 16]; got "
-                                   f"{_short(depth)}")
+    if depth is not None:
+        check_whole(depth, "aspect_depth", 1, 16, error=RobotDefinitionError)
     name = data.get("name", "")
     if not isinstance(name, str):
-        raise RobotDefinitionError(f"name must be a string; got {_short(name)}")
+        raise RobotDefinitionError(f"name must be a string; got {short(name)}")
     robot = ParallelRobot(
         platform, [leg for leg, _ in built], [attach for _, attach in built],
         base_body=base_body, platform_body=platform_body,

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from moveplan.core.checks import is_whole, short
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.base import Body, Obstacle
 
@@ -182,9 +183,9 @@ def parse_spatial_obstacle(data: dict, index: int, name: str,
         if not np.linalg.norm(axis) > 0:
             raise RobotDefinitionError(f"{where}.axis must be a non-zero vector")
         sides = data.get("sides", 8)
-        if isinstance(sides, bool) or not isinstance(sides, int) or sides < 4 or sides % 2:
+        if not (is_whole(sides) and sides >= 4 and sides % 2 == 0):
             raise RobotDefinitionError(f"{where}.sides must be an even whole number >= 4; got "
-                                       f"{sides!r}")
+                                       f"{short(sides)}")
         return Obstacle("cylinder", center=_vector(data["center"], f"{where}.center"),
                         radius=_positive(data["radius"], f"{where}.radius"),
                         height=_positive(data["height"], f"{where}.height"),

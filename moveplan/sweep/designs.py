@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moveplan.core.checks import is_whole
 from moveplan.errors import InputError
 from moveplan.sweep.parameters import ParameterRange, parse_range
 
@@ -122,7 +123,7 @@ def _random(ranges: tuple[ParameterRange, ...], kind: str, samples, seed) -> Des
     if counted:
         raise InputError(f"COUNT is for --design grid; a {kind} design takes NAME=LO:HI and "
                          f"--samples N (got {', '.join(counted)})")
-    if samples is None or isinstance(samples, bool) or int(samples) != samples or samples < 1:
+    if not (is_whole(samples) and samples >= 1):
         raise InputError(f"a {kind} design needs --samples N with N >= 1; got {samples!r}")
     if not 1 <= samples <= MAX_DESIGNS:
         raise InputError(f"--samples must lie in 1..{MAX_DESIGNS}; got {samples}")

@@ -18,6 +18,7 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
 from typing import NamedTuple
 
+from moveplan.core.checks import check_whole
 from moveplan.errors import InputError, MoveplanError
 
 __all__ = ["Pool", "executor", "stream"]
@@ -51,8 +52,7 @@ def executor(jobs: int = 1, scheduler=None) -> Iterator[Pool]:
     Two tasks per worker stay submitted, so a worker never waits for the next one; in this
     process (``jobs=1``) one, so nothing is computed before it is asked for.
     """
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-        raise InputError(f"jobs must be a whole number >= 1; got {jobs!r}")
+    jobs = check_whole(jobs, "jobs", 1)
     if scheduler is not None:
         if jobs != 1:
             raise InputError("give jobs (local processes) or a scheduler (dask), not both")

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from moveplan.core.checks import is_whole
 from moveplan.core.files import to_jsonable, write_json
 from moveplan.core.fmt import number
 from moveplan.core.progress import progress_bar
@@ -150,8 +151,8 @@ class SweepResult:
             "paths": {k: v.tolist() for k, v in self.paths.items()},
             "designs": len(self.design), "computed": self.computed, "reused": self.reused,
             "invalid": int((~self.valid).sum()), "seconds": self.seconds,
-            "workers": self.workers, "preset": _short(self.preset),
-            "best": None if best is None else _short(best),
+            "workers": self.workers, "preset": _without_robot(self.preset),
+            "best": None if best is None else _without_robot(best),
             "path_feasible": {name: sum(1 for v in self.table.column(name).to_pylist() if v)
                               for name in self.paths},
             "files": {k: str(v) for k, v in self.files.items()}, "notes": self.notes})
@@ -200,7 +201,7 @@ def count_text(row: dict, noun: str = "free aspects") -> str:
     return f"{lo} to {hi} {noun}: not certified, estimate {estimate}"
 
 
-def _short(row: dict) -> dict:
+def _without_robot(row: dict) -> dict:
     """A row without its robot description (for summaries)."""
     return {k: v for k, v in row.items() if k != "robot"}
 
@@ -213,7 +214,7 @@ def _settings(robot, depth, min_depth, q_depth, joint_space: bool) -> dict:
     default_min = getattr(aspects, "default_min_depth", None)
     if depth is None and default_depth is not None:
         depth = default_depth(robot.dof)
-    if min_depth is None and default_min is not None and isinstance(depth, int):
+    if min_depth is None and default_min is not None and is_whole(depth):
         min_depth = min(default_min(robot.dof), depth)
     if q_depth is None:
         q_depth = depth

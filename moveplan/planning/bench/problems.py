@@ -14,6 +14,7 @@ from importlib import resources
 
 import numpy as np
 
+from moveplan.core.checks import check_whole
 from moveplan.core.files import read_json
 from moveplan.errors import FileFormatError, InputError
 
@@ -131,8 +132,9 @@ def _check_problem(item, where: str, dof: int | None) -> dict:
         parse_obstacle(obstacle, k)  # raises RobotDefinitionError (a MoveplanError)
     problem["obstacles"] = obstacles
     aspect = item.get("aspect")
-    if aspect is not None and (isinstance(aspect, bool) or not isinstance(aspect, int)):
-        raise FileFormatError(f"{where}.aspect must be a free aspect id; got {aspect!r}")
+    if aspect is not None:
+        check_whole(aspect, f"{where}.aspect", bounds="(the id of a free aspect)",
+                    error=FileFormatError)
     problem["aspect"] = aspect
     return problem
 
