@@ -152,3 +152,19 @@ def test_input_errors_have_the_same_prefix(argv, capsys, tmp_path, monkeypatch):
 def test_parser_errors_are_usage_errors():
     with pytest.raises(UsageError, match=r"^moveplan: error: .* \(see 'moveplan pose --help'\)$"):
         PARSER.parse_args(["pose", "fivebar"])
+
+
+def test_argparse_privates_are_used_in_one_function_only():
+    """The command line builds its parsers by argparse's public API; the one private it needs
+    (negative points such as -4,6 as option values) is set in one commented function."""
+    import re
+    from pathlib import Path
+
+    import moveplan.cli
+
+    private = re.compile(r"\._(option_string_actions|subparsers|group_actions|actions|"
+                         r"negative_number_matcher|registry|get_\w+|parse_\w+)\b")
+    uses = [(path.name, line.strip()) for path in Path(moveplan.cli.__file__).parent.glob("*.py")
+            for line in path.read_text(encoding="utf-8").splitlines()
+            if private.search(line) and not line.strip().startswith(("#", "number by"))]
+    assert uses == [("common.py", 'parser._negative_number_matcher = re.compile(r"^-\\.?\\d")')]

@@ -14,6 +14,8 @@ pytest.importorskip("pyarrow")
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
+from moveplan.cli import build_parser
+from moveplan.cli import sweep as sweep_command
 from moveplan.errors import InputError, MoveplanError
 from moveplan.robots import load_robot
 from moveplan.sweep import (
@@ -30,7 +32,6 @@ from moveplan.sweep import (
     set_values,
     sweep,
 )
-from moveplan.sweep import command as sweep_command
 from moveplan.sweep.storage import SweepStore
 
 EFG = [[3.0, 5.0], [6.0, 5.0], [10.0, 4.0]]
@@ -406,20 +407,19 @@ def test_pareto_front_against_brute_force():
 
 
 # ---------------------------------------------------------------------------------- command
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="moveplan sweep")
-    sweep_command.add_arguments(parser)
-    return parser
+def _args(argv: list[str]) -> argparse.Namespace:
+    """``moveplan sweep ARGV`` as the command line parses it (its --json included)."""
+    return build_parser().parse_args(["sweep", *argv])
 
 
 def test_command_prints_a_summary_and_writes_json(tmp_path, capsys):
     paths = tmp_path / "paths.txt"
     paths.write_text("EFG: 3,5 6,5 10,4\n", encoding="utf-8")
     report = tmp_path / "sweep.json"
-    args = _parser().parse_args(["fivebar", "--param", "L1=6:8:2", "--param", "L3=4:6:2",
-                                 "--paths", str(paths), "--depth", "5", "--no-joint-space",
-                                 "--out", str(tmp_path / "out"), "--quiet",
-                                 "--json", str(report)])
+    args = _args(["fivebar", "--param", "L1=6:8:2", "--param", "L3=4:6:2",
+                  "--paths", str(paths), "--depth", "5", "--no-joint-space",
+                  "--out", str(tmp_path / "out"), "--quiet",
+                  "--json", str(report)])
     sweep_command.run(args)
     out = capsys.readouterr().out
     assert "4 designs (grid over L1=6:8:2, L3=4:6:2); 4 computed" in out
@@ -435,17 +435,17 @@ def test_command_prints_a_summary_and_writes_json(tmp_path, capsys):
 
 
 def test_command_checks_the_pareto_column_before_computing(tmp_path):
-    args = _parser().parse_args(["fivebar", "--param", "L1=6:8:2", "--param", "L3=4:6:2",
-                                 "--pareto-against", "min:L9", "--out", str(tmp_path)])
+    args = _args(["fivebar", "--param", "L1=6:8:2", "--param", "L3=4:6:2",
+                  "--pareto-against", "min:L9", "--out", str(tmp_path)])
     with pytest.raises(InputError, match="min:L9"):
         sweep_command.run(args)
     assert not (tmp_path / "parts").exists()
 
 
 def test_command_json_to_stdout_only(tmp_path, capsys):
-    args = _parser().parse_args(["fivebar", "--param", "L1=6:8:2", "--depth", "5",
-                                 "--no-joint-space", "--no-atlas", "--out", str(tmp_path),
-                                 "--json", "-"])
+    args = _args(["fivebar", "--param", "L1=6:8:2", "--depth", "5",
+                  "--no-joint-space", "--no-atlas", "--out", str(tmp_path),
+                  "--json", "-"])
     sweep_command.run(args)
     document = json.loads(capsys.readouterr().out)
     assert document["atlas"] == [] and document["computed"] == 2

@@ -53,9 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
                                   or command.HELP[0].upper() + command.HELP[1:] + ".",
                                   epilog=command.EXAMPLES)
         command.add_arguments(sub)
-        if "--json" not in sub._option_string_actions:  # (a command may add its own)
-            add_json_option(sub)
-        sub.set_defaults(run=command.run,
+        add_json_option(sub)
+        # the command's own parser comes along, to say a usage error found after parsing
+        sub.set_defaults(run=command.run, command_parser=sub,
                          outputs={"json": "file", **getattr(command, "OUTPUTS", {})})
     return parser
 
@@ -70,8 +70,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         args, unknown = parser.parse_known_args(argv)
         if unknown:  # said by the command's parser, so the hint names its --help
-            command = parser._subparsers._group_actions[0].choices[args.command]
-            command.error(f"unrecognized arguments: {' '.join(unknown)}")
+            args.command_parser.error(f"unrecognized arguments: {' '.join(unknown)}")
         check_outputs(args, args.outputs)
         args.run(args)
     except UsageError as error:

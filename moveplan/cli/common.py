@@ -32,11 +32,22 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
         super().__init__(*args, **kwargs)
-        # Values such as "-4,6" or "-1,2 3,4" are points, not options.
-        self._negative_number_matcher = re.compile(r"^-\.?\d")
+        _take_negative_points(self)
 
     def error(self, message: str):
         raise UsageError(f"moveplan: error: {message} (see '{self.prog} --help')")
+
+
+def _take_negative_points(parser: argparse.ArgumentParser) -> None:
+    """Let values such as ``-4,6`` or ``-1,2 3,4`` (points, paths) follow an option as its
+    value, not read as options.
+
+    argparse takes a word that starts with "-" as an option unless it looks like a negative
+    number by its private ``_negative_number_matcher`` (``-4`` or ``-.5``, not ``-4,6``), and
+    has no public way to widen that (``--start=-4,6`` works but nobody writes it): the one use
+    of an argparse private in the command line, here alone.
+    """
+    parser._negative_number_matcher = re.compile(r"^-\.?\d")
 
 
 def examples(*lines: str, note: str = "") -> str:

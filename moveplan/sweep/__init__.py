@@ -15,7 +15,8 @@ cluster, and writes one table (Parquet and CSV) that a rerun resumes::
 Modules: :mod:`~moveplan.sweep.parameters` (addresses and ranges), :mod:`~.designs` (grids,
 Sobol, Latin hypercube), :mod:`~.paths` (paths files), :mod:`~.evaluate` (one design, one row),
 :mod:`~.storage` (part files, the table), :mod:`~.execute` (local or dask workers),
-:mod:`~.run` (:func:`sweep`), :mod:`~.atlas` (figures), :mod:`~.command` (``moveplan sweep``).
+:mod:`~.run` (:func:`sweep`), :mod:`~.atlas` (figures); the command line's ``moveplan sweep`` is
+:mod:`moveplan.cli.sweep`.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ import numpy as np
 from moveplan.core.files import atomic_write
 from moveplan.errors import InputError
 
-__all__ = ["atlas_figures", "parse_against", "pareto_front"]
+__all__ = ["atlas_figures", "check_against", "parse_against", "pareto_front"]
 
 _DPI = 110
 _FEASIBLE, _INFEASIBLE, _INVALID = "#2ca02c", "#f2b8b5", "0.78"
@@ -345,6 +345,19 @@ def parse_against(spec: str, parameters: list[str], paths: list[str]) -> tuple[s
         raise InputError(f"--pareto-against {spec!r}: write NAME, max:NAME or min:NAME with "
                          f"NAME one of {', '.join(numeric)}")
     return name, direction != "min"
+
+
+def check_against(spec: str, robot, parameters, paths=None) -> tuple[str, bool]:
+    """:func:`parse_against` for a sweep not yet run: ``robot`` (as :func:`sweep` takes it),
+    its ``parameters`` (``NAME=...`` texts or ParameterRange) and ``paths`` (a paths file or
+    mapping, or None), so that a wrong ``--pareto-against`` is said before hours of work."""
+    from moveplan.robots import load_robot
+    from moveplan.sweep.parameters import ParameterRange, parse_range
+    from moveplan.sweep.paths import read_paths
+
+    names = [p.name if isinstance(p, ParameterRange) else parse_range(p).name
+             for p in parameters]
+    return parse_against(spec, names, list(read_paths(paths, load_robot(robot))))
 
 
 def _pareto(result, spec: str):
