@@ -60,3 +60,25 @@ def test_every_readme_timing_says_its_load():
     for row in rows:
         load = row.rstrip(" |").rsplit("|", 1)[1].strip()
         assert float(load) >= 0, row
+
+
+def test_the_delta_s_map_time_is_written_only_in_the_measured_tables():
+    """One source for a measured time (issue 25.8): design.md's Delta section, the Delta's
+    module and the map cache's point to the README's tables (rewritten by ``python -m
+    benchmarks``) and quote no seconds or minutes of their own; the README's prose about the
+    Delta's commands does the same."""
+    import re
+
+    timing = re.compile(r"\b\d+(\.\d+)?\s*(s|sec|seconds?|min|minutes?)\b|\ba minute\b")
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    delta_section = design.split("### The Delta")[1].split("\n## ")[0].split("\nSeparation")[0]
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    delta_prose = readme.split("## A spatial robot: the Delta")[1].split("\n## ")[0]
+    texts = {"design.md, the Delta": delta_section,
+             "README, the Delta": delta_prose.split("```")[0],
+             "robots/delta.py": (ROOT / "moveplan" / "robots" / "delta.py").read_text("utf-8"),
+             "aspects/cache.py": (ROOT / "moveplan" / "aspects" / "cache.py").read_text("utf-8")}
+    for name, text in texts.items():
+        assert "commands table" in text or "commands-only" in text, name
+        found = [m.group(0) for m in timing.finditer(text)]
+        assert not found, (name, found)

@@ -1,5 +1,7 @@
 """Aspect maps kept on disk between runs: ``moveplan plan`` without ``--aspects`` would rebuild
-the robot's map on every call (about 20 s for the Delta), so it keeps it in a cache directory.
+the robot's map on every call (what that costs for the Delta, first call and next: the
+README's commands table, ``python -m benchmarks --commands-only``), so it keeps it in a cache
+directory.
 
 An entry is one :meth:`AspectMap.save` file, named by a key over everything the map depends on:
 the robot's fingerprint (:func:`moveplan.robots.fingerprint`: its type and every parameter,

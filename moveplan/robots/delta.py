@@ -156,7 +156,8 @@ class Delta(ParallelRobot):
                                 (0.0, 0.0, 0.5 * self.base_thickness)),
                 platform_body=Plate(platform_radius, self.platform_thickness),
                 obstacles=obstacles, length_unit="m",
-                # a certified map of depth 5 (cells of 4 x 4 x 7 cm) takes tens of seconds
+                # depth 5: cells of 4 x 4 x 7 cm; its time is measured in the README's
+                # commands table (python -m benchmarks --commands-only)
                 aspect_depth=5)
         except RobotDefinitionError:
             raise RobotDefinitionError("this Delta cannot close: no platform position is "
