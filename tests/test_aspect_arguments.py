@@ -48,3 +48,39 @@ def test_chart_queries_take_numpy_integers(amap):
     assert (numpy_count.count, numpy_count.count_range) == (count.count, count.count_range)
     assert np.array_equal(amap.outer_component([[4.0, 6.0]], np.int32(7)),
                           amap.outer_component([[4.0, 6.0]], 7))
+
+
+@pytest.mark.parametrize("collisions", [1, 0, "no", None, [True]])
+def test_the_collision_switch_takes_true_or_false_only(amap, collisions):
+    """``collisions=`` is the one name of the switch (issue 25.3); a number or a text for it is
+    a mistake (0 for "plain" would read as the opposite of the plain= it replaced)."""
+    calls = [lambda: amap.locate([[4.0, 6.0]], collisions=collisions),
+             lambda: amap.chart_status([[4.0, 6.0]], collisions=collisions),
+             lambda: amap.chart_count(0, collisions=collisions),
+             lambda: amap.total_count(collisions=collisions),
+             lambda: amap.counts(collisions=collisions),
+             lambda: amap.outer_component([[4.0, 6.0]], 0, collisions=collisions)]
+    for call in calls:
+        with pytest.raises(InputError, match="collisions must be True or False"):
+            call()
+
+
+def test_collisions_false_is_the_plain_aspects():
+    """collisions=False answers over the plain aspects (collisions ignored), the default over
+    the free ones: a pose inside an obstacle is in no free aspect and in a plain one, and the
+    columns of locate and the counts per chart follow the two lists."""
+    from moveplan.robots import load_robot
+
+    data = load_robot("fivebar").to_json()
+    data["obstacles"] = [{"type": "circle", "center": [4.5, -3.0], "radius": 1.0}]
+    amap = free_aspects(load_robot(data), depth=6, joint_space=False)
+    X = np.array([[4.5, -3.0], [4.0, 6.0]])  # the obstacle's centre; a free pose
+    free, plain = amap.locate(X), amap.locate(X, collisions=False)
+    assert free.shape[1] == len(amap.aspects) and plain.shape[1] == len(amap.plain_aspects)
+    assert not free[0].any() and plain[0].any() and free[1].any() and plain[1].any()
+    for pool, collisions in ((amap.aspects, True), (amap.plain_aspects, False)):
+        per_chart = amap.counts(collisions=collisions)
+        for c, chart in enumerate(amap.charts):
+            listed = sum(a.chart == c for a in pool)
+            assert per_chart[(chart.working_mode, chart.det_sign)] == listed
+            assert amap.chart_count(c, collisions=collisions).count == listed

@@ -100,7 +100,6 @@ def _number(value: Any, what: str) -> float:
     return float(value)
 
 
-
 def _point(value: Any, what: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise RobotDefinitionError(f"{what} must be a point [x, y]; got {short(value)}")

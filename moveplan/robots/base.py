@@ -234,7 +234,6 @@ def as_batch(values, width: int, what: str) -> tuple[np.ndarray, bool]:
     return array, single
 
 
-
 class ParallelManipulator(ABC):
     """The robot contract: what the layers above (regions, aspects, certification, planning,
     figures, sweeps) call on a fully-parallel manipulator, and nothing about them.

@@ -67,7 +67,6 @@ LEG_KEYS = {
 _UNIT_TOLERANCE = 1e-6  # |norm - 1| of a given unit vector (it is then normalized exactly)
 
 
-
 def _number(value: Any, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise RobotDefinitionError(f"{what} must be a number; got {short(value)}")
