@@ -244,7 +244,7 @@ def rrr3_volumes(amap, samples: int = RRR3_SAMPLES, seed: int = 12) -> str:
 
     for c, chart in enumerate(layout.charts):
         rows.append(row(chart.label(), fractions[(chart.working_mode, chart.det_sign)],
-                        layout.chart_channel(c, free=False)))
+                        layout.chart_channel(c, collisions=False)))
     rows.append(row("W (any chart)", np.logical_or.reduce(list(fractions.values())),
                     layout.workspace))
     return "\n".join(rows) + (

@@ -418,7 +418,7 @@ def test_plain_chart_volumes_lie_in_their_proven_bounds(name, maps):
     for c, chart in enumerate(layout.charts):
         p = float(masks[(chart.working_mode, chart.det_sign)].mean())
         sigma = volume * math.sqrt(max(p * (1 - p), 1.0 / count) / count)
-        _, inner, outer = amap.w_tree.measure(layout.chart_channel(c, free=False))
+        _, inner, outer = amap.w_tree.measure(layout.chart_channel(c, collisions=False))
         assert inner - 5 * sigma <= p * volume <= outer + 5 * sigma, (chart.label(), p * volume,
                                                                      inner, outer)
 
@@ -459,7 +459,7 @@ def test_certify_and_plan_a_path_inside_one_free_aspect(name, maps, tmp_path, ca
                     "--seed", "1", "--time", "2", "--quiet"], tmp_path, capsys)
     assert plan["status"] == "solved", plan["reason"]
     assert plan["verification"]["certified"] and plan["verification"]["proof"]
-    assert all(plan["aspect"] in c["aspects"] for c in plan["certificate"])  # start and goal
+    assert all(plan["aspect"] in c["aspects"] for c in plan["point_aspects"])  # start and goal
     X = np.array([s["X"] for s in plan["path"]])
     q = np.array([s["q"] for s in plan["path"]])
     np.testing.assert_allclose(X[0], [float(v) for v in start.split(",")], atol=1e-12)

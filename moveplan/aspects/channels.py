@@ -59,9 +59,10 @@ class ChannelLayout:
     def n_charts(self) -> int:
         return len(self.charts)
 
-    def chart_channel(self, chart: int, free: bool = True) -> int:
-        """The channel of chart ``chart``: its free version, or its plain one."""
-        return chart if free else self.n_charts + chart
+    def chart_channel(self, chart: int, collisions: bool = True) -> int:
+        """The channel of chart ``chart``: its free version (collisions counted), or with
+        ``collisions=False`` its plain one."""
+        return chart if collisions else self.n_charts + chart
 
     @property
     def workspace(self) -> int:
@@ -76,14 +77,6 @@ class ChannelLayout:
     @property
     def channels(self) -> int:
         return 2 * self.n_charts + 2
-
-    def chart_of_channel(self, channel: int) -> tuple[int, bool] | None:
-        """(chart index, free) of a chart channel; None for W and W_F."""
-        if channel < self.n_charts:
-            return channel, True
-        if channel < 2 * self.n_charts:
-            return channel - self.n_charts, False
-        return None
 
 
 def _words(flags: np.ndarray, words: int) -> np.ndarray:

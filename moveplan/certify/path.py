@@ -54,8 +54,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from moveplan.certify.search import Polyline, Search, seed_pieces
+from moveplan.core.angles import unwrap_near
 from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
-from moveplan.core.checks import check_flag, shown
+from moveplan.core.checks import check_flag, check_whole, shown
 from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError
 from moveplan.geometry.charts import ChartFunctions
@@ -282,7 +283,7 @@ def unwrap_path(robot: ParallelManipulator, poses: np.ndarray) -> np.ndarray:
     periodic = np.flatnonzero(np.asarray(robot.pose_periodic, dtype=bool))
     if periodic.size and len(poses) > 1:
         step = np.diff(poses[:, periodic], axis=0)
-        step -= 2 * np.pi * np.round(step / (2 * np.pi))
+        step = unwrap_near(step, 0.0)  # the short way: within half a turn of no step
         poses[1:, periodic] = poses[0, periodic] + np.cumsum(step, axis=0)
     return poses
 
@@ -362,9 +363,7 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     tolerance = _real(tolerance, "tolerance")
     if not (0 < tolerance < 1e-2):
         raise InputError(f"tolerance must lie in (0, 0.01); got {tolerance!r}")
-    if isinstance(max_rounds, (bool, np.bool_)) or not (
-            isinstance(max_rounds, (int, np.integer)) and max_rounds >= 1):
-        raise InputError(f"max_rounds must be a positive integer; got {max_rounds!r}")
+    max_rounds = check_whole(max_rounds, "max_rounds", 1)
     if max_step is not None:
         max_step = _real(max_step, "max_step")
         if not (max_step > 0 and math.isfinite(max_step)):
@@ -416,7 +415,7 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
                        rounds=search.rounds, boxes=search.boxes, vertices=len(poses))
     if aspect_map is not None:
         _name_aspect(cert, aspect_map, poses, line.pose(probe)[0], charts,
-                     plain=not collisions)
+                     collisions=collisions)
     return cert
 
 
@@ -585,15 +584,15 @@ def _minimum(function, line: Polyline, u: np.ndarray, values: np.ndarray) -> flo
 
 
 def _name_aspect(cert: Certificate, aspect_map, poses: np.ndarray, probes: np.ndarray, charts,
-                 plain: bool) -> None:
-    aspects = aspect_map.plain_aspects if plain else aspect_map.aspects
-    ends = aspect_map.locate(poses[[0, -1]], plain=plain)
+                 collisions: bool) -> None:
+    aspects = aspect_map.aspects if collisions else aspect_map.plain_aspects
+    ends = aspect_map.locate(poses[[0, -1]], collisions=collisions)
     cert.aspects_at_start, cert.aspects_at_end = (
         [aspects[k].id for k in np.flatnonzero(row)] for row in ends)
     if cert.chart_index is None:
         return
     mode, sign = charts[cert.chart_index]
-    hits, sure = aspect_map.locate(probes, plain=plain, proven=True)
+    hits, sure = aspect_map.locate(probes, collisions=collisions, proven=True)
     # the path lies in one aspect: one probe proven in an aspect names it; else the most hits
     votes = hits.sum(axis=0) + len(probes) * (hits & sure).any(axis=0)
     for k in np.argsort(-votes, kind="stable"):

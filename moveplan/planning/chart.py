@@ -71,9 +71,9 @@ def plan_without_map(robot, points: np.ndarray, names: list[str], planner: str, 
     charts, status, failing = _statuses(functions, points, collisions)
     labels = [chart_label(modes[m], sign) for m, sign in charts]
     result.sampler = "uniform"
-    result.certificate = [{"point": name, "X": p.tolist(), "aspects": [],
-                           "charts": [labels[c] for c in np.flatnonzero(row == POSITIVE)]}
-                          for name, p, row in zip(names, points, status)]
+    result.point_aspects = [{"point": name, "X": p.tolist(), "aspects": [],
+                             "charts": [labels[c] for c in np.flatnonzero(row == POSITIVE)]}
+                            for name, p, row in zip(names, points, status)]
     records, excluded = [], np.zeros(len(charts), dtype=bool)
     for c, (m, sign) in enumerate(charts):
         record = {"chart": labels[c], "working_mode": list(modes[m]), "det_sign": sign,
