@@ -64,6 +64,9 @@ BAD = {
     "a leg too many": (edited(PLANAR, "legs", PLANAR["legs"] * 2), "needs 3 legs"),
     "unknown platform": (edited(FIVEBAR, "platform", "tripod"), "platform must be one of"),
     "unknown kind": (edited(FIVEBAR, "legs.0.kind", "RRR"), "kind must be one of"),
+    # (found by the fuzz suite: a list where a name belongs was a TypeError, not one line)
+    "a list as the platform": (edited(FIVEBAR, "platform", [1, 2]), "platform must be one of"),
+    "a list as a leg's kind": (edited(FIVEBAR, "legs.0.kind", ["RR"]), "kind must be one of"),
     "unknown field": (edited(FIVEBAR, "legs.0.length", 3), "unknown key"),
     "unknown top-level field": (edited(FIVEBAR, "colour", "red"), "unknown key"),
     "missing field": (edited(FIVEBAR, "legs.1.distal", ...), "missing 'distal'"),

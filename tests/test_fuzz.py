@@ -87,11 +87,78 @@ RPR3 = st.fixed_dictionaries(
               "link_radius": sometimes(st.floats(0, 0.5)), "obstacles": OBSTACLES})
 
 
+# leg-library descriptions (issue 23.5): a platform, one leg per degree of freedom of a kind
+# that fits it, each field sometimes junk, a leg sometimes of the wrong kind or missing
+PLATFORM_DOF = {"point": 2, "planar": 3, "translation": 3, "spatial": 6}
+PLANAR_LEGS, SPATIAL_LEGS = ("RR", "RP", "PR"), ("RUS", "PUS", "UPS")
+
+
+def _vector(dim: int, low: float = -2, high: float = 2):
+    return sometimes(st.lists(st.floats(low, high), min_size=dim, max_size=dim), JUNK, 30)
+
+
+def _unit(dim: int):
+    """A unit vector, or (rarely) a zero or non-unit one."""
+    direction = st.lists(st.floats(-1, 1), min_size=dim, max_size=dim).filter(
+        lambda v: sum(c * c for c in v) > 0.1).map(
+        lambda v: [c / sum(x * x for x in v) ** 0.5 for c in v])
+    return sometimes(direction, st.one_of(st.just([0.0] * dim), _vector(dim)), 10)
+
+
+def _limits(low: float, high: float):
+    return sometimes(st.lists(st.floats(low, high), min_size=2, max_size=2).map(sorted), JUNK,
+                     30)
+
+
+@st.composite
+def leg_dicts(draw, kind: str, platform: str):
+    dim = 2 if kind in PLANAR_LEGS else 3
+    attach = 2 if platform in ("point", "planar") else 3
+    length = sometimes(st.floats(0.2, 3), JUNK, 30)
+    leg = {"kind": kind, "base": draw(_vector(dim))}
+    if platform != "point":
+        leg["attach"] = draw(_vector(attach, -0.5, 0.5))
+    if kind == "RR":
+        leg.update(proximal=draw(length), distal=draw(length))
+    elif kind in ("RP", "UPS"):
+        leg["limits"] = draw(_limits(0.1, 4))
+    elif kind in ("PR", "PUS"):
+        leg.update(axis=draw(_unit(dim)), limits=draw(_limits(-2, 2)))
+        leg["distal" if kind == "PR" else "rod"] = draw(length)
+    else:  # RUS: the zero direction perpendicular to the axis, sometimes not
+        axis = draw(_unit(3))
+        a = axis if isinstance(axis, list) and len(axis) == 3 and all(
+            isinstance(c, float) for c in axis) else [0.0, 0.0, 1.0]
+        zero = [a[1], -a[0], 0.0] if abs(a[2]) < 0.9 else [0.0, a[2], -a[1]]
+        norm = sum(c * c for c in zero) ** 0.5 or 1.0
+        leg.update(axis=axis, zero=draw(sometimes(st.just([c / norm for c in zero]),
+                                                  _unit(3), 6)),
+                   arm=draw(length), rod=draw(length))
+    if draw(st.integers(0, 7)) == 0:
+        leg["radius"] = draw(sometimes(st.floats(0, 0.1)))
+    return leg
+
+
+@st.composite
+def parallel_dicts(draw):
+    platform = draw(sometimes(st.sampled_from(sorted(PLATFORM_DOF)), JUNK, 12))
+    dof = PLATFORM_DOF.get(platform, 2) if isinstance(platform, str) else 2
+    dof += draw(sometimes(st.just(0), st.sampled_from([-1, 1]), 10))  # a leg too few or many
+    kinds = PLANAR_LEGS if platform in ("point", "planar") else SPATIAL_LEGS
+    legs = [draw(sometimes(leg_dicts(draw(st.sampled_from(kinds)), platform
+                                     if isinstance(platform, str) else "point"), JUNK, 16))
+            for _ in range(max(dof, 0))]
+    data = {"type": "parallel", "platform": platform, "legs": legs}
+    if draw(st.booleans()):
+        data["link_radius"] = draw(sometimes(st.floats(0, 0.05)))
+    return data
+
+
 @st.composite
 def robot_dicts(draw):
     """A robot description, mostly well formed, sometimes with an unknown or missing key or
     a type that is not a robot."""
-    data = dict(draw(st.one_of(FIVEBAR, RPR3)))
+    data = dict(draw(st.one_of(FIVEBAR, RPR3, parallel_dicts())))
     change = draw(sometimes(st.just("none"), st.sampled_from(["unknown", "drop", "type"]), 4))
     if change == "unknown":
         data[draw(st.text(min_size=1, max_size=6))] = draw(JUNK)
@@ -213,7 +280,8 @@ def test_load_robot_of_any_dict(data):
 
 
 @PROFILE
-@given(content=robot_file_bytes(), pose=st.sampled_from(["4,6", "4,6,0", "1,2,30deg", "x"]))
+@given(content=robot_file_bytes(),
+       pose=st.sampled_from(["4,6", "4,6,0", "1,2,30deg", "0,0,1", "0,0,1,0,0,5deg", "x"]))
 def test_cli_pose_with_any_robot_file(content, pose, capfd):
     with tempfile.TemporaryDirectory() as scratch:
         robot = Path(scratch) / "robot.json"

@@ -143,7 +143,7 @@ def _leg(data: Any, index: int, platform, link_radius: float):
         raise RobotDefinitionError(f"{where} must be an object with a 'kind'; got "
                                    f"{short(data)}")
     kind = data.get("kind")
-    if kind not in LEG_KINDS:
+    if not isinstance(kind, str) or kind not in LEG_KINDS:
         raise RobotDefinitionError(f"{where}.kind must be one of {', '.join(LEG_KINDS)}; got "
                                    f"{short(kind)}")
     cls = LEG_KINDS[kind]
@@ -263,7 +263,7 @@ def parallel_from_dict(data: dict, obstacles: tuple = ()) -> ParallelRobot:
     ``obstacles`` already parsed)."""
     _only(data, KEYS, "robot file")
     kind = data.get("platform")
-    if kind not in PLATFORM_KINDS:
+    if not isinstance(kind, str) or kind not in PLATFORM_KINDS:
         raise RobotDefinitionError(f"platform must be one of {', '.join(PLATFORM_KINDS)}; got "
                                    f"{short(kind)}")
     platform = PLATFORM_KINDS[kind]()
