@@ -11,6 +11,8 @@ docs/:
 - ``rpr3``: examples/rpr3_assembly_mode_change.py -> rpr3_assembly_mode_change.png;
 - ``delta``: examples/delta_pick_and_place.py -> delta_pick_and_place.png, .gif and
   delta_aspects_3d.png (about two minutes: a certified octree);
+- ``gough``: examples/gough_hexapod.py -> gough/hexapod.png, gough/verified_slices.png and
+  gough/cueing_path.png (the hexapod's verified workspace and certified cueing path);
 - ``bench``: the README's ``moveplan bench`` command -> bench/summary.md,
   bench/times_projected.png and the README's planner table (a few minutes);
 - ``sweep``: examples/sweep_efg.py (the README's 441-design sweep, several minutes) ->
@@ -40,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 from benchmarks._readme import replace_between  # noqa: E402
 
 DOCS = ROOT / "docs"
-PARTS = ("demo", "rpr3", "delta", "bench", "sweep", "legs")
+PARTS = ("demo", "rpr3", "delta", "gough", "bench", "sweep", "legs")
 # (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
 # page's top (tables), the free aspects of two working modes, the trajectories
 SCREENSHOTS = (("index_top", 1500, 0), ("index_aspects", 1500, 2150),
@@ -102,6 +104,12 @@ def delta(scratch: Path) -> None:
     _run([sys.executable, str(ROOT / "examples" / "delta_pick_and_place.py"), "out"], scratch)
     for name in ("delta_pick_and_place.png", "delta_pick_and_place.gif", "delta_aspects_3d.png"):
         _copy(scratch / "out" / name, DOCS / name)
+
+
+def gough(scratch: Path) -> None:
+    _run([sys.executable, str(ROOT / "examples" / "gough_hexapod.py"), "out"], scratch)
+    for name in ("hexapod.png", "verified_slices.png", "cueing_path.png"):
+        _copy(scratch / "out" / name, DOCS / "gough" / name)
 
 
 def sweep(scratch: Path) -> None:
