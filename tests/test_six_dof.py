@@ -134,7 +134,6 @@ def test_ompl_plans_in_the_twelve_dimensional_space():
     """Where the straight polyline is not taken, OMPL plans in (X, q) with the chart's float
     checks; the path it returns certifies."""
     from moveplan.planning.chart import _plan_chart
-    from moveplan.planning.motion import PlanResult
     from moveplan.planning.problem import seed_ompl
     from moveplan.planning.validity import ExactValidity
 
@@ -142,9 +141,9 @@ def test_ompl_plans_in_the_twelve_dimensional_space():
     mode = (-1,) * 6
     seed_ompl(3)
     points = np.array([[0, 0, 1.0, 0, 0, 0], [0.05, 0.05, 1.1, 5 * DEG, 5 * DEG, 5 * DEG]])
-    path = _plan_chart(robot, mode, ExactValidity(robot, mode, -1), points, "KPIECE1",
-                       "projected", 10.0, 2, True, PlanResult(status="", reason=""))
-    assert path is not None
+    path, spent = _plan_chart(robot, mode, ExactValidity(robot, mode, -1), points, "KPIECE1",
+                              "projected", 10.0, 2, True)
+    assert path is not None and spent > 0
     np.testing.assert_allclose(path[[0, -1]], points)
     assert certify_path(robot, path, charts=[(mode, -1)]).feasible
 

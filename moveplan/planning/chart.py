@@ -61,19 +61,20 @@ def _why(functions: ChartFunctions, f: int) -> str:
 
 def plan_without_map(robot, points: np.ndarray, names: list[str], planner: str, space: str,
                      time_limit: float, attempts: int, simplify: bool, collisions: bool,
-                     result, started: float):
-    """Fill and return ``result`` (a PlanResult) for the map-less plan described above."""
+                     fields: dict, started: float):
+    """The PlanResult of the map-less plan described above, built once its answer is known;
+    ``fields`` are the result's fields known before (planner, seed, ...)."""
     from moveplan.certify import certify_path
+    from moveplan.planning.motion import PlanResult
     from moveplan.planning.validity import ExactValidity
 
     functions = ChartFunctions(robot, collisions=collisions)
     modes = functions.modes
     charts, status, failing = _statuses(functions, points, collisions)
     labels = [chart_label(modes[m], sign) for m, sign in charts]
-    result.sampler = "uniform"
-    result.point_aspects = [{"point": name, "X": p.tolist(), "aspects": [],
-                             "charts": [labels[c] for c in np.flatnonzero(row == POSITIVE)]}
-                            for name, p, row in zip(names, points, status)]
+    point_aspects = [{"point": name, "X": p.tolist(), "aspects": [],
+                      "charts": [labels[c] for c in np.flatnonzero(row == POSITIVE)]}
+                     for name, p, row in zip(names, points, status)]
     records, excluded = [], np.zeros(len(charts), dtype=bool)
     for c, (m, sign) in enumerate(charts):
         record = {"chart": labels[c], "working_mode": list(modes[m]), "det_sign": sign,
@@ -86,32 +87,31 @@ def plan_without_map(robot, points: np.ndarray, names: list[str], planner: str, 
                                                 f"{_why(functions, int(failing[p, c]))}")
             excluded[c] = True
         records.append(record)
-    result.exclusions = records
+    planner_time = 0.0
 
-    def done():
-        result.time_s = _time.perf_counter() - started
-        return result
+    def answer(status: str, reason: str, **outcome) -> PlanResult:
+        return PlanResult(status=status, reason=reason, sampler="uniform",
+                          point_aspects=point_aspects, exclusions=records,
+                          planner_time_s=planner_time,
+                          time_s=_time.perf_counter() - started, **fields, **outcome)
 
     order = [(0, "invalid_start"), (len(points) - 1, "invalid_goal")]
     order += [(index, "invalid_via") for index in range(1, len(points) - 1)]
     for index, outcome in order:
         if np.all(status[index] == NEGATIVE):
-            result.status, result.proof = outcome, True
             where = names[index]
+            extra = {}
             if outcome == "invalid_via":
-                result.via_index = index - 1
+                extra["via_index"] = index - 1
                 where += f" (via[{index - 1}])"
-            result.reason = (f"the {where} pose is proven outside every chart: it is "
-                             "unreachable, singular" + (" or in collision" if collisions else "")
-                             + " in every working mode")
-            return done()
+            return answer(outcome, f"the {where} pose is proven outside every chart: it is "
+                          "unreachable, singular" + (" or in collision" if collisions else "")
+                          + " in every working mode", proof=True, **extra)
     if excluded.all():
-        result.status, result.proof = "infeasible", True
-        result.reason = ("no chart holds every point (proven for each chart, see exclusions: "
-                         "e.g. det A of opposite signs at two of them), so no continuous motion "
-                         "exists without crossing a singularity"
-                         + (" or a collision" if collisions else ""))
-        return done()
+        return answer("infeasible", "no chart holds every point (proven for each chart, see "
+                      "exclusions: e.g. det A of opposite signs at two of them), so no "
+                      "continuous motion exists without crossing a singularity"
+                      + (" or a collision" if collisions else ""), proof=True)
     # the charts still open, those that hold the start (proven) first
     candidates = sorted(np.flatnonzero(~excluded),
                         key=lambda c: -int((status[:, c] == POSITIVE).sum()))
@@ -127,8 +127,9 @@ def plan_without_map(robot, points: np.ndarray, names: list[str], planner: str, 
         how = (f"the straight polyline through the given poses is certified in chart "
                f"{labels[c]}; no planner was needed")
         if not cert.feasible:
-            path = _plan_chart(robot, mode, validity, points, planner, space, time_limit,
-                               attempts, simplify, result)
+            path, elapsed = _plan_chart(robot, mode, validity, points, planner, space,
+                                        time_limit, attempts, simplify)
+            planner_time += elapsed
             if path is None:
                 continue
             cert = certify_path(robot, path, charts=[(mode, sign)], collisions=collisions)
@@ -137,50 +138,46 @@ def plan_without_map(robot, points: np.ndarray, names: list[str], planner: str, 
                 continue
         X = path
         q, _ = robot.inverse(X, np.asarray(mode))
-        result.X, result.q = X, q
         verdict = cert.candidates[0]
-        result.verification = {"certified": True, "proof": bool(cert.proof),
-                               "max_abs_F": float(np.abs(robot.constraint(X, q)).max()),
-                               "min_abs_det_A": verdict.min_det,
-                               "min_clearance": verdict.min_clearance,
-                               "exact_state_checks": validity.calls,
-                               "state_checks": validity.calls}
-        result.status, result.proof = "solved", bool(cert.proof)
-        result.reason = f"{how} (no aspect map at {robot.dof} DOF)"
-        result.working_mode, result.det_sign = tuple(mode), int(sign)
-        return done()
+        verification = {"certified": True, "proof": bool(cert.proof),
+                        "max_abs_F": float(np.abs(robot.constraint(X, q)).max()),
+                        "min_abs_det_A": verdict.min_det, "min_clearance": verdict.min_clearance,
+                        "exact_state_checks": validity.calls, "state_checks": validity.calls}
+        return answer("solved", f"{how} (no aspect map at {robot.dof} DOF)",
+                      proof=bool(cert.proof), X=X, q=q, verification=verification,
+                      working_mode=tuple(mode), det_sign=int(sign))
     open_labels = ", ".join(labels[c] for c in candidates)
-    result.status = "not_found"
-    result.reason = (f"no certified path found, and none is ruled out: chart(s) {open_labels} "
-                     "may still hold every point (without a map nothing proves them apart)")
-    return done()
+    return answer("not_found", f"no certified path found, and none is ruled out: chart(s) "
+                  f"{open_labels} may still hold every point (without a map nothing proves "
+                  "them apart)")
 
 
-def _plan_chart(robot, mode, validity, points, planner, space, time_limit, attempts, simplify,
-                result) -> np.ndarray | None:
-    """OMPL legs between consecutive points in one chart, joined: (M, n) poses, or None."""
+def _plan_chart(robot, mode, validity, points, planner, space, time_limit, attempts, simplify
+                ) -> tuple[np.ndarray | None, float]:
+    """OMPL legs between consecutive points in one chart, joined: (M, n) poses, or None; and
+    the seconds the planner spent."""
     from moveplan.planning.motion import _densify, _shortcut
     from moveplan.planning.problem import PlanningProblem
 
     n = robot.dof
-    legs = []
+    legs, spent = [], 0.0
     for a, b in itertools.pairwise(points):
         q, ok = robot.inverse(np.stack([a, b]), np.asarray(mode))
         if not ok.all():
-            return None
+            return None, spent
         found = None
         for _ in range(attempts):
             problem = PlanningProblem(robot, mode, validity, np.concatenate([a, q[0]]),
                                       np.concatenate([b, q[1]]), space=space, planner=planner,
                                       sampler="uniform")
             exact, elapsed = problem.solve(time_limit)
-            result.planner_time_s += elapsed
+            spent += elapsed
             if exact:
                 found = problem.path_array()[:, :n]
                 break
         if found is None:
-            return None
+            return None, spent
         if simplify:
             found = _shortcut(found, validity)
         legs.append(found if not legs else found[1:])
-    return _densify(np.concatenate(legs), 0.01 * robot.length_scale)
+    return _densify(np.concatenate(legs), 0.01 * robot.length_scale), spent

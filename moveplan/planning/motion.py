@@ -263,12 +263,11 @@ def plan(robot: ParallelManipulator | str | dict, start, goal, via=(), aspect_ma
     if aspect_map is None and robot.dof > MAX_MAP_DOF:  # no global map: the start's chart
         from moveplan.planning.chart import plan_without_map
 
-        result = PlanResult(status="", reason="", planner=planner, space=space,
-                            sampler="uniform", seed=seed, reproducible=reproducible,
-                            collisions=bool(collisions))
+        fields = {"planner": planner, "space": space, "seed": seed,
+                  "reproducible": reproducible, "collisions": bool(collisions)}
         names = ["start"] + [f"via {i + 1}" for i in range(len(points) - 2)] + ["goal"]
         return plan_without_map(robot, points, names, planner, space, time, attempts,
-                                simplify, collisions, result, started)
+                                simplify, collisions, fields, started)
     settings = PlanSettings(planner=planner, space=space, time=time, attempts=int(attempts),
                             simplify=bool(simplify), collisions=bool(collisions),
                             sampler=sampler)
