@@ -349,7 +349,8 @@ def _preset_fingerprints() -> dict[str, str]:
 
 def fingerprint(robot: ParallelManipulator) -> str:
     """The sha256 (hex) of the robot's canonical description: its robot file
-    (:meth:`~ParallelManipulator.to_json`) as JSON with sorted keys and every number a float
+    (:meth:`~ParallelManipulator.to_json`; :meth:`~ParallelManipulator.identity`, which adds
+    the box of designs for an interval robot) as JSON with sorted keys and every number a float
     written by ``repr``. Two robots have the same fingerprint exactly when they have the same
     type and parameters (obstacles included).
 
@@ -363,6 +364,6 @@ def fingerprint(robot: ParallelManipulator) -> str:
     ...     "L0": 8, "L1": 7, "L2": 7.5, "L3": 5, "L4": 5}))
     False
     """
-    text = json.dumps(_canonical(robot.to_json()), sort_keys=True, separators=(",", ":"),
+    text = json.dumps(_canonical(robot.identity()), sort_keys=True, separators=(",", ":"),
                       allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()

@@ -422,6 +422,12 @@ class ParallelManipulator(ABC):
     def to_json(self) -> dict:
         """The robot file that describes this robot (``load_robot`` of it gives it back)."""
 
+    def identity(self) -> dict:
+        """What :func:`moveplan.robots.fingerprint` hashes: the robot file (a robot that
+        stands for more than its file, such as the interval robot of a box of designs, adds
+        what sets it apart, so that no map or answer of it passes for its nominal design's)."""
+        return self.to_json()
+
     def describe(self) -> str:
         """A one-line human description."""
         return f"{self.type_name} robot ({self.dof} DOF)"

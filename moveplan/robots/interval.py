@@ -329,6 +329,13 @@ class IntervalRobot(ParallelManipulator):
     def to_json(self) -> dict:
         return self.point.to_json()
 
+    def identity(self) -> dict:
+        """The point robot's file, the box of designs and which bodies bound them: an interval
+        robot's fingerprint is never its nominal design's (a map of every design is not the
+        nominal's map, nor the outer bodies' the inner ones')."""
+        return {"robot": self.point.to_json(), "for_every_design": self.design_box.to_json(),
+                "bodies": self.bodies_bound}
+
     def describe(self) -> str:
         return f"{self.point.describe()}, for every design of {self.design_box.describe()}"
 
