@@ -43,6 +43,7 @@ from moveplan.core.fmt import number
 from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import ParallelManipulator
+from moveplan.robots.design_search import answer_for_every_design, search_order
 
 __all__ = ["ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
            "certify_designs", "largest_tolerance"]
@@ -52,8 +53,6 @@ VERDICTS = ("feasible", "infeasible", "depends", "undecided")
 #: certify_path's tolerance here (violations located to this fraction of the path length):
 #: coarser than its own default, as wide design boxes leave many near-contacts to refine
 DEFAULT_TOLERANCE = 1e-6
-#: most corners tried in the witness search (the box's corners when 2^k is at most this)
-_MAX_CORNERS = 64
 
 
 @dataclass
@@ -257,121 +256,47 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
         raise InputError(f"boxes must be a whole number in [1, 4096]; got {boxes!r}")
     options["collisions"] = collisions
     options.setdefault("tolerance", DEFAULT_TOLERANCE)
-    state, every, inner_cert = _decide(box, path, options)
-    if state != "open":
-        return ToleranceCertificate(state, True, box.to_json(), every, inner_cert)
-    witnesses, tried, unbuildable = _witnesses(box, path, samples, seed, options)
-    if len(witnesses) == 2:
-        return ToleranceCertificate("depends", True, box.to_json(), every, inner_cert,
-                                    witnesses, tried, unbuildable)
-    leaves = _split(box, path, boxes, options)
-    states = {leaf["verdict"] for leaf in leaves}
-    if len(leaves) > 1 and states in ({"feasible"}, {"infeasible"}):
-        (state,) = states
-        return ToleranceCertificate(state, True, box.to_json(), every, inner_cert, [], tried,
-                                    unbuildable, leaves)
-    sides = {w.feasible for w in witnesses}
-    for leaf in leaves:  # a sub-box decided for every design: its centre is a witness
-        feasible = leaf["verdict"] == "feasible"
-        if leaf["verdict"] in ("feasible", "infeasible") and feasible not in sides:
-            design = dict(zip(box.names, (d["nominal"] for d in leaf["designs"])))
-            try:
-                cert = certify_path(box.design(design), path, **options)
-            except RobotDefinitionError as error:
-                unbuildable.append({"design": design, "reason": str(error)})
-                continue
-            if cert.proof and cert.feasible == feasible:
-                witnesses.append(Witness(design, cert))
-                sides.add(feasible)
-    witnesses.sort(key=lambda w: not w.feasible)
-    verdict = "depends" if len(sides) == 2 else "undecided"
-    return ToleranceCertificate(verdict, verdict == "depends", box.to_json(), every,
-                                inner_cert, witnesses, tried, unbuildable,
-                                leaves if len(leaves) > 1 else [])
+    found = answer_for_every_design(box, _PathQuestion(path, options), samples=samples,
+                                    seed=seed, boxes=boxes)
+    every, inner_cert = found.evidence
+    verdict = _VERDICT[found.verdict]
+    witnesses = [Witness(w.design, w.answer) for w in found.witnesses]
+    leaves = [{"designs": leaf["designs"], "verdict": _LEAF[leaf["verdict"]]}
+              for leaf in found.leaves]
+    return ToleranceCertificate(verdict, verdict != "undecided", box.to_json(), every,
+                                inner_cert, witnesses, found.tried, found.unbuildable, leaves)
 
 
-def _decide(box, path, options: dict) -> tuple[str, Certificate, Certificate | None]:
-    """``feasible`` or ``infeasible`` when proven for every design of ``box``, else ``open``;
-    with the interval certificates (outer bodies, and inner ones when a range changes a
-    body)."""
-    every = certify_path(box.interval_robot("outer"), path, **options)
-    if every.feasible:
-        return "feasible", every, None
-    changes_bodies = options["collisions"] and any(p.role == "collision"
-                                                   for p in box.parameters)
-    inner = certify_path(box.interval_robot("inner"), path, **options) \
-        if changes_bodies else None
-    refuted = inner if inner is not None else every
-    if not refuted.feasible and refuted.proof:
-        return "infeasible", every, inner
-    return "open", every, inner
+#: the design search's answers in certify's words
+_VERDICT = {"yes": "feasible", "no": "infeasible", "depends": "depends",
+            "undecided": "undecided"}
+_LEAF = {"yes": "feasible", "no": "infeasible", "open": "open"}
 
 
-def _split(box, path, budget: int, options: dict) -> list[dict]:
-    """Bisect the design box, breadth first, each sub-box along its widest parameter
-    (relative to the whole box), deciding each for every one of its designs, until every
-    leaf is decided, both verdicts are found, or ``budget`` sub-boxes were decided: the
-    leaves, each ``{"designs": its ranges, "verdict": feasible | infeasible | open}``."""
-    width = np.where(box.upper > box.lower, box.upper - box.lower, 1.0)
-    pending = [(box.lower, box.upper)]
-    leaves: list[dict] = []
-    used = 0
-    while pending and used + 2 <= budget:
-        lower, upper = pending.pop(0)
-        k = int(np.argmax((upper - lower) / width))
-        if not upper[k] > lower[k]:
-            leaves.append({"designs": box.restricted(lower, upper).to_json(),
-                           "verdict": "open"})
-            continue
-        middle = min(max(0.5 * lower[k] + 0.5 * upper[k], lower[k]), upper[k])
-        for lo, hi in ((lower, np.where(np.arange(len(box)) == k, middle, upper)),
-                       (np.where(np.arange(len(box)) == k, middle, lower), upper)):
-            sub = box.restricted(lo, hi)
-            state, _, _ = _decide(sub, path, options)
-            used += 1
-            if state == "open":
-                pending.append((lo, hi))
-            else:
-                leaves.append({"designs": sub.to_json(), "verdict": state})
-        found = {leaf["verdict"] for leaf in leaves}
-        if {"feasible", "infeasible"} <= found:
-            break
-    leaves.extend({"designs": box.restricted(lo, hi).to_json(), "verdict": "open"}
-                  for lo, hi in pending)
-    return leaves or [{"designs": box.to_json(), "verdict": "open"}]
+class _PathQuestion:
+    """Does a design follow the path? (a :class:`~moveplan.robots.design_search.DesignQuestion`)"""
 
+    def __init__(self, path, options: dict) -> None:
+        self.path, self.options = path, options
 
-def _candidates(box, samples: int, seed: int):
-    """The designs the witness search tries, in order: nominal, centre, corners, random."""
-    yield box.nominal
-    yield 0.5 * box.lower + 0.5 * box.upper
-    if (1 << len(box)) <= _MAX_CORNERS:
-        yield from box.corners()
-    yield from box.sample(samples, np.random.default_rng(seed))
+    def every(self, box) -> tuple[str, tuple[Certificate, Certificate | None]]:
+        """``yes`` or ``no`` when proven for every design of ``box``, else ``open``; with the
+        interval certificates (outer bodies, and inner ones when a range changes a body)."""
+        every = certify_path(box.interval_robot("outer"), self.path, **self.options)
+        if every.feasible:
+            return "yes", (every, None)
+        changes_bodies = self.options["collisions"] and any(p.role == "collision"
+                                                            for p in box.parameters)
+        inner = certify_path(box.interval_robot("inner"), self.path, **self.options) \
+            if changes_bodies else None
+        refuted = inner if inner is not None else every
+        if not refuted.feasible and refuted.proof:
+            return "no", (every, inner)
+        return "open", (every, inner)
 
-
-def _witnesses(box, path, samples: int, seed: int, options: dict):
-    """One proven feasible and one proven infeasible point design, as far as found."""
-    found: dict[bool, Witness] = {}
-    tried, unbuildable, seen = 0, [], set()
-    for values in _candidates(box, samples, seed):
-        key = tuple(float(v) for v in values)
-        if key in seen:
-            continue
-        seen.add(key)
-        design = dict(zip(box.names, key))
-        try:
-            robot = box.design(values)
-        except RobotDefinitionError as error:
-            unbuildable.append({"design": design, "reason": str(error)})
-            continue
-        cert = certify_path(robot, path, **options)
-        tried += 1
-        if cert.proof and cert.feasible not in found:
-            found[cert.feasible] = Witness(design, cert)
-        if len(found) == 2:
-            break
-    return [found[k] for k in (True, False) if k in found], tried, unbuildable
+    def point(self, robot) -> tuple[bool | None, Certificate]:
+        cert = certify_path(robot, self.path, **self.options)
+        return (cert.feasible if cert.proof else None), cert
 
 
 # ---------------------------------------------------------------------------- the bisection
@@ -515,7 +440,7 @@ def _infeasible_design(data: dict, path, samples: int, options: dict) -> bool:
         return False
     options = dict(options)
     options.setdefault("tolerance", DEFAULT_TOLERANCE)
-    for values in _candidates(box, samples, 0):
+    for values in search_order(box, samples, 0):
         try:
             robot = box.design(values)
         except RobotDefinitionError:
