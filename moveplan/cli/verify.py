@@ -6,7 +6,6 @@ from moveplan.cli.common import (
     add_robot_argument,
     examples,
     human,
-    load_nominal,
     pose_help,
     write_answer,
 )
@@ -20,7 +19,12 @@ det A): every leg reaches it within its strokes and joint cones, det A keeps one
 sign and never vanishes, no body meets another; or refute it with a counterexample
 proven at a pose (or two poses with det A of opposite signs); or say which part of
 the box is left undecided. Give the box (--box, once per coordinate) or a pose to
-grow the largest proven box around (--around)."""
+grow the largest proven box around (--around).
+
+A robot file that gives design ranges (e.g. {"nominal": 7, "tol": 0.05}) is a box
+of designs: the box of poses is then proven or violated for every design, or
+depends on the design (a proven witness design each way, found by a search);
+--around grows the largest box proven for every design."""
 EXAMPLES = examples(
     "moveplan verify gough --box x=-0.1:0.1 --box y=-0.1:0.1 --box z=0.95:1.15 "
     "--box roll=-10deg:10deg --box pitch=-10deg:10deg --box yaw=-10deg:10deg",
@@ -28,6 +32,7 @@ EXAMPLES = examples(
     "moveplan verify gough --around 0,0,1,0,0,0        # the largest proven box, grown uniformly",
     "moveplan verify gough --around 0,0,1,0,0,0 --unit x=0.1 --unit y=0.1 --unit z=0.1 "
     "--unit roll=10deg --unit pitch=10deg --unit yaw=10deg",
+    "moveplan verify examples/fivebar_tol.json --box x=4:5 --box y=5.5:6.5   # every design",
     note="A box proven is proven for every pose in it (outward-rounded interval arithmetic); "
          "--around's scale is a proven lower bound on the largest such uniform box.")
 
@@ -52,6 +57,9 @@ def add_arguments(parser) -> None:
                              "of --around); what is left is undecided")
     parser.add_argument("--ignore-collisions", action="store_true",
                         help="watch reach, limits and singularities only")
+    parser.add_argument("--samples", type=_count, default=16, metavar="N",
+                        help="robots with ranges: random designs the witness search tries "
+                             "after the nominal design, the centre and the corners (default 16)")
 
 
 def _positive(text: str) -> int:
@@ -62,6 +70,17 @@ def _positive(text: str) -> int:
     value = whole_number(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not a positive whole number")
+    return value
+
+
+def _count(text: str) -> int:
+    import argparse
+
+    from moveplan.core.parsing import whole_number
+
+    value = whole_number(text)
+    if not 0 <= value <= 10_000:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number in [0, 10000]")
     return value
 
 
@@ -101,9 +120,11 @@ def parse_box(entries: list[str], robot) -> dict[str, tuple[float, float]]:
 
 def run(args) -> None:
     from moveplan.core.parsing import parse_coordinate, parse_point
-    from moveplan.verification import largest_box, verify
+    from moveplan.robots import load_robot
+    from moveplan.verification import largest_box, largest_box_designs, verify, verify_designs
 
-    robot = load_nominal(args, "verify")
+    robot = load_robot(args.robot)
+    designs = robot.design_box is not None
     collisions = not args.ignore_collisions
     if args.around is not None:
         X = parse_point(args.around, robot, "--around")
@@ -116,12 +137,21 @@ def run(args) -> None:
                     raise InputError(f"--unit {name}: a half-width must be >= 0; got {value}")
                 unit[list(robot.pose_names).index(name)] = half
         kwargs = {} if args.max_boxes is None else {"max_boxes": args.max_boxes}
-        result = largest_box(robot, X, unit=unit, collisions=collisions, **kwargs)
+        grow = largest_box_designs if designs else largest_box
+        result = grow(robot, X, unit=unit, collisions=collisions, **kwargs)
     else:
         if args.unit:
             raise InputError("--unit goes with --around (the box --box gives is used as is)")
         kwargs = {} if args.max_boxes is None else {"max_boxes": args.max_boxes}
-        result = verify(robot, parse_box(args.box, robot), collisions=collisions, **kwargs)
+        box = parse_box(args.box, robot)
+        if designs:
+            from moveplan.core.progress import stage
+
+            with stage(True, "verify: every design"):
+                result = verify_designs(robot, box, collisions=collisions,
+                                        samples=args.samples, **kwargs)
+        else:
+            result = verify(robot, box, collisions=collisions, **kwargs)
     write_answer(args, {"command": "verify", "robot": robot.to_json(), **result.to_json()})
     if human(args):
         print(result.summary())

@@ -110,7 +110,8 @@ class Verification:
 
     def headline(self) -> str:
         if self.status == "proven":
-            return (f"PROVEN: every pose of the box lies in chart "
+            every = " FOR EVERY DESIGN" if (self.around or {}).get("designs") else ""
+            return (f"PROVEN{every}: every pose of the box lies in chart "
                     f"{chart_label(*self.chart)}")
         if self.status == "violated":
             c = self.counterexample
@@ -135,6 +136,10 @@ class Verification:
                          + (f"refuted at {number(a['scale_refuted'])}"
                             if a['scale_refuted'] is not None else
                             f"not proven at {number(a['scale_upper'])}"))
+            if a.get("designs"):
+                lines.append("  for every design of " + ", ".join(
+                    f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]" for d in a["designs"])
+                    + " (the interval robot; a scale tried and not proven is not refuted)")
         for c in self.candidates:
             lines.append(f"  {c.label}: {c.status}, {percent(c.proven_fraction, 1.0)} proven, "
                          f"{c.boxes} boxes")
