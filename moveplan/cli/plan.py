@@ -7,11 +7,11 @@ from moveplan.cli.common import (
     examples,
     human,
     load_aspect_map,
-    load_nominal,
     pose_help,
     write_answer,
 )
 from moveplan.core.parsing import real_number, whole_number
+from moveplan.errors import InputError
 
 NAME = "plan"
 HELP = "plan a motion inside one free aspect (OMPL)"
@@ -20,7 +20,11 @@ EXAMPLES = examples(
     "moveplan plan fivebar --start 4,6 --goal 10,4 --seed 1 --plot plan.png",
     "moveplan plan fivebar --start 4,6 --goal 4,-6     # infeasible, proven; no planner runs",
     "moveplan plan fivebar --start 3,5 --goal 6,5 --via 4.5,3 --aspects "
-    "maps/fivebar/aspects.npz")
+    "maps/fivebar/aspects.npz",
+    "moveplan plan examples/fivebar_tol.json --start 4,6 --goal 10,4 --seed 1  # every design",
+    note="A robot file with design ranges is a box of designs: the plan is then a path "
+         "certified for every design of the box, and a motion ruled out is ruled out for every "
+         "design.")
 
 
 def add_arguments(parser) -> None:
@@ -63,12 +67,15 @@ def run(args) -> None:
     from moveplan.core.parsing import parse_point
     from moveplan.planning import plan
     from moveplan.planning.motion import DEFAULT_PLANNER
+    from moveplan.robots import load_robot
 
-    robot = load_nominal(args, "plan")
+    robot = load_robot(args.robot)
     start = parse_point(args.start, robot, "--start")
     goal = parse_point(args.goal, robot, "--goal")
     via = [parse_point(v, robot, "--via") for v in args.via]
     planner = args.planner or DEFAULT_PLANNER
+    if robot.design_box is not None:
+        return _designs(args, robot, start, goal, via, planner)
     amap, origin = None, {"source": "computed, not cached (--no-cache)", "path": None,
                           "note": None}
     if args.aspects:
@@ -105,6 +112,32 @@ def run(args) -> None:
     if human(args):
         print(result.summary())
         print(_origin_line(origin))
+
+
+def _designs(args, robot, start, goal, via, planner) -> None:
+    """A robot file with ranges: a motion that every design of its box follows."""
+    from moveplan.planning.tolerance import plan_designs
+
+    if args.aspects:
+        raise InputError("--aspects names aspects of one design; a robot file with ranges is a "
+                         "box of designs: leave --aspects out (the map of every design is "
+                         "built here)")
+    answer = plan_designs(robot, start, goal, via=via, planner=planner, space=args.space,
+                          time=args.time, seed=args.seed,
+                          collisions=not args.ignore_collisions, sampler=args.sampler,
+                          progress=not args.quiet)
+    document = {"command": "plan", "robot": robot.to_json(), **answer.to_json(),
+                "aspect_map": {"source": "computed, not cached (a map of every design)",
+                               "path": None, "note": None}}
+    if args.plot:
+        from moveplan.plot import save_plan_figure
+
+        save_plan_figure(robot, answer.result, args.plot)
+        document["plot"] = args.plot
+    write_answer(args, document)
+    if human(args):
+        print(answer.summary())
+        print("aspect map: built for this call only (a map of every design of the box)")
 
 
 def _max_map_dof() -> int:
