@@ -378,7 +378,7 @@ def test_a_box_of_one_design_answers_as_that_design():
 
 
 @pytest.mark.parametrize("argv", [["pose", "--X", "4,6"],
-                                  ["verify", "--box", "x=3.9:4.1", "--box", "y=5.9:6.1"]])
+                                  ["aspects", "--depth", "5", "--quiet"]])
 def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     """A robot file with ranges given to a command that answers for one design: the answer is
     the nominal design's, and stderr says so in one line (never silently)."""
@@ -390,7 +390,8 @@ def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     assert ranged.returncode == nominal.returncode == 0, ranged.stderr
     assert ranged.stderr.splitlines() == [
         f"moveplan: note: {robot} gives design ranges (L1, L2, L3, L4); '{argv[0]}' answers "
-        "for the nominal design only ('moveplan certify' proves for every design)"]
+        "for the nominal design only ('moveplan certify', 'verify' and 'plan' prove for every "
+        "design)"]
     assert nominal.stderr == ""
     untimed = [[line for line in run.stdout.splitlines() if " s" not in line]
                for run in (ranged, nominal)]  # (timings differ)
