@@ -311,11 +311,13 @@ def test_a_box_proven_by_its_sub_boxes():
     assert all(a[1] == b[0] for a, b in itertools.pairwise(ends))
     box = robot.design_box
     for values in box.sample(10, np.random.default_rng(5)):
-        single = certify_path(box.design(values), CD)
-        assert single.feasible and single.proof
-        chart = single.candidates[single.chart_index]
-        assert independent_margin((8.0, values[0], 7.0, 5.0, 5.0), dense(CD),
-                                  chart.working_mode, chart.det_sign) > 0
+        # the chart its sub-box names holds the path for this design
+        (leaf,) = [leaf for leaf in leaves if leaf["designs"][0]["low"] <= values[0]
+                   < leaf["designs"][0]["high"]]
+        chart = (tuple(leaf["chart"]["working_mode"]), leaf["chart"]["det_sign"])
+        single = certify_path(box.design(values), CD, charts=[chart])
+        assert single.feasible and single.proof, (values, chart)
+        assert independent_margin((8.0, values[0], 7.0, 5.0, 5.0), dense(CD), *chart) > 0
 
 
 def test_an_upper_bound_is_a_design_proven_infeasible():

@@ -107,8 +107,9 @@ class ToleranceCertificate:
     unbuildable:
         Designs the witness search drew that cannot be built (each with the reason).
     design_boxes:
-        When the box was split: its sub-boxes (``designs``) and what each is proven
-        (``verdict``: feasible or infeasible for every design of it, or open).
+        When the box was split: its sub-boxes (``designs``), what each is proven
+        (``verdict``: feasible or infeasible for every design of it, or open) and, for a
+        feasible one, the ``chart`` that holds the path for every design of it.
     """
 
     verdict: str
@@ -261,7 +262,8 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
     every, inner_cert = found.evidence
     verdict = _VERDICT[found.verdict]
     witnesses = [Witness(w.design, w.answer) for w in found.witnesses]
-    leaves = [{"designs": leaf["designs"], "verdict": _LEAF[leaf["verdict"]]}
+    leaves = [{"designs": leaf["designs"], "verdict": _LEAF[leaf["verdict"]],
+               "chart": _chart_of(leaf["evidence"][0]) if leaf["verdict"] == "yes" else None}
               for leaf in found.leaves]
     return ToleranceCertificate(verdict, verdict != "undecided", box.to_json(), every,
                                 inner_cert, witnesses, found.tried, found.unbuildable, leaves)
@@ -271,6 +273,13 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
 _VERDICT = {"yes": "feasible", "no": "infeasible", "depends": "depends",
             "undecided": "undecided"}
 _LEAF = {"yes": "feasible", "no": "infeasible", "open": "open"}
+
+
+def _chart_of(cert: Certificate) -> dict:
+    """The chart a feasible certificate chose, as JSON."""
+    chosen = cert.candidates[cert.chart_index]
+    return {"working_mode": [int(s) for s in chosen.working_mode],
+            "det_sign": int(chosen.det_sign)}
 
 
 class _PathQuestion:

@@ -66,7 +66,8 @@ class DesignAnswer:
     each side, yes first) or ``undecided``; ``evidence``: what ``question.every`` gave for the
     whole box; ``witnesses``; ``tried`` (point designs answered by the search);
     ``unbuildable`` (``{design, reason}``); ``leaves`` (when the box was split: each sub-box's
-    ``designs`` and ``verdict``, yes, no or open; empty when it was not).
+    ``designs`` and ``verdict``, yes, no or open, and a decided one's ``evidence``; empty when
+    it was not).
     """
 
     verdict: str
@@ -152,7 +153,8 @@ def _split(box: DesignBox, question: DesignQuestion, budget: int) -> list[dict]:
     """Bisect the design box, breadth first, each sub-box along its widest parameter
     (relative to the whole box), deciding each for every one of its designs, until every
     leaf is decided, both answers are found, or ``budget`` sub-boxes were decided: the
-    leaves, each ``{"designs": its ranges, "verdict": yes | no | open}``."""
+    leaves, each ``{"designs": its ranges, "verdict": yes | no | open}`` and, when decided,
+    the question's ``evidence`` for it."""
     width = np.where(box.upper > box.lower, box.upper - box.lower, 1.0)
     pending = [(box.lower, box.upper)]
     leaves: list[dict] = []
@@ -169,12 +171,13 @@ def _split(box: DesignBox, question: DesignQuestion, budget: int) -> list[dict]:
         for lo, hi in ((lower, np.where(axes == k, middle, upper)),
                        (np.where(axes == k, middle, lower), upper)):
             sub = box.restricted(lo, hi)
-            state, _ = question.every(sub)
+            state, evidence = question.every(sub)
             used += 1
             if state == "open":
                 pending.append((lo, hi))
             else:
-                leaves.append({"designs": sub.to_json(), "verdict": state})
+                leaves.append({"designs": sub.to_json(), "verdict": state,
+                               "evidence": evidence})
         if {"yes", "no"} <= {leaf["verdict"] for leaf in leaves}:
             break
     leaves.extend({"designs": box.restricted(lo, hi).to_json(), "verdict": "open"}

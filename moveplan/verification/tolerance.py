@@ -80,8 +80,12 @@ class DesignVerification:
     every_design_inner:
         :func:`verify` on the inner interval robot with every chart tried: violated there is
         violated for every design (None when the whole box was proven at once).
-    witnesses, tried, unbuildable, design_boxes:
+    witnesses, tried, unbuildable:
         The witness search (see :class:`~moveplan.robots.design_search.DesignAnswer`).
+    design_boxes:
+        When the box of designs was split: each sub-box's ``designs``, its ``verdict``
+        (proven, violated or open for every design of it) and, when proven, the ``chart``
+        that holds every pose for every design of it.
     """
 
     status: str
@@ -280,7 +284,8 @@ def verify_designs(robot, box, *, samples: int = 16, seed: int = 0, boxes: int =
         _VERDICT[found.verdict], pose_box, tuple(nominal.pose_names), dbox.to_json(), outer,
         inner, [DesignWitnessBox(w.design, w.answer) for w in found.witnesses], found.tried,
         found.unbuildable,
-        [{"designs": leaf["designs"], "verdict": _LEAF[leaf["verdict"]]}
+        [{"designs": leaf["designs"], "verdict": _LEAF[leaf["verdict"]],
+          "chart": leaf["evidence"][0].to_json()["chart"] if leaf["verdict"] == "yes" else None}
          for leaf in found.leaves],
         time.perf_counter() - started)
 
