@@ -398,3 +398,23 @@ def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     untimed = [[line for line in run.stdout.splitlines() if " s" not in line]
                for run in (ranged, nominal)]  # (timings differ)
     assert untimed[0] == untimed[1] and untimed[0]
+
+
+def test_a_violation_whose_place_moves_with_the_design_is_proven_further_on():
+    """L1 in [5, 5.2], L3 in [6.5, 6.7]: EFG leaves every chart, but where it first leaves one
+    moves with the design, so the pose just past the nominal crossing is no proof for every
+    design (a contact); a pose deeper in the violation is (the search's deep probes). The
+    verdict is infeasible for every design, and plain numpy finds every chart left at corner
+    and random designs."""
+    data = {"type": "fivebar", "L0": 8, "L1": [5.0, 5.2], "L2": 7, "L3": [6.5, 6.7], "L4": 5}
+    cert = certify_designs(data, EFG, samples=0, boxes=1)
+    assert cert.verdict == "infeasible" and cert.proof
+    every = cert.every_design
+    assert any(c.violation.contact for c in every.candidates)  # the case the probes decide
+    assert all(c.proof and not c.feasible for c in every.candidates)
+    box = load_robot(data).design_box
+    poses = dense(EFG, 4001)
+    for values in itertools.chain(box.corners(), box.sample(6, np.random.default_rng(2))):
+        lengths = (8.0, values[0], 7.0, values[1], 5.0)
+        for c in every.candidates:
+            assert independent_margin(lengths, poses, c.working_mode, c.det_sign) <= 0, values

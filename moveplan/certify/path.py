@@ -25,7 +25,10 @@ interval enclosures of the watched functions on that box bound them on the whole
   that touches zero, or crosses it too close to call), or when ``max_rounds`` is reached. It is
   reported as a violation with ``contact: true``, its location and the function concerned; the
   chart is then not certified feasible, and its infeasibility counts as proven only when a
-  violation further on was proven as well (the search does not refine the path past a contact).
+  violation further on was proven as well (the search does not refine the path past a contact;
+  it encloses, for each chart a contact left undecided, the poses where the chart's failing
+  functions are most negative in floating point: the *deep probes* of
+  :func:`moveplan.certify.search.deep_probes`).
 
 Floating-point verdicts (at the vertices and at poses between them) only choose where the first
 pieces end; they decide nothing. The search itself is in :mod:`moveplan.certify.search`.
@@ -53,7 +56,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from moveplan.certify.search import Polyline, Search, seed_pieces
+from moveplan.certify.search import Pieces, Polyline, Search, deep_probes, seed_pieces
 from moveplan.core.angles import unwrap_near
 from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
 from moveplan.core.checks import check_flag, check_whole, shown
@@ -386,6 +389,9 @@ def certify_path(robot: ParallelManipulator | str | dict, path, *, aspect_map=No
     search = Search(functions, line, charts, collisions, tolerance, max_step)
     pending, tails = seed_pieces(search, collisions)
     search.run(pending, max_rounds, tails)
+    deep = deep_probes(search, collisions)
+    if len(deep):  # charts a contact left undecided: a violation proven further on decides
+        search.run(deep, search.rounds + 1, lambda _: Pieces.empty(functions.n_functions))
     verdicts = [_verdict(search, c) for c in range(len(charts))]
 
     u = _sample_parameters(line, max_step)

@@ -22,7 +22,7 @@ import numpy as np
 from moveplan.core.arith import NEGATIVE, POSITIVE, UNKNOWN
 from moveplan.geometry.charts import ChartFunctions
 
-__all__ = ["Pieces", "Polyline", "Search", "seed_pieces"]
+__all__ = ["Pieces", "Polyline", "Search", "deep_probes", "seed_pieces"]
 
 _RUN = 32  # vertices in one first piece of a densely sampled path
 _SPLIT = 16  # parts an undecided piece is split into per round
@@ -472,6 +472,35 @@ def seed_pieces(search: Search, collisions: bool):
         return Pieces.join(out, functions.n_functions)
 
     return Pieces.join(pieces, functions.n_functions), tails
+
+
+def deep_probes(search: Search, collisions: bool) -> Pieces:
+    """Poses deep inside each violation of the charts that a contact left undecided.
+
+    A chart whose first event is a contact (a touch, a crossing too close to call, or one
+    whose place moves with interval parameters) is proven infeasible by any pose of the path
+    where one of its functions is proven <= 0. The pose just past the floating-point crossing
+    rarely is when the parameters are intervals (the crossing moves with the design); the
+    probe where the function is most negative in floating point is the likeliest to be: for
+    each such chart, that probe per failing function, to be enclosed as a point. They decide
+    nothing unless proven (a point proven violated is a violation; one left undecided is no
+    contact)."""
+    functions, line = search.functions, search.path
+    rows = np.flatnonzero(np.isfinite(search.first_open) & np.isinf(search.bad))
+    if not rows.size or line.n_vertices < 2:
+        return Pieces.empty(functions.n_functions)
+    probes = _probes(line.cover(0.0, float(line.n_vertices - 1), search.longest))
+    out = []
+    for m in sorted({int(search.modes[c]) for c in rows}):
+        values = functions.point_values(line.pose(probes)[0], m, collisions)  # (F, P)
+        for c in rows[search.modes[rows] == m]:
+            watched = np.flatnonzero(search.watched[c])
+            failing = watched[values[watched].min(axis=1) < 0]
+            for f in failing:
+                only = np.zeros(functions.n_functions, dtype=bool)
+                only[f] = True
+                out.append(search.point(int(c), float(probes[np.argmin(values[f])]), only))
+    return Pieces.join(out, functions.n_functions)
 
 
 def _probes(boundaries: np.ndarray, total: int = _PROBES) -> np.ndarray:
