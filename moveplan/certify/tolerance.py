@@ -45,7 +45,7 @@ from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import ParallelManipulator
 from moveplan.robots.design_search import answer_for_every_design, search_order
 
-__all__ = ["ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
+__all__ = ["PathQuestion", "ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
            "certify_designs", "largest_tolerance"]
 
 #: the verdicts of :func:`certify_designs`
@@ -257,7 +257,7 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
         raise InputError(f"boxes must be a whole number in [1, 4096]; got {boxes!r}")
     options["collisions"] = collisions
     options.setdefault("tolerance", DEFAULT_TOLERANCE)
-    found = answer_for_every_design(box, _PathQuestion(path, options), samples=samples,
+    found = answer_for_every_design(box, PathQuestion(path, options), samples=samples,
                                     seed=seed, boxes=boxes)
     every, inner_cert = found.evidence
     verdict = _VERDICT[found.verdict]
@@ -282,8 +282,13 @@ def _chart_of(cert: Certificate) -> dict:
             "det_sign": int(chosen.det_sign)}
 
 
-class _PathQuestion:
-    """Does a design follow the path? (a :class:`~moveplan.robots.design_search.DesignQuestion`)"""
+class PathQuestion:
+    """Does a design follow the path? (a :class:`~moveplan.robots.design_search.DesignQuestion`)
+
+    ``every(box)`` asks it of every design of a :class:`~moveplan.robots.designs.DesignBox`
+    (``certify_path`` on its interval robots): ``"yes"``, ``"no"`` or ``"open"`` with the
+    certificates; ``point(robot)`` of one design. ``options``: ``certify_path``'s, with
+    ``collisions`` given."""
 
     def __init__(self, path, options: dict) -> None:
         self.path, self.options = path, options

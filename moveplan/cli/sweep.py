@@ -15,7 +15,9 @@ HELP = "design sweeps over robot parameters (Parquet table, atlases)"
 EXAMPLES = examples(
     "moveplan sweep fivebar --param L1=5:9:21 --param L3=4:6:11 --out sweep",
     "moveplan sweep fivebar --param L1=5:9 --design sobol --samples 64 --jobs 2 --out sobol",
-    "moveplan sweep fivebar --param L1=6:8:5 --paths paths.txt   # certify paths per design")
+    "moveplan sweep fivebar --param L1=6:8:5 --paths paths.txt   # certify paths per design",
+    "moveplan sweep fivebar --param L1=5:9 --param L3=3:7 --paths efg.txt --certified "
+    "--depth 5 --jobs 2 --out atlas")
 
 #: --out is checked before any work (a file, /dev/null or a read-only place is refused); it is
 #: a directory that a rerun resumes, not a set replaced whole
@@ -56,6 +58,12 @@ def add_arguments(parser) -> None:
     parser.add_argument("--pareto-against", metavar="[min:]COLUMN",
                         help="what the Pareto front trades the largest free aspect against "
                              "(default Q_F; min:NAME to minimise, e.g. min:L1)")
+    parser.add_argument("--certified", action="store_true",
+                        help="a certified design atlas: ranges NAME=LO:HI become a 2^k-tree "
+                             "of boxes of designs, each proven feasible or infeasible for "
+                             "every design in it, or undecided (needs --paths; --depth is the "
+                             "tree's finest level, default 5, --min-depth its coarsest, "
+                             "default 2)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -64,8 +72,53 @@ def _note(text: str) -> None:
     print(f"moveplan: note: {text}", file=sys.stderr, flush=True)
 
 
+def _certified(args) -> None:
+    from moveplan.core.progress import progress_bar
+    from moveplan.errors import InputError
+    from moveplan.robots import load_robot
+    from moveplan.sweep.certified import certified_atlas
+    from moveplan.sweep.parameters import get_value
+
+    refused = [flag for flag, given in (
+        ("--design", args.design != "grid"), ("--samples", args.samples is not None),
+        ("--q-depth", args.q_depth is not None), ("--no-joint-space", args.no_joint_space),
+        ("--pareto-against", args.pareto_against is not None),
+        ("--no-atlas", args.no_atlas)) if given]
+    if refused:
+        raise InputError(f"--certified builds a tree of boxes of designs and takes no "
+                         f"{', '.join(refused)} (it takes --param NAME=LO:HI, --paths, "
+                         "--depth, --min-depth, --jobs, --scheduler, --out)")
+    if args.paths is None:
+        raise InputError("--certified needs --paths: it labels boxes of designs by the "
+                         "paths' verdicts")
+    bar = progress_bar(not args.quiet, desc="boxes of designs", unit="boxes")
+    try:
+        atlas = certified_atlas(args.robot, args.param, args.paths,
+                                depth=5 if args.depth is None else args.depth,
+                                min_depth=2 if args.min_depth is None else args.min_depth,
+                                jobs=args.jobs, scheduler=args.scheduler,
+                                progress=None if bar is None else bar.update)
+    finally:
+        if bar is not None:
+            bar.close()
+    base = load_robot(args.robot).to_json()
+    files = atlas.save(args.out, {n: get_value(base, n) for n in atlas.names})
+    write_answer(args, {"command": "sweep", "certified": True, **atlas.to_json(),
+                        "files": {k: str(v) for k, v in files.items()}})
+    if human(args):
+        print(atlas.summary())
+        print(f"wrote {', '.join(f.name for f in files.values())} to {args.out}")
+
+
 def run(args) -> None:
     from moveplan.sweep import atlas_figures, sweep
+
+    if args.certified:
+        _certified(args)
+        return
+    from moveplan.cli.common import load_nominal
+
+    load_nominal(args, "sweep")  # a file with ranges: its nominal design, said on stderr
     from moveplan.sweep.atlas import check_against
 
     if args.pareto_against is not None:  # checked before hours of computing, not after
