@@ -418,3 +418,24 @@ def test_a_violation_whose_place_moves_with_the_design_is_proven_further_on():
         lengths = (8.0, values[0], 7.0, values[1], 5.0)
         for c in every.candidates:
             assert independent_margin(lengths, poses, c.working_mode, c.det_sign) <= 0, values
+
+
+def test_a_sweep_of_a_file_with_ranges_says_it_sweeps_the_nominal(tmp_path):
+    """Never silently: the plain sweep of a robot file with ranges sweeps its nominal design and
+    says so on stderr; the certified atlas refuses it (its ranges come from --param)."""
+    from cli_run import run_in_process
+
+    robot = str(Path(__file__).parent.parent / "examples" / "fivebar_tol.json")
+    run = run_in_process("sweep", robot, "--param", "L1=7", "--depth", "3", "--min-depth",
+                         "3", "--no-joint-space", "--no-atlas", "--quiet", "--out",
+                         str(tmp_path / "s"))
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.splitlines() == [
+        f"moveplan: note: {robot} gives design ranges (L1, L2, L3, L4); 'sweep' answers "
+        "for the nominal design only ('moveplan certify', 'verify' and 'plan' prove for every "
+        "design)"]
+    paths = tmp_path / "efg.txt"
+    paths.write_text("EFG: 3,5 6,5 10,4\n")
+    refused = run_in_process("sweep", robot, "--param", "L1=6:8", "--paths", str(paths),
+                             "--certified", "--out", str(tmp_path / "c"))
+    assert refused.returncode == 2 and "without ranges" in refused.stderr
