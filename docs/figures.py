@@ -17,6 +17,8 @@ docs/:
   bench/times_projected.png and the README's planner table (a few minutes);
 - ``sweep``: examples/sweep_efg.py (the README's 441-design sweep, several minutes) ->
   sweep_efg.png (its atlas) and sweep_efg_design.png;
+- ``atlas``: the README's ``moveplan sweep ... --certified`` (EFG over L1 x L3 at depth 5,
+  about three minutes with 2 workers) -> sweep_efg_certified.png;
 - ``legs``: ``moveplan aspects`` on each new preset of the leg library (biglide, prr3, rrr3,
   lineardelta; a few minutes, most of it the 3-RRR at depth 6) -> legs_<preset>.png (free
   W-aspects of some charts), and the README's table of the 3-RRR's 16 plain chart volumes:
@@ -42,7 +44,10 @@ sys.path.insert(0, str(ROOT))
 from benchmarks._readme import replace_between  # noqa: E402
 
 DOCS = ROOT / "docs"
-PARTS = ("demo", "rpr3", "delta", "gough", "bench", "sweep", "legs")
+PARTS = ("demo", "rpr3", "delta", "gough", "bench", "sweep", "atlas", "legs")
+#: the README's certified design atlas (issue 26): EFG over L1 x L3, boxes of designs
+ATLAS = ["sweep", "fivebar", "--param", "L1=5:9", "--param", "L3=3:7", "--paths", "efg.txt",
+         "--certified", "--depth", "5", "--jobs", "2", "--quiet", "--out", "atlas"]
 # (name, window height in CSS pixels, vertical scroll in CSS pixels) of each screenshot: the
 # page's top (tables), the free aspects of two working modes, the trajectories
 SCREENSHOTS = (("index_top", 1500, 0), ("index_aspects", 1500, 2150),
@@ -116,6 +121,12 @@ def sweep(scratch: Path) -> None:
     _run([sys.executable, str(ROOT / "examples" / "sweep_efg.py"), "out"], scratch)
     _copy(scratch / "out" / "atlas.png", DOCS / "sweep_efg.png")
     _copy(scratch / "out" / "efg_nearest_design.png", DOCS / "sweep_efg_design.png")
+
+
+def atlas(scratch: Path) -> None:
+    (scratch / "efg.txt").write_text("EFG: 3,5 6,5 10,4\n")
+    _run([sys.executable, "-m", "moveplan", *ATLAS], scratch)
+    _copy(scratch / "atlas" / "certified.png", DOCS / "sweep_efg_certified.png")
 
 
 BENCH_COLUMNS = ("problem", "planner", "success_rate", "median_time_s", "p90_time_s",
