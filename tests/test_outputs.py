@@ -412,7 +412,10 @@ def test_ctrl_c_at_random_moments_leaves_one_whole_set(tmp_path):
         time.sleep(chooser.uniform(1.0, 9.0))
         process.send_signal(signal.SIGINT)
         _, err = process.communicate(timeout=120)
-        assert process.returncode in (0, 130), (seed, err)
+        # -SIGINT: the signal came before the interpreter had its handler (a loaded machine
+        # can take more than a second to start Python): killed before anything was written
+        killed_at_start = process.returncode == -signal.SIGINT and err == ""
+        assert process.returncode in (0, 130) or killed_at_start, (seed, err)
         assert err in ("", "moveplan: interrupted\n"), (seed, err)
         assert _the_set(out)["command"] == "aspects"
 
