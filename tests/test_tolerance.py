@@ -54,10 +54,16 @@ def _segment_distance(a, b, c, d):
 
 
 def independent_margin(lengths, P, mode, det_sign) -> float:
-    """The smallest margin of the five-bar chart ``(mode, det_sign)`` at poses P (N, 2): the
-    reach, sign det A and the clearance of the pairs that share no joint, in plain numpy from
-    the paper's model (docs/design.md section 1). > 0 at every pose exactly when every pose is
-    in the chart."""
+    """The smallest margin of the five-bar chart ``(mode, det_sign)`` at poses P (N, 2): > 0
+    exactly when every pose is in the chart (see :func:`independent_margins`)."""
+    return float(np.min(independent_margins(lengths, P, mode, det_sign)))
+
+
+def independent_margins(lengths, P, mode, det_sign, collisions: bool = True) -> np.ndarray:
+    """The margin (N,) of the five-bar chart ``(mode, det_sign)`` at each pose of P (N, 2): the
+    reach, sign det A and (with ``collisions``) the clearance of the pairs that share no joint,
+    in plain numpy from the paper's model (docs/design.md section 1). > 0 exactly when the
+    pose is in the chart."""
     L0, L1, L2, L3, L4 = lengths
     A = np.array([[0.0, 0.0], [L0, 0.0]])
     margins, B = [], []
@@ -70,6 +76,8 @@ def independent_margin(lengths, P, mode, det_sign) -> float:
         B.append(A[i] + l * np.stack([np.cos(theta), np.sin(theta)], axis=1))
     v1, v2 = P - B[0], P - B[1]
     margins.append(det_sign * 4 * (v1[:, 0] * v2[:, 1] - v1[:, 1] * v2[:, 0]))
+    if not collisions:
+        return np.min(np.stack(margins), axis=0)
     A1, A2 = (np.broadcast_to(a, P.shape) for a in A)
     pairs = [(A1, B[0], A2, B[1]), (A1, B[0], B[1], P), (B[0], P, A2, B[1]),
              (A1, A2, B[0], P), (A1, A2, B[1], P)]
@@ -77,7 +85,7 @@ def independent_margin(lengths, P, mode, det_sign) -> float:
     # a proximal link meets the base away from its own joint: its elbow on the base segment
     for b in B:
         margins.append(_segment_distance(b, b, A1, A2))
-    return float(np.min(margins))
+    return np.min(np.stack(margins), axis=0)
 
 
 def dense(path: np.ndarray, count: int = 2001) -> np.ndarray:
@@ -221,6 +229,7 @@ def test_unenclosed_ranges_say_so():
 
 
 # ---------------------------------------------------------------- verdicts for every design
+@pytest.mark.slow
 def test_cd_is_feasible_for_every_design_and_each_design_agrees():
     robot = load_robot(fivebar(0.05))
     cert = certify_designs(robot, CD)
@@ -379,8 +388,7 @@ def test_a_box_of_one_design_answers_as_that_design():
             c.feasible for c in single.candidates]
 
 
-@pytest.mark.parametrize("argv", [["pose", "--X", "4,6"],
-                                  ["aspects", "--depth", "5", "--quiet"]])
+@pytest.mark.parametrize("argv", [["pose", "--X", "4,6"]])
 def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     """A robot file with ranges given to a command that answers for one design: the answer is
     the nominal design's, and stderr says so in one line (never silently)."""
@@ -392,8 +400,8 @@ def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     assert ranged.returncode == nominal.returncode == 0, ranged.stderr
     assert ranged.stderr.splitlines() == [
         f"moveplan: note: {robot} gives design ranges (L1, L2, L3, L4); '{argv[0]}' answers "
-        "for the nominal design only ('moveplan certify', 'verify' and 'plan' prove for every "
-        "design)"]
+        "for the nominal design only ('moveplan certify', 'verify', 'plan' and 'aspects' prove "
+        "for every design)"]
     assert nominal.stderr == ""
     untimed = [[line for line in run.stdout.splitlines() if " s" not in line]
                for run in (ranged, nominal)]  # (timings differ)
@@ -432,8 +440,8 @@ def test_a_sweep_of_a_file_with_ranges_says_it_sweeps_the_nominal(tmp_path):
     assert run.returncode == 0, run.stderr
     assert run.stderr.splitlines() == [
         f"moveplan: note: {robot} gives design ranges (L1, L2, L3, L4); 'sweep' answers "
-        "for the nominal design only ('moveplan certify', 'verify' and 'plan' prove for every "
-        "design)"]
+        "for the nominal design only ('moveplan certify', 'verify', 'plan' and 'aspects' prove "
+        "for every design)"]
     paths = tmp_path / "efg.txt"
     paths.write_text("EFG: 3,5 6,5 10,4\n")
     refused = run_in_process("sweep", robot, "--param", "L1=6:8", "--paths", str(paths),

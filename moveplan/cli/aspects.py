@@ -53,10 +53,46 @@ def _check_measures(amap, depth) -> None:
                 "lengths and joint limits, or give a larger --depth")
 
 
+def _designs(args, robot) -> None:
+    """A robot file with ranges: the map of every design (moveplan.aspects.tolerance)."""
+    from moveplan.aspects.tolerance import design_aspects, design_figure
+    from moveplan.errors import InputError
+
+    if args.q_depth is not None:
+        raise InputError("a map for every design covers no joint space (its trees would prove "
+                         "nothing): leave out --q-depth")
+    answer = design_aspects(robot, depth=args.depth, min_depth=args.min_depth,
+                            progress=not args.quiet)
+    document = {"command": "aspects", **answer.to_json()}
+    if args.out:
+        import json
+
+        from moveplan.core.files import MANIFEST, output_set
+        from moveplan.plot.files import _save
+
+        with output_set(args.out, command="aspects", robot=robot.to_json()) as building:
+            (building / "designs.json").write_text(json.dumps(answer.to_json(), indent=1))
+            names = ["designs.json"]
+            if robot.dof == 2:
+                _save(design_figure(answer), building / "free_workspace_every_design.png", 130)
+                names.append("free_workspace_every_design.png")
+        document["files"] = [str(Path(args.out) / name) for name in [*names, MANIFEST]]
+    write_answer(args, document)
+    if human(args):
+        print(answer.summary())
+        if args.out:
+            print(f"wrote {len(document['files'])} files to {args.out} (no aspects.npz: a map "
+                  "of every design is no map of one robot)")
+
+
 def run(args) -> None:
     from moveplan.aspects import free_aspects
-    from moveplan.robots import fingerprint
+    from moveplan.robots import fingerprint, load_robot
 
+    ranged = load_robot(args.robot)
+    if getattr(ranged, "design_box", None) is not None:
+        _designs(args, ranged)
+        return
     robot = load_nominal(args, "aspects")
     amap = free_aspects(robot, depth=args.depth, min_depth=args.min_depth, q_depth=args.q_depth,
                         progress=not args.quiet)

@@ -251,7 +251,7 @@ def check_outputs(args, outputs: dict[str, str]) -> None:
 def load_nominal(args, command: str):
     """The robot of ``args.robot`` for a command that answers for one design: a robot file
     that gives design ranges is loaded as its nominal design, and stderr says so in one line
-    (``certify``, ``verify`` and ``plan`` prove for every design of the box)."""
+    (``certify``, ``verify``, ``plan`` and ``aspects`` prove for every design of the box)."""
     import sys
 
     from moveplan.robots import load_robot
@@ -261,7 +261,7 @@ def load_nominal(args, command: str):
     if box is not None:
         names = ", ".join(box.names)
         print(f"moveplan: note: {args.robot} gives design ranges ({names}); '{command}' answers "
-              "for the nominal design only ('moveplan certify', 'verify' and 'plan' prove for "
-              "every design)",
+              "for the nominal design only ('moveplan certify', 'verify', 'plan' and 'aspects' "
+              "prove for every design)",
               file=sys.stderr)
     return robot
