@@ -243,6 +243,7 @@ def test_centred_form_is_tighter_than_the_natural_extension_on_small_boxes():
 
 
 # ------------------------------------------------------------------ enclosures vs 50 digits
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 @pytest.mark.parametrize("scale", [0.002, 0.02])
 def test_enclosures_contain_high_precision_values(name, scale):

@@ -238,6 +238,7 @@ def test_free_joint_space_is_clearly_smaller(amap):
 
 
 # -------------------------------------------------------------------------- grid reference
+@pytest.mark.slow
 def test_grid_component_counts(amap, grid):
     for c, chart in enumerate(amap.charts):
         assert grid.areas[c].size == len(aspects_of_chart(amap, c)), (chart, grid.areas[c])
@@ -264,6 +265,7 @@ def test_grid_free_workspace(amap, grid):
 
 
 # -------------------------------------------------------------------------------- obstacles
+@pytest.mark.slow
 @pytest.mark.parametrize("center", [(4.0, 0.0), (11.0, 0.0)])
 def test_obstacle_on_the_base_line(robot, amap, center):
     """A disk of radius 1 on the base line. At (4, 0) it overlaps the base segment, which is a
@@ -288,6 +290,7 @@ def test_obstacle_on_the_base_line(robot, amap, center):
 
 
 # ------------------------------------------------------------------------------ convergence
+@pytest.mark.slow
 def test_convergence(maps):
     free = {d: m.free_workspace_measure[0] for d, m in maps.items()}
     total = {d: sum(a.w_measure for a in m.aspects) for d, m in maps.items()}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from moveplan.aspects import free_aspects
 from moveplan.geometry.charts import ChartFunctions
@@ -21,6 +22,7 @@ def free_charts(robot, charts, X):
     return out
 
 
+@pytest.mark.slow
 def test_no_colliding_pose_is_located_in_a_free_aspect():
     # A small circle off the base: the corner samples of coarse leaves once missed the thin
     # region where leg 2's distal link meets it (644 of these 200k grid poses were placed in

@@ -54,6 +54,7 @@ def tiny(tmp_path_factory):
     return result
 
 
+@pytest.mark.slow
 def test_default_problem_set_is_solvable():
     from moveplan.planning.bench.problems import choose_aspect, problem_robot
     from moveplan.robots import FiveBar
@@ -69,6 +70,7 @@ def test_default_problem_set_is_solvable():
     assert len(aspects) >= 2  # the problems lie in different free aspects
 
 
+@pytest.mark.slow
 def test_tiny_benchmark_files(tiny):
     out = tiny.out_dir
     log = out / "lower_reach_projected.log"
@@ -91,6 +93,7 @@ def test_tiny_benchmark_files(tiny):
     assert tiny.cells[0]["seed"] == 1
 
 
+@pytest.mark.slow
 def test_the_benchmarks_files_are_one_set_that_names_its_robot(tiny, tmp_path):
     """The files are written as one set with a manifest (the robot, its fingerprint, each
     file's SHA-256); summary.md, the figures and the JSON name the robot by its fingerprint;
@@ -133,6 +136,7 @@ def test_a_directory_of_someone_elses_files_is_refused_before_any_cell(tmp_path,
     assert [p.name for p in out.iterdir()] == ["thesis.tex"]
 
 
+@pytest.mark.slow
 def test_the_cli_keeps_ompls_messages_off_stderr(tmp_path):
     """A successful ``moveplan bench`` prints nothing on stderr (no terminal: no progress bar
     either); OMPL's own messages ("Constraint Jacobian deviates ...", from its space checks in
@@ -177,6 +181,7 @@ def test_log_is_accepted_by_ompl_tools(tiny, tmp_path):
         assert connection.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 4
 
 
+@pytest.mark.slow
 def test_two_jobs_give_the_same_files(tiny, tmp_path):
     two = benchmark("fivebar", problems=_problems(tmp_path), out_dir=tmp_path / "two", jobs=2,
                     **TINY)
@@ -219,6 +224,7 @@ def test_cli_rejects_bad_names(capsys):
     assert "allowed: projected, atlas, tangent" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_bench_json(tmp_path, capsys):
     from moveplan.cli import main
 
@@ -235,6 +241,7 @@ def test_cli_bench_json(tmp_path, capsys):
     assert all(Path(p).exists() for p in document["files"])
 
 
+@pytest.mark.slow
 def test_dask_scheduler(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
@@ -263,6 +270,7 @@ def test_dask_scheduler_that_does_not_answer(tmp_path, capsys, monkeypatch):
         benchmark("fivebar", out_dir=tmp_path / "out", scheduler="no-port-here", **TINY)
 
 
+@pytest.mark.slow
 def test_more_cells_than_workers_reuse_one_worker(tmp_path):
     """One worker (moveplan.core.processes.WorkerPool, which needs nothing newer than Python 3.10's
     multiprocessing) runs every cell, each reseeded, and gives what a worker running that cell

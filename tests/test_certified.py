@@ -91,6 +91,7 @@ def test_proven_chart_status_matches_the_floating_point_verdict(amap):
         assert np.mean(status[:, c] != 0) > 0.999  # points are decided, not left open
 
 
+@pytest.mark.slow
 def test_thin_collision_strips_are_never_stepped_over():
     """A circle of radius 0.03 where the links sweep past it cuts thin strips through W. The
     corner-sampled map steps over them and reports too few aspects, silently; the certified

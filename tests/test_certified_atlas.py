@@ -32,6 +32,7 @@ def atlas():
     return certified_atlas("fivebar", PARAMETERS, {"EFG": EFG}, depth=3, min_depth=1)
 
 
+@pytest.mark.slow
 def test_every_decided_box_holds_for_its_corners_and_inner_designs(atlas):
     """Each box proven feasible (up to 8 of each verdict, drawn at random): at its corners and
     a random design in it plain numpy finds a chart with a positive margin on 2001 poses per
@@ -61,6 +62,7 @@ def test_every_decided_box_holds_for_its_corners_and_inner_designs(atlas):
         assert cert.proof and cert.feasible == (verdicts[row] == "feasible"), values
 
 
+@pytest.mark.slow
 def test_a_grid_of_designs_agrees_with_the_boxes_that_hold_them(atlas):
     """A 5 x 11 grid over the box (its points on the leaves' faces and corners too), each
     certified as a point design: a proven verdict is never contradicted by the box (or boxes)
@@ -77,6 +79,7 @@ def test_a_grid_of_designs_agrees_with_the_boxes_that_hold_them(atlas):
     assert decided >= 10
 
 
+@pytest.mark.slow
 def test_area_bounds_are_the_measures_of_the_boxes(atlas):
     table = atlas.leaves()
     area = (table["L1_hi"] - table["L1_lo"]) * (table["L3_hi"] - table["L3_lo"])
@@ -90,6 +93,7 @@ def test_area_bounds_are_the_measures_of_the_boxes(atlas):
     assert "proven bounds" in atlas.summary()
 
 
+@pytest.mark.slow
 def test_a_design_on_a_face_is_held_by_every_box_that_touches_it(atlas):
     """A design on the face between two boxes gets what either proves (both were proven on
     the closed box), never the verdict of a box that does not hold it."""
@@ -125,6 +129,7 @@ def test_bad_arguments_are_one_line(tmp_path):
     assert run.returncode == 2 and "--paths" in run.stderr
 
 
+@pytest.mark.slow
 def test_the_command_writes_the_boxes(tmp_path):
     paths = tmp_path / "efg.txt"
     paths.write_text("EFG: 3,5 6,5 10,4\n")
@@ -141,3 +146,23 @@ def test_the_command_writes_the_boxes(tmp_path):
     assert rows[0] == '"L1_lo","L1_hi","L3_lo","L3_hi","level","EFG"'
     assert len(rows) - 1 == document["boxes"]
     assert (out / "certified.png").stat().st_size > 0 and (out / "certified.parquet").exists()
+
+
+def test_a_small_atlas_from_end_to_end(tmp_path):
+    """One parameter, L1 in [5, 6] with L3 = 4: EFG is feasible for every design (the lower
+    left of the README's atlas), decided on the coarsest cells; what is saved says so, and a
+    design on the box's lower end is held."""
+    atlas = certified_atlas("fivebar", ["L1=5:6", "L3=4"], {"EFG": EFG}, depth=1,
+                            min_depth=0)
+    assert atlas.names == ["L1"] and atlas.fixed["L3"] == 4.0
+    a = atlas.area("EFG")
+    assert a["inner"] == pytest.approx(1.0) == a["outer"] and a["gap"] == 0
+    assert atlas.verdict_at([5.0]) == {"EFG": "feasible"}
+    robot = load_robot({"type": "fivebar", "L0": 8, "L1": 5.5, "L2": 7, "L3": 4, "L4": 5})
+    assert certify_path(robot, EFG).feasible
+    files = atlas.save(tmp_path / "atlas", {"L1": 7.0})
+    document = json.loads(files["json"].read_text())
+    assert document["paths"]["EFG"]["inner"] == pytest.approx(1.0)
+    assert files["csv"].read_text().splitlines()[0] == '"L1_lo","L1_hi","level","EFG"'
+    assert files["figure"].stat().st_size > 0
+    assert "feasible for every design on a measure in [1, 1]" in atlas.summary()

@@ -460,6 +460,7 @@ def test_near_miss_is_proven_feasible(disk_robot, gap):
 
 
 # ---------------------------------------------------------------- random paths, two oracles
+@pytest.mark.slow
 def test_random_paths_agree_with_an_independent_reference(robot):
     """On random paths of 2-4 vertices, per chart: proven feasible => every one of 2001 samples
     is inside by the reference geometry (inverse kinematics, det A, segment crossings); a proven
@@ -497,6 +498,7 @@ def test_random_paths_agree_with_an_independent_reference(robot):
     assert feasible_count >= 10 and proven_violations >= 100 and agreed >= 200
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())

@@ -222,6 +222,7 @@ SAME_ARGUMENTS = [
 ]
 
 
+@pytest.mark.slow
 def test_python_m_and_the_console_script_behave_the_same():
     assert CONSOLE_SCRIPT.exists()
     module = run_many(SAME_ARGUMENTS, program=(sys.executable, "-m", "moveplan"))

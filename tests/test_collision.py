@@ -191,6 +191,7 @@ SCENARIOS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_verdicts_agree_with_shapely(name):
     robot = SCENARIOS[name]

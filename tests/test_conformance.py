@@ -272,6 +272,7 @@ def _ends(value):
     return float(np.ravel(value.lo)[0]), float(np.ravel(value.hi)[0])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_enclosures_contain_the_mpmath_values(case):
     """Reach, serial, det and body coordinates: the natural and the centred enclosures on a

@@ -114,6 +114,7 @@ def test_chart_terms_agree_with_the_model():
             np.testing.assert_allclose(body.array(int(rows.sum())), array.vertices, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_enclosures_contain_the_float_values():
     """Kinematic terms: every enclosure holds the float values of its box. Separation terms
     are read by sign only (far-apart bodies get a positive stand-in, see separation3d._lazy):
@@ -176,6 +177,7 @@ KINDS = [("point", "point"), ("point", "segment"), ("segment", "segment"), ("poi
          ("boxes", "triangle"), ("plate", "triangle"), ("point", "triangle")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("first", "second"), KINDS)
 def test_separation_signs_match_the_distances(first, second):
     """separation3d's functions are all > 0 exactly where the numpy distance is > 0 (pairs
@@ -332,6 +334,7 @@ def test_a_path_through_a_parallel_singularity_is_certified_infeasible():
     assert abs(violation.t - crossing) < 0.01
 
 
+@pytest.mark.slow
 def test_planning_succeeds_and_is_certified():
     from moveplan.certify import certify_path
     from moveplan.planning import plan

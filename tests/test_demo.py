@@ -21,6 +21,7 @@ def demo_dir(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
     return out, result
 
 
+@pytest.mark.slow
 def test_demo_runs_and_summarises(demo_dir):
     _, result = demo_dir
     assert result.returncode == 0, result.stderr

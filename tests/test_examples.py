@@ -22,6 +22,7 @@ def assembly_mode_change():
     return _example("rpr3_assembly_mode_change")
 
 
+@pytest.mark.slow
 def test_the_assembly_mode_change_is_planned_certified_and_drawn(assembly_mode_change,
                                                                   tmp_path, capsys):
     assert assembly_mode_change.main(str(tmp_path)) == 0
@@ -71,6 +72,7 @@ def _tree_digest(folder: Path) -> dict[str, tuple[int, int]]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+@pytest.mark.slow
 def test_the_sweep_example_writes_only_where_it_is_told(tmp_path, capsys):
     """examples/sweep_efg.py OUT --side N used to overwrite the tracked docs/ figures (issue
     27, item 10): it writes into OUT and nowhere else."""

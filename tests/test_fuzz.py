@@ -519,6 +519,7 @@ def option_text(valid):
     return sometimes(valid, odd, 4)
 
 
+@pytest.mark.slow
 @PROFILE
 @given(kind=sometimes(st.just("fivebar"), st.just("rpr3"), 3),
        depth=option_text(st.integers(2, 5).map(str)),

@@ -217,6 +217,7 @@ def test_an_attached_leaf_keeps_its_destination_when_other_components_merge():
     assert comps.owner[7] == comps.labels[6]
 
 
+@pytest.mark.slow
 def test_every_destination_agrees_with_the_inside_leaves_its_leaf_touches(rpr3_map):
     """Independent: an attached leaf's points on a face shared with an INSIDE leaf lie in that
     leaf's component, so its destination is that component (every channel of the 3-RPR map)."""

@@ -41,6 +41,7 @@ def _same_map(a, b) -> None:
         assert np.array_equal(value, b.w_tree.to_arrays()[key]), key
 
 
+@pytest.mark.slow
 def test_a_map_is_computed_once_then_read(tmp_path):
     robot = load_robot("fivebar")
     first = cached_aspect_map(robot, directory=tmp_path)
@@ -55,6 +56,7 @@ def test_a_map_is_computed_once_then_read(tmp_path):
     assert len(list(tmp_path.glob("*.npz"))) == 2
 
 
+@pytest.mark.slow
 def test_a_damaged_entry_is_recomputed_and_replaced(tmp_path):
     robot = load_robot("fivebar")
     entry = cached_aspect_map(robot, directory=tmp_path)
@@ -67,6 +69,7 @@ def test_a_damaged_entry_is_recomputed_and_replaced(tmp_path):
         assert cached_aspect_map(robot, directory=tmp_path).source == "cache"
 
 
+@pytest.mark.slow
 def test_an_entry_of_another_robot_or_other_settings_is_not_used(tmp_path, monkeypatch):
     robot = load_robot("fivebar")
     entry = cached_aspect_map(robot, directory=tmp_path)
@@ -123,6 +126,7 @@ def test_plan_caches_its_map_and_says_so(tmp_path, monkeypatch, capsys):
     assert f"aspect map: read from the cache ({path})" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_no_cache_and_a_given_map_leave_the_cache_alone(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("MOVEPLAN_CACHE_DIR", str(tmp_path / "cache"))
     done = _plan(capsys, "--no-cache")

@@ -73,6 +73,7 @@ def _npz(arrays: dict, compressed: bool = True) -> bytes:
     return buffer.getvalue()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("compressed", [True, False])
 def test_every_truncation_and_byte_flip_is_a_file_format_error(tmp_path, saved, compressed):
     _, _, arrays, _ = saved

@@ -249,6 +249,7 @@ def test_figure_formats_the_check_accepts_can_be_written(tmp_path):
         figure_format("motion.pgf")
 
 
+@pytest.mark.slow
 def test_aspects_out_for_a_3dof_robot_writes_everything_but_geojson(tmp_path, capsys):
     out = tmp_path / "d"
     assert main(["aspects", "rpr3", "--depth", "4", "--min-depth", "3", "--quiet", "--out",
@@ -263,6 +264,7 @@ def test_aspects_out_for_a_3dof_robot_writes_everything_but_geojson(tmp_path, ca
     assert not (out / "aspects.geojson").exists() and document["notes"]
 
 
+@pytest.mark.slow
 def test_plot_and_out_through_links(tmp_path):
     """--plot through a link replaces the link's target; --out through a link to a directory
     writes into that directory; the links stay links."""
@@ -317,6 +319,7 @@ def _png_text(path: Path) -> dict:
         return dict(image.text)
 
 
+@pytest.mark.slow
 def test_aspects_over_another_robots_set_replaces_it_whole(tmp_path, capsys):
     from moveplan.robots import fingerprint, load_robot
 
@@ -370,6 +373,7 @@ def test_every_figure_format_names_its_robot(tmp_path):
         assert (fingerprint(robot).encode() in data) == (suffix != "webp"), suffix
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("failure", [KeyboardInterrupt, RuntimeError, InputError])
 def test_a_write_cut_short_leaves_the_old_set_whole(tmp_path, monkeypatch, capsys, failure):
     """Ctrl-C or an error after some of the new files are written: the directory keeps the
@@ -391,6 +395,7 @@ def test_a_write_cut_short_leaves_the_old_set_whole(tmp_path, monkeypatch, capsy
     capsys.readouterr()
 
 
+@pytest.mark.slow
 def test_ctrl_c_at_random_moments_leaves_one_whole_set(tmp_path):
     """The real thing: ``aspects --out`` over an earlier set, SIGINT at random moments while
     it computes, draws and writes. Every time the directory holds one set whole (the old one

@@ -31,6 +31,7 @@ def corner_designs(data: dict, count: int = 4, seed: int = 5):
         yield box.design(values), values
 
 
+@pytest.mark.slow
 def test_a_solved_plan_is_feasible_for_every_design():
     """The returned path, certified at every corner and random design of the box, is
     feasible in the chart the plan names; plain numpy agrees on 2001 poses per segment."""
@@ -49,6 +50,7 @@ def test_a_solved_plan_is_feasible_for_every_design():
     assert document["status"] == "solved" and document["for_every_design"]["bodies"] == "outer"
 
 
+@pytest.mark.slow
 def test_a_motion_ruled_out_is_ruled_out_at_every_design():
     """(4, 6) to (4, -6) crosses the base line: infeasible for every design, and the plans of
     the box's two extreme designs (every length low, every length high) say infeasible too."""
@@ -60,6 +62,7 @@ def test_a_motion_ruled_out_is_ruled_out_at_every_design():
         assert plan(box.design(values), (4, 6), (4, -6)).status == "infeasible", values
 
 
+@pytest.mark.slow
 def test_what_only_the_grown_bodies_rule_out_is_not_ruled_out():
     """An obstacle whose radius is 0.1 to 2: the goal is in collision for the largest one and
     free for the smallest, so no verdict for every design exists either way; plan_designs

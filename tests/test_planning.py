@@ -222,6 +222,7 @@ sys.stdout.flush()
 """
 
 
+@pytest.mark.slow
 def test_same_seed_same_path_in_fresh_processes():
     outputs = []
     for _ in range(2):
@@ -370,6 +371,7 @@ def test_cli_infeasible(cli_has_plan):
     ("--start", "3,5", "--goal", "6,5", "--time", "-1"),
     ("--start", "3,5,7", "--goal", "6,5"),
 ])
+@pytest.mark.slow
 def test_cli_bad_input(cli_has_plan, args):
     done = _run_cli("plan", "fivebar", *args, "--json", "-")
     assert done.returncode == 2

@@ -162,6 +162,7 @@ def test_save_animation_writes_a_gif(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["motion.gif"]
 
 
+@pytest.mark.slow
 def test_aspect_figures(amap, tmp_path):
     before = plt.get_fignums()
     paths = plot.aspect_figures(amap, tmp_path / "figs", dpi=40)

@@ -116,6 +116,7 @@ def test_a_motions_poses_between_the_ends_are_numbered():
                           "robot at the goal"]
 
 
+@pytest.mark.slow
 def test_the_voxel_legend_says_the_voxels_are_proven_inside(rpr3_map):
     fig = Figure()
     ax = fig.add_subplot(projection="3d")

@@ -117,6 +117,7 @@ MAPS = {"fivebar": dict(depth=8, q_depth=7), "fivebar-limited-obstacle": dict(de
         "rpr3": dict(depth=5, q_depth=4), "delta": dict(depth=4, joint_space=False)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(MAPS))
 def test_aspect_maps_agree_with_the_hand_written_robot(name):
     hand, library = PAIRS[name]

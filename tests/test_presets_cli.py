@@ -319,6 +319,7 @@ def maps(tmp_path_factory):
     _MAPS.clear()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", MAPPED)
 def test_aspects_bound_the_workspace_a_monte_carlo_estimates(name, maps):
     answer, npz = maps(name)
@@ -401,6 +402,7 @@ def chart_masks(description: dict, X: np.ndarray) -> dict[tuple, np.ndarray]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in MAPPED if n.values[0] != "rrr3"])
 def test_plain_chart_volumes_lie_in_their_proven_bounds(name, maps):
     """Each plain chart's volume, estimated by Monte Carlo with the model above, inside the

@@ -69,6 +69,7 @@ def test_repeated_plans_leak_no_ompl_object(map_file):
     assert done.stderr == CLEAN_EXIT + "\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner, leaks", [("RRT", False), ("BITstar", True)])
 def test_only_bitstar_benchmarks_leave_ompl_objects_alive_at_exit(planner, leaks):
     """Why the benchmark's workers drop nanobind's exit report (moveplan.core.processes): a cell
@@ -184,6 +185,7 @@ def _crescent(amap, seed):
                 seed=seed, time=2.0)
 
 
+@pytest.mark.slow
 def test_the_same_seed_twice_in_one_process_gives_the_same_path(amap, capfd):
     first = _crescent(amap, 5)
     other = _crescent(amap, 7)
@@ -195,6 +197,7 @@ def test_the_same_seed_twice_in_one_process_gives_the_same_path(amap, capfd):
     assert capfd.readouterr().err == ""  # OMPL's "changing seed" error is not printed
 
 
+@pytest.mark.slow
 def test_no_seed_is_not_reproducible(amap):
     assert _crescent(amap, None).reproducible is False
 
@@ -335,6 +338,7 @@ def sweep_with_its_preset(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_sweep_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(sweep_with_its_preset,
                                                                    tmp_path):
     import shutil
@@ -345,6 +349,7 @@ def test_sweep_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(sweep_with_its
         prepare=lambda out: shutil.copytree(sweep_with_its_preset, out))
 
 
+@pytest.mark.slow
 def test_bench_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(tmp_path):
     problems = tmp_path / "problems.json"
     problems.write_text('{"problems": [{"name": "p", "start": [1, 6], "goal": [11, -2]}]}',
@@ -355,6 +360,7 @@ def test_bench_with_two_jobs_ends_at_once_on_ctrl_c_at_any_moment(tmp_path):
         tmp_path, max(2, TRIALS // 3), window=8.0)
 
 
+@pytest.mark.slow
 def test_killing_the_sweep_kills_its_workers(sweep_with_its_preset, tmp_path):
     """SIGKILL runs no cleanup in the main process: the workers must not be left waiting for
     work that never comes."""

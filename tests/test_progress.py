@@ -10,6 +10,8 @@ import io
 import sys
 import time
 
+import pytest
+
 from moveplan.cli import main
 from moveplan.core.progress import progress_bar, shows_progress, stage
 
@@ -56,6 +58,7 @@ def test_a_stage_shows_its_name_and_running_time(monkeypatch):
     assert text.count("drawing (00:00)") >= 2, text
 
 
+@pytest.mark.slow
 def test_aspects_out_shows_every_step_in_a_terminal(monkeypatch, tmp_path):
     """The whole of ``aspects --out``: the map, the figures and the GeoJSON each show a bar."""
     terminal = fake_terminal(monkeypatch)
@@ -66,6 +69,7 @@ def test_aspects_out_shows_every_step_in_a_terminal(monkeypatch, tmp_path):
         assert step in text, step
 
 
+@pytest.mark.slow
 def test_aspects_out_quiet_prints_nothing_on_stderr(monkeypatch, tmp_path):
     terminal = fake_terminal(monkeypatch)
     assert main(["aspects", "fivebar", "--depth", "6", "--quiet",

@@ -309,6 +309,7 @@ def check_map(amap, seed: int, pairs: int, plans: int, plain: bool = False) -> d
 
 
 # ------------------------------------------------------------------------------ the tests
+@pytest.mark.slow
 @PROFILE
 @given(robot=fivebars(), depth=st.sampled_from([7, 6]), seed=st.integers(0, 2**31))
 def test_no_two_proofs_contradict_on_five_bars(robot, depth, seed):
@@ -317,6 +318,7 @@ def test_no_two_proofs_contradict_on_five_bars(robot, depth, seed):
     event(f"five-bar pairs certified: {found['feasible'] > 0}")
 
 
+@pytest.mark.slow
 @PROFILE
 @given(robot=rpr3s(), depth=st.sampled_from([5, 4]), seed=st.integers(0, 2**31))
 def test_no_two_proofs_contradict_on_3rprs(robot, depth, seed):
@@ -325,6 +327,7 @@ def test_no_two_proofs_contradict_on_3rprs(robot, depth, seed):
     event(f"3-RPR pairs certified: {found['feasible'] > 0}")
 
 
+@pytest.mark.slow
 @settings(PROFILE, max_examples=8 if LONG else 1)
 @given(robot=deltas(), seed=st.integers(0, 2**31))
 def test_no_two_proofs_contradict_on_deltas(robot, seed):
@@ -344,6 +347,7 @@ def test_the_issue_pairs_agree(robot, amap):
     assert set(planned) == {"solved"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("top", [0.0, -1e-16])
 def test_a_box_just_below_the_base_agrees(top):
     box = Obstacle("polygon", points=((2.0, top - 1.0), (6.0, top - 1.0), (6.0, top),

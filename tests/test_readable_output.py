@@ -44,6 +44,7 @@ def test_pose_of_the_delta_prints_no_fixed_decimals(capsys):
     assert "(-,-,-)" in out
 
 
+@pytest.mark.slow
 def test_aspect_summary_of_the_delta_prints_no_fixed_decimals():
     from moveplan.aspects import free_aspects
     from moveplan.robots import load_robot
@@ -86,6 +87,7 @@ def test_plan_ignoring_collisions_does_not_call_its_aspect_free(robot, amap):
     assert result.to_json()["collisions"] is False
 
 
+@pytest.mark.slow
 def test_bench_summary_explains_the_verify_columns(tmp_path):
     from moveplan.planning.bench import benchmark
 
@@ -98,6 +100,7 @@ def test_bench_summary_explains_the_verify_columns(tmp_path):
     assert "can differ from success_rate" in " ".join(result.summary_md.read_text().split())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("space", ["projected", "atlas", "tangent"])
 def test_a_successful_plan_prints_nothing_on_stderr(space):
     """``moveplan plan`` in every state space: the answer on stdout, nothing on stderr (no

@@ -354,6 +354,7 @@ def test_locate_below_the_coarse_table_matches_brute_force(data, n):
         np.testing.assert_array_equal(tree.locate(pts), brute_locate(tree, pts))
 
 
+@pytest.mark.slow
 @HYP
 @given(data=st.data(), n=st.integers(1, 3))
 def test_exit_faces_match_brute_force(data, n):

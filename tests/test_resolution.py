@@ -37,6 +37,7 @@ def exit_neighbours(boxes: np.ndarray, leaf: int, axis: int, sign: int) -> np.nd
     return np.flatnonzero(touching & overlap)
 
 
+@pytest.mark.slow
 def test_the_slides_fixed_point_is_complete(maps):
     """No unattached undecided cell has a proven direction whose exits are all settled (INSIDE,
     OUTSIDE or attached) away from the box's own faces: attachment stops only where a slide

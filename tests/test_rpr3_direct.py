@@ -151,6 +151,7 @@ def assert_same_solutions(robot: RPR3, q: np.ndarray, atol: float) -> None:
     assert np.all(np.abs(robot.constraint(X[found], legs)) <= 1e-9 * robot.length_scale**2)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("robot", [PRESET, GENERAL, load_robot("rrr3"), load_robot("prr3")],
                          ids=["preset", "general", "rrr3", "prr3"])
 def test_direct_agrees_with_the_companion_matrix_on_random_legs(robot):

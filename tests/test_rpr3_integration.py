@@ -30,6 +30,7 @@ def amap(robot):
     return free_aspects(robot, depth=7, joint_space=False)
 
 
+@pytest.mark.slow
 def test_octree_finds_one_aspect_per_det_sign(amap):
     # A generic 3-RPR has two aspects when collisions are ignored: one per sign of det A.
     signs = sorted(a.det_sign for a in amap.plain_aspects)
@@ -83,6 +84,7 @@ def _cli(*args):
     return run_in_process(*args)
 
 
+@pytest.mark.slow
 def test_every_command_runs_on_rpr3(tmp_path):
     pose = _cli("pose", "rpr3", "--X", "14.674,-3.013,122.2deg", "--json", "-")
     assert pose.returncode == 0, pose.stderr

@@ -72,6 +72,7 @@ def test_law_of_cosines_modes_are_the_sign_of_B(reference):
         assert (ours != inside).mean() < 1e-3, (mode, sign)
 
 
+@pytest.mark.slow
 def test_plain_chart_volumes_and_W_lie_in_the_proven_bounds(reference):
     robot, volume, count, fractions = reference
     amap = free_aspects(robot, depth=5, joint_space=False)

@@ -209,6 +209,7 @@ def _held_codes(cells, tree, X):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lattice", [True, False])
 def test_cell_codes_match_the_tree(amap, lattice):
     aspect = amap.aspects[CRESCENT]
@@ -291,6 +292,7 @@ def test_plan_with_the_sampler_solves_and_certifies_the_paper_queries(robot, ama
         assert cert.feasible and cert.proof
 
 
+@pytest.mark.slow
 def test_plan_with_the_sampler_changes_the_3rpr_assembly_mode():
     robot = load_robot("rpr3")
     amap = free_aspects(robot, depth=6, joint_space=False)

@@ -91,6 +91,7 @@ def test_cli_path_file_in_degrees(tmp_path):
     (["verify", "gough", "--around", "0,0,3,0,0,0"], None, "lies in no chart"),
     (["verify", "gough", "--box", "x=0:1", "--box", "y=0:1"], None, "missing z"),
 ])
+@pytest.mark.slow
 def test_bad_input_is_one_line_and_exit_2(args, stdin, words):
     one_line_error(run_cli(*args, stdin=stdin), words)
 

@@ -311,6 +311,7 @@ def test_other_settings_are_other_designs(tmp_path):
         second.table.column("key").to_pylist())
 
 
+@pytest.mark.slow
 def test_interrupted_sweep_keeps_whole_rows_and_resumes(tmp_path):
     params = ["L1=6:8:3", "L3=4:6:2"]  # 6 designs; the preset (7, 5) is not one of them
 
@@ -351,6 +352,7 @@ def test_internal_errors_are_retried():
         assert store.done_keys() == {"b", "c"}
 
 
+@pytest.mark.slow
 def test_local_processes_and_a_dask_cluster_give_identical_tables(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     params = ["L1=6:8:2", "L3=4:6:2"]
@@ -412,6 +414,7 @@ def _args(argv: list[str]) -> argparse.Namespace:
     return build_parser().parse_args(["sweep", *argv])
 
 
+@pytest.mark.slow
 def test_command_prints_a_summary_and_writes_json(tmp_path, capsys):
     paths = tmp_path / "paths.txt"
     paths.write_text("EFG: 3,5 6,5 10,4\n", encoding="utf-8")

@@ -23,6 +23,7 @@ def _rows(result):
     return {(r["L1"], r["L3"]): r for r in result.table.to_pylist()}
 
 
+@pytest.mark.slow
 def test_the_main_column_is_the_estimate_not_the_range_top(mixed):
     rows = _rows(mixed)
     short = rows[(7.0, 3.0)]

@@ -220,6 +220,7 @@ def test_cli_json_document():
     (["--box", "x=4", "--box", "y=5:6"], "not a range"),
     (["--box", "x=4:5", "--box", "x=4:5"], "given twice"),
 ])
+@pytest.mark.slow
 def test_cli_bad_boxes_are_one_line_and_exit_2(args, words):
     out = run_cli("verify", "fivebar", *args)
     assert out.returncode == 2
@@ -249,6 +250,7 @@ def test_front_door():
     (np.pi / 2 - 1e-12, "proven"),
     (np.pi / 2 - 1e-3, "proven"),
 ])
+@pytest.mark.slow
 def test_a_face_on_the_singularity_is_never_proven(top, status):
     """yaw in [80 deg, top] at home: det A < 0 below 90 deg and 0 at 90 deg (LAPACK: -8e-15 at
     the float nearest pi / 2). A box whose face lies within rounding of det A = 0 stays
@@ -260,6 +262,7 @@ def test_a_face_on_the_singularity_is_never_proven(top, status):
         assert result.undecided_fraction < 1e-6
 
 
+@pytest.mark.slow
 def test_a_face_on_the_stroke_limit_is_never_proven():
     """z up to where leg 1 is exactly 1.6 m long at level orientation (plain numpy)."""
     beta, angle = -15 * DEG, -45 * DEG

@@ -54,6 +54,7 @@ def test_proven_for_every_design_holds_at_every_design_and_pose():
     assert answer.to_json()["for_every_design"] is True
 
 
+@pytest.mark.slow
 def test_violated_for_every_design_fails_at_every_design():
     """A box refuted for every design: at corner and random designs no chart holds it (each
     point design verified as an ordinary robot, and the counterexample fails in plain numpy
@@ -93,6 +94,7 @@ def test_a_box_on_the_reach_of_some_designs_depends():
         assert (far < reach) == w.proven
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("gap, proven", [(-1e-12, False), (0.0, False), (1e-6, True)])
 def test_a_box_touching_the_shortest_design_s_reach(gap, proven):
     """The box's far corner at distance (L1_low + L2)(1 - gap) from the first base joint: on
@@ -116,6 +118,7 @@ def test_a_box_of_one_design_answers_as_that_design():
         assert answer.status == verify("fivebar", box).status
 
 
+@pytest.mark.slow
 def test_the_largest_box_for_every_design_is_proven_at_every_design():
     """--around with ranges: the scale is proven on the interval robot, so every corner design
     proves the box; it is no larger than the nominal design's, and a scale tried above is never
