@@ -18,7 +18,8 @@ docs/:
 - ``sweep``: examples/sweep_efg.py (the README's 441-design sweep, several minutes) ->
   sweep_efg.png (its atlas) and sweep_efg_design.png;
 - ``atlas``: the README's ``moveplan sweep ... --certified`` (EFG over L1 x L3 at depth 5,
-  about three minutes with 2 workers) -> sweep_efg_certified.png;
+  about three minutes with 2 workers) -> sweep_efg_certified.png, and its ``moveplan aspects
+  examples/fivebar_tol.json`` (the map of every design) -> fivebar_tol_free_workspace.png;
 - ``legs``: ``moveplan aspects`` on each new preset of the leg library (biglide, prr3, rrr3,
   lineardelta; a few minutes, most of it the 3-RRR at depth 6) -> legs_<preset>.png (free
   W-aspects of some charts), and the README's table of the 3-RRR's 16 plain chart volumes:
@@ -127,6 +128,10 @@ def atlas(scratch: Path) -> None:
     (scratch / "efg.txt").write_text("EFG: 3,5 6,5 10,4\n")
     _run([sys.executable, "-m", "moveplan", *ATLAS], scratch)
     _copy(scratch / "atlas" / "certified.png", DOCS / "sweep_efg_certified.png")
+    _run([sys.executable, "-m", "moveplan", "aspects", str(ROOT / "examples" / "fivebar_tol.json"),
+          "--quiet", "--out", "tol"], scratch)
+    _copy(scratch / "tol" / "free_workspace_every_design.png",
+          DOCS / "fivebar_tol_free_workspace.png")
 
 
 BENCH_COLUMNS = ("problem", "planner", "success_rate", "median_time_s", "p90_time_s",

@@ -182,10 +182,9 @@ def design_figure(answer: DesignMap):
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
     lo, hi = answer.measures()["W_F"]
-    import textwrap
-
+    words = [f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]" for d in answer.designs]
     ax.set_title("Free workspace W_F for every design of\n"
-                 + "\n".join(textwrap.wrap(answer._box_words(), 70))
+                 + "\n".join(", ".join(words[k:k + 2]) for k in range(0, len(words), 2))
                  + f"\nevery design's measure in [{lo:.4g}, {hi:.4g}] (proven)", fontsize=9)
     ax.legend(handles=[Patch(color=colours[0], label="free for every design (robust region)"),
                        Patch(color=colours[1], label="band: depends on the design, or "
