@@ -92,6 +92,14 @@ def test_a_range_on_a_body_builds_the_inner_map_too():
     # the obstacle's disc of radius 0.5 is outside W_F for every design; of radius 1.0, not
     small = np.pi * 0.5 ** 2
     assert hi <= both.measures()["W"][1] - small + 1e-9
+    # the figure: the robust region and the band from the outer map, what the inner map
+    # proves outside drawn over them (blank)
+    from moveplan.aspects.tolerance import design_figure
+
+    axes = design_figure(both).axes[0]
+    assert [len(c.get_paths()) for c in axes.collections] == [
+        both.outer.w_tree.n_leaves, int((both.inner.w_tree.leaf_class(
+            both.inner.layout.free_workspace) == OUTSIDE).sum())]
     with pytest.raises(InputError, match="gives no ranges"):
         design_aspects("fivebar")
 

@@ -153,28 +153,26 @@ def design_figure(answer: DesignMap):
     if outer.robot.dof != 2:
         raise InputError("the figure of a map under tolerance is drawn for 2-DOF robots")
     tree = outer.w_tree
-    free = outer.layout.free_workspace
-    cls = tree.leaf_class(free)
-    outside = np.zeros(tree.n_leaves, dtype=bool)
-    if answer.inner is None:
-        outside = cls == OUTSIDE
-    else:  # outside for every design: proven on the inner map, at each outer leaf's centre
-        boxes = tree.leaf_boxes()
-        centres = boxes.mean(axis=2)
-        rows = answer.inner.w_tree.holding(centres)
-        inner_cls = answer.inner.w_tree.leaf_class(answer.inner.layout.free_workspace)
-        held = rows >= 0
-        out_there = np.where(held, inner_cls[np.maximum(rows, 0)] == OUTSIDE, True)
-        outside = held.any(axis=1) & out_there.all(axis=1)
-    kind = np.where(cls == INSIDE, 0, np.where(outside, 2, 1))
-    colours = ("#2ca02c", "#ff9f40", "#ffffff")
+    cls = tree.leaf_class(outer.layout.free_workspace)
+    colours = ("#2ca02c", "#ff9f40")
     boxes = tree.leaf_boxes()
     figure, ax = plt.subplots(figsize=(6.0, 6.6))
-    shown = kind != 2
-    patches = [Rectangle((b[0, 0], b[1, 0]), b[0, 1] - b[0, 0], b[1, 1] - b[1, 0])
-               for b in boxes[shown]]
-    ax.add_collection(PatchCollection(patches, facecolors=[colours[k] for k in kind[shown]],
-                                      edgecolors="none"))
+
+    def draw(rows, tree_boxes, faces, order):
+        patches = [Rectangle((b[0, 0], b[1, 0]), b[0, 1] - b[0, 0], b[1, 1] - b[1, 0])
+                   for b in tree_boxes[rows]]
+        ax.add_collection(PatchCollection(patches, facecolors=faces, edgecolors="none",
+                                          zorder=order))
+
+    if answer.inner is None:  # the outer map proves the outside too: leave it blank
+        shown = cls != OUTSIDE
+        draw(shown, boxes, [colours[0] if c == INSIDE else colours[1] for c in cls[shown]], 1)
+    else:  # the band is everything not robust, less what the inner map proves outside
+        draw(np.ones(tree.n_leaves, dtype=bool), boxes,
+             [colours[0] if c == INSIDE else colours[1] for c in cls], 1)
+        inner = answer.inner
+        out = inner.w_tree.leaf_class(inner.layout.free_workspace) == OUTSIDE
+        draw(out, inner.w_tree.leaf_boxes(), "white", 2)
     ax.set_xlim(*tree.box[0])
     ax.set_ylim(*tree.box[1])
     ax.set_aspect("equal")
