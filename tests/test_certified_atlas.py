@@ -116,6 +116,9 @@ def test_bad_arguments_are_one_line(tmp_path):
     with pytest.raises(InputError, match="without ranges"):
         certified_atlas({"type": "fivebar", "L0": 8, "L1": [6.9, 7.1], "L2": 7, "L3": 5,
                          "L4": 5}, ["L3=5:6"], {"EFG": EFG})
+    with pytest.raises(InputError, match="takes no range on base"):  # not "unbuildable"
+        certified_atlas("rpr3", ["base[1][0]=14:16"], {"P": [[10, 8, 0], [11, 8, 0]]},
+                        depth=1, min_depth=0)
     with pytest.raises(InputError, match="min_depth"):
         certified_atlas("fivebar", ["L1=5:7"], {"EFG": EFG}, depth=2, min_depth=3)
     paths = tmp_path / "efg.txt"

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from moveplan.errors import InputError, MoveplanError
+from moveplan.errors import InputError, RobotDefinitionError
 
 __all__ = ["CertifiedAtlas", "certified_atlas"]
 
@@ -237,15 +237,16 @@ def _classify_cell(task) -> tuple[int, int, bool]:
     fixed, names, lower, upper, paths, options = task
     try:
         robot = _cell_robot(fixed, names, lower, upper)
-    except MoveplanError:  # a corner of the box cannot close: nothing is proven here
+    except RobotDefinitionError:  # a corner of the box cannot close: nothing is proven here
         return 0, 0, True
     box = robot.design_box
     inside = outside = 0
     for c, path in enumerate(paths):
+        # an InputError (a range the proofs do not enclose) is the same in every cell: raised
         try:
             state, _ = PathQuestion(path, dict(options)).every(box)
-        except MoveplanError:
-            continue
+        except RobotDefinitionError:  # an interval robot of the cell cannot be built
+            return inside, outside, True
         if state == "yes":
             inside |= 1 << c
         elif state == "no":
@@ -365,8 +366,21 @@ def _check_enclosed(fixed, names, box, paths, options) -> None:
     (certify_designs's, which says which), not a silently undecided atlas. A box with designs
     that cannot be built is left to the tree (its cells say where)."""
     from moveplan.certify.tolerance import PathQuestion
-    from moveplan.errors import RobotDefinitionError
+    from moveplan.robots import load_robot
+    from moveplan.sweep.parameters import _walk
 
+    centre = 0.5 * box[:, 0] + 0.5 * box[:, 1]
+    try:  # a range of zero width at the centre: refused only when ranges are not taken there
+        _cell_robot(fixed, names, centre, centre)
+    except RobotDefinitionError as error:
+        try:
+            load_robot(_with_values(fixed, names, [float(v) for v in centre], _walk))
+        except RobotDefinitionError:
+            pass  # the centre design itself cannot be built: the tree says where
+        else:
+            raise InputError(f"this robot file takes no range on {', '.join(names)} (a "
+                             f"certified atlas needs ranges the proofs enclose): "
+                             f"{error}") from None
     try:
         robot = _cell_robot(fixed, names, box[:, 0], box[:, 1])
     except RobotDefinitionError:
