@@ -447,3 +447,21 @@ def test_a_sweep_of_a_file_with_ranges_says_it_sweeps_the_nominal(tmp_path):
     refused = run_in_process("sweep", robot, "--param", "L1=6:8", "--paths", str(paths),
                              "--certified", "--out", str(tmp_path / "c"))
     assert refused.returncode == 2 and "without ranges" in refused.stderr
+
+
+def test_the_workspace_box_of_many_ranges_holds_every_corner_design_s():
+    """Ten ranged parameters (2^10 corners, more than the hull is taken over directly): the
+    interval robot's workspace box still holds the workspace box of every corner design (the
+    designs with L1 = L2 = 7.5 reach x = 15, which one-at-a-time designs miss)."""
+    data = {"type": "fivebar", **{k: {"nominal": v, "tol": 0.5} for k, v in
+                                  (("L0", 8), ("L1", 7), ("L2", 7), ("L3", 5), ("L4", 5))},
+            "link_radius": [0, 0.01], "platform_radius": [0, 0.01],
+            "obstacles": [{"type": "circle", "center": [[-30, -29.9], [-30, -29.9]],
+                           "radius": [0.1, 0.2]}]}
+    box = load_robot(data).design_box
+    assert len(box) == 10
+    bounds = box.interval_robot("outer").workspace_bounds
+    for values in box.corners():
+        corner = box.design(values).workspace_bounds
+        assert np.all(bounds[:, 0] <= corner[:, 0]) and np.all(corner[:, 1] <= bounds[:, 1])
+    assert bounds[0, 1] >= 15.0

@@ -163,3 +163,16 @@ def test_verify_command_under_tolerance():
     bad = run_in_process("verify", ROBOT_FILE, "--box", "x=4:5", "--box", "y=5.5:6.5",
                          "--samples", "x")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_a_pose_refuted_only_by_the_grown_bodies_is_not_called_proven_outside():
+    """An obstacle of radius 0.5 to 3 about (4, 8): with the grown bodies X = (4, 5) lies in
+    no chart, but the design of radius 0.5 proves it in one; largest_box_designs says it is
+    not proven for every design, never 'proven' outside."""
+    data = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
+            "obstacles": [{"type": "circle", "center": [4.0, 8.0], "radius": [0.5, 3.0]}]}
+    box = load_robot(data).design_box
+    assert verify(box.design([0.5]), [[4.0, 4.0], [5.0, 5.0]]).status == "proven"
+    with pytest.raises(InputError, match="not proven in one chart for every design") as error:
+        largest_box_designs(data, [4.0, 5.0], iterations=2)
+    assert "proven:" not in str(error.value)

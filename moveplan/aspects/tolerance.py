@@ -98,7 +98,7 @@ class DesignMap:
 
 
 def design_aspects(robot, *, depth: int | None = None, min_depth: int | None = None,
-                   collisions: bool = True, progress: bool = False) -> DesignMap:
+                   progress: bool = False) -> DesignMap:
     """The aspect map of every design of a robot file's box of designs (see the module).
 
     Parameters
@@ -107,9 +107,6 @@ def design_aspects(robot, *, depth: int | None = None, min_depth: int | None = N
         A robot with ranges (anything :func:`~moveplan.robots.load_robot` takes).
     depth, min_depth:
         As :func:`~moveplan.aspects.free_aspects`.
-    collisions:
-        False: bodies play no part (no inner map is built; W_F is then W's bounds' free part
-        as the outer map computes it).
     progress:
         Progress bars on stderr.
 
@@ -119,7 +116,6 @@ def design_aspects(robot, *, depth: int | None = None, min_depth: int | None = N
         The robot gives no ranges, or ranges the proofs do not enclose yet.
     """
     from moveplan.aspects.compute import free_aspects
-    from moveplan.core.checks import check_flag
     from moveplan.robots import load_robot
 
     nominal = load_robot(robot)
@@ -127,12 +123,13 @@ def design_aspects(robot, *, depth: int | None = None, min_depth: int | None = N
     if box is None:
         raise InputError("this robot gives no ranges: map it with free_aspects (a robot file "
                          "gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
-    check_flag(collisions, "collisions")
     options = {"depth": depth, "min_depth": min_depth, "joint_space": False,
                "progress": progress}
     outer = free_aspects(box.interval_robot("outer"), **options)
     inner = None
-    if collisions and any(p.role == "collision" for p in box.parameters):
+    # W_F's outside for every design needs the shrunk bodies whenever a range changes a body
+    # (the outer map's collisions are with the grown ones)
+    if any(p.role == "collision" for p in box.parameters):
         inner = free_aspects(box.interval_robot("inner"), **options)
     return DesignMap(box.to_json(), outer, inner)
 

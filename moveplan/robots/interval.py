@@ -266,17 +266,18 @@ class IntervalRobot(ParallelManipulator):
 
     @property
     def workspace_bounds(self) -> np.ndarray:
-        """The hull of the workspace boxes of the box's corner designs (at most 8 ranged
-        parameters; else of the designs with one parameter at an end), widened by 1e-9 of
+        """The hull of the workspace boxes of the box's corner designs, widened by 1e-9 of
         its size: for legs whose reach boxes are monotone in each parameter (RR legs: base +-
-        (proximal + distal)) it holds every design's."""
+        (proximal + distal)) it holds every design's. Beyond 8 ranged parameters (2^k
+        corners), the corners are those that push each bound outward: each parameter at the
+        end that moves that bound out when it alone is at an end (for bounds that are sums of
+        monotone terms, as the RR legs' are, the extreme corner of each bound)."""
         if self._bounds is None:
             box = self.design_box
             if len(box) <= 8:
-                designs = box.corners()
+                designs = list(box.corners())
             else:
-                designs = [np.where(np.arange(len(box)) == k, end, box.nominal)
-                           for k in range(len(box)) for end in (box.lower[k], box.upper[k])]
+                designs = self._extreme_corners(box)
             bounds = [self.point.workspace_bounds]
             for values in designs:
                 try:
@@ -288,6 +289,36 @@ class IntervalRobot(ParallelManipulator):
             pad = 1e-9 * (hull[:, 1] - hull[:, 0]) + 1e-300
             self._bounds = np.stack([hull[:, 0] - pad, hull[:, 1] + pad], axis=1)
         return self._bounds.copy()
+
+    @staticmethod
+    def _extreme_corners(box) -> list[np.ndarray]:
+        """One-at-a-time designs, then per pose coordinate and side the corner with every
+        parameter at the end that moved that bound outward alone (see workspace_bounds)."""
+        count = len(box)
+        single = {}
+        for k in range(count):
+            for end in (box.lower[k], box.upper[k]):
+                values = np.where(np.arange(count) == k, end, box.nominal)
+                try:
+                    single[(k, float(end))] = box.design(values).workspace_bounds
+                except MoveplanError:
+                    single[(k, float(end))] = None
+        designs = [np.where(np.arange(count) == k, end, box.nominal)
+                   for (k, end) in single]
+        nominal = box.design(box.nominal).workspace_bounds
+        for j in range(nominal.shape[0]):
+            for side, outward in ((0, -1.0), (1, 1.0)):
+                corner = np.array(box.nominal, dtype=float)
+                for k in range(count):
+                    low, high = single[(k, float(box.lower[k]))], single[(k, float(box.upper[k]))]
+                    if low is None or high is None:
+                        continue
+                    if outward * (high[j, side] - low[j, side]) > 0:
+                        corner[k] = box.upper[k]
+                    elif outward * (high[j, side] - low[j, side]) < 0:
+                        corner[k] = box.lower[k]
+                designs.append(corner)
+        return designs
 
     @property
     def joint_bounds(self) -> np.ndarray:

@@ -301,7 +301,20 @@ def largest_box_designs(robot, X, **options) -> Verification:
     ``options``: those of :func:`~moveplan.verification.largest_box`.
     """
     _, dbox = _design_box(robot)
-    result = largest_box(dbox.interval_robot("outer"), X, **options)
+    try:
+        result = largest_box(dbox.interval_robot("outer"), X, **options)
+    except InputError as error:
+        if "lies in no chart" not in str(error):
+            raise
+        # refuted with the grown bodies only: not a proof for every design
+        raise InputError(f"X = {vector(np.asarray(X, dtype=float).ravel())} is not proven in "
+                         "one chart for every design (with the bodies grown to hold every "
+                         "design's, it lies in no chart): no box to grow around it for every "
+                         "design") from None
+    if result.status == "violated":  # refuted with the grown bodies: no proof for every design
+        import dataclasses
+
+        result = dataclasses.replace(result, status="undecided", counterexample=None)
     around = result.around
     if around["scale_refuted"] is not None:
         around["scale_upper"] = around["scale_refuted"]
