@@ -20,7 +20,8 @@ OUTPUTS = {"out": "set"}  # replaced as a whole: moveplan.core.files.output_set
 EXAMPLES = examples(
     "moveplan aspects fivebar                  # the paper's ten free aspects, proven",
     "moveplan aspects fivebar --out maps/fivebar   # and figures, aspects.npz, GeoJSON",
-    "moveplan aspects rpr3 --depth 5 --json rpr3.json")
+    "moveplan aspects rpr3 --depth 5 --json rpr3.json",
+    "moveplan aspects examples/fivebar_tol.json   # every design of a box of designs")
 
 
 def add_arguments(parser) -> None:
