@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from moveplan.errors import InputError
+from moveplan.robots.designs import describe_ranges, ranged_robot
 
 __all__ = ["DesignMap", "design_aspects"]
 
@@ -59,14 +60,10 @@ class DesignMap:
         map's aspects): not a count of any design's aspects."""
         return len(self.outer.aspects)
 
-    def _box_words(self) -> str:
-        return ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
-                         for d in self.designs)
-
     def summary(self) -> str:
         m = self.measures()
         total = float(np.prod(np.diff(self.outer.w_tree.box, axis=1)))
-        lines = [f"ASPECT MAP FOR EVERY DESIGN ({self._box_words()}), depth "
+        lines = [f"ASPECT MAP FOR EVERY DESIGN ({describe_ranges(self.designs)}), depth "
                  f"{self.outer.settings.get('depth')}"]
         for name, label in (("W", "workspace W"), ("W_F", "free workspace W_F")):
             lo, hi = m[name]
@@ -116,20 +113,15 @@ def design_aspects(robot, *, depth: int | None = None, min_depth: int | None = N
         The robot gives no ranges, or ranges the proofs do not enclose yet.
     """
     from moveplan.aspects.compute import free_aspects
-    from moveplan.robots import load_robot
 
-    nominal = load_robot(robot)
-    box = nominal.design_box
-    if box is None:
-        raise InputError("this robot gives no ranges: map it with free_aspects (a robot file "
-                         "gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
+    _, box = ranged_robot(robot, "map it with free_aspects")
     options = {"depth": depth, "min_depth": min_depth, "joint_space": False,
                "progress": progress}
     outer = free_aspects(box.interval_robot("outer"), **options)
     inner = None
     # W_F's outside for every design needs the shrunk bodies whenever a range changes a body
     # (the outer map's collisions are with the grown ones)
-    if any(p.role == "collision" for p in box.parameters):
+    if box.changes_bodies:
         inner = free_aspects(box.interval_robot("inner"), **options)
     return DesignMap(box.to_json(), outer, inner)
 
@@ -177,9 +169,10 @@ def design_figure(answer: DesignMap):
     ax.set_xlabel(names[0])
     ax.set_ylabel(names[1])
     lo, hi = answer.measures()["W_F"]
-    words = [f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]" for d in answer.designs]
+    designs = answer.designs
     ax.set_title("Free workspace W_F for every design of\n"
-                 + "\n".join(", ".join(words[k:k + 2]) for k in range(0, len(words), 2))
+                 + "\n".join(describe_ranges(designs[k:k + 2])
+                              for k in range(0, len(designs), 2))
                  + f"\nevery design's measure in [{lo:.4g}, {hi:.4g}] (proven)", fontsize=9)
     ax.legend(handles=[Patch(color=colours[0], label="free for every design (robust region)"),
                        Patch(color=colours[1], label="band: depends on the design, or "

@@ -33,17 +33,21 @@ still proven feasible for every design.
 from __future__ import annotations
 
 import math
-import numbers
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from moveplan.certify.path import Certificate, certify_path
 from moveplan.core.fmt import number
 from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import ParallelManipulator
-from moveplan.robots.design_search import answer_for_every_design, search_order
+from moveplan.robots.design_search import (
+    answer_for_every_design,
+    design_words,
+    search_order,
+    split_words,
+    undecided_words,
+)
+from moveplan.robots.designs import describe_ranges, ranged_robot
 
 __all__ = ["PathQuestion", "ToleranceCertificate", "ToleranceSearch", "VERDICTS", "Witness",
            "certify_designs", "largest_tolerance"]
@@ -129,10 +133,8 @@ class ToleranceCertificate:
 
     def headline(self) -> str:
         """The verdict in one line."""
-        box = ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
-                        for d in self.designs)
-        split = f" on each of {len(self.design_boxes)} sub-boxes of designs" \
-            if self.design_boxes else ""
+        box = describe_ranges(self.designs)
+        split = split_words(self.design_boxes)
         if self.verdict == "feasible":
             cert = self.every_design
             chart = (f"chart {cert.candidates[cert.chart_index].label}" if cert.feasible
@@ -143,16 +145,12 @@ class ToleranceCertificate:
             return (f"INFEASIBLE FOR EVERY DESIGN ({box}), proven{split}: every chart has a "
                     "violation proven for every design")
         sides = {True: "feasible", False: "infeasible"}
-        found = "; ".join(f"{sides[w.feasible]} (proven) at {_design_words(w.design)}"
+        found = "; ".join(f"{sides[w.feasible]} (proven) at {design_words(w.design)}"
                           for w in self.witnesses)
         if self.verdict == "depends":
             return (f"DEPENDS ON THE DESIGN ({box}): witnesses found by search, each "
                     f"re-certified: {found}")
-        opened = sum(leaf["verdict"] == "open" for leaf in self.design_boxes)
-        split = (f", {opened} of {len(self.design_boxes)} sub-boxes of designs still open"
-                 if self.design_boxes else "")
-        return (f"UNDECIDED ({box}): not proven for every design{split}, and {self.tried} "
-                f"designs searched found {'only: ' + found if found else 'no proven witness'}")
+        return undecided_words(box, self.design_boxes, self.tried, found)
 
     def summary(self) -> str:
         """The headline, then the interval certificates' and the witnesses' headlines."""
@@ -163,10 +161,10 @@ class ToleranceCertificate:
             lines.append(f"  every design (bodies shrunk to be held by every design's): "
                          f"{self.every_design_inner.headline()}")
         for w in self.witnesses:
-            lines.append(f"  witness {_design_words(w.design)}: {w.certificate.headline()}")
+            lines.append(f"  witness {design_words(w.design)}: {w.certificate.headline()}")
         if self.unbuildable:
             lines.append(f"  {len(self.unbuildable)} searched design(s) cannot be built, e.g. "
-                         f"{_design_words(self.unbuildable[0]['design'])}: "
+                         f"{design_words(self.unbuildable[0]['design'])}: "
                          f"{self.unbuildable[0]['reason']}")
         return "\n".join(lines)
 
@@ -187,10 +185,6 @@ class ToleranceCertificate:
                                    "found": "the witnesses were found by a search (nominal, "
                                             "centre, corners, random designs); each one's "
                                             "verdict is proven by its own certificate"}}
-
-
-def _design_words(design: dict) -> str:
-    return ", ".join(f"{k} = {number(v)}" for k, v in design.items())
 
 
 def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: int = 32,
@@ -239,22 +233,14 @@ def certify_designs(robot: ParallelManipulator | str | dict, path, *, samples: i
     >>> certify_designs(robot, np.array([[4.0, 6.0], [10.0, 4.0]])).verdict
     'feasible'
     """
-    from moveplan.robots import load_robot
+    from moveplan.core.checks import check_whole
 
     unknown = set(options) - {"max_step", "tolerance", "charts", "max_rounds"}
     if unknown:
         raise InputError(f"certify_designs: unknown option(s) {', '.join(sorted(unknown))}")
-    if isinstance(samples, (bool, np.bool_)) or not isinstance(samples, numbers.Integral) \
-            or not 0 <= samples <= 10_000:
-        raise InputError(f"samples must be a whole number in [0, 10000]; got {samples!r}")
-    robot = load_robot(robot)
-    box = robot.design_box
-    if box is None:
-        raise InputError("this robot gives no ranges: certify it with certify_path (a robot "
-                         "file gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
-    if isinstance(boxes, (bool, np.bool_)) or not isinstance(boxes, numbers.Integral) \
-            or not 1 <= boxes <= 4096:
-        raise InputError(f"boxes must be a whole number in [1, 4096]; got {boxes!r}")
+    check_whole(samples, "samples", 0, 10_000)
+    _, box = ranged_robot(robot, "certify it with certify_path")
+    check_whole(boxes, "boxes", 1, 4096)
     options["collisions"] = collisions
     options.setdefault("tolerance", DEFAULT_TOLERANCE)
     found = answer_for_every_design(box, PathQuestion(path, options), samples=samples,
@@ -299,8 +285,7 @@ class PathQuestion:
         every = certify_path(box.interval_robot("outer"), self.path, **self.options)
         if every.feasible:
             return "yes", (every, None)
-        changes_bodies = self.options["collisions"] and any(p.role == "collision"
-                                                            for p in box.parameters)
+        changes_bodies = self.options["collisions"] and box.changes_bodies
         inner = certify_path(box.interval_robot("inner"), self.path, **self.options) \
             if changes_bodies else None
         refuted = inner if inner is not None else every

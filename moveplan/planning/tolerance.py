@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from moveplan.errors import InputError
 from moveplan.planning.motion import PlanResult, plan
+from moveplan.robots.designs import describe_ranges, ranged_robot
 
 __all__ = ["DesignPlan", "plan_designs"]
 
@@ -55,12 +56,8 @@ class DesignPlan:
     def solved(self) -> bool:
         return self.status == "solved"
 
-    def _box_words(self) -> str:
-        return ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
-                         for d in self.designs)
-
     def headline(self) -> str:
-        box = self._box_words()
+        box = describe_ranges(self.designs)
         if self.status == "solved":
             return (f"SOLVED FOR EVERY DESIGN ({box}): the path is certified on the interval "
                     "robot, so every design of the box follows it")
@@ -121,23 +118,15 @@ def plan_designs(robot, start, goal, via=(), **options) -> DesignPlan:
     >>> plan_designs(robot, (4, 6), (10, 4), seed=1).status
     'solved'
     """
-    from moveplan.robots import load_robot
-
     if "aspect_map" in options:
         raise InputError("plan_designs builds the map of every design itself: an aspect map "
                          "names aspects of one design (leave aspect_map out)")
-    nominal = load_robot(robot)
-    box = nominal.design_box
-    if box is None:
-        raise InputError("this robot gives no ranges: plan it with plan (a robot file gives a "
-                         "range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
+    _, box = ranged_robot(robot, "plan it with plan")
     outer = plan(box.interval_robot("outer"), start, goal, via, **options)
     designs = box.to_json()
     if outer.status not in RULED_OUT:
         return DesignPlan(outer.status, outer.proof, designs, outer, "outer")
-    changes_bodies = options.get("collisions", True) and any(
-        p.role == "collision" for p in box.parameters)
-    if not changes_bodies:
+    if not (options.get("collisions", True) and box.changes_bodies):
         return DesignPlan(outer.status, outer.proof, designs, outer, "outer")
     inner = plan(box.interval_robot("inner"), start, goal, via, **options)
     if inner.status in RULED_OUT and inner.proof:

@@ -25,11 +25,32 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from moveplan.core.fmt import number
 from moveplan.errors import RobotDefinitionError
 from moveplan.robots.designs import DesignBox
 
 __all__ = ["DesignAnswer", "DesignQuestion", "DesignWitness", "answer_for_every_design",
-           "search_order"]
+           "design_words", "search_order", "split_words", "undecided_words"]
+
+
+def design_words(design: dict) -> str:
+    """One design ({name: value}) in words: ``L1 = 6.95, L3 = 4.95``."""
+    return ", ".join(f"{k} = {number(v)}" for k, v in design.items())
+
+
+def split_words(design_boxes: list[dict]) -> str:
+    """What a headline adds when the box of designs was split (empty when it was not)."""
+    return (f" on each of {len(design_boxes)} sub-boxes of designs" if design_boxes else "")
+
+
+def undecided_words(box: str, design_boxes: list[dict], tried: int, found: str) -> str:
+    """The headline of an answer neither proven nor refuted for every design, nor shown to
+    depend on the design: what stays open and what the witness search found."""
+    opened = sum(leaf["verdict"] == "open" for leaf in design_boxes)
+    split = (f", {opened} of {len(design_boxes)} sub-boxes of designs still open"
+             if design_boxes else "")
+    return (f"UNDECIDED ({box}): not proven for every design{split}, and {tried} designs "
+            f"searched found {'only: ' + found if found else 'no proven witness'}")
 
 #: most corners the witness search tries (the box's corners when 2^k is at most this)
 MAX_CORNERS = 64

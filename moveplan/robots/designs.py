@@ -35,7 +35,27 @@ from moveplan.core import arith
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots.base import ParallelManipulator
 
-__all__ = ["DesignBox", "DesignParameter", "find_ranges"]
+__all__ = ["DesignBox", "DesignParameter", "describe_ranges", "find_ranges", "ranged_robot"]
+
+
+def describe_ranges(designs: list[dict]) -> str:
+    """A box of designs as JSON (:meth:`DesignBox.to_json`) in one line:
+    ``L1 in [6.95, 7.05], L3 in [4.95, 5.05]``."""
+    return ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]" for d in designs)
+
+
+def ranged_robot(robot, instead: str):
+    """(nominal robot, its :class:`DesignBox`) of a robot with ranges (anything ``load_robot``
+    takes); InputError naming ``instead`` (what to call for a robot without ranges)
+    otherwise."""
+    from moveplan.robots import load_robot
+
+    nominal = load_robot(robot)
+    box = getattr(nominal, "design_box", None)
+    if box is None:
+        raise InputError(f"this robot gives no ranges: {instead} (a robot file gives a range "
+                         "as [lo, hi] or {\"nominal\": v, \"tol\": t})")
+    return nominal, box
 
 #: the lengths of each robot type's own parameters that may be ranges (kinematic)
 _LENGTHS = {"fivebar": ("L0", "L1", "L2", "L3", "L4"), "delta": ("R", "r", "L_a", "L_b"),
@@ -355,7 +375,14 @@ class DesignBox:
 
     def describe(self) -> str:
         """The box in one line: ``L1 in [6.95, 7.05], L3 in [4.95, 5.05]``."""
-        return ", ".join(f"{p.name} in [{p.low:.10g}, {p.high:.10g}]" for p in self.parameters)
+        return describe_ranges(self.to_json())
+
+    @property
+    def changes_bodies(self) -> bool:
+        """Whether a range changes a body (a radius, an obstacle): the outer and inner interval
+        robots then differ, and a collision proven on the outer one is none for every
+        design."""
+        return any(p.role == "collision" for p in self.parameters)
 
     # ------------------------------------------------------------------------ the interval robot
     def interval_robot(self, bodies: str = "outer"):

@@ -274,16 +274,12 @@ class IntervalRobot(ParallelManipulator):
         monotone terms, as the RR legs' are, the extreme corner of each bound)."""
         if self._bounds is None:
             box = self.design_box
-            if len(box) <= 8:
-                designs = list(box.corners())
-            else:
-                designs = self._extreme_corners(box)
             bounds = [self.point.workspace_bounds]
-            for values in designs:
-                try:
-                    bounds.append(box.design(values).workspace_bounds)
-                except MoveplanError:  # a design that cannot be built reaches nothing
-                    continue
+            if len(box) <= 8:
+                bounds += [self._reach(box, values) for values in box.corners()]
+            else:
+                bounds += self._extreme_reaches(box, bounds[0].shape[0])
+            bounds = [b for b in bounds if b is not None]
             hull = np.stack([np.min([b[:, 0] for b in bounds], axis=0),
                              np.max([b[:, 1] for b in bounds], axis=0)], axis=1)
             pad = 1e-9 * (hull[:, 1] - hull[:, 0]) + 1e-300
@@ -291,34 +287,35 @@ class IntervalRobot(ParallelManipulator):
         return self._bounds.copy()
 
     @staticmethod
-    def _extreme_corners(box) -> list[np.ndarray]:
-        """One-at-a-time designs, then per pose coordinate and side the corner with every
-        parameter at the end that moved that bound outward alone (see workspace_bounds)."""
+    def _reach(box, values) -> np.ndarray | None:
+        """The workspace box of one design (None: a design that cannot be built reaches
+        nothing)."""
+        try:
+            return box.design(values).workspace_bounds
+        except MoveplanError:
+            return None
+
+    @classmethod
+    def _extreme_reaches(cls, box, n: int) -> list:
+        """The workspace boxes of the one-at-a-time designs and, per pose coordinate and
+        side, of the corner with every parameter at the end that moved that bound outward
+        alone (see workspace_bounds)."""
         count = len(box)
-        single = {}
-        for k in range(count):
-            for end in (box.lower[k], box.upper[k]):
-                values = np.where(np.arange(count) == k, end, box.nominal)
-                try:
-                    single[(k, float(end))] = box.design(values).workspace_bounds
-                except MoveplanError:
-                    single[(k, float(end))] = None
-        designs = [np.where(np.arange(count) == k, end, box.nominal)
-                   for (k, end) in single]
-        nominal = box.design(box.nominal).workspace_bounds
-        for j in range(nominal.shape[0]):
+        ends = [(box.lower[k], box.upper[k]) for k in range(count)]
+        single = [[cls._reach(box, np.where(np.arange(count) == k, end, box.nominal))
+                   for end in ends[k]] for k in range(count)]
+        out = [b for pair in single for b in pair]
+        for j in range(n):
             for side, outward in ((0, -1.0), (1, 1.0)):
                 corner = np.array(box.nominal, dtype=float)
-                for k in range(count):
-                    low, high = single[(k, float(box.lower[k]))], single[(k, float(box.upper[k]))]
+                for k, (low, high) in enumerate(single):
                     if low is None or high is None:
                         continue
-                    if outward * (high[j, side] - low[j, side]) > 0:
-                        corner[k] = box.upper[k]
-                    elif outward * (high[j, side] - low[j, side]) < 0:
-                        corner[k] = box.lower[k]
-                designs.append(corner)
-        return designs
+                    step = outward * (high[j, side] - low[j, side])
+                    if step != 0:
+                        corner[k] = ends[k][1] if step > 0 else ends[k][0]
+                out.append(cls._reach(box, corner))
+        return out
 
     @property
     def joint_bounds(self) -> np.ndarray:

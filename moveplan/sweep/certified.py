@@ -104,9 +104,10 @@ class CertifiedAtlas:
         lines = [f"certified design atlas over {ranges}: {self.tree.n_leaves} boxes of "
                  f"designs, {self.evaluations} asked about, {self.seconds:.1f} s with "
                  f"{self.jobs} worker(s)"]
+        table = self.leaves()
         for name in self.paths:
             a = self.area(name)
-            counts = {v: int(np.sum(self.leaves()[name] == v)) for v in VERDICTS}
+            counts = {v: int(np.sum(table[name] == v)) for v in VERDICTS}
             lines.append(
                 f"  {name}: feasible for every design on a measure in [{a['inner']:.6g}, "
                 f"{a['outer']:.6g}] (proven bounds, {100 * a['gap']:.1f} % apart) of "
@@ -212,22 +213,11 @@ def certified_figure(atlas: CertifiedAtlas, preset: dict | None = None):
 
 
 def _cell_robot(fixed: dict, names: list[str], lower, upper):
+    """The robot file with each swept number replaced by its closed range [lower, upper]."""
     from moveplan.robots import load_robot
-    from moveplan.sweep.parameters import _walk
+    from moveplan.sweep.parameters import set_values
 
-    data = _with_values(fixed, names, [[float(a), float(b)] for a, b in zip(lower, upper)],
-                        _walk)
-    return load_robot(data)
-
-
-def _with_values(fixed: dict, names, values, walk) -> dict:
-    import copy
-
-    out = copy.deepcopy(fixed)
-    for name, value in zip(names, values):
-        node, key = walk(out, name)
-        node[key] = value
-    return out
+    return load_robot(set_values(fixed, {n: (a, b) for n, a, b in zip(names, lower, upper)}))
 
 
 def _classify_cell(task) -> tuple[int, int, bool]:
@@ -314,7 +304,7 @@ def certified_atlas(robot, parameters, paths, *, depth: int = 6, min_depth: int 
     from moveplan.regions import RegionTree
     from moveplan.robots import load_robot
     from moveplan.sweep.execute import executor
-    from moveplan.sweep.parameters import ParameterRange, _walk, parse_range
+    from moveplan.sweep.parameters import ParameterRange, get_value, parse_range, set_values
     from moveplan.sweep.paths import read_paths
     from moveplan.sweep.run import _check_names
 
@@ -331,9 +321,8 @@ def certified_atlas(robot, parameters, paths, *, depth: int = 6, min_depth: int 
                          "to refine), not a grid's NAME=LO:HI:COUNT")
     fixed = base.to_json()
     for r in ranges:
-        _walk(fixed, r.name)  # an unknown address is an InputError naming the parameters
-    fixed = _with_values(fixed, [r.name for r in ranges if r.fixed],
-                         [r.low for r in ranges if r.fixed], _walk)
+        get_value(fixed, r.name)  # an unknown address is an InputError naming the parameters
+    fixed = set_values(fixed, {r.name: r.low for r in ranges if r.fixed})
     swept = [r for r in ranges if not r.fixed]
     if not swept:
         raise InputError("a certified atlas needs at least one range NAME=LO:HI with LO < HI")
@@ -351,9 +340,9 @@ def certified_atlas(robot, parameters, paths, *, depth: int = 6, min_depth: int 
     options = {"collisions": collisions, "tolerance": DEFAULT_TOLERANCE}
     path_arrays = [np.asarray(points, dtype=float) for points in named.values()]
     box = np.array([[r.low, r.high] for r in swept], dtype=float)
+    _check_enclosed(fixed, names, box)
     with executor(jobs, scheduler) as pool:
         classifier = _DesignClassifier(fixed, names, path_arrays, options, pool)
-        _check_enclosed(fixed, names, box, path_arrays, options)
         tree = RegionTree.certify(box, classifier, min_depth=min_depth, max_depth=depth,
                                   progress=progress)
         workers = pool.workers
@@ -361,28 +350,23 @@ def certified_atlas(robot, parameters, paths, *, depth: int = 6, min_depth: int 
                           time.perf_counter() - started, workers, classifier.unbuildable)
 
 
-def _check_enclosed(fixed, names, box, paths, options) -> None:
-    """Ask the whole box once: a range the proofs do not enclose yet is an InputError here
-    (certify_designs's, which says which), not a silently undecided atlas. A box with designs
-    that cannot be built is left to the tree (its cells say where)."""
-    from moveplan.certify.tolerance import PathQuestion
+def _check_enclosed(fixed, names, box) -> None:
+    """Refuse, once and before any cell, what no cell could answer: a number the robot file
+    takes no range on, or a range the proofs do not enclose yet (the interval robot's
+    InputError, which says which). A box with designs that cannot be built is left to the
+    tree (its cells say where)."""
     from moveplan.robots import load_robot
-    from moveplan.sweep.parameters import _walk
+    from moveplan.sweep.parameters import set_values
 
     centre = 0.5 * box[:, 0] + 0.5 * box[:, 1]
     try:  # a range of zero width at the centre: refused only when ranges are not taken there
-        _cell_robot(fixed, names, centre, centre)
+        robot = _cell_robot(fixed, names, centre, centre)
     except RobotDefinitionError as error:
         try:
-            load_robot(_with_values(fixed, names, [float(v) for v in centre], _walk))
+            load_robot(set_values(fixed, dict(zip(names, centre))))
         except RobotDefinitionError:
-            pass  # the centre design itself cannot be built: the tree says where
-        else:
-            raise InputError(f"this robot file takes no range on {', '.join(names)} (a "
-                             f"certified atlas needs ranges the proofs enclose): "
-                             f"{error}") from None
-    try:
-        robot = _cell_robot(fixed, names, box[:, 0], box[:, 1])
-    except RobotDefinitionError:
-        return
-    PathQuestion(paths[0], dict(options)).every(robot.design_box)
+            return  # the centre design itself cannot be built: the tree says where
+        raise InputError(f"this robot file takes no range on {', '.join(names)} (a "
+                         f"certified atlas needs ranges the proofs enclose): "
+                         f"{error}") from None
+    robot.design_box.interval_robot("outer")

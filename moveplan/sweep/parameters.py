@@ -112,12 +112,14 @@ def get_value(data: Any, address: str) -> float:
     return float(node[key])
 
 
-def set_values(data: dict, values: dict[str, float]) -> dict:
-    """A deep copy of the robot description with each address set to its value."""
+def set_values(data: dict, values: dict) -> dict:
+    """A deep copy of the robot description with each address set to its value: a number,
+    or a range ``(lo, hi)`` (written ``[lo, hi]``, a range of the robot file)."""
     out = copy.deepcopy(data)
     for address, value in values.items():
         node, key = _walk(out, address)
-        node[key] = float(value)
+        node[key] = ([float(v) for v in value] if isinstance(value, (list, tuple))
+                     else float(value))
     return out
 
 

@@ -25,6 +25,7 @@ from moveplan.core.fmt import number, percent, vector
 from moveplan.errors import InputError
 from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots.base import ParallelManipulator, chart_label
+from moveplan.robots.designs import describe_ranges
 from moveplan.verification.search import ChartSearch, Counterexample, describe_function
 
 __all__ = ["STATUSES", "ChartCheck", "Counterexample", "Verification", "check_box", "largest_box",
@@ -137,9 +138,9 @@ class Verification:
                             if a['scale_refuted'] is not None else
                             f"not proven at {number(a['scale_upper'])}"))
             if a.get("designs"):
-                lines.append("  for every design of " + ", ".join(
-                    f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]" for d in a["designs"])
-                    + " (the interval robot; a scale tried and not proven is not refuted)")
+                lines.append("  for every design of " + describe_ranges(a["designs"])
+                             + " (the interval robot; a scale tried and not proven is not "
+                             "refuted)")
         for c in self.candidates:
             lines.append(f"  {c.label}: {c.status}, {percent(c.proven_fraction, 1.0)} proven, "
                          f"{c.boxes} boxes")

@@ -22,7 +22,6 @@ proves: a proven lower bound, for every design, on the largest such uniform box.
 
 from __future__ import annotations
 
-import numbers
 import time
 from dataclasses import dataclass, field
 
@@ -31,7 +30,13 @@ import numpy as np
 from moveplan.core.fmt import number, vector
 from moveplan.errors import InputError
 from moveplan.robots.base import ParallelManipulator, chart_label
-from moveplan.robots.design_search import answer_for_every_design
+from moveplan.robots.design_search import (
+    answer_for_every_design,
+    design_words,
+    split_words,
+    undecided_words,
+)
+from moveplan.robots.designs import describe_ranges, ranged_robot
 from moveplan.verification.box import DEFAULT_MAX_BOXES, Verification, largest_box, verify
 
 __all__ = ["DesignVerification", "VERDICTS", "largest_box_designs", "verify_designs"]
@@ -40,10 +45,6 @@ __all__ = ["DesignVerification", "VERDICTS", "largest_box_designs", "verify_desi
 VERDICTS = ("proven", "violated", "depends", "undecided")
 _VERDICT = {"yes": "proven", "no": "violated", "depends": "depends", "undecided": "undecided"}
 _LEAF = {"yes": "proven", "no": "violated", "open": "open"}
-
-
-def _design_words(design: dict) -> str:
-    return ", ".join(f"{k} = {number(v)}" for k, v in design.items())
 
 
 @dataclass
@@ -109,14 +110,9 @@ class DesignVerification:
         """Proven for every design of the box of designs."""
         return self.status == "proven"
 
-    def _box_words(self) -> str:
-        return ", ".join(f"{d['name']} in [{d['low']:.10g}, {d['high']:.10g}]"
-                         for d in self.designs)
-
     def headline(self) -> str:
-        designs = self._box_words()
-        split = (f" on each of {len(self.design_boxes)} sub-boxes of designs"
-                 if self.design_boxes else "")
+        designs = describe_ranges(self.designs)
+        split = split_words(self.design_boxes)
         if self.status == "proven":
             every = self.every_design
             where = (f"chart {chart_label(*every.chart)}" if every.status == "proven"
@@ -129,16 +125,12 @@ class DesignVerification:
             at = "" if c is None else f", e.g. {c.reason.replace('_', ' ')} at X={vector(c.X)}"
             return (f"VIOLATED FOR EVERY DESIGN ({designs}), proven{split}: every chart has a "
                     f"counterexample proven for every design{at}")
-        found = "; ".join(f"{w.verification.status} at {_design_words(w.design)}"
+        found = "; ".join(f"{w.verification.status} at {design_words(w.design)}"
                           for w in self.witnesses)
         if self.status == "depends":
             return (f"DEPENDS ON THE DESIGN ({designs}): witnesses found by search, each "
                     f"proven by its own verification as a point design: {found}")
-        opened = sum(leaf["verdict"] == "open" for leaf in self.design_boxes)
-        split = (f", {opened} of {len(self.design_boxes)} sub-boxes of designs still open"
-                 if self.design_boxes else "")
-        return (f"UNDECIDED ({designs}): not proven for every design{split}, and {self.tried} "
-                f"designs searched found {'only: ' + found if found else 'no proven witness'}")
+        return undecided_words(designs, self.design_boxes, self.tried, found)
 
     def summary(self) -> str:
         lines = [self.headline()]
@@ -150,10 +142,10 @@ class DesignVerification:
             lines.append("  every design (bodies shrunk to be held by every design's; every "
                          "chart tried): " + self.every_design_inner.headline())
         for w in self.witnesses:
-            lines.append(f"  witness {_design_words(w.design)}: {w.verification.headline()}")
+            lines.append(f"  witness {design_words(w.design)}: {w.verification.headline()}")
         if self.unbuildable:
             lines.append(f"  {len(self.unbuildable)} searched design(s) cannot be built, e.g. "
-                         f"{_design_words(self.unbuildable[0]['design'])}: "
+                         f"{design_words(self.unbuildable[0]['design'])}: "
                          f"{self.unbuildable[0]['reason']}")
         lines.append(f"  {number(self.time_s)} s")
         return "\n".join(lines)
@@ -196,8 +188,7 @@ class _BoxQuestion:
                        max_boxes=self.max_boxes)
         if outer.status == "proven":
             return "yes", (outer, None)
-        changes_bodies = self.collisions and any(p.role == "collision"
-                                                 for p in dbox.parameters)
+        changes_bodies = self.collisions and dbox.changes_bodies
         inner_robot = dbox.interval_robot("inner" if changes_bodies else "outer")
         inner = self._every_chart(inner_robot)
         if inner.status == "violated":
@@ -209,24 +200,6 @@ class _BoxQuestion:
         if found.status == "undecided":
             return None, found
         return found.status == "proven", found
-
-
-def _check_count(value, name: str, low: int, high: int) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) \
-            or not low <= value <= high:
-        raise InputError(f"{name} must be a whole number in [{low}, {high}]; got {value!r}")
-    return int(value)
-
-
-def _design_box(robot):
-    from moveplan.robots import load_robot
-
-    robot = load_robot(robot)
-    box = robot.design_box
-    if box is None:
-        raise InputError("this robot gives no ranges: verify it with verify (a robot file "
-                         "gives a range as [lo, hi] or {\"nominal\": v, \"tol\": t})")
-    return robot, box
 
 
 def verify_designs(robot, box, *, samples: int = 16, seed: int = 0, boxes: int = 8,
@@ -268,15 +241,15 @@ def verify_designs(robot, box, *, samples: int = 16, seed: int = 0, boxes: int =
     >>> verify_designs(robot, [[4.0, 5.0], [5.5, 6.5]]).status
     'proven'
     """
-    from moveplan.core.checks import check_flag
+    from moveplan.core.checks import check_flag, check_whole
     from moveplan.verification.box import check_box
 
     started = time.perf_counter()
-    nominal, dbox = _design_box(robot)
+    nominal, dbox = ranged_robot(robot, "verify it with verify")
     pose_box = check_box(nominal, box)
-    samples = _check_count(samples, "samples", 0, 10_000)
-    boxes = _check_count(boxes, "boxes", 1, 4096)
-    max_boxes = _check_count(max_boxes, "max_boxes", 1, 10**9)
+    samples = check_whole(samples, "samples", 0, 10_000)
+    boxes = check_whole(boxes, "boxes", 1, 4096)
+    max_boxes = check_whole(max_boxes, "max_boxes", 1, 10**9)
     question = _BoxQuestion(pose_box, check_flag(collisions, "collisions"), max_boxes)
     found = answer_for_every_design(dbox, question, samples=samples, seed=seed, boxes=boxes)
     outer, inner = found.evidence
@@ -300,7 +273,7 @@ def largest_box_designs(robot, X, **options) -> Verification:
     scale tried and not proven. ``around["designs"]`` is the box of designs.
     ``options``: those of :func:`~moveplan.verification.largest_box`.
     """
-    _, dbox = _design_box(robot)
+    _, dbox = ranged_robot(robot, "verify it with verify")
     try:
         result = largest_box(dbox.interval_robot("outer"), X, **options)
     except InputError as error:
