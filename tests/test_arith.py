@@ -7,6 +7,8 @@ enclosure must contain every value of the function on the box.
 
 from __future__ import annotations
 
+import math
+
 import mpmath
 import numpy as np
 import pytest
@@ -288,3 +290,20 @@ def test_box_statuses_agree_with_dense_float_points(name):
             assert not np.any((status == arith.NEGATIVE) & (values > 0))
         decided = (status != arith.UNKNOWN).mean()
         assert decided > 0.8  # small boxes: most signs are proven
+
+
+def test_a_constant_defers_to_centred_forms_and_stays_a_constant():
+    """An interval constant of a model (a design parameter) combines with a pose's centred form
+    on either side, also after this module's functions, and encloses what it computes."""
+    c = arith.constant(1.0, 2.0)
+    (d,) = arith.Dual.variables(arith.box([[0.5]], [[1.5]]))
+    for value in (c - d, d - c, c * d, d / c, arith.sqrt(c) + d, arith.sqr(c - 3.0) * d,
+                  arith.minimum(c, 1.5) - d, arith.cos(c) + d):
+        assert isinstance(value, arith.Dual)
+    for value in (arith.sqrt(c), arith.sqr(c), c * 2.0, 1.0 - c, arith.maximum(c, 1.2), -c):
+        assert isinstance(value, arith.Constant)
+    plain = arith.box([[0.0]], [[1.0]])[0]
+    assert not isinstance(c + plain, arith.Constant)  # a pose's interval is no constant
+    enclosed = (arith.sqrt(c) + d).value
+    for x, k in ((0.5, 1.0), (1.5, 2.0), (1.0, 1.44)):
+        assert enclosed.lo <= math.sqrt(k) + x <= enclosed.hi

@@ -218,16 +218,6 @@ def test_enclosures_hold_every_design_and_pose():
     assert apart_checked > 1000
 
 
-def test_unenclosed_ranges_say_so():
-    robot = load_robot({"type": "parallel", "platform": "point",
-                        "legs": [{"kind": "PR", "base": [0, 0], "axis": [1, 0],
-                                  "distal": [5.9, 6.1], "limits": [-2, 6]},
-                                 {"kind": "PR", "base": [8, 0], "axis": [1, 0], "distal": 6,
-                                  "limits": [2, 10]}]})
-    with pytest.raises(InputError, match="not yet"):
-        certify_designs(robot, CD)
-
-
 # ---------------------------------------------------------------- verdicts for every design
 @pytest.mark.slow
 def test_cd_is_feasible_for_every_design_and_each_design_agrees():

@@ -26,7 +26,8 @@ import ival
 import numpy as np
 
 __all__ = [
-    "Dual", "Interval", "box", "cos", "hull", "is_interval", "lower", "maximum", "minimum",
+    "Constant", "Dual", "Interval", "box", "constant", "cos", "hull", "is_interval", "lower",
+    "maximum", "minimum",
     "concat", "lift", "point", "sign3", "sin", "sqr", "sqrt", "take", "take_points", "upper",
     "where_known",
     "NEGATIVE", "POSITIVE", "UNKNOWN",
@@ -95,6 +96,68 @@ def hull(a, b):
     return Interval(np.minimum(a, b), np.maximum(a, b))
 
 
+class Constant(Interval):
+    """An interval constant of a model (a design parameter known to a range: the interval
+    robot of a box of designs, :mod:`moveplan.robots.interval`): an interval, except that with
+    a centred form (:class:`Dual`) on the other side it defers to the centred form's operator
+    (``constant - dual``), and that what it computes, with constants and floats or through
+    this module's functions, stays a constant."""
+
+    @staticmethod
+    def of(value) -> Constant:
+        out = Constant.__new__(Constant)
+        out.lo, out.hi = value.lo, value.hi
+        return out
+
+    def _apply(self, name: str, other):
+        if isinstance(other, Dual):
+            return NotImplemented
+        result = getattr(Interval, name)(self, other)
+        if result is NotImplemented or (is_interval(other) and not isinstance(other, Constant)):
+            return result
+        return Constant.of(result)
+
+    def __add__(self, other):
+        return self._apply("__add__", other)
+
+    def __radd__(self, other):
+        return self._apply("__radd__", other)
+
+    def __sub__(self, other):
+        return self._apply("__sub__", other)
+
+    def __rsub__(self, other):
+        return self._apply("__rsub__", other)
+
+    def __mul__(self, other):
+        return self._apply("__mul__", other)
+
+    def __rmul__(self, other):
+        return self._apply("__rmul__", other)
+
+    def __truediv__(self, other):
+        return self._apply("__truediv__", other)
+
+    def __rtruediv__(self, other):
+        return self._apply("__rtruediv__", other)
+
+    def __neg__(self):
+        return Constant.of(Interval.__neg__(self))
+
+
+def constant(low: float, high: float) -> Constant:
+    """The interval constant [low, high] (see :class:`Constant`)."""
+    return Constant.of(Interval(low, high))
+
+
+def _kept(result, *operands):
+    """``result`` as a :class:`Constant` when every interval among ``operands`` is one."""
+    intervals = [x for x in operands if is_interval(x)]
+    if intervals and all(isinstance(x, Constant) for x in intervals):
+        return Constant.of(result)
+    return result
+
+
 def _as_interval(x) -> Interval:
     if is_interval(x):
         return x
@@ -126,7 +189,8 @@ def sqr(x):
     if isinstance(x, Dual):
         return x._square()
     if is_interval(x):
-        return ival.sqr(x)
+        out = ival.sqr(x)
+        return Constant.of(out) if isinstance(x, Constant) else out
     return x * x
 
 
@@ -138,7 +202,8 @@ def sqrt(x):
     if isinstance(x, Dual):
         return x._sqrt()
     if is_interval(x):
-        return ival.sqrt(x)
+        out = ival.sqrt(x)
+        return Constant.of(out) if isinstance(x, Constant) else out
     if _is_object(x):
         return _object_apply("sqrt", x)
     with np.errstate(invalid="ignore"):
@@ -152,7 +217,10 @@ def cos(x):
         return x._trig(cos, lambda v: -sin(v))
     if _is_object(x):
         return _object_apply("cos", x)
-    return ival.cos(x) if is_interval(x) else np.cos(x)
+    if is_interval(x):
+        out = ival.cos(x)
+        return Constant.of(out) if isinstance(x, Constant) else out
+    return np.cos(x)
 
 
 def sin(x):
@@ -162,7 +230,10 @@ def sin(x):
         return x._trig(sin, cos)
     if _is_object(x):
         return _object_apply("sin", x)
-    return ival.sin(x) if is_interval(x) else np.sin(x)
+    if is_interval(x):
+        out = ival.sin(x)
+        return Constant.of(out) if isinstance(x, Constant) else out
+    return np.sin(x)
 
 
 def minimum(a, *rest):
@@ -186,14 +257,14 @@ def _extreme2(a, b, smaller: bool):
     if isinstance(a, Dual) or isinstance(b, Dual):
         return Dual._extreme(a, b, smaller=smaller)
     if is_interval(a) or is_interval(b):
-        a, b = _as_interval(a), _as_interval(b)
-        if np.ndim(a.lo) == 0 and np.ndim(b.lo) == 0:  # two single intervals
-            return (ival.min if smaller else ival.max)(a, b)
+        x, y = _as_interval(a), _as_interval(b)
+        if np.ndim(x.lo) == 0 and np.ndim(y.lo) == 0:  # two single intervals
+            return _kept((ival.min if smaller else ival.max)(x, y), a, b)
         # min and max of intervals are those of their ends, exact: on the ends as numpy does
         # them (a NaN end, the empty interval, gives the empty interval as 1788 wants), several
         # times cheaper than crival's checked call
         pick = np.minimum if smaller else np.maximum
-        return _checked_ends(pick(a.lo, b.lo), pick(a.hi, b.hi))
+        return _kept(_checked_ends(pick(x.lo, y.lo), pick(x.hi, y.hi)), a, b)
     return np.minimum(a, b) if smaller else np.maximum(a, b)
 
 

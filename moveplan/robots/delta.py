@@ -43,6 +43,7 @@ serves the proofs, the numpy and the fcl collision checks and the drawings.
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 
@@ -94,6 +95,10 @@ class Delta(ParallelRobot):
     BODY_NAMES = ("base", "leg1.arm", "leg1.forearm", "leg2.arm", "leg2.forearm", "leg3.arm",
                   "leg3.forearm", "platform")
 
+    #: the plates' radii when a file leaves them out: (the length they follow, a margin);
+    #: a range on that length then changes the plate too (moveplan.robots.designs)
+    DERIVED_RADII: ClassVar[dict] = {"base_radius": ("R", 0.02), "platform_radius": ("r", 0.0)}
+
     def __init__(
         self,
         R: float = 0.20,
@@ -123,11 +128,11 @@ class Delta(ParallelRobot):
                                        f"R={self.R:g}, r={self.r:g}")
         self.arm_radius = length("arm_radius", arm_radius, allow_zero=True)
         self.forearm_radius = length("forearm_radius", forearm_radius, allow_zero=True)
-        self.base_radius = length("base_radius", self.R + 0.02 if base_radius is None
-                                  else base_radius)
+        self.base_radius = length("base_radius", self._derived("base_radius")
+                                  if base_radius is None else base_radius)
         self.base_thickness = length("base_thickness", base_thickness)
-        platform_radius = length("platform_radius", self.r if platform_radius is None
-                                 else platform_radius)
+        platform_radius = length("platform_radius", self._derived("platform_radius")
+                                 if platform_radius is None else platform_radius)
         self.platform_thickness = length("platform_thickness", platform_thickness)
         for what, radius, thickness in (("base", self.base_radius, self.base_thickness),
                                         ("platform", platform_radius,
@@ -163,6 +168,10 @@ class Delta(ParallelRobot):
             raise RobotDefinitionError("this Delta cannot close: no platform position is "
                                        "reachable by the three legs") from None
         self.platform_radius = platform_radius  # (the plate's; the generic one is for 2-D)
+
+    def _derived(self, radius: str) -> float:
+        length, margin = self.DERIVED_RADII[radius]
+        return getattr(self, length) + margin
 
     @classmethod
     def preset(cls) -> Delta:

@@ -379,10 +379,20 @@ class DesignBox:
 
     @property
     def changes_bodies(self) -> bool:
-        """Whether a range changes a body (a radius, an obstacle): the outer and inner interval
-        robots then differ, and a collision proven on the outer one is none for every
-        design."""
-        return any(p.role == "collision" for p in self.parameters)
+        """Whether a range changes a body (a radius, an obstacle, a length a body's size
+        follows): the outer and inner interval robots then differ, and a collision proven on
+        the outer one is none for every design."""
+        return any(p.role == "collision" for p in self.parameters) or bool(self.derived_radii())
+
+    def derived_radii(self) -> list[tuple[str, DesignParameter, float]]:
+        """The radii the robot type derives from a ranged length when the file leaves them out
+        (the Delta's plates follow R and r: ``DERIVED_RADII`` of its class), as (radius key,
+        the length's parameter, margin): radius = length + margin."""
+        from moveplan.robots import ROBOT_TYPES
+
+        derived = getattr(ROBOT_TYPES.get(self.data.get("type")), "DERIVED_RADII", {})
+        return [(key, p, margin) for key, (length, margin) in derived.items()
+                if self.data.get(key) is None for p in self.parameters if p.path == (length,)]
 
     # ------------------------------------------------------------------------ the interval robot
     def interval_robot(self, bodies: str = "outer"):

@@ -32,10 +32,13 @@ def interval_robot(box: DesignBox, bodies: str = "outer") -> IntervalRobot:
     kinematic = {}
     for parameter in box.parameters:
         if parameter.role == "kinematic":
-            kinematic[parameter.path] = _parameter(parameter.low, parameter.high)
+            kinematic[parameter.path] = arith.constant(parameter.low, parameter.high)
         else:
             _collision_bound(data, parameter, bodies)
     _bound_obstacles(data, box, bodies)
+    for key, parameter, margin in box.derived_radii():  # a plate that follows a ranged length
+        data[key] = (_up(parameter.high + margin) if bodies == "outer"
+                     else _down(parameter.low + margin))
     point = robot_from_dict(data, box.base_dir)
     if not kinematic:
         return IntervalRobot(point, point, box, bodies)
@@ -119,86 +122,21 @@ def _down(x: float) -> float:
 
 
 # ---------------------------------------------------------------------- the enclosed kinematics
-class _Parameter(arith.Interval):
-    """An interval constant of the model: crival's interval, except that with a centred form
-    (:class:`~moveplan.core.arith.Dual`) on the other side it defers to the centred form's own
-    operator (``constant - dual``), and that what it computes stays a parameter."""
-
-    @staticmethod
-    def of(value) -> _Parameter:
-        out = _Parameter.__new__(_Parameter)
-        out.lo, out.hi = value.lo, value.hi
-        return out
-
-    def _apply(self, name: str, other):
-        if isinstance(other, arith.Dual):
-            return NotImplemented
-        result = getattr(arith.Interval, name)(self, other)
-        return result if result is NotImplemented else _Parameter.of(result)
-
-    def __add__(self, other):
-        return self._apply("__add__", other)
-
-    def __radd__(self, other):
-        return self._apply("__radd__", other)
-
-    def __sub__(self, other):
-        return self._apply("__sub__", other)
-
-    def __rsub__(self, other):
-        return self._apply("__rsub__", other)
-
-    def __mul__(self, other):
-        return self._apply("__mul__", other)
-
-    def __rmul__(self, other):
-        return self._apply("__rmul__", other)
-
-    def __truediv__(self, other):
-        return self._apply("__truediv__", other)
-
-    def __rtruediv__(self, other):
-        return self._apply("__rtruediv__", other)
-
-    def __neg__(self):
-        return _Parameter.of(arith.Interval.__neg__(self))
-
-
-def _parameter(low: float, high: float) -> _Parameter:
-    return _Parameter.of(arith.Interval(low, high))
-
-
 def _enclosed(point, data: dict, kinematic: dict) -> ParallelManipulator:
     """A copy of ``point`` whose ranged kinematic parameters are intervals (chart_terms on
-    boxes only). Supported: the five-bar's L0 ... L4, and on a point platform the base
-    points, proximal and distal lengths of RR legs."""
-    from moveplan.robots.fivebar import FiveBar
-    from moveplan.robots.legs import RR
-    from moveplan.robots.parallel import ParallelRobot
+    boxes only): the legs' base points and lengths and the platform's attach points of a robot
+    on a point, translation or planar platform, with the constants its legs and its platform
+    derive from them recomputed over the intervals (:meth:`Leg._derive`,
+    :meth:`ParallelRobot._constants`)."""
+    from moveplan.robots.parallel import ParallelRobot, _turn
 
-    # every ranged parameter as (leg index, attribute, coordinate or None)
-    changes: dict[int, dict] = {}
     names = {path: ".".join(map(str, path)) for path in kinematic}
-    if type(point) is FiveBar:
-        where = {"L0": (1, "base", 0), "L1": (0, "arm", None), "L2": (0, "link", None),
-                 "L3": (1, "arm", None), "L4": (1, "link", None)}
-        for path, value in kinematic.items():
-            leg, attribute, k = where[path[0]]
-            changes.setdefault(leg, {})[(attribute, k)] = value
-    elif (type(point) is ParallelRobot and point.platform.kind == "point"
-          and all(isinstance(leg, RR) for leg in point.legs)):
-        attributes = {"base": "base", "proximal": "arm", "distal": "link"}
-        for path, value in kinematic.items():
-            if path[0] != "legs" or path[2] not in attributes:
-                raise InputError(f"the proofs under tolerance do not yet enclose a range on "
-                                 f"{names[path]}: certify point designs instead")
-            k = path[3] if len(path) > 3 else None
-            changes.setdefault(path[1], {})[(attributes[path[2]], k)] = value
-    else:
+    if not isinstance(point, ParallelRobot) or point.platform.kind == "spatial":
         listed = ", ".join(sorted(names.values()))
-        raise InputError(f"the proofs under tolerance enclose ranges of lengths and base "
-                         f"points on the five-bar and on point-platform robots of RR legs; "
-                         f"not yet {listed} of this robot: certify point designs instead")
+        raise InputError(f"the proofs under tolerance enclose lengths and points on point, "
+                         f"planar and translation platforms; not yet {listed} of this robot "
+                         f"(a spatial platform's): certify point designs instead")
+    changes, attach = _changes(point, kinematic, names)
     enclosed = copy.copy(point)
     legs = list(point.legs)
     for i, leg_changes in changes.items():
@@ -210,21 +148,74 @@ def _enclosed(point, data: dict, kinematic: dict) -> ParallelManipulator:
             else:
                 setattr(leg, attribute, value)
         leg.base = tuple(base)
-        # the constants RR.solve reads, from the interval lengths
-        if arith.is_interval(leg.arm) or arith.is_interval(leg.link):
-            arm, link = (v if arith.is_interval(v) else _parameter(v, v)
-                         for v in (leg.arm, leg.link))
-            leg._k0 = _Parameter.of(arith.sqr(arm) - arith.sqr(link))
-            leg._inner0 = _Parameter.of(arith.sqr(arm - link))
-            leg._outer0 = _Parameter.of(arith.sqr(arm + link))
+        leg._derive()
         legs[i] = leg
     enclosed.legs = tuple(legs)
-    enclosed._offset_minus_base = [
-        tuple(_Parameter.of(float(a[k]) - c) if arith.is_interval(c) else float(a[k] - c)
-              for k, c in enumerate(leg.base)) if any(
-            arith.is_interval(c) for c in leg.base) else offset
-        for a, leg, offset in zip(point.attach, legs, point._offset_minus_base)]
+    if attach:
+        points = np.array(point.attach, dtype=object)
+        for (i, k), value in attach.items():
+            points[i, k] = value
+        enclosed.attach = points
+    enclosed._constants()
+    if attach and point.platform_body == "polygon":
+        turn = _turn(enclosed.attach)
+        if not (turn.lo > 0 or turn.hi < 0):
+            raise InputError("the platform's attach points turn both ways within the design "
+                             "box (its polygon flips over): narrow their ranges")
     return enclosed
+
+
+def _changes(point, kinematic: dict, names: dict) -> tuple[dict, dict]:
+    """Every ranged kinematic parameter as {leg: {(attribute, coordinate or None): value}} and
+    {(leg, coordinate): value} of the attach points."""
+    from moveplan.robots.delta import _LEG_COS, _LEG_SIN, Delta
+    from moveplan.robots.fivebar import FiveBar
+    from moveplan.robots.legs import _Revolute, _Slider
+    from moveplan.robots.parallel import ParallelRobot
+
+    changes: dict[int, dict] = {}
+    attach: dict[tuple, object] = {}
+    for path, value in kinematic.items():
+        if type(point) is FiveBar:
+            leg, attribute, k = {"L0": (1, "base", 0), "L1": (0, "arm", None),
+                                 "L2": (0, "link", None), "L3": (1, "arm", None),
+                                 "L4": (1, "link", None)}[path[0]]
+            changes.setdefault(leg, {})[(attribute, k)] = value
+        elif type(point) is Delta:
+            for i, (c, s) in enumerate(zip(_LEG_COS, _LEG_SIN)):
+                if path[0] in ("R", "r"):  # the shoulders at R e_i, the platform's joints r e_i
+                    x, y = (value * c if c else 0.0), (value * s if s else 0.0)
+                    if path[0] == "R":
+                        changes.setdefault(i, {}).update({("base", 0): x, ("base", 1): y})
+                    else:
+                        attach.update({(i, 0): x, (i, 1): y})
+                else:
+                    attribute = "arm" if path[0] == "L_a" else "link"
+                    changes.setdefault(i, {})[(attribute, None)] = value
+        elif type(point) is ParallelRobot and path[0] == "legs":
+            i, key = path[1], path[2]
+            leg = point.legs[i]
+            if key == "attach":
+                attach[(i, path[3])] = value
+            elif key == "base":
+                changes.setdefault(i, {})[("base", path[3])] = value
+            elif isinstance(leg, _Revolute) and key in ("proximal", "arm"):
+                changes.setdefault(i, {})[("arm", None)] = value
+            elif isinstance(leg, (_Revolute, _Slider)) and key in ("distal", "rod"):
+                changes.setdefault(i, {})[("link", None)] = value
+            else:
+                raise InputError(f"{names[path]}: a {leg.kind} leg has no length {key!r}")
+        else:
+            raise InputError(f"the proofs under tolerance do not yet enclose a range on "
+                             f"{names[path]} of this robot: certify point designs instead")
+    return changes, attach
+
+
+def _leg_reaches(robot) -> np.ndarray:
+    """The pose box each leg of ``robot`` allows (its reach box through the platform), (legs,
+    dof, 2): their intersection is the robot's workspace box."""
+    return np.stack([robot.platform.bounds([leg.reach_box()], robot.attach[i:i + 1])
+                     for i, leg in enumerate(robot.legs)])
 
 
 class IntervalRobot(ParallelManipulator):
@@ -266,38 +257,42 @@ class IntervalRobot(ParallelManipulator):
 
     @property
     def workspace_bounds(self) -> np.ndarray:
-        """The hull of the workspace boxes of the box's corner designs, widened by 1e-9 of
-        its size: for legs whose reach boxes are monotone in each parameter (RR legs: base +-
-        (proximal + distal)) it holds every design's. Beyond 8 ranged parameters (2^k
-        corners), the corners are those that push each bound outward: each parameter at the
-        end that moves that bound out when it alone is at an end (for bounds that are sums of
-        monotone terms, as the RR legs' are, the extreme corner of each bound)."""
+        """A box that holds every design's workspace box, widened by 1e-9 of its size: for each
+        leg, the hull of the pose boxes that leg allows in the box's corner designs, then their
+        intersection. Each leg's box is monotone in each parameter (a base coordinate plus or
+        minus lengths, a length times a cosine's range, an attach point's norm: convex), so its
+        hull over the corners holds its every design's; and the intersection of those hulls
+        holds every design's intersection, even where a parameter moves several legs (the
+        Delta's R). Beyond 8 ranged parameters (2^k corners), the corners are those that push
+        each leg's bound outward: each parameter at the end that moves that bound out when it
+        alone is at an end (for bounds that are sums of monotone terms, the extreme corner of
+        each bound)."""
         if self._bounds is None:
             box = self.design_box
-            bounds = [self.point.workspace_bounds]
+            reaches = [_leg_reaches(self.point)]
             if len(box) <= 8:
-                bounds += [self._reach(box, values) for values in box.corners()]
+                reaches += [self._reach(box, values) for values in box.corners()]
             else:
-                bounds += self._extreme_reaches(box, bounds[0].shape[0])
-            bounds = [b for b in bounds if b is not None]
-            hull = np.stack([np.min([b[:, 0] for b in bounds], axis=0),
-                             np.max([b[:, 1] for b in bounds], axis=0)], axis=1)
-            pad = 1e-9 * (hull[:, 1] - hull[:, 0]) + 1e-300
-            self._bounds = np.stack([hull[:, 0] - pad, hull[:, 1] + pad], axis=1)
+                reaches += self._extreme_reaches(box, reaches[0].shape)
+            reaches = np.stack([r for r in reaches if r is not None])
+            hull = np.stack([reaches[..., 0].min(axis=0), reaches[..., 1].max(axis=0)], axis=-1)
+            bounds = np.stack([hull[..., 0].max(axis=0), hull[..., 1].min(axis=0)], axis=1)
+            pad = 1e-9 * (bounds[:, 1] - bounds[:, 0]) + 1e-300
+            self._bounds = np.stack([bounds[:, 0] - pad, bounds[:, 1] + pad], axis=1)
         return self._bounds.copy()
 
     @staticmethod
     def _reach(box, values) -> np.ndarray | None:
-        """The workspace box of one design (None: a design that cannot be built reaches
-        nothing)."""
+        """The pose boxes each leg allows in one design, (legs, dof, 2) (None: a design that
+        cannot be built reaches nothing)."""
         try:
-            return box.design(values).workspace_bounds
+            return _leg_reaches(box.design(values))
         except MoveplanError:
             return None
 
     @classmethod
-    def _extreme_reaches(cls, box, n: int) -> list:
-        """The workspace boxes of the one-at-a-time designs and, per pose coordinate and
+    def _extreme_reaches(cls, box, shape: tuple) -> list:
+        """The legs' pose boxes of the one-at-a-time designs and, per leg, pose coordinate and
         side, of the corner with every parameter at the end that moved that bound outward
         alone (see workspace_bounds)."""
         count = len(box)
@@ -305,16 +300,18 @@ class IntervalRobot(ParallelManipulator):
         single = [[cls._reach(box, np.where(np.arange(count) == k, end, box.nominal))
                    for end in ends[k]] for k in range(count)]
         out = [b for pair in single for b in pair]
-        for j in range(n):
-            for side, outward in ((0, -1.0), (1, 1.0)):
-                corner = np.array(box.nominal, dtype=float)
-                for k, (low, high) in enumerate(single):
-                    if low is None or high is None:
-                        continue
-                    step = outward * (high[j, side] - low[j, side])
-                    if step != 0:
-                        corner[k] = ends[k][1] if step > 0 else ends[k][0]
-                out.append(cls._reach(box, corner))
+        legs, n, _ = shape
+        for i in range(legs):
+            for j in range(n):
+                for side, outward in ((0, -1.0), (1, 1.0)):
+                    corner = np.array(box.nominal, dtype=float)
+                    for k, (low, high) in enumerate(single):
+                        if low is None or high is None:
+                            continue
+                        step = outward * (high[i, j, side] - low[i, j, side])
+                        if step != 0:
+                            corner[k] = ends[k][1] if step > 0 else ends[k][0]
+                    out.append(cls._reach(box, corner))
         return out
 
     @property

@@ -122,6 +122,11 @@ def _scaled(value, vector) -> tuple:
     return tuple(0.0 if c == 0.0 else value if c == 1.0 else value * c for c in vector)
 
 
+def _square(x):
+    """x^2 of a float (x * x, as the model always computed it) or of an interval (tight)."""
+    return x * x if type(x) is float else arith.sqr(x)
+
+
 def _trig_range(alpha: float, beta: float, low: float, high: float) -> tuple[float, float]:
     """Range of alpha cos q + beta sin q over q in [low, high] (radians)."""
     points = [low, high]
@@ -177,6 +182,13 @@ class Leg(ABC):
         if self.limits is None:
             return (-math.pi, math.pi)
         return self.limits
+
+    def _derive(self) -> None:
+        """Recompute the constants :meth:`solve` derives from the leg's lengths (part of the
+        model; none by default). Written over :mod:`moveplan.core.arith`, so that the interval
+        robot of a box of designs (:mod:`moveplan.robots.interval`) derives them from interval
+        lengths the same way."""
+        return
 
     # --------------------------------------------------------------------- float kinematics
     @abstractmethod
@@ -287,12 +299,16 @@ class _Revolute(Leg):
         if self.limits is not None and self.limits[1] - self.limits[0] >= _TWO_PI:
             self.limits = None  # one whole turn: no limit at all
         self.arm, self.link = float(arm), float(link)
-        # constants (part of the model): l^2 - d^2, and the limit's cos and sin
-        self._k0 = self.arm * self.arm - self.link * self.link
+        self._derive()
+        # constants (part of the model): the limit's cos and sin
         if self.limits is not None:
             low, high = self.limits
             self._limit = (math.cos(low), math.sin(low), math.cos(high), math.sin(high),
                            high - low <= math.pi)
+
+    def _derive(self) -> None:
+        """l^2 - d^2 (see :meth:`Leg._derive`)."""
+        self._k0 = _square(self.arm) - _square(self.link)
 
     #: the arm's plane: (e1, e2) with q measured from e1 towards e2
     def frame(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -345,9 +361,13 @@ class RR(_Revolute):
 
     def __init__(self, base, proximal: float, distal: float, limits=None, radius=0.0) -> None:
         super().__init__(base, proximal, distal, limits, radius)
+
+    def _derive(self) -> None:
+        """l^2 - d^2, (l - d)^2 and (l + d)^2."""
+        super()._derive()
         l, d = self.arm, self.link
-        self._inner0 = (l - d) * (l - d)
-        self._outer0 = (l + d) * (l + d)
+        self._inner0 = _square(l - d)
+        self._outer0 = _square(l + d)
 
     @property
     def proximal(self) -> float:
@@ -398,7 +418,11 @@ class RUS(_Revolute):
         a, z = self.axis, self.zero
         self._side = (a[1] * z[2] - a[2] * z[1], a[2] * z[0] - a[0] * z[2],
                       a[0] * z[1] - a[1] * z[0])  # axis x zero
-        self._four_l2 = 4.0 * self.arm * self.arm
+
+    def _derive(self) -> None:
+        """l^2 - d^2 and 4 l^2."""
+        super()._derive()
+        self._four_l2 = 4.0 * _square(self.arm)
 
     @property
     def rod(self) -> float:
@@ -507,7 +531,11 @@ class _Slider(Leg):
         super().__init__(base, limits, radius, cones)
         self.axis = tuple(float(c) for c in axis)
         self.link = float(link)
-        self._d2 = self.link * self.link
+        self._derive()
+
+    def _derive(self) -> None:
+        """d^2 (see :meth:`Leg._derive`)."""
+        self._d2 = _square(self.link)
 
     def point(self, q):
         q = np.asarray(q, dtype=float)
@@ -548,9 +576,8 @@ class _Slider(Leg):
         return np.stack([ends.min(axis=0) - self.link, ends.max(axis=0) + self.link], axis=1)
 
     def fixed_links(self, index: int) -> list[Body]:
-        low, high = self.limits
-        a = np.asarray(self.axis)
-        ends = tuple(tuple(float(c) for c in np.asarray(self.base) + t * a) for t in (low, high))
+        # (the base may be an interval: moveplan.robots.interval)
+        ends = tuple(tuple(b + t * a for b, a in zip(self.base, self.axis)) for t in self.limits)
         return [Body(f"leg{index}.rail", "segment", ends, 0.0, frozenset({f"B{index}"}),
                      fixed=True)]
 

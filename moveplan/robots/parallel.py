@@ -17,11 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moveplan.core import arith
 from moveplan.errors import InputError, RobotDefinitionError
 from moveplan.robots import direct as _direct
 from moveplan.robots.base import Body, ChartTerms, Obstacle, ParallelManipulator
 from moveplan.robots.legs import Leg, _plus
-from moveplan.robots.platforms import Platform, _minus
+from moveplan.robots.platforms import Platform, _constant, _minus
 
 __all__ = ["ParallelRobot", "Plate", "hexagon_plate"]
 
@@ -67,9 +68,11 @@ def _batch(values, n: int, what: str) -> np.ndarray:
     return array
 
 
-def _ccw(points) -> bool:
-    (ax, ay), (bx, by), (cx, cy) = points[:3]
-    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0
+def _turn(points):
+    """(b - a) x (c - a) of the first three points (floats, or intervals in the interval robot
+    of a box of designs): > 0 when they turn counter-clockwise."""
+    (ax, ay), (bx, by), (cx, cy) = (tuple(p[:2]) for p in points[:3])
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
 
 
 class ParallelRobot(ParallelManipulator):
@@ -158,8 +161,13 @@ class ParallelRobot(ParallelManipulator):
         """Expressions of constants alone, computed once (part of the model)."""
         self._offset_minus_base = None
         if self.platform.kind in ("point", "translation"):
-            self._offset_minus_base = [tuple(float(a[k] - leg.base[k]) for k in range(len(a)))
+            self._offset_minus_base = [tuple(_constant(a[k] - leg.base[k]) for k in range(len(a)))
                                        for a, leg in zip(self.attach, self.legs)]
+        if self.platform_body == "polygon":  # the polygon's vertices in counter-clockwise order
+            turn = _turn(self.attach)
+            self._polygon_order = list(range(len(self.legs)))
+            if not (turn.lo > 0 if arith.is_interval(turn) else turn > 0):
+                self._polygon_order = [0, *self._polygon_order[:0:-1]]
 
     # ------------------------------------------------------------------------------- sizes
     @property
@@ -348,10 +356,7 @@ class ParallelRobot(ParallelManipulator):
             out.append(Body("platform", "point", (tuple(X[:2]),), self.platform_radius,
                             frozenset({"P"})))
         elif self.platform_body == "polygon":
-            order = list(range(n))
-            if not _ccw([tuple(float(c) for c in a[:2]) for a in self.attach]):
-                order = [order[0], *order[:0:-1]]
-            out.append(Body("platform", "polygon", tuple(C[k] for k in order),
+            out.append(Body("platform", "polygon", tuple(C[k] for k in self._polygon_order),
                             self.platform_radius, platform_joints))
         elif isinstance(self.platform_body, Plate):
             plate = self.platform_body

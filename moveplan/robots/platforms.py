@@ -41,6 +41,12 @@ def _minus(value, constant: float):
     return value if constant == 0.0 else value - constant
 
 
+def _constant(value):
+    """A constant of the model: a float, or the interval the interval robot of a box of designs
+    gives it (:mod:`moveplan.robots.interval`)."""
+    return value if arith.is_interval(value) else float(value)
+
+
 def _sub(a, b):
     """a - b of protocol values where either may be the exact float 0.0."""
     if type(b) is float and b == 0.0:
@@ -179,8 +185,9 @@ class PlanarPlatform(Platform):
 
     def offsets(self, X, attach):
         c, s = arith.cos(X[2]), arith.sin(X[2])
-        return [(_sub(_times(c, float(ax)), _times(s, float(ay))),
-                 _plus(_times(s, float(ax)), _times(c, float(ay)))) for ax, ay in attach], (c, s)
+        attach = [(_constant(ax), _constant(ay)) for ax, ay in attach]
+        return [(_sub(_times(c, ax), _times(s, ay)), _plus(_times(s, ax), _times(c, ay)))
+                for ax, ay in attach], (c, s)
 
     def offsets_float(self, X, attach):
         c, s = np.cos(X[:, 2])[:, None], np.sin(X[:, 2])[:, None]
@@ -203,8 +210,9 @@ class PlanarPlatform(Platform):
         c, s = extra
         legs, attach = robot.legs, robot.attach
         # t_i = J R a_i and m_i = (p - B_i) . t_i = (p - base_i) . t_i - moving_i . t_i
-        t = [(-_plus(_times(s, float(ax)), _times(c, float(ay))),
-              _sub(_times(c, float(ax)), _times(s, float(ay)))) for ax, ay in attach]
+        attach = [(_constant(ax), _constant(ay)) for ax, ay in attach]
+        t = [(-_plus(_times(s, ax), _times(c, ay)), _sub(_times(c, ax), _times(s, ay)))
+             for ax, ay in attach]
         m = []
         for leg, sol, (tx, ty) in zip(legs, solutions, t):
             value = _minus(x, leg.base[0]) * tx + _minus(y, leg.base[1]) * ty
@@ -214,9 +222,8 @@ class PlanarPlatform(Platform):
         first = legs[0]
         rows = []
         for i in (1, 2):
-            dax, day = float(attach[i, 0] - attach[0, 0]), float(attach[i, 1] - attach[0, 1])
-            dbx = float(legs[i].base[0] - first.base[0])
-            dby = float(legs[i].base[1] - first.base[1])
+            dax, day = (_constant(attach[i][k] - attach[0][k]) for k in (0, 1))
+            dbx, dby = (_constant(legs[i].base[k] - first.base[k]) for k in (0, 1))
             dx = _minus(_sub(_times(c, dax), _times(s, day)), dbx)
             dy = _minus(_plus(_times(s, dax), _times(c, day)), dby)
             moving, moving1 = solutions[i].moving, solutions[0].moving
@@ -242,7 +249,7 @@ class TranslationPlatform(Platform):
     max_assembly_modes = 2
 
     def offsets(self, X, attach):
-        return [tuple(float(c) for c in a) for a in attach], None
+        return [tuple(_constant(c) for c in a) for a in attach], None
 
     def offsets_float(self, X, attach):
         return np.broadcast_to(np.asarray(attach, dtype=float), (len(X), *np.shape(attach)))
@@ -254,17 +261,17 @@ class TranslationPlatform(Platform):
         # rows C_i - B_i = p - g_i with g_i = base_i - attach_i + moving_i; subtracting row 1
         # leaves g_1 - g_i, free of p
         legs, attach = robot.legs, robot.attach
-        g0 = [float(legs[0].base[k] - attach[0, k]) for k in range(3)]
+        g0 = [_constant(legs[0].base[k] - attach[0][k]) for k in range(3)]
         moving0 = solutions[0].moving
         first = tuple(_minus(X[k], g0[k]) if moving0 is None else
                       _sub(_minus(X[k], g0[k]), moving0[k]) for k in range(3))
         rows = []
         for i in (1, 2):
-            gi = [float(legs[i].base[k] - attach[i, k]) for k in range(3)]
+            gi = [_constant(legs[i].base[k] - attach[i][k]) for k in range(3)]
             moving = solutions[i].moving
             row = []
             for k in range(3):
-                value = float(g0[k] - gi[k])
+                value = _constant(g0[k] - gi[k])
                 parts = value
                 if moving0 is not None:
                     parts = _plus(parts, moving0[k])
