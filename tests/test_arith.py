@@ -307,3 +307,17 @@ def test_a_constant_defers_to_centred_forms_and_stays_a_constant():
     enclosed = (arith.sqrt(c) + d).value
     for x, k in ((0.5, 1.0), (1.5, 2.0), (1.0, 1.44)):
         assert enclosed.lo <= math.sqrt(k) + x <= enclosed.hi
+
+
+def test_object_arrays_of_mpmath_numbers_are_evaluated_in_mpmath():
+    """The high-precision references of the tests evaluate the same formulas on mpmath
+    numbers; sqrt below zero is an error there, not a NaN."""
+    with mpmath.workdps(40):
+        x = np.array([mpmath.mpf(2), mpmath.mpf("0.5")], dtype=object)
+        for function, reference in ((arith.sqrt, mpmath.sqrt), (arith.cos, mpmath.cos),
+                                    (arith.sin, mpmath.sin)):
+            out = function(x)
+            assert out.dtype == object
+            assert all(abs(a - reference(b)) < mpmath.mpf(10) ** -35 for a, b in zip(out, x))
+        with pytest.raises(ValueError, match="negative"):
+            arith.sqrt(np.array([mpmath.mpf(-1)], dtype=object))

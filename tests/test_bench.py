@@ -70,7 +70,6 @@ def test_default_problem_set_is_solvable():
     assert len(aspects) >= 2  # the problems lie in different free aspects
 
 
-@pytest.mark.slow
 def test_tiny_benchmark_files(tiny):
     out = tiny.out_dir
     log = out / "lower_reach_projected.log"
@@ -91,6 +90,8 @@ def test_tiny_benchmark_files(tiny):
     text = tiny.summary_md.read_text(encoding="utf-8")
     assert "| lower_reach | projected | RRTConnect |" in text
     assert tiny.cells[0]["seed"] == 1
+    summary = tiny.summary()
+    assert summary.startswith(tiny.table()) and f"wrote {len(tiny.files)} files" in summary
 
 
 @pytest.mark.slow
@@ -275,8 +276,9 @@ def test_more_cells_than_workers_reuse_one_worker(tmp_path):
     """One worker (moveplan.core.processes.WorkerPool, which needs nothing newer than Python 3.10's
     multiprocessing) runs every cell, each reseeded, and gives what a worker running that cell
     alone gives (RRTConnect solves these well within the time limit, so runs are seeded
-    alike)."""
-    options = {**TINY, "planners": ("RRTConnect",), "runs": 1}
+    alike; it stops at its first solution, so a time limit of 5 s only matters on a loaded
+    machine, where 0.5 s was seen to end a run unsolved)."""
+    options = {**TINY, "planners": ("RRTConnect",), "runs": 1, "time": 5.0}
     both = benchmark("fivebar", problems=_problems(tmp_path, ("lower_reach", "mid_arc")),
                      out_dir=tmp_path / "both", jobs=1, **options)
     alone = benchmark("fivebar", problems=_problems(tmp_path, ("mid_arc",)),

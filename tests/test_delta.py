@@ -177,8 +177,13 @@ KINDS = [("point", "point"), ("point", "segment"), ("segment", "segment"), ("poi
          ("boxes", "triangle"), ("plate", "triangle"), ("point", "triangle")]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("first", "second"), KINDS)
+#: the pairs of plates take a second or two each: the slow profile runs them
+_SLOW_KINDS = {("plate", "plate"), ("plate", "triangle"), ("boxes", "plate")}
+
+
+@pytest.mark.parametrize(("first", "second"), [
+    pytest.param(*kinds, marks=pytest.mark.slow) if kinds in _SLOW_KINDS else kinds
+    for kinds in KINDS])
 def test_separation_signs_match_the_distances(first, second):
     """separation3d's functions are all > 0 exactly where the numpy distance is > 0 (pairs
     within 1e-9 of contact are left out), and that distance is fcl's."""

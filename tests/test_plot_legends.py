@@ -116,11 +116,16 @@ def test_a_motions_poses_between_the_ends_are_numbered():
                           "robot at the goal"]
 
 
-@pytest.mark.slow
 def test_the_voxel_legend_says_the_voxels_are_proven_inside(rpr3_map):
+    """(At a raster of 8^3 voxels: the depth-6 map's own 64^3 take a quarter of a minute.)"""
+    from moveplan.plot.spatial import aspect_voxels
+
     fig = Figure()
     ax = fig.add_subplot(projection="3d")
-    plot_aspects_3d(rpr3_map, aspects=rpr3_map.aspects[:2], ax=ax)
+    plot_aspects_3d(rpr3_map, aspects=rpr3_map.aspects[:2], ax=ax, level=3)
+    coarse, fine = (aspect_voxels(rpr3_map, rpr3_map.aspects[0], level) for level in (3, 4))
+    # a coarse voxel is filled where one of its eight finer ones is
+    assert np.array_equal(coarse, fine.reshape(8, 2, 8, 2, 8, 2).any(axis=(1, 3, 5)))
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     for aspect, label in zip(rpr3_map.aspects[:2], labels):
         inner, estimate = aspect.w_measure_bounds[0], aspect.w_measure

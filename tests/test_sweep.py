@@ -549,3 +549,20 @@ def test_a_damaged_part_is_set_aside_said_on_stderr_and_redone(tmp_path, capsys,
     assert captured.err == "" and "0 computed, 2 already done" in captured.out
     assert _rows(store.read_results()) == whole
     assert (store.parts / f"damaged-{part.name}").exists()
+
+
+def test_two_processes_and_a_dask_client_give_the_inline_table(tmp_path):
+    """The pools of sweep.execute on two designs: two local processes, and a dask client
+    handed in (the caller's, which the sweep leaves open), give the inline run's rows."""
+    distributed = pytest.importorskip("dask.distributed")
+    params = ["L1=6:8:2"]
+    inline = sweep("fivebar", params, paths={"EFG": EFG}, out_dir=tmp_path / "inline", **FAST)
+    spawned = sweep("fivebar", params, paths={"EFG": EFG}, out_dir=tmp_path / "jobs", jobs=2,
+                    **FAST)
+    with distributed.Client(processes=False, n_workers=1, threads_per_worker=2,
+                            dashboard_address=None) as client:
+        dask = sweep("fivebar", params, paths={"EFG": EFG}, out_dir=tmp_path / "dask",
+                     scheduler=client, **FAST)
+        assert client.status == "running"
+    assert spawned.workers == 2 and dask.workers == 2
+    assert _rows(inline.table) == _rows(spawned.table) == _rows(dask.table)
