@@ -62,6 +62,7 @@ def test_the_robust_region_is_free_at_every_design_and_the_outside_at_none(answe
         assert np.all(best[outside] <= 0), lengths
 
 
+@pytest.mark.slow
 def test_every_design_s_measures_lie_in_the_bounds(answer):
     """A Monte Carlo estimate of W and W_F (20000 poses, plain numpy) at each corner design
     lies within the proven bounds, up to 4 standard errors."""

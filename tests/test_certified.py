@@ -61,6 +61,7 @@ def test_dense_points_agree_with_every_proven_cell(name, amap, rpr3_map, crowded
                 assert not np.any(truth[cls == OUTSIDE]), (name, c, free)
 
 
+@pytest.mark.slow
 def test_every_pose_in_a_free_chart_is_located_in_one_of_its_aspects(amap):
     """Exact point location: 400,000 random poses, none in a free chart but in no aspect of
     it (the corner-sampled map missed a few hundred), and never in two aspects of a chart."""

@@ -329,6 +329,7 @@ def brute_adjacency(tree):
     return adj
 
 
+@pytest.mark.slow
 @HYP
 @given(data=st.data(), n=st.integers(1, 3))
 def test_adjacency_matches_brute_force(data, n):

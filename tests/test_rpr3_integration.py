@@ -27,7 +27,7 @@ def robot():
 
 @pytest.fixture(scope="module")
 def amap(robot):
-    return free_aspects(robot, depth=7, joint_space=False)
+    return free_aspects(robot, depth=6, joint_space=False)  # (its default depth)
 
 
 @pytest.mark.slow

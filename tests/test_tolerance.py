@@ -398,6 +398,7 @@ def test_commands_for_one_design_say_they_answer_for_the_nominal(argv):
     assert untimed[0] == untimed[1] and untimed[0]
 
 
+@pytest.mark.slow
 def test_a_violation_whose_place_moves_with_the_design_is_proven_further_on():
     """L1 in [5, 5.2], L3 in [6.5, 6.7]: EFG leaves every chart, but where it first leaves one
     moves with the design, so the pose just past the nominal crossing is no proof for every

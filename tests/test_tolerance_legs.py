@@ -159,9 +159,10 @@ def test_the_delta_s_plates_follow_its_ranged_r_and_r():
     assert not fixed.changes_bodies
 
 
+@pytest.mark.slow
 def test_the_delta_crate_cycle_is_feasible_for_every_design():
-    """A short move above the crate is certified for every Delta within ±5 mm of R, L_a and L_b
-    and a crate placed within a centimetre; each corner design, certified alone, agrees."""
+    """A short move above the crate is certified for every Delta within millimetres of R, r,
+    L_a and L_b, with a crate placed within a centimetre; each corner design, alone, agrees."""
     data = copy.deepcopy(DELTA)
     path = np.array([[-0.1, 0.05, -0.62], [0.1, 0.05, -0.62]])
     result = certify_designs(data, path)
