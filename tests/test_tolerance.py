@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from enclosure_check import check_enclosures
 
 from moveplan.certify import certify_path
 from moveplan.certify.tolerance import certify_designs, largest_tolerance
@@ -197,24 +198,8 @@ def test_enclosures_hold_every_design_and_pose():
     assert box.names[5:] == ("link_radius", "obstacles[0].center[1]")
     designs[:, 5] = box.upper[5]  # radius: the outer bodies are those of the largest radius
     designs[:, 6] = box.nominal[6]  # the obstacle at the centre of its box
-    first = functions.first_collision
-    apart_checked = 0
-    for m in range(4):
-        lo, hi = functions.enclosures(lower, upper, m)
-        for values in designs:
-            point = ChartFunctions(box.design(values))
-            assert point.pairs == functions.pairs
-            X = lower + rng.random(lower.shape) * (upper - lower)
-            v = point.point_values(X, m)
-            known = ~np.isnan(lo[:first]) & ~np.isnan(v[:first])
-            slack = 1e-9 * (1 + np.abs(v[:first]))
-            assert np.all(v[:first][known] >= lo[:first][known] - slack[known])
-            assert np.all(v[:first][known] <= hi[:first][known] + slack[known])
-            for p in range(len(functions.pairs)):
-                terms = first + np.flatnonzero(functions.pair_of_term == p)
-                apart = np.all(lo[terms] > 0, axis=0)
-                assert np.all(v[terms][:, apart] > 0)
-                apart_checked += int(apart.sum())
+    points = [ChartFunctions(box.design(values)) for values in designs]
+    _, apart_checked = check_enclosures(functions, points, lower, upper, range(4), rng)
     assert apart_checked > 1000
 
 

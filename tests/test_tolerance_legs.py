@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from enclosure_check import check_enclosures
 from reference.delta import Delta as HandDelta
 
 from moveplan.certify.tolerance import certify_designs
@@ -86,29 +87,11 @@ def test_enclosures_hold_every_design_and_pose(name):
     rng = np.random.default_rng(sum(map(ord, name)))
     lower, upper = pose_boxes(box.interval_robot(), 120, rng)
     designs = np.vstack([box.corner(0), box.corner((1 << len(box)) - 1), box.sample(4, rng)])
-    first = functions.first_collision
-    inside = apart_checked = 0
     points = [ChartFunctions(box.design(values)) for values in designs]
     modes = range(len(functions.modes))
     if len(modes) > 2:  # (the Delta's 8: two of them, one per leg sign of leg 1)
         modes = [0, len(functions.modes) - 1]
-    for m in modes:
-        lo, hi = functions.enclosures(lower, upper, m)
-        for point in points:
-            assert point.pairs == functions.pairs
-            X = lower + rng.random(lower.shape) * (upper - lower)
-            v = point.point_values(X, m)
-            known = ~np.isnan(lo[:first]) & ~np.isnan(v[:first])
-            slack = 1e-9 * (1 + np.abs(v[:first]))
-            assert np.all(v[:first][known] >= lo[:first][known] - slack[known])
-            assert np.all(v[:first][known] <= hi[:first][known] + slack[known])
-            inside += int(known.sum())
-            for p in range(len(functions.pairs)):
-                terms = first + np.flatnonzero(functions.pair_of_term == p)
-                # (where the design reaches the pose: its bodies exist)
-                apart = np.all(lo[terms] > 0, axis=0) & ~np.isnan(v[terms]).any(axis=0)
-                assert np.all(v[terms][:, apart] > 0)
-                apart_checked += int(apart.sum())
+    inside, apart_checked = check_enclosures(functions, points, lower, upper, modes, rng)
     assert inside > 500
     assert apart_checked > 100 or not functions.pairs
 
