@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 
 from moveplan.core import arith
 from moveplan.errors import InputError
@@ -272,3 +273,26 @@ def test_a_face_on_the_stroke_limit_is_never_proven():
     for top, status in ((z, "undecided"), (z - 1e-9, "proven")):
         box = [[0, 0], [0, 0], [1.0, top], [0, 0], [0, 0], [0, 0]]
         assert verify("gough", box, max_boxes=20000).status == status
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--box", "x=3:4", "--box", "x=4:5"], "--box: x is given twice"),
+    (["--box", "z=3:4"], "'z' is not a coordinate of this robot"),
+    (["--box", "x=3"], "is not a range LO:HI"),
+    (["--around", "4,6", "--unit", "x=-0.1"], "a half-width must be >= 0"),
+    (["--box", "x=3:4", "--box", "y=5:6", "--unit", "x=0.1"], "--unit goes with --around")])
+def test_verify_command_refuses_bad_boxes_in_one_line(args, message):
+    result = run_in_process("verify", "fivebar", *args)
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr.startswith("moveplan: error: ") and message in result.stderr
+    assert result.stderr.count("\n") == 1
+
+
+def test_a_unit_box_proven_whole_says_so():
+    """Around (4, 6) the box X +- (0.1, 0.1) is proven whole: the summary says that scale 1 is
+    the largest tried (it printed 'not proven at None' through an internal error before)."""
+    result = run_in_process("verify", "fivebar", "--around", "4,6", "--unit", "x=0.1",
+                            "--unit", "y=0.1")
+    assert result.returncode == 0, result.stderr
+    assert "largest proven scale 1, the largest tried (X +- unit is proven whole)" in (
+        result.stdout)

@@ -136,7 +136,9 @@ class Verification:
                          f"scale {number(a['scale'])}, "
                          + (f"refuted at {number(a['scale_refuted'])}"
                             if a['scale_refuted'] is not None else
-                            f"not proven at {number(a['scale_upper'])}"))
+                            f"not proven at {number(a['scale_upper'])}"
+                            if a['scale_upper'] is not None else
+                            "the largest tried (X +- unit is proven whole)"))
             if a.get("designs"):
                 lines.append("  for every design of " + describe_ranges(a["designs"])
                              + " (the interval robot; a scale tried and not proven is not "
