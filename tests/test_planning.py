@@ -350,13 +350,15 @@ def _json_out(done):
     return json.loads(done.stdout[done.stdout.index("{"):done.stdout.rindex("}") + 1])
 
 
-def test_cli_solved(cli_has_plan):
+def test_cli_solved(cli_has_plan, tmp_path):
+    figure = tmp_path / "plan.png"
     done = _run_cli("plan", "fivebar", "--start", "3,5", "--goal", "6,5", "--seed", "1",
-                    "--json", "-")
+                    "--json", "-", "--plot", str(figure))
     assert done.returncode == 0, done.stderr
     doc = _json_out(done)
     assert doc["status"] == "solved"
     assert len(doc["path"]) >= 2
+    assert doc["plot"] == str(figure) and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_cli_infeasible(cli_has_plan):

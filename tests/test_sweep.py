@@ -566,3 +566,5 @@ def test_two_processes_and_a_dask_client_give_the_inline_table(tmp_path):
         assert client.status == "running"
     assert spawned.workers == 2 and dask.workers == 2
     assert _rows(inline.table) == _rows(spawned.table) == _rows(dask.table)
+    assert "path EFG: feasible in 0 of 2 valid designs (preset: infeasible)" in (
+        inline.summary())
