@@ -182,3 +182,28 @@ def test_the_interval_robot_s_workspace_holds_every_design_s(name):
     for values in np.vstack([box.corners(), box.sample(30, rng)]):
         inner = box.design(values).workspace_bounds
         assert np.all(bounds[:, 0] <= inner[:, 0]) and np.all(inner[:, 1] <= bounds[:, 1])
+
+
+@pytest.mark.slow
+def test_a_delta_plan_for_every_design_is_followed_by_each_design():
+    """plan_designs on the Delta with its lengths and the crate within tolerances: the path it
+    returns, certified alone at corner designs in the chart the plan names, is feasible, and the
+    hand-written Delta of each reaches every pose of it densely in that working mode."""
+    from moveplan.certify import certify_path
+    from moveplan.planning.tolerance import plan_designs
+
+    data = {**DELTA, "r": 0.05}  # (four ranges: R, L_a, L_b and the crate's centre)
+    answer = plan_designs(data, (-0.1, 0.05, -0.62), (0.1, 0.05, -0.75), seed=2, time=1.0)
+    assert answer.status == "solved" and answer.proof, answer.result.reason
+    result = answer.result
+    chart = (result.working_mode, result.det_sign)
+    box = load_robot(data).design_box
+    t = np.linspace(0.0, 1.0, 101)[:, None]
+    poses = np.concatenate([a + t * (b - a) for a, b in zip(result.X[:-1], result.X[1:])])
+    for values in box.corners()[[0, (1 << len(box)) - 1]]:
+        design = box.design(values)
+        cert = certify_path(design, result.X, charts=[chart])
+        assert cert.feasible and cert.proof, values
+        R, L_a, L_b = values[:3]
+        _, valid = HandDelta(R, 0.05, L_a, L_b).inverse(poses, result.working_mode)
+        assert valid.all(), values
