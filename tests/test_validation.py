@@ -303,3 +303,18 @@ def test_joint_ranges_thinner_than_the_minimum_are_refused(width):
     with pytest.raises(RobotDefinitionError, match="at least 1e-09"):
         FiveBar(joint_limits=[[0.0, width], [-1.0, 1.0]])
     assert FiveBar(joint_limits=[[0.0, MIN_LIMIT_WIDTH], [-1.0, 1.0]]).joint_limits is not None
+
+
+def test_an_internal_error_is_one_line_and_exit_status_1(monkeypatch, capsys):
+    """A bug inside a command (here a TypeError raised by the pose command) reaches the user as
+    one line naming it, with exit status 1 (2 is for bad input), never a traceback."""
+    from moveplan.cli import pose
+
+    def broken(args):
+        raise TypeError("a bug")
+
+    monkeypatch.setattr(pose, "run", broken)
+    assert main(["pose", "fivebar", "--X", "4,6"]) == 1
+    captured = capsys.readouterr()
+    assert captured.err == "moveplan: internal error: TypeError: a bug\n"
+    assert captured.out == ""
