@@ -169,3 +169,21 @@ def test_a_small_atlas_from_end_to_end(tmp_path):
     assert files["csv"].read_text().splitlines()[0] == '"L1_lo","L1_hi","level","EFG"'
     assert files["figure"].stat().st_size > 0
     assert "feasible for every design on a measure in [1, 1]" in atlas.summary()
+
+
+def test_the_command_writes_a_small_atlas(tmp_path):
+    """`moveplan sweep --certified` on the small atlas above: its summary on stdout, its files
+    where --out says, the JSON's bounds those of the Python call."""
+    paths = tmp_path / "efg.txt"
+    paths.write_text("EFG: 3,5 6,5 10,4\n")
+    out = tmp_path / "atlas"
+    run = run_in_process("sweep", "fivebar", "--param", "L1=5:6", "--param", "L3=4",
+                         "--paths", str(paths), "--certified", "--depth", "1",
+                         "--min-depth", "0", "--out", str(out), "--quiet")
+    assert run.returncode == 0, run.stderr
+    assert "feasible for every design on a measure in [1, 1]" in run.stdout
+    assert run.stdout.rstrip().endswith(f"to {out}")
+    document = json.loads((out / "certified.json").read_text())
+    assert document["paths"]["EFG"]["inner"] == pytest.approx(1.0)
+    assert {p.name for p in out.iterdir()} >= {"certified.json", "certified.csv",
+                                                 "certified.parquet", "certified.png"}
