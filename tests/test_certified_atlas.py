@@ -132,14 +132,22 @@ def test_bad_arguments_are_one_line(tmp_path):
     assert run.returncode == 2 and "--paths" in run.stderr
 
 
-@pytest.mark.slow
-def test_the_command_writes_the_boxes(tmp_path):
+def _certified_command(tmp_path, *params: str, depth: int, min_depth: int):
+    """``moveplan sweep fivebar --certified`` of EFG over ``params`` into tmp_path/atlas:
+    (the run, the output directory)."""
     paths = tmp_path / "efg.txt"
     paths.write_text("EFG: 3,5 6,5 10,4\n")
     out = tmp_path / "atlas"
-    run = run_in_process("sweep", "fivebar", "--param", "L1=5:7", "--param", "L3=6:7",
-                         "--paths", str(paths), "--certified", "--depth", "2",
-                         "--min-depth", "1", "--out", str(out), "--quiet")
+    arguments = [a for p in params for a in ("--param", p)]
+    run = run_in_process("sweep", "fivebar", *arguments, "--paths", str(paths), "--certified",
+                         "--depth", str(depth), "--min-depth", str(min_depth), "--out",
+                         str(out), "--quiet")
+    return run, out
+
+
+@pytest.mark.slow
+def test_the_command_writes_the_boxes(tmp_path):
+    run, out = _certified_command(tmp_path, "L1=5:7", "L3=6:7", depth=2, min_depth=1)
     assert run.returncode == 0, run.stderr
     assert run.stdout.startswith("certified design atlas over L1 in [5, 7], L3 in [6, 7]")
     document = json.loads((out / "certified.json").read_text())
@@ -174,12 +182,7 @@ def test_a_small_atlas_from_end_to_end(tmp_path):
 def test_the_command_writes_a_small_atlas(tmp_path):
     """`moveplan sweep --certified` on the small atlas above: its summary on stdout, its files
     where --out says, the JSON's bounds those of the Python call."""
-    paths = tmp_path / "efg.txt"
-    paths.write_text("EFG: 3,5 6,5 10,4\n")
-    out = tmp_path / "atlas"
-    run = run_in_process("sweep", "fivebar", "--param", "L1=5:6", "--param", "L3=4",
-                         "--paths", str(paths), "--certified", "--depth", "1",
-                         "--min-depth", "0", "--out", str(out), "--quiet")
+    run, out = _certified_command(tmp_path, "L1=5:6", "L3=4", depth=1, min_depth=0)
     assert run.returncode == 0, run.stderr
     assert "feasible for every design on a measure in [1, 1]" in run.stdout
     assert run.stdout.rstrip().endswith(f"to {out}")

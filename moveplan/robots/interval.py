@@ -128,7 +128,7 @@ def _enclosed(point, data: dict, kinematic: dict) -> ParallelManipulator:
     on a point, translation or planar platform, with the constants its legs and its platform
     derive from them recomputed over the intervals (:meth:`Leg._derive`,
     :meth:`ParallelRobot._constants`)."""
-    from moveplan.robots.parallel import ParallelRobot, _turn
+    from moveplan.robots.parallel import ParallelRobot
 
     names = {path: ".".join(map(str, path)) for path in kinematic}
     if not isinstance(point, ParallelRobot) or point.platform.kind == "spatial":
@@ -157,8 +157,8 @@ def _enclosed(point, data: dict, kinematic: dict) -> ParallelManipulator:
             points[i, k] = value
         enclosed.attach = points
     enclosed._constants()
-    if attach and point.platform_body == "polygon":
-        turn = _turn(enclosed.attach)
+    if attach and point.platform_body == "polygon":  # (the turn _constants ordered it by)
+        turn = enclosed._polygon_turn
         if not (turn.lo > 0 or turn.hi < 0):
             raise InputError("the platform's attach points turn both ways within the design "
                              "box (its polygon flips over): narrow their ranges")

@@ -164,7 +164,7 @@ class ParallelRobot(ParallelManipulator):
             self._offset_minus_base = [tuple(_constant(a[k] - leg.base[k]) for k in range(len(a)))
                                        for a, leg in zip(self.attach, self.legs)]
         if self.platform_body == "polygon":  # the polygon's vertices in counter-clockwise order
-            turn = _turn(self.attach)
+            turn = self._polygon_turn = _turn(self.attach)
             self._polygon_order = list(range(len(self.legs)))
             if not (turn.lo > 0 if arith.is_interval(turn) else turn > 0):
                 self._polygon_order = [0, *self._polygon_order[:0:-1]]
