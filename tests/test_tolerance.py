@@ -331,15 +331,14 @@ def test_the_docstring_example_runs():
     assert attempted >= 2 and failed == 0
 
 
-def test_polygon_points_build_point_designs_but_are_not_enclosed():
+def test_polygon_points_build_point_designs():
+    """(Their bounds for every design: tests/test_tolerance_obstacles.py.)"""
     data = {"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5,
             "obstacles": [{"type": "polygon",
                            "points": [[10, [1.9, 2.1]], [12, 2], [12, 4]]}]}
     box = load_robot(data).design_box
     assert box.names == ("obstacles[0].points[0][1]",)
     assert box.design([2.1]).obstacles[0].points[0] == (10.0, 2.1)
-    with pytest.raises(InputError, match="do not yet enclose"):
-        certify_designs(data, CD)
 
 
 def test_the_interval_robot_s_workspace_holds_every_design_s():

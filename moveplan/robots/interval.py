@@ -55,9 +55,18 @@ def _collision_bound(data: dict, parameter: DesignParameter, bodies: str) -> Non
 
 def _bound_obstacles(data: dict, box: DesignBox, bodies: str) -> None:
     """Each obstacle with ranges as one obstacle that holds (outer) or is held by (inner)
-    every design's: a circle or a sphere about the centre box's middle, its radius grown or
-    shrunk by the distance to the centre box's farthest corner; an axis-aligned box grown or
-    shrunk by the centre's half-widths. An inner obstacle that vanishes is left out."""
+    every design's (docs/design.md, section 8):
+
+    - a circle or a sphere about the centre box's middle, its radius grown or shrunk by the
+      distance to the centre box's farthest corner;
+    - a box (axis-aligned or rotated) about that middle, each edge grown or shrunk by twice the
+      centre box's half-widths projected on that edge's axis;
+    - a cylinder (the prism that models it) with its apothem grown or shrunk by the farthest
+      corner's distance and its height by twice the projection on its axis;
+    - a polygon whose vertices move within boxes: the polygon of the middles joined with (outer)
+      or stripped of (inner) the hull of each edge's two vertex boxes (:func:`_bound_polygon`).
+
+    An inner obstacle that vanishes is left out."""
     ranged: dict[int, list[DesignParameter]] = {}
     for parameter in box.parameters:
         if parameter.path[0] == "obstacles":
@@ -66,50 +75,135 @@ def _bound_obstacles(data: dict, box: DesignBox, bodies: str) -> None:
     for i, obstacle in enumerate(obstacles):
         obstacle.setdefault("name", f"obstacle{i + 1}")  # (names stay when one is left out)
     drop = []
+    outer = bodies == "outer"
     for i, parameters in ranged.items():
         obstacle = obstacles[i]
         kind = obstacle.get("type")
-        keys = {p.path[2] for p in parameters}
-        if kind in ("circle", "sphere") and keys <= {"center", "radius"}:
-            center, half = _centre_box(obstacle["center"], parameters, "center")
-            spread = _up(math.sqrt(_up(float(np.sum(half * half)))))
-            radius = [p for p in parameters if p.path[2] == "radius"]
-            if bodies == "outer":
-                r = _up((radius[0].high if radius else obstacle["radius"]) + spread)
-            else:
-                r = _down((radius[0].low if radius else obstacle["radius"]) - spread)
-            obstacle["center"], obstacle["radius"] = center.tolist(), r
-            if r <= 0:
+        value = {p.path[2]: (p.high if outer else p.low) for p in parameters
+                 if len(p.path) == 3}  # a ranged radius or height at the end that bounds
+        if kind == "polygon":
+            points = _bound_polygon(obstacle["points"], parameters, outer)
+            if points is None:
                 drop.append(i)
-        elif kind == "box" and keys <= {"center", "size"} and not obstacle.get("rotation"):
-            center, half = _centre_box(obstacle["center"], parameters, "center")
+            else:
+                obstacle["points"] = points
+            continue
+        center, half = _centre_box(obstacle["center"], {p.path[3]: (p.low, p.high)
+                                                        for p in parameters
+                                                        if p.path[2] == "center"})
+        spread = _up(math.sqrt(_up(float(np.sum(half * half)))))
+        if kind in ("circle", "sphere", "cylinder"):
+            r = value.get("radius", obstacle["radius"])
+            obstacle["radius"] = _up(r + spread) if outer else _down(r - spread)
+            sizes = [obstacle["radius"]]
+            if kind == "cylinder":
+                axis = np.array([float(a) for a in obstacle.get("axis", (0.0, 0.0, 1.0))])
+                along = _projected(half, np.abs(axis) / np.linalg.norm(axis))
+                h = value.get("height", obstacle["height"])
+                obstacle["height"] = _up(_up(h + 2 * along)) if outer else _down(h - 2 * along)
+                sizes.append(obstacle["height"])
+        else:  # a box
             size = np.array([float(s) for s in obstacle["size"]])
             for p in parameters:
                 if p.path[2] == "size":
-                    size[p.path[3]] = p.high if bodies == "outer" else p.low
-            grown = np.array([_up(_up(s + 2 * h)) if bodies == "outer" else _down(s - 2 * h)
-                              for s, h in zip(size, half)])
-            obstacle["center"], obstacle["size"] = center.tolist(), grown.tolist()
-            if np.any(grown <= 0):
-                drop.append(i)
-        else:
-            names = ", ".join(p.name for p in parameters)
-            raise InputError(f"the proofs under tolerance do not yet enclose ranges on {names} "
-                             f"(a {kind}): ranges are enclosed on circle and sphere centres "
-                             "and radii and on axis-aligned box centres and sizes; certify "
-                             "point designs instead")
+                    size[p.path[3]] = p.high if outer else p.low
+            rotation = np.abs(np.array(obstacle.get("rotation") or np.eye(3), dtype=float))
+            sizes = [_up(_up(s + 2 * _projected(half, rotation[:, k]))) if outer
+                     else _down(s - 2 * _projected(half, rotation[:, k]))
+                     for k, s in enumerate(size)]
+            obstacle["size"] = sizes
+        obstacle["center"] = center.tolist()
+        if min(sizes) <= 0:
+            drop.append(i)
     data["obstacles"] = [o for i, o in enumerate(obstacles) if i not in drop]
 
 
-def _centre_box(center, parameters, key: str) -> tuple[np.ndarray, np.ndarray]:
-    """The middle of an obstacle's centre box and its half-widths, rounded up."""
+def _projected(half: np.ndarray, direction: np.ndarray) -> float:
+    """An upper bound of |d . u| over the box |d_j| <= half_j, for u = ±``direction``
+    (absolute values), rounded up (with a relative 1e-12 for the direction's own rounding)."""
+    return _up(float(np.sum(half * direction)) * (1.0 + 1e-12))
+
+
+def _bound_polygon(points: list, parameters: list[DesignParameter], outer: bool):
+    """The vertices of one polygon that holds (``outer``) or is held by (inner) the polygon of
+    every design whose vertex j lies in its box B_j; None when the inner one is empty.
+
+    Every design's boundary lies in H, the union of the hulls of B_j and B_j+1 (each edge
+    point is a convex combination of its ends). Moving every vertex from the boxes' middles
+    to a design's along a straight line, a point outside H never meets the boundary, so its
+    winding number does not change: outside the middles' polygon P and outside H, it is outside
+    every design's; inside P and outside H, inside every design's (and so are the limits of
+    such points: polygons are closed). So P joined with H, its holes filled, is the outer
+    polygon, and the largest part of P less H without holes the inner one. Shapely's overlays
+    round the points where edges cross, so each answer is checked with its exact predicates
+    (P and every hull covered; no hull's interior met) and moved out or in by 1e-12 of the
+    polygon's size until it passes."""
+    import shapely
+
+    boxes = [_centre_box(point, {p.path[4]: (p.low, p.high) for p in parameters
+                                 if p.path[3] == j}) for j, point in enumerate(points)]
+    middle = np.array([m for m, _ in boxes])
+    low = np.array([[_down(m - h) if h else m for m, h in zip(*b)] for b in boxes])
+    high = np.array([[_up(m + h) if h else m for m, h in zip(*b)] for b in boxes])
+    polygon = shapely.Polygon(middle)
+    count = len(points)
+    hulls = []
+    for j in range(count):
+        ends = [j, (j + 1) % count]
+        if np.array_equal(low[ends], high[ends]):
+            continue  # an edge that does not move: on P's boundary
+        corners = np.array([[x, y] for k in ends for x in {low[k, 0], high[k, 0]}
+                            for y in {low[k, 1], high[k, 1]}])
+        hull = shapely.MultiPoint(corners).convex_hull  # (its vertices are corners: exact)
+        if not isinstance(hull, shapely.Polygon):  # corners on one line
+            hull = shapely.box(*corners.min(axis=0), *corners.max(axis=0))
+            if hull.area == 0:
+                hull = hull.buffer(1e-12 * _size(corners), cap_style="square",
+                                   join_style="mitre")
+        hulls.append(hull)
+    step = 1e-12 * _size(np.vstack([low, high]))
+    if outer:
+        shape = shapely.Polygon(shapely.unary_union([polygon, *hulls]).exterior)
+        for _ in range(8):
+            if shape.covers(polygon) and all(shape.covers(h) for h in hulls):
+                return _vertices(shape)
+            shape = shapely.Polygon(shape.buffer(step, join_style="mitre",
+                                                 mitre_limit=1e3).exterior)
+            step *= 4
+        raise MoveplanError("the outer bound of a polygon obstacle failed its check")
+    parts = shapely.get_parts(polygon.difference(shapely.unary_union(hulls)))
+    for _ in range(8):
+        parts = [q for part in parts for q in shapely.get_parts(part)
+                 if isinstance(q, shapely.Polygon) and not q.interiors and q.area > 0]
+        if not parts:
+            return None
+        shape = max(parts, key=lambda q: q.area)
+        if polygon.covers(shape) and not any(shapely.relate_pattern(shape, h, "T********")
+                                             for h in hulls):
+            return _vertices(shape)
+        parts = [shape.buffer(-step, join_style="mitre", mitre_limit=1e3)]
+        step *= 4
+    raise MoveplanError("the inner bound of a polygon obstacle failed its check")
+
+
+def _size(points: np.ndarray) -> float:
+    return max(1.0, float(np.max(np.abs(points))))
+
+
+def _vertices(shape) -> list[list[float]]:
+    import shapely
+
+    return [list(map(float, c)) for c in shapely.normalize(shape).exterior.coords[:-1]]
+
+
+def _centre_box(center, ranges: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The middle of a point's box and its half-widths, rounded up: ``center``'s coordinates
+    where ``ranges`` ({coordinate: (low, high)}) gives none."""
     middle = np.array([float(c) for c in center])
     half = np.zeros_like(middle)
-    for p in parameters:
-        if p.path[2] == key:
-            k = p.path[3]
-            middle[k] = min(max(0.5 * p.low + 0.5 * p.high, p.low), p.high)
-            half[k] = _up(max(middle[k] - p.low, p.high - middle[k]))
+    for k, (low, high) in ranges.items():
+        middle[k] = min(max(0.5 * low + 0.5 * high, low), high)
+        half[k] = _up(max(middle[k] - low, high - middle[k]))
     return middle, half
 
 
