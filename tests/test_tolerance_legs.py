@@ -165,11 +165,152 @@ def test_a_platform_polygon_that_flips_is_refused():
         load_robot(data).design_box.interval_robot()
 
 
-def test_ranges_on_a_spatial_platform_say_so():
+def gough() -> dict:
+    """The Gough-Stewart platform with a base joint and an attach point within 1 mm."""
     data = preset("gough")
-    data["legs"][0]["base"][0] = [0.96, 0.97]
-    with pytest.raises(InputError, match="not yet"):
-        load_robot(data).design_box.interval_robot()
+    data["legs"][0]["base"][0] = [0.9649, 0.9669]
+    data["legs"][1]["attach"][1] = {"nominal": data["legs"][1]["attach"][1], "tol": 0.001}
+    data["legs"][3]["base"][2] = [-0.001, 0.001]
+    return data
+
+
+def _rotation(angles: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) of (N, 3) angles and its three partial derivatives."""
+    def rx(a, d=False):
+        c, s = np.cos(a), np.sin(a)
+        o, z = np.ones_like(a), np.zeros_like(a)
+        rows = ([[z, z, z], [z, -s, -c], [z, c, -s]] if d else
+                [[o, z, z], [z, c, -s], [z, s, c]])
+        return np.moveaxis(np.array(rows), -1, 0)
+
+    def ry(a, d=False):
+        c, s = np.cos(a), np.sin(a)
+        o, z = np.ones_like(a), np.zeros_like(a)
+        rows = ([[-s, z, c], [z, z, z], [-c, z, -s]] if d else
+                [[c, z, s], [z, o, z], [-s, z, c]])
+        return np.moveaxis(np.array(rows), -1, 0)
+
+    def rz(a, d=False):
+        c, s = np.cos(a), np.sin(a)
+        o, z = np.ones_like(a), np.zeros_like(a)
+        rows = ([[-s, -c, z], [c, -s, z], [z, z, z]] if d else
+                [[c, -s, z], [s, c, z], [z, z, o]])
+        return np.moveaxis(np.array(rows), -1, 0)
+
+    r, p, y = angles.T
+    R = rz(y) @ ry(p) @ rx(r)
+    return R, [rz(y) @ ry(p) @ rx(r, True), rz(y) @ ry(p, True) @ rx(r),
+               rz(y, True) @ ry(p) @ rx(r)]
+
+
+def test_the_gough_platform_s_enclosures_hold_every_design():
+    """Ranges on a spatial platform: on boxes of poses about home, the interval robot's
+    enclosures hold every point design's watched functions, and where it proves the legs within
+    their strokes and det A's sign, a hexapod written here in plain numpy (leg i: p + R a_i -
+    b_i; A = dF/dX of F_i = |p + R a_i - b_i|^2 - q_i^2) agrees for each design."""
+    box = load_robot(gough()).design_box
+    robot = box.interval_robot("outer")
+    functions = ChartFunctions(robot)
+    rng = np.random.default_rng(6)
+    count = 100
+    centre = np.column_stack([rng.uniform(-0.1, 0.1, (count, 2)), rng.uniform(0.95, 1.3, count),
+                              rng.uniform(-0.15, 0.15, (count, 3))])
+    half = rng.uniform(0.0, 1.0, (count, 6)) * [0.004, 0.004, 0.004, 0.008, 0.008, 0.008]
+    half[: count // 6] = 0.0
+    lower, upper = centre - half, centre + half
+    designs = np.vstack([box.corners()[[0, 3, 5, 6]], box.sample(2, rng)])
+    points = [ChartFunctions(box.design(values)) for values in designs]
+    inside, apart_checked = check_enclosures(functions, points, lower, upper, [0], rng)
+    assert inside > 1000 and apart_checked > 100
+    kinematic = ChartFunctions(robot, collisions=False)  # (the same terms, no pairs)
+    lo, hi = kinematic.enclosures(lower, upper, 0)
+    reach, det = kinematic.n_reach, kinematic.n_reach + kinematic.n_serial
+    within = np.all(lo[:reach] > 0, axis=0)
+    sign = np.where(lo[det] > 0, 1, np.where(hi[det] < 0, -1, 0))
+    assert within.sum() > 60 and (sign[within] != 0).sum() > 60
+    limits = np.array([leg["limits"] for leg in preset("gough")["legs"]])
+    signed = 0
+    for values in designs:
+        data = box.design_data(values)
+        base = np.array([leg["base"] for leg in data["legs"]], dtype=float)
+        attach = np.array([leg["attach"] for leg in data["legs"]], dtype=float)
+        X = (lower + rng.random(lower.shape) * (upper - lower))[within]
+        R, rates = _rotation(X[:, 3:])
+        v = X[:, None, :3] + np.einsum("nij,kj->nki", R, attach) - base  # (N, 6, 3)
+        length = np.linalg.norm(v, axis=2)
+        assert np.all((length > limits[:, 0]) & (length < limits[:, 1]))
+        angular = [np.einsum("nki,nki->nk", v, np.einsum("nij,kj->nki", d, attach))
+                   for d in rates]
+        A = 2.0 * np.concatenate([v, np.stack(angular, axis=2)], axis=2)
+        proven = sign[within] != 0
+        assert np.all(np.sign(np.linalg.det(A[proven])) == sign[within][proven])
+        signed += int(proven.sum())
+    assert signed > 300
+
+
+def _hand_det(X: np.ndarray, base: np.ndarray, attach: np.ndarray) -> np.ndarray:
+    """det A of the plain-numpy hexapod (see the test above) at poses X (N, 6)."""
+    R, rates = _rotation(X[:, 3:])
+    v = X[:, None, :3] + np.einsum("nij,kj->nki", R, attach) - base
+    angular = [np.einsum("nki,nki->nk", v, np.einsum("nij,kj->nki", d, attach)) for d in rates]
+    return np.linalg.det(2.0 * np.concatenate([v, np.stack(angular, axis=2)], axis=2))
+
+
+def test_det_a_s_sign_near_fichter_s_singularity_holds_every_design():
+    """Adversarial: with strokes wide enough, the hexapod turned about z at home height is
+    singular near 90 deg (Fichter), at a yaw that moves by about 0.6 deg over the box of designs
+    (an attach point within 3 cm, a base joint within 1 mm). On small pose boxes across that
+    band, a sign proven for every design is each design's (corners and random designs, plain
+    numpy); and none is proven on boxes where two corner designs disagree. (An enclosure that
+    took one end of the attach range instead of the range proves wrong signs here.)"""
+    data = preset("gough")
+    for leg in data["legs"]:
+        leg["limits"] = [0.5, 3.0]
+        leg.pop("cone_deg")
+    data["legs"][0]["base"][0] = [0.9649, 0.9669]
+    data["legs"][1]["attach"][1] = {"nominal": data["legs"][1]["attach"][1], "tol": 0.03}
+    box = load_robot(data).design_box
+    functions = ChartFunctions(box.interval_robot(), collisions=False)
+    rng = np.random.default_rng(90)
+    count = 400
+    lower = np.zeros((count, 6))
+    lower[:, 2] = rng.uniform(0.99, 1.01, count)
+    lower[:, 5] = np.radians(rng.uniform(80.0, 100.0, count))
+    lower[:, 3:5] = np.radians(rng.uniform(-0.1, 0.1, (count, 2)))
+    upper = lower + rng.uniform(0.0, 1.0, (count, 6)) * [1e-5, 1e-5, 1e-5, 2e-5, 2e-5, 2e-5]
+    lo, hi = functions.enclosures(lower, upper, 0)
+    det = functions.n_reach + functions.n_serial
+    sign = np.where(lo[det] > 0, 1, np.where(hi[det] < 0, -1, 0))
+    corner_signs = []
+    for values in np.vstack([box.corners(), box.sample(6, rng)]):
+        design = box.design_data(values)
+        base = np.array([leg["base"] for leg in design["legs"]], dtype=float)
+        attach = np.array([leg["attach"] for leg in design["legs"]], dtype=float)
+        for X in (lower, upper, lower + rng.random(lower.shape) * (upper - lower)):
+            hand = np.sign(_hand_det(X, base, attach))
+            assert np.all(hand[sign != 0] == sign[sign != 0])
+        corner_signs.append(np.sign(_hand_det(lower, base, attach)))
+    disagree = np.ptp(np.array(corner_signs), axis=0) > 0
+    assert disagree.sum() > 5 and np.all(sign[disagree] == 0)
+    assert (sign == 1).sum() > 50 and (sign == -1).sum() > 50
+
+
+def test_the_gough_platform_s_verdicts_for_every_design():
+    """A yaw and lift within the strokes is feasible for every design, the 90 deg yaw at home
+    height (strokes met near 78 deg) infeasible for every design; corner designs agree."""
+    from moveplan.certify import certify_path
+
+    deg = np.pi / 180
+    data = gough()
+    box = load_robot(data).design_box
+    for path, verdict in (([[0, 0, 1.0, 0, 0, 0], [0.05, 0, 1.1, 0, 5 * deg, 30 * deg]],
+                           "feasible"),
+                          ([[0, 0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0, 90 * deg]], "infeasible")):
+        path = np.array(path)
+        cert = certify_designs(data, path)
+        assert cert.verdict == verdict and cert.proof, cert.summary()
+        for values in box.corners()[[0, 7]]:
+            assert certify_path(box.design(values), path).feasible == (verdict == "feasible")
 
 
 @pytest.mark.parametrize("name", ROBOTS)

@@ -218,18 +218,12 @@ def _down(x: float) -> float:
 # ---------------------------------------------------------------------- the enclosed kinematics
 def _enclosed(point, data: dict, kinematic: dict) -> ParallelManipulator:
     """A copy of ``point`` whose ranged kinematic parameters are intervals (chart_terms on
-    boxes only): the legs' base points and lengths and the platform's attach points of a robot
-    on a point, translation or planar platform, with the constants its legs and its platform
-    derive from them recomputed over the intervals (:meth:`Leg._derive`,
-    :meth:`ParallelRobot._constants`)."""
-    from moveplan.robots.parallel import ParallelRobot
-
+    boxes only): the legs' base points and lengths and the platform's attach points, with the
+    constants its legs and its platform derive from them recomputed over the intervals
+    (:meth:`Leg._derive`, :meth:`ParallelRobot._constants`). On a spatial platform det A is
+    the regularity test of an interval matrix (:func:`~moveplan.robots.platforms.regular_sign`),
+    whose entries then hold every design's."""
     names = {path: ".".join(map(str, path)) for path in kinematic}
-    if not isinstance(point, ParallelRobot) or point.platform.kind == "spatial":
-        listed = ", ".join(sorted(names.values()))
-        raise InputError(f"the proofs under tolerance enclose lengths and points on point, "
-                         f"planar and translation platforms; not yet {listed} of this robot "
-                         f"(a spatial platform's): certify point designs instead")
     changes, attach = _changes(point, kinematic, names)
     enclosed = copy.copy(point)
     legs = list(point.legs)

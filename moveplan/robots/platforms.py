@@ -342,8 +342,9 @@ class SpatialPlatform(Platform):
         R, trig = _rotation(X)
         out = []
         for a in attach:
-            out.append(tuple(_plus(_plus(_times(row[0], float(a[0])), _times(row[1], float(a[1]))),
-                                   _times(row[2], float(a[2]))) for row in R))
+            a = [_constant(c) for c in a]
+            out.append(tuple(_plus(_plus(_times(row[0], a[0]), _times(row[1], a[1])),
+                                   _times(row[2], a[2])) for row in R))
         return out, (R, trig)
 
     def offsets_float(self, X, attach):
@@ -382,12 +383,11 @@ class SpatialPlatform(Platform):
         for i, sol in enumerate(solutions):
             v = w[i] if sol.moving is None else tuple(_sub(w[i][k], sol.moving[k])
                                                       for k in range(3))
-            a = attach[i]
+            a = [_constant(c) for c in attach[i]]
             row = [2.0 * v[k] for k in range(3)]
             for rate in (d_roll, d_pitch, d_yaw):
-                column = [_plus(_plus(_times_any(rate[k][0], float(a[0])),
-                                      _times_any(rate[k][1], float(a[1]))),
-                                _times_any(rate[k][2], float(a[2]))) for k in range(3)]
+                column = [_plus(_plus(_times_any(rate[k][0], a[0]), _times_any(rate[k][1], a[1])),
+                                _times_any(rate[k][2], a[2])) for k in range(3)]
                 row.append(2.0 * _plus(_plus(_times_any(v[0], column[0]),
                                              _times_any(v[1], column[1])),
                                        _times_any(v[2], column[2])))
