@@ -321,3 +321,17 @@ def test_object_arrays_of_mpmath_numbers_are_evaluated_in_mpmath():
             assert all(abs(a - reference(b)) < mpmath.mpf(10) ** -35 for a, b in zip(out, x))
         with pytest.raises(ValueError, match="negative"):
             arith.sqrt(np.array([mpmath.mpf(-1)], dtype=object))
+
+
+def test_a_centred_form_divided_by_a_float_keeps_its_gradient_enclosed():
+    """x / 3 on a box: the unit gradient 1 / 3 rounds, so it becomes an interval holding the
+    exact third (mpmath), and the ends of the value are read through lower() and upper()."""
+    (x,) = arith.Dual.variables(arith.box([[1.0]], [[2.0]]))
+    third = x / 3.0
+    (grad,) = third.grad
+    assert arith.is_interval(grad)
+    exact = mpmath.mpf(1) / 3
+    lo, hi = (float(np.ravel(end)[0]) for end in (grad.lo, grad.hi))
+    assert mpmath.mpf(lo) <= exact <= mpmath.mpf(hi) and lo < hi
+    assert float(arith.lower(third)[0]) <= 1 / 3 and float(arith.upper(third)[0]) >= 2 / 3
+    assert float(arith.upper(third)[0]) == pytest.approx(2 / 3)

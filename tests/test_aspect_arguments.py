@@ -84,3 +84,18 @@ def test_collisions_false_is_the_plain_aspects():
             listed = sum(a.chart == c for a in pool)
             assert per_chart[(chart.working_mode, chart.det_sign)] == listed
             assert amap.chart_count(c, collisions=collisions).count == listed
+
+
+def test_aspects_out_of_a_three_dof_robot_says_why_it_writes_no_geojson(monkeypatch, tmp_path,
+                                                                        capsys):
+    """(Its figures are drawn in tests/test_plot.py: here that step draws none.)"""
+    from moveplan import plot
+    from moveplan.cli import main
+
+    monkeypatch.setattr(plot, "aspect_figures", lambda amap, folder: [])
+    out = tmp_path / "out"
+    assert main(["aspects", "rpr3", "--depth", "3", "--min-depth", "2", "--q-depth", "3",
+                 "--quiet", "--out", str(out)]) == 0
+    assert "(no GeoJSON: its polygons are for 2-D workspaces, this robot has 3 DOF)" in \
+        capsys.readouterr().out
+    assert {p.name for p in out.iterdir()} == {"aspects.npz", "manifest.json"}

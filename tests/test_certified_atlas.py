@@ -179,6 +179,24 @@ def test_a_small_atlas_from_end_to_end(tmp_path):
     assert "feasible for every design on a measure in [1, 1]" in atlas.summary()
 
 
+def test_a_two_parameter_box_proven_infeasible_is_drawn_as_one_box(tmp_path):
+    """L1 in [5, 5.5] and L3 in [6.1, 6.5] (the upper left of the README's atlas): EFG is
+    infeasible for every design there, on the coarsest cell; the figure's axes are the two
+    parameters, and a design outside the box is refused."""
+    atlas = certified_atlas("fivebar", ["L1=5:5.5", "L3=6.1:6.5"], {"EFG": EFG}, depth=1,
+                            min_depth=0)
+    area = atlas.area("EFG")
+    assert area["inner"] == 0 == area["outer"]
+    assert area["infeasible_inner"] == pytest.approx(0.5 * 0.4)
+    assert atlas.verdict_at((5.2, 6.5)) == {"EFG": "infeasible"}
+    with pytest.raises(InputError, match=r"design \[4.0, 6.2\] lies outside the atlas's box"):
+        atlas.verdict_at((4.0, 6.2))
+    robot = load_robot({"type": "fivebar", "L0": 8, "L1": 5.2, "L2": 7, "L3": 6.3, "L4": 5})
+    assert not certify_path(robot, EFG).feasible
+    files = atlas.save(tmp_path / "atlas", {"L0": 8.0})
+    assert files["figure"].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_the_command_writes_a_small_atlas(tmp_path):
     """`moveplan sweep --certified` on the small atlas above: its summary on stdout, its files
     where --out says, the JSON's bounds those of the Python call."""

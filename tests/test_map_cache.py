@@ -41,8 +41,18 @@ def _same_map(a, b) -> None:
         assert np.array_equal(value, b.w_tree.to_arrays()[key]), key
 
 
-@pytest.mark.slow
-def test_a_map_is_computed_once_then_read(tmp_path):
+@pytest.fixture
+def shallow(monkeypatch):
+    """The cache's default map made shallow (depth 5): the same entries, computed in 0.1 s."""
+    settings = cache.map_settings
+
+    def shallow_settings(robot, joint_space=False):
+        return {**settings(robot, joint_space), "depth": 5, "min_depth": 3, "q_depth": 5}
+
+    monkeypatch.setattr(cache, "map_settings", shallow_settings)
+
+
+def test_a_map_is_computed_once_then_read(tmp_path, shallow):
     robot = load_robot("fivebar")
     first = cached_aspect_map(robot, directory=tmp_path)
     assert first.source == "computed" and first.path.parent == tmp_path
@@ -56,8 +66,7 @@ def test_a_map_is_computed_once_then_read(tmp_path):
     assert len(list(tmp_path.glob("*.npz"))) == 2
 
 
-@pytest.mark.slow
-def test_a_damaged_entry_is_recomputed_and_replaced(tmp_path):
+def test_a_damaged_entry_is_recomputed_and_replaced(tmp_path, shallow):
     robot = load_robot("fivebar")
     entry = cached_aspect_map(robot, directory=tmp_path)
     good = entry.path.read_bytes()
@@ -69,23 +78,22 @@ def test_a_damaged_entry_is_recomputed_and_replaced(tmp_path):
         assert cached_aspect_map(robot, directory=tmp_path).source == "cache"
 
 
-@pytest.mark.slow
-def test_an_entry_of_another_robot_or_other_settings_is_not_used(tmp_path, monkeypatch):
+def test_an_entry_of_another_robot_or_other_settings_is_not_used(tmp_path, shallow):
     robot = load_robot("fivebar")
     entry = cached_aspect_map(robot, directory=tmp_path)
     from moveplan.aspects import free_aspects
 
     # a file under this entry's name that holds another robot's map, or a shallower one
-    for wrong in (free_aspects(load_robot({**robot.to_json(), "L0": 8.5}), depth=6,
-                               joint_space=False),
-                  free_aspects(robot, depth=6, joint_space=False)):
+    for wrong in (free_aspects(load_robot({**robot.to_json(), "L0": 8.5}), depth=5,
+                               min_depth=3, joint_space=False),
+                  free_aspects(robot, depth=4, min_depth=3, joint_space=False)):
         wrong.save(entry.path)
         again = cached_aspect_map(robot, directory=tmp_path)
         assert again.source == "computed"
         _same_map(entry.amap, again.amap)
 
 
-def test_entries_of_older_code_are_removed(tmp_path, monkeypatch):
+def test_entries_of_older_code_are_removed(tmp_path, monkeypatch, shallow):
     robot = load_robot("fivebar")
     monkeypatch.setattr(cache, "_code_digest", lambda: "0" * 64)
     old = cached_aspect_map(robot, directory=tmp_path)
@@ -114,7 +122,10 @@ def _plan(capsys, *extra) -> dict:
 
 def test_plan_caches_its_map_and_says_so(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("MOVEPLAN_CACHE_DIR", str(tmp_path))
-    first = _plan(capsys)
+    answer = tmp_path / "first.json"
+    assert main([*PLAN, "--json", str(answer)]) == 0  # (the words, and the answer in a file)
+    assert "aspect map: built and cached for the next call (" in capsys.readouterr().out
+    first = json.loads(answer.read_text())
     assert first["status"] == "solved"
     assert first["aspect_map"]["source"] == "computed"
     path = Path(first["aspect_map"]["path"])

@@ -102,6 +102,20 @@ def test_short_and_foreign_files_are_refused_and_closed(tmp_path, content):
     assert _load_refused(path) is not None
 
 
+@pytest.mark.parametrize("extra", ["notes.txt", "w_level.npy"])
+def test_a_member_that_is_not_one_array_of_the_map_is_refused(tmp_path, saved, extra):
+    """Another file in the zip, or an array stored twice, is not a map this code wrote."""
+    _, path, _, _ = saved
+    damaged = tmp_path / "extra.npz"
+    damaged.write_bytes(path.read_bytes())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # (zipfile: "Duplicate name")
+        with zipfile.ZipFile(damaged, "a") as archive:
+            archive.writestr(extra, b"\x93NUMPY")
+    text = _load_refused(damaged)
+    assert text is not None and f"holds an unexpected member '{extra}'" in text
+
+
 def test_a_header_claiming_more_than_the_file_holds_is_refused_before_allocating(tmp_path,
                                                                                    saved):
     _, path, _, _ = saved

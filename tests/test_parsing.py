@@ -175,6 +175,15 @@ def test_degrees_only_on_angles():
         parse_path("4,6 5deg,6", FIVEBAR)
 
 
+def test_a_bounded_angle_out_of_its_range_is_refused():
+    """The hexapod's pitch lies in [-90, 90] deg (beyond, its Euler angles repeat poses)."""
+    gough = load_robot("gough")
+    assert parse_point("0,0,1,0,89.9deg,0", gough)[4] == pytest.approx(math.radians(89.9))
+    with pytest.raises(InputError, match=r"--goal: pitch = 100 deg is out of range: this "
+                                         r"robot's pitch lies in \[-90, 90\] deg"):
+        parse_point("0,0,1,0,100deg,0", gough, "--goal")
+
+
 def test_every_robot_says_which_pose_coordinates_are_angles():
     from moveplan.robots import PRESETS
 

@@ -58,11 +58,14 @@ def test_a_stage_shows_its_name_and_running_time(monkeypatch):
     assert text.count("drawing (00:00)") >= 2, text
 
 
-@pytest.mark.slow
 def test_aspects_out_shows_every_step_in_a_terminal(monkeypatch, tmp_path):
-    """The whole of ``aspects --out``: the map, the figures and the GeoJSON each show a bar."""
+    """The whole of ``aspects --out``: the map, the figures and the GeoJSON each show a bar.
+    (The figures themselves are drawn in tests/test_plot.py: here their step draws none.)"""
+    from moveplan import plot
+
+    monkeypatch.setattr(plot, "aspect_figures", lambda amap, folder: [])
     terminal = fake_terminal(monkeypatch)
-    assert main(["aspects", "fivebar", "--depth", "6", "--out", str(tmp_path / "out")]) == 0
+    assert main(["aspects", "fivebar", "--depth", "4", "--out", str(tmp_path / "out")]) == 0
     text = terminal.getvalue()
     for step in ("aspects: workspace", "aspects: joint space", "aspects: figures",
                  "aspects: GeoJSON"):

@@ -64,6 +64,7 @@ def test_preset_platform_triangle():
     assert np.linalg.norm(b[2] - b[1]) == pytest.approx(16.54, abs=1e-12)
     assert b[2, 1] > 0
     assert ROBOT.working_modes().tolist() == [[-1, -1, -1]]
+    assert ROBOT.describe() == "planar 3-RPR, 0 obstacle(s)"  # (the commands' headline)
 
 
 def test_workspace_bounds_contain_reachable_poses():

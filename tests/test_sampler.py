@@ -209,9 +209,11 @@ def _held_codes(cells, tree, X):
     return out
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("lattice", [True, False])
-def test_cell_codes_match_the_tree(amap, lattice):
+@pytest.mark.parametrize("lattice, count", [pytest.param(True, 20000, marks=pytest.mark.slow),
+                                            (False, 4000)])
+def test_cell_codes_match_the_tree(amap, lattice, count):
+    """Lattice or leaf lookup (without the lattice: the tree's locate), the codes agree with
+    the leaves that hold each pose (``count`` random poses and every leaf's corners)."""
     aspect = amap.aspects[CRESCENT]
     cells = AspectCells(amap, aspect, lattice_cells=(1 << 24) if lattice else 0)
     assert cells.lattice == lattice
@@ -221,7 +223,7 @@ def test_cell_codes_match_the_tree(amap, lattice):
     # random poses in and around the box, every leaf's corners (faces between leaves), and
     # poses one ulp either side of them
     corners = np.concatenate([boxes[:, :, 0], boxes[:, :, 1]])
-    X = np.concatenate([rng.uniform(tree.box[:, 0] - 1, tree.box[:, 1] + 1, (20000, 2)),
+    X = np.concatenate([rng.uniform(tree.box[:, 0] - 1, tree.box[:, 1] + 1, (count, 2)),
                         corners, np.nextafter(corners, np.inf), np.nextafter(corners, -np.inf),
                         [[np.nan, 0.0], [np.inf, 1.0]]])
     held = tree.holding(np.where(np.isfinite(X), X, 0.0))
@@ -231,10 +233,10 @@ def test_cell_codes_match_the_tree(amap, lattice):
     agree = np.all((found == found[:, :1]) | (held < 0), axis=1)
     expected = np.where(held[:, 0] < 0, REJECT, np.where(agree, found[:, 0], EXACT))
     np.testing.assert_array_equal(cells.codes(X), expected)
-    picks = rng.choice(len(X) - 2, 3000, replace=False)
+    picks = rng.choice(len(X) - 2, count // 7, replace=False)
     assert [cells.code(x) for x in X[picks].tolist()] == expected[picks].tolist()
     # the leaves that hold a pose, independently: every leaf box compared with it
-    sample = rng.choice(len(X) - 2, 400, replace=False)
+    sample = rng.choice(len(X) - 2, count // 50, replace=False)
     np.testing.assert_array_equal(expected[sample], _held_codes(cells, tree, X[sample]))
 
 
@@ -251,6 +253,7 @@ def test_a_pose_just_below_a_face_is_not_judged_by_the_leaf_above(amap):
     assert cells.codes(X).tolist() == [EXACT, EXACT]
     assert [cells.code(x) for x in X.tolist()] == [EXACT, EXACT]
     assert AspectValidity(amap, aspect).valid(X).all()
+    assert cells.lattice and cells.code([1e6, 0.0]) == REJECT == cells.code([4.0, np.nan])
 
 
 def test_cell_codes_wrap_periodic_coordinates():

@@ -365,9 +365,14 @@ def test_local_processes_and_a_dask_cluster_give_identical_tables(tmp_path):
                      scheduler=cluster.scheduler_address, **FAST)
     assert spawned.workers == 2 and dask.workers == 2
     assert _rows(inline.table) == _rows(spawned.table) == _rows(dask.table)
-    with pytest.raises(InputError, match="not both"):
-        sweep("fivebar", params, out_dir=tmp_path / "x", jobs=2, scheduler="tcp://nowhere:1",
-              **FAST)
+
+
+def test_jobs_and_a_scheduler_together_are_refused_before_any_work(tmp_path):
+    with pytest.raises(InputError, match=r"give jobs \(local processes\) or a scheduler "
+                                         r"\(dask\), not both"):
+        sweep("fivebar", ["L1=6:8:2"], out_dir=tmp_path / "x", jobs=2,
+              scheduler="tcp://nowhere:1", **FAST)
+    assert not (tmp_path / "x").exists()
 
 
 # ---------------------------------------------------------------------------------- atlases

@@ -169,6 +169,12 @@ def test_bad_ranges_are_one_line(change, message):
         load_robot({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5, "L4": 5} | change)
 
 
+def test_a_leg_that_is_not_an_object_is_named_even_beside_ranges():
+    legs = [5, {"kind": "RR", "base": [8, 0], "proximal": [4.9, 5.1], "distal": 5}]
+    with pytest.raises(RobotDefinitionError, match="legs\\[0\\] must be an object with a 'kind'"):
+        load_robot({"type": "parallel", "platform": "point", "legs": legs})
+
+
 def test_ranges_on_counts_flags_and_names_are_refused():
     legs = [{"kind": "RR", "base": [0, 0], "proximal": 7, "distal": 7},
             {"kind": "RR", "base": [8, 0], "proximal": 5, "distal": 5}]

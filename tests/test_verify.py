@@ -176,6 +176,10 @@ def test_a_tiny_budget_leaves_the_box_undecided():
     ([*NOMINAL[:4], [-100 * DEG, 0], NOMINAL[5]], "out of range"),
     ([*NOMINAL[:5], [-4.0, 0.0]], "out of range"),
     ([[np.nan, 1], *NOMINAL[1:]], "finite"),
+    ({"x": [-0.1, 0.1], "y": [-0.1, 0.1], "z": [1.0, 1.1]},
+     r"give every coordinate of this 6-DOF robot \(x, y, z, roll, pitch, yaw\); missing "
+     r"roll, pitch, yaw"),
+    ({"x": [0, 1], "q1": [0, 1]}, "unknown coordinate"),
 ])
 def test_bad_boxes(box, words):
     with pytest.raises(InputError, match=words):

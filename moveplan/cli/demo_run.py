@@ -102,6 +102,7 @@ def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
     from moveplan.robots import fingerprint
 
     depth, q_depth = (8, 7) if quick else (10, 9)
+    frames = 10 if quick else 40  # (the animation's frames: most of --quick's time otherwise)
     progress = not quiet
     with stage(progress, f"demo [1/5]: free aspects of the five-bar (depth {depth}, joint "
                          f"space {q_depth}) and their figures"):
@@ -130,7 +131,8 @@ def _run(out: Path, robot, quick: bool, quiet: bool, started: float):
         if result.solved:
             motion = out / "planned_motion.png"
             save_plan_figure(robot, result, motion, aspect_map=amap)
-            gif = plot.save_animation(robot, result.X, result.q, out / "planned_motion.gif")
+            gif = plot.save_animation(robot, result.X, result.q, out / "planned_motion.gif",
+                                      frames=frames)
             figures.append((motion, f"A motion planned by OMPL inside free aspect "
                                     f"A{result.aspect} and certified: {len(result.X)} states."))
             figures.append((Path(gif), "The planned motion, animated."))

@@ -44,6 +44,15 @@ class _InlineExecutor(Executor):
         return future
 
 
+def check_workers(jobs, scheduler) -> int:
+    """``jobs`` as an int; InputError unless it is a whole number >= 1, and 1 when a
+    ``scheduler`` is given (the workers are then the cluster's)."""
+    jobs = check_whole(jobs, "jobs", 1)
+    if scheduler is not None and jobs != 1:
+        raise InputError("give jobs (local processes) or a scheduler (dask), not both")
+    return jobs
+
+
 @contextmanager
 def executor(jobs: int = 1, scheduler=None) -> Iterator[Pool]:
     """A :class:`Pool` of ``jobs`` local processes or of a dask ``scheduler`` (an address such
@@ -52,10 +61,8 @@ def executor(jobs: int = 1, scheduler=None) -> Iterator[Pool]:
     Two tasks per worker stay submitted, so a worker never waits for the next one; in this
     process (``jobs=1``) one, so nothing is computed before it is asked for.
     """
-    jobs = check_whole(jobs, "jobs", 1)
+    jobs = check_workers(jobs, scheduler)
     if scheduler is not None:
-        if jobs != 1:
-            raise InputError("give jobs (local processes) or a scheduler (dask), not both")
         with _dask(scheduler) as pool:
             yield pool
         return

@@ -19,7 +19,7 @@ from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, MoveplanError
 from moveplan.sweep.designs import DESIGN_KINDS, Design, make_design
 from moveplan.sweep.evaluate import evaluate_design, reserved_names
-from moveplan.sweep.execute import executor, stream
+from moveplan.sweep.execute import check_workers, executor, stream
 from moveplan.sweep.parameters import ParameterRange, get_value, set_values
 from moveplan.sweep.paths import read_paths
 from moveplan.sweep.storage import SweepStore, design_key, require_pyarrow
@@ -377,7 +377,6 @@ def _check_arguments(given: dict) -> tuple[list, str]:
                       ("q_depth", 1)):
         if given[name] is not None:
             check_whole(given[name], name, low)
-    check_whole(given["jobs"], "jobs", 1)
     check_whole(given["flush_rows"], "flush_rows", 1)
     seconds = given["flush_seconds"]
     if isinstance(seconds, (bool, np.bool_)) or not isinstance(
@@ -394,6 +393,7 @@ def _check_arguments(given: dict) -> tuple[list, str]:
         raise InputError(f"scheduler must be a dask scheduler address such as "
                          f"tcp://host:8786, a distributed.Client or a cluster; got "
                          f"{shown(scheduler)}")
+    check_workers(given["jobs"], scheduler)
     check_flag(given["joint_space"], "joint_space")
     check_flag(given["progress"], "progress")
     if given["on_record"] is not None and not callable(given["on_record"]):
