@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 
 from moveplan.aspects import free_aspects
 from moveplan.certify import certify_path
@@ -334,14 +335,16 @@ def test_json(robot, amap):
 
 # ----------------------------------------------------------------------------------------- CLI
 def _run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                          text=True, cwd=ROOT, timeout=60)
+    """``moveplan ARGS`` in this process (tests/cli_run.py: the same exit status and output)."""
+    return run_in_process(*args, cwd=ROOT)
 
 
 @pytest.fixture(scope="module")
 def cli_has_plan():
-    """A broken ``moveplan --help`` is a failure, never a reason to skip the CLI tests."""
-    done = _run_cli("--help")
+    """A broken ``moveplan --help`` is a failure, never a reason to skip the CLI tests (in a
+    fresh process: the console entry point as a user runs it)."""
+    done = subprocess.run([sys.executable, "-m", "moveplan", "--help"], capture_output=True,
+                          text=True, cwd=ROOT, timeout=60)
     assert done.returncode == 0 and done.stderr == "", done.stderr
     assert re.search(r"^\s+plan\b", done.stdout, re.MULTILINE), done.stdout
 
