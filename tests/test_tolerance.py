@@ -265,8 +265,23 @@ def test_the_largest_tolerance_is_proven_where_it_says():
                                boxes=1)
     assert search.proven >= 0.1
     assert [v for t, v in search.steps if t == search.proven] == ["feasible"]
-    with pytest.raises(InputError, match="not a number"):
+    with pytest.raises(InputError, match="cannot give a tolerance to 'L9': the robot file has "
+                                         "no key 'L9'"):
         largest_tolerance({"type": "fivebar"}, CD, ["L9"])
+
+
+def test_the_largest_tolerance_on_parameters_named_by_their_addresses():
+    """A description's nested numbers (a hexapod's base joint and attach point): the proven
+    tolerance holds when a design at its corner is certified alone."""
+    gough = load_robot("gough").to_json()
+    path = np.array([[0, 0, 1.0, 0, 0, 0], [0.05, 0, 1.1, 0, 0.1, 0.5]])
+    names = ["legs[0].base[0]", "legs[1].attach[1]"]
+    search = largest_tolerance(gough, path, names, high=0.05, steps=1, samples=0, boxes=1)
+    assert search.proven >= 0.05 and search.parameters == tuple(names)
+    corner = json.loads(json.dumps(gough))
+    corner["legs"][0]["base"][0] += search.proven
+    corner["legs"][1]["attach"][1] -= search.proven
+    assert certify_path(load_robot(corner), path).feasible
 
 
 def test_certify_command_under_tolerance(tmp_path):

@@ -21,6 +21,7 @@ from moveplan.geometry.charts import ChartFunctions
 from moveplan.robots import load_robot
 
 PRESETS = Path(__file__).resolve().parents[1] / "moveplan" / "robots" / "presets"
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 CRATE = {"type": "box", "name": "crate", "center": [[-0.01, 0.01], -0.05, [-0.94, -0.92]],
          "size": [0.16, 0.3, 0.2]}
 DELTA = {"type": "delta", "R": [0.195, 0.205], "r": {"nominal": 0.05, "tol": 0.002},
@@ -166,12 +167,9 @@ def test_a_platform_polygon_that_flips_is_refused():
 
 
 def gough() -> dict:
-    """The Gough-Stewart platform with a base joint and an attach point within 1 mm."""
-    data = preset("gough")
-    data["legs"][0]["base"][0] = [0.9649, 0.9669]
-    data["legs"][1]["attach"][1] = {"nominal": data["legs"][1]["attach"][1], "tol": 0.001}
-    data["legs"][3]["base"][2] = [-0.001, 0.001]
-    return data
+    """The README's Gough-Stewart platform with two base joints and an attach point within
+    1 mm (examples/gough_tol.json)."""
+    return json.loads((EXAMPLES / "gough_tol.json").read_text())
 
 
 def _rotation(angles: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
@@ -296,8 +294,9 @@ def test_det_a_s_sign_near_fichter_s_singularity_holds_every_design():
 
 
 def test_the_gough_platform_s_verdicts_for_every_design():
-    """A yaw and lift within the strokes is feasible for every design, the 90 deg yaw at home
-    height (strokes met near 78 deg) infeasible for every design; corner designs agree."""
+    """The README's: a yaw and lift within the strokes is feasible for every design, the 90 deg
+    yaw at home height (strokes met near 78 deg) infeasible for every design; corner designs
+    agree."""
     from moveplan.certify import certify_path
 
     deg = np.pi / 180

@@ -194,3 +194,20 @@ def test_rotated_boxes_and_cylinders_are_bounded_for_every_design():
     assert grown == pytest.approx([0.02 * c, 0.01 + 0.02 * s, 0.01], abs=1e-9)
     assert outer[1].radius == pytest.approx(0.05 + 0.01, abs=1e-9)
     assert inner[1].radius == pytest.approx(0.04 - 0.01, abs=1e-9)
+
+
+def test_an_obstacle_no_design_is_sure_to_hold_is_left_out_of_the_inner_robot():
+    """A triangle of size 0.2 whose vertices move by 0.3, and a box whose centre moves by more
+    than its half size: no point is inside every design's, so the inner robot has neither;
+    the outer one has both, named as in the file."""
+    data = FIVEBAR | {"obstacles": [
+        {"type": "polygon", "name": "chip",
+         "points": [[[9.7, 10.3], 2.0], [10.2, [1.7, 2.3]], [[9.8, 10.4], 2.2]]},
+        {"type": "circle", "name": "pin", "center": [[13.0, 14.0], 9.0], "radius": 0.2},
+        {"type": "circle", "name": "post", "center": [-3, 9], "radius": 0.5}]}
+    box = load_robot(data).design_box
+    outer = box.interval_robot("outer").point.obstacles
+    inner = box.interval_robot("inner").point.obstacles
+    assert [o.name for o in outer] == ["chip", "pin", "post"]
+    assert [o.name for o in inner] == ["post"] and inner[0].radius == 0.5
+    assert outer[1].radius == pytest.approx(0.2 + 0.5)

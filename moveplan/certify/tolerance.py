@@ -39,6 +39,7 @@ from moveplan.certify.path import Certificate, certify_path
 from moveplan.core.fmt import number
 from moveplan.core.progress import progress_bar
 from moveplan.errors import InputError, RobotDefinitionError
+from moveplan.robots.addresses import get_value, set_values
 from moveplan.robots.base import ParallelManipulator
 from moveplan.robots.design_search import (
     answer_for_every_design,
@@ -350,7 +351,8 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     path:
         The path, as :func:`~moveplan.certify.certify_path` takes it.
     parameters:
-        Top-level numeric keys of the robot file (e.g. ``["L1", "L2", "L3", "L4"]``).
+        Addresses of numbers of the robot file (:mod:`moveplan.robots.addresses`: e.g.
+        ``["L1", "L2", "L3", "L4"]``, ``["legs[0].base[0]", "obstacles[0].center[1]"]``).
     high:
         The first tolerance tried above (default: a tenth of the smallest nominal); doubled
         while it is still proven feasible.
@@ -370,14 +372,11 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     names = tuple(parameters)
     if not names:
         raise InputError("give at least one parameter to bisect a tolerance on")
-    nominal = {}
-    for name in names:
-        value = robot.get(name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise InputError(f"{name!r} is not a number of this robot file (give top-level "
-                             f"numeric keys such as L1); got {value!r}"[:200])
-        nominal[name] = float(value)
+    purpose = "give a tolerance to"
+    nominal = {name: get_value(robot, name, purpose) for name in names}
+    bad = [name for name, value in nominal.items() if not math.isfinite(value)]
+    if bad:
+        raise InputError(f"{bad[0]!r} is not a finite number of this robot file")
     if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= 60:
         raise InputError(f"steps must be a whole number in [1, 60]; got {steps!r}")
     if high is None:
@@ -387,9 +386,12 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     trail: list[tuple[float, str]] = []
     bar = progress_bar(progress, desc="largest tolerance", unit="tolerances")
 
+    def ranged(tol: float) -> dict:
+        return set_values(robot, {name: {"nominal": nominal[name], "tol": tol}
+                                  for name in names}, purpose)
+
     def verdict(tol: float) -> str:
-        data = dict(robot)
-        data.update({name: {"nominal": nominal[name], "tol": tol} for name in names})
+        data = ranged(tol)
         try:
             answer = certify_designs(data, path, samples=samples, boxes=boxes,
                                      **options).verdict
@@ -418,10 +420,7 @@ def largest_tolerance(robot: dict, path, parameters, *, high: float | None = Non
     refuted = [t for t, v in trail if v in ("depends", "infeasible")]
     if not refuted:  # look above for a design proven infeasible: a proven upper bound
         for factor in (1.0, 1.5, 2.0, 3.0, 4.0):
-            data = dict(robot)
-            data.update({name: {"nominal": nominal[name], "tol": failed * factor}
-                         for name in names})
-            if _infeasible_design(data, path, samples, options):
+            if _infeasible_design(ranged(failed * factor), path, samples, options):
                 refuted = [failed * factor]
                 trail.append((failed * factor, "a design proven infeasible"))
                 break

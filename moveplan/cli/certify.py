@@ -57,9 +57,9 @@ def add_arguments(parser) -> None:
                              "32)")
     parser.add_argument("--largest-tol", metavar="NAMES",
                         help="bisect on one tolerance t given to each of these numeric "
-                             "parameters of the robot file (comma-separated, e.g. "
-                             "L1,L2,L3,L4: each nominal +- t) for the largest t proven "
-                             "feasible for every design")
+                             "parameters of the robot file (comma-separated addresses, e.g. "
+                             "L1,L2,L3,L4 or legs[0].base[0],obstacles[0].center[1]: each "
+                             "nominal +- t) for the largest t proven feasible for every design")
 
 
 def _load_path(args, robot):
