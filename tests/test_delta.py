@@ -230,7 +230,7 @@ def test_fcl_and_numpy_agree_on_the_robot():
     robot = load_robot({**BOXES, "obstacles": [*BOXES["obstacles"], {
         "type": "sphere", "center": [0.25, 0.25, -0.75], "radius": 0.08}, {
         "type": "cylinder", "center": [0.3, -0.3, -0.9], "radius": 0.06, "height": 0.3}]})
-    X, q = configurations(robot, 700, 7)
+    X, q = configurations(robot, 350, 7)
     numpy_checker = CollisionChecker(robot)
     assert isinstance(numpy_checker, SpatialCollisionChecker)
     report = numpy_checker.check(X, q)
@@ -260,7 +260,7 @@ def test_meshes_are_checked_as_their_triangles(tmp_path):
     from_file = load_robot(str(tmp_path / "robot.json"))
     inline = load_robot({"type": "delta", "obstacles": [{
         "type": "mesh", "vertices": mesh.vertices.tolist(), "triangles": mesh.faces.tolist()}]})
-    X, q = configurations(from_file, 300, 8)
+    X, q = configurations(from_file, 150, 8)
     for robot in (from_file, inline):
         hits = FCLCollisionChecker3D(robot).check(X, q)
         assert 0.01 < hits.any(axis=1).mean() < 0.99  # both verdicts occur

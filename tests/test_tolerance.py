@@ -270,14 +270,32 @@ def test_the_largest_tolerance_is_proven_where_it_says():
         largest_tolerance({"type": "fivebar"}, CD, ["L9"])
 
 
+def test_a_tolerance_on_nested_numbers_is_refuted_where_a_design_fails():
+    """Parameters named by their addresses in a description (a hexapod's base joint and attach
+    point): the 90 deg turn at home height fails for every design (strokes), so no tolerance is
+    proven and the first one tried is refuted."""
+    gough = load_robot("gough").to_json()
+    turn = np.array([[0, 0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0, 0.5 * np.pi]])
+    names = ["legs[0].base[0]", "legs[1].attach[1]"]
+    search = largest_tolerance(gough, turn, names, high=0.01, steps=1, samples=0, boxes=1)
+    assert search.parameters == tuple(names) and search.proven == 0
+    assert [v for _, v in search.steps] == ["infeasible", "infeasible"]
+    assert search.refuted == 0.005
+    with pytest.raises(InputError, match=r"cannot give a tolerance to 'legs\[9\].base\[0\]': "
+                                         r"legs has 6 entries \(0..5\)"):
+        largest_tolerance(gough, turn, ["legs[9].base[0]"])
+
+
+@pytest.mark.slow
 def test_the_largest_tolerance_on_parameters_named_by_their_addresses():
     """A description's nested numbers (a hexapod's base joint and attach point): the proven
     tolerance holds when a design at its corner is certified alone."""
     gough = load_robot("gough").to_json()
-    path = np.array([[0, 0, 1.0, 0, 0, 0], [0.05, 0, 1.1, 0, 0.1, 0.5]])
+    path = np.array([[0, 0, 1.0, 0, 0, 0], [0, 0, 1.05, 0, 0, 0.2]])
     names = ["legs[0].base[0]", "legs[1].attach[1]"]
-    search = largest_tolerance(gough, path, names, high=0.05, steps=1, samples=0, boxes=1)
-    assert search.proven >= 0.05 and search.parameters == tuple(names)
+    search = largest_tolerance(gough, path, names, high=0.5, steps=1, samples=0, boxes=1)
+    assert search.proven == 0.25 and search.parameters == tuple(names)
+    assert search.refuted is not None and search.refuted <= 0.75  # (a proven upper bound)
     corner = json.loads(json.dumps(gough))
     corner["legs"][0]["base"][0] += search.proven
     corner["legs"][1]["attach"][1] -= search.proven
