@@ -270,6 +270,19 @@ def test_the_largest_tolerance_is_proven_where_it_says():
         largest_tolerance({"type": "fivebar"}, CD, ["L9"])
 
 
+def test_an_upper_bound_is_searched_for_when_the_bisection_met_no_proven_failure():
+    """At +-0.6 the box of CD is undecided (neither verdict proven), at +-0.3 feasible: no
+    tolerance tried refuted it, so boxes above are searched for a design proven infeasible,
+    found at 1.5 x 0.6 (a proven upper bound)."""
+    search = largest_tolerance({"type": "fivebar", "L0": 8, "L1": 7, "L2": 7, "L3": 5,
+                                "L4": 5}, CD, ["L1", "L3"], high=0.6, steps=1, samples=0,
+                               boxes=1)
+    assert search.steps[:2] == [(0.6, "undecided"), (0.3, "feasible")]
+    assert search.proven == 0.3 and search.failed == 0.6
+    assert search.refuted == pytest.approx(0.9)
+    assert search.steps[2] == (search.refuted, "a design proven infeasible")
+
+
 def test_a_tolerance_on_nested_numbers_is_refuted_where_a_design_fails():
     """Parameters named by their addresses in a description (a hexapod's base joint and attach
     point): the 90 deg turn at home height fails for every design (strokes), so no tolerance is

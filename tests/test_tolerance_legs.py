@@ -312,6 +312,22 @@ def test_the_gough_platform_s_verdicts_for_every_design():
             assert certify_path(box.design(values), path).feasible == (verdict == "feasible")
 
 
+def test_the_gough_platform_s_box_of_poses_is_proven_for_every_design():
+    """The README's: a box of poses about home proven in one chart for every design, and at
+    corner designs alone."""
+    from moveplan.verification import verify
+    from moveplan.verification.tolerance import verify_designs
+
+    deg = np.pi / 180
+    poses = [[-0.05, 0.05], [-0.05, 0.05], [1.0, 1.1], [-2 * deg, 2 * deg], [-2 * deg, 2 * deg],
+             [-5 * deg, 5 * deg]]
+    answer = verify_designs(gough(), poses)
+    assert answer.status == "proven", answer.headline()
+    box = load_robot(gough()).design_box
+    for values in box.corners()[[0, 7]]:
+        assert verify(box.design(values), poses).status == "proven"
+
+
 @pytest.mark.parametrize("name", ROBOTS)
 def test_the_interval_robot_s_workspace_holds_every_design_s(name):
     """Random designs' workspace boxes (and the corners') lie in the interval robot's, also
