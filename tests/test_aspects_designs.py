@@ -45,6 +45,7 @@ def _all(tree, channel, poses, label):
     return held.any(axis=1) & ok.all(axis=1)
 
 
+@pytest.mark.slow  # (a cross-check of sampled designs: CI's profile)
 def test_the_robust_region_is_free_at_every_design_and_the_outside_at_none(answer):
     """3000 random poses: those in cells proven in W_F for every design are in some chart at
     every corner and random design (plain numpy, collisions included); those in cells proven

@@ -304,6 +304,7 @@ def test_robot_file_round_trip_and_errors():
 
 
 # ------------------------------------------------------------------- aspects, paths, planning
+@pytest.mark.slow  # (two Delta maps; every line also run by the fast tests)
 def test_aspect_counts_are_stable_across_two_depths():
     counts = [{k: v for k, v in load_aspects(depth).counts().items() if v} for depth in (4, 5)]
     assert counts[0] == counts[1] == {((1, 1, 1), 1): 1, ((-1, -1, -1), -1): 1}

@@ -65,6 +65,7 @@ def test_the_atlas_hatches_uncertified_designs(mixed):
         assert not [c for c in other.collections if c.get_hatch() == atlas._HATCH]
 
 
+@pytest.mark.slow  # (its every line is also run by the fast tests)
 def test_a_certified_sweep_draws_no_hatching(tmp_path):
     result = sweep("fivebar", ["L1=6:8:2", "L3=3:5:2"], out_dir=tmp_path, depth=7,
                    joint_space=False)

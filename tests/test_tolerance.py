@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import itertools
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 from enclosure_check import check_enclosures
 
 from moveplan.certify import certify_path
@@ -319,8 +318,7 @@ def test_certify_command_under_tolerance(tmp_path):
     robot = tmp_path / "fivebar_tol.json"
     robot.write_text(json.dumps(fivebar(0.05)))
     out = tmp_path / "answer.json"
-    run = subprocess.run([sys.executable, "-m", "moveplan", "certify", str(robot), "--path",
-                          "3,5 6,5 10,4", "--json", str(out)], capture_output=True, text=True)
+    run = run_in_process("certify", str(robot), "--path", "3,5 6,5 10,4", "--json", str(out))
     assert run.returncode == 0, run.stderr
     doc = json.loads(out.read_text())
     assert doc["verdict"] == "depends" and len(doc["witnesses"]) == 2
@@ -328,8 +326,7 @@ def test_certify_command_under_tolerance(tmp_path):
     assert "found by a search" in doc["witness_search"]["found"]
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(fivebar(0.05) | {"L1": [7.2, 7.1]}))
-    run = subprocess.run([sys.executable, "-m", "moveplan", "certify", str(bad), "--path",
-                          "4,6 10,4"], capture_output=True, text=True)
+    run = run_in_process("certify", str(bad), "--path", "4,6 10,4")
     assert run.returncode == 2 and run.stderr.count("\n") == 1 and "lo <= hi" in run.stderr
 
 

@@ -75,8 +75,9 @@ def pose_boxes(robot, count: int, rng, width: float = 0.04):
     return lower, upper
 
 
-@pytest.mark.parametrize("name", [pytest.param(name, marks=pytest.mark.slow) if name == "delta"
-                                  else name for name in ROBOTS])
+@pytest.mark.parametrize("name", [pytest.param(name, marks=pytest.mark.slow)
+                                  if name in ("delta", "lineardelta") else name
+                                  for name in ROBOTS])
 def test_enclosures_hold_every_design_and_pose(name):
     """On boxes of poses, every watched function of every point design drawn from the box (its
     corners and random designs) at poses drawn from the pose box lies in the interval robot's
@@ -293,6 +294,7 @@ def test_det_a_s_sign_near_fichter_s_singularity_holds_every_design():
     assert (sign == 1).sum() > 50 and (sign == -1).sum() > 50
 
 
+@pytest.mark.slow  # (every line also run by the fast tests)
 def test_the_gough_platform_s_verdicts_for_every_design():
     """The README's: a yaw and lift within the strokes is feasible for every design, the 90 deg
     yaw at home height (strokes met near 78 deg) infeasible for every design; corner designs

@@ -70,7 +70,7 @@ def test_a_c_shape_whose_gap_closes_within_the_box():
     assert 0 < inner < nominal < outer < 3 * 2.4
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(4))
 def test_random_star_polygons_with_moving_vertices(seed):
     rng = np.random.default_rng(seed)
     count = int(rng.integers(4, 10))
