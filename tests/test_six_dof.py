@@ -5,11 +5,10 @@ exit 2, and the aspects command pointing elsewhere."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from cli_run import run_in_process
 
 from moveplan.certify import certify_path
 from moveplan.robots import load_robot
@@ -27,8 +26,8 @@ def wide_gough() -> dict:
 
 
 def run_cli(*args, stdin: str | None = None):
-    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                          text=True, timeout=300, input=stdin)
+    """``moveplan ARGS`` in this process (tests/cli_run.py: the same exit status and output)."""
+    return run_in_process(*args, input=stdin)
 
 
 def one_line_error(out, words: str) -> None:

@@ -5,8 +5,6 @@ samples of each box, written apart from the interval code."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -204,8 +202,8 @@ def test_largest_box_is_proven_and_the_refuted_scale_has_its_counterexample():
 
 # ------------------------------------------------------------------------- command line
 def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "moveplan", *args], capture_output=True,
-                          text=True, timeout=300)
+    """``moveplan ARGS`` in this process (tests/cli_run.py: the same exit status and output)."""
+    return run_in_process(*args)
 
 
 def test_cli_json_document():
