@@ -565,6 +565,7 @@ SMALL_TIME = st.sampled_from(["0.02", "0.05", "0.01"])
        time_limit=option_text(SMALL_TIME).filter(lambda t: _small_positive(t)),
        seed=st.one_of(st.none(), option_text(st.integers(1, 2**32 - 1).map(str))),
        ignore=st.booleans())
+@pytest.mark.slow  # (a fuzz run: CI's profile)
 def test_cli_plan_with_any_options(small_map, start, goal, via, planner, space, time_limit,
                                    seed, ignore, capfd):
     _, map_file = small_map

@@ -48,6 +48,7 @@ def map_file(tmp_path_factory):
 
 
 # ---------------------------------------------------------------------------------- leaks
+@pytest.mark.slow  # (a leak check of repeated plans: CI's profile)
 def test_repeated_plans_leak_no_ompl_object(map_file):
     """nanobind prints "leaked instances" at a normal exit when OMPL objects outlive the
     interpreter (reference cycles through the bindings); none may be left after many plans in

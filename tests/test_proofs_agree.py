@@ -339,6 +339,7 @@ def test_no_two_proofs_contradict_on_deltas(robot, seed):
         check_map(amap, seed + 1, pairs=3, plans=1, plain=False)
 
 
+@pytest.mark.slow  # (a cross-check of two proofs: CI's profile)
 def test_the_issue_pairs_agree(robot, amap):
     """The starts of the issue: (4, y) for y in [-8e-16, -1e-16] and the goal (4, -3)."""
     planned: list = []

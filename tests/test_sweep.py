@@ -303,6 +303,7 @@ def test_rerun_skips_every_design(small_sweep):
     assert _rows(again.table) == _rows(small_sweep.table)
 
 
+@pytest.mark.slow  # (every line also run by the fast tests)
 def test_other_settings_are_other_designs(tmp_path):
     first = sweep("fivebar", ["L1=6:8:2"], out_dir=tmp_path, **FAST)
     second = sweep("fivebar", ["L1=6:8:2"], out_dir=tmp_path, depth=6, joint_space=False)

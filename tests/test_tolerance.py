@@ -353,6 +353,7 @@ def test_a_box_proven_by_its_sub_boxes():
         assert independent_margin((8.0, values[0], 7.0, 5.0, 5.0), dense(CD), *chart) > 0
 
 
+@pytest.mark.slow  # (every line also run by the fast tests)
 def test_an_upper_bound_is_a_design_proven_infeasible():
     """At +-0.75 on every link a corner of the box (L1 = 6.25, L3 = 5.75, L4 = 4.25) cannot
     follow CD; at +-0.05 none can fail (the box is proven feasible)."""

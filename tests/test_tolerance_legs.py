@@ -202,6 +202,7 @@ def _rotation(angles: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
                rz(y, True) @ ry(p) @ rx(r)]
 
 
+@pytest.mark.slow  # (the hexapod near Fichter's singularity, fast, faces the same numpy check)
 def test_the_gough_platform_s_enclosures_hold_every_design():
     """Ranges on a spatial platform: on boxes of poses about home, the interval robot's
     enclosures hold every point design's watched functions, and where it proves the legs within
