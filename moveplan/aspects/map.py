@@ -35,7 +35,7 @@ import numpy as np
 from moveplan.aspects.channels import ChannelLayout, Chart
 from moveplan.aspects.data import MapData
 from moveplan.core.checks import check_flag, check_whole, is_whole
-from moveplan.core.fmt import interval, number, percent
+from moveplan.core.fmt import count_of, interval, number, percent
 from moveplan.errors import FileFormatError, InputError, MoveplanError
 from moveplan.regions import RegionTree
 from moveplan.robots.base import ParallelManipulator, chart_label
@@ -256,16 +256,11 @@ class TotalCount:
         ``qualifier`` follows the noun in parentheses."""
         lo, hi = self.count_range
         if not self.proven:
-            return f"{_plural(lo, noun)} ({qualifier + ', ' if qualifier else ''}estimated)"
+            return f"{count_of(lo, noun)} ({qualifier + ', ' if qualifier else ''}estimated)"
         after = f" ({qualifier})" if qualifier else ""
         if self.exact:
-            return _plural(lo, noun) + after
-        return f"{lo} to {_plural(hi, noun)}{after}: not certified, estimate {self.estimate}"
-
-
-def _plural(count: int, noun: str) -> str:
-    """``1 free aspect``, ``2 free aspects``."""
-    return f"{count} {noun}" if count == 1 else f"{count} {noun}s"
+            return count_of(lo, noun) + after
+        return f"{lo} to {count_of(hi, noun)}{after}: not certified, estimate {self.estimate}"
 
 
 #: what a certified map's counts assume unless every undecided cell is proven attached
@@ -743,7 +738,7 @@ class AspectMap:
         printed as the range with its estimate; then what the counts are (certified,
         ranges, or corner-sampled estimates) and what they assume."""
         free, plain = self.total_count(), self.total_count(collisions=False)
-        modes = _plural(len(self.robot.working_modes()), "working mode")
+        modes = count_of(len(self.robot.working_modes()), "working mode")
         counts = (f"{modes}; {free.text('free aspect', 'collisions counted')}; "
                   f"{plain.text('plain aspect', 'collisions ignored')}")
         if not self.w_tree.certified:

@@ -189,8 +189,7 @@ def sqr(x):
     if isinstance(x, Dual):
         return x._square()
     if is_interval(x):
-        out = ival.sqr(x)
-        return Constant.of(out) if isinstance(x, Constant) else out
+        return _kept(ival.sqr(x), x)
     return x * x
 
 
@@ -202,8 +201,7 @@ def sqrt(x):
     if isinstance(x, Dual):
         return x._sqrt()
     if is_interval(x):
-        out = ival.sqrt(x)
-        return Constant.of(out) if isinstance(x, Constant) else out
+        return _kept(ival.sqrt(x), x)
     if _is_object(x):
         return _object_apply("sqrt", x)
     with np.errstate(invalid="ignore"):
@@ -218,8 +216,7 @@ def cos(x):
     if _is_object(x):
         return _object_apply("cos", x)
     if is_interval(x):
-        out = ival.cos(x)
-        return Constant.of(out) if isinstance(x, Constant) else out
+        return _kept(ival.cos(x), x)
     return np.cos(x)
 
 
@@ -231,8 +228,7 @@ def sin(x):
     if _is_object(x):
         return _object_apply("sin", x)
     if is_interval(x):
-        out = ival.sin(x)
-        return Constant.of(out) if isinstance(x, Constant) else out
+        return _kept(ival.sin(x), x)
     return np.sin(x)
 
 

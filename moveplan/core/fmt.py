@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-__all__ = ["DIGITS", "interval", "number", "percent", "vector"]
+__all__ = ["DIGITS", "count_of", "interval", "number", "percent", "vector"]
 
 #: significant digits of a summary number
 DIGITS = 4
@@ -53,3 +53,9 @@ def percent(part, whole, digits: int = DIGITS) -> str:
     if whole is None or not float(whole) > 0:
         return "-"
     return f"{number(100.0 * float(part) / float(whole), digits)} %"
+
+
+def count_of(count: int, noun: str, many: str | None = None) -> str:
+    """``1 free aspect``, ``2 free aspects``; ``many`` when the plural is not noun + s
+    (``count_of(3, "box", "boxes")``)."""
+    return f"{count} {noun}" if count == 1 else f"{count} {many or noun + 's'}"

@@ -206,6 +206,7 @@ class WorkerPool(Executor):
         self._logs = Path(tempfile.mkdtemp(prefix=f"moveplan-workers-{os.getpid()}-"))
         self._wake_read, self._wake_write = context.Pipe(duplex=False)
         self._collector: threading.Thread | None = None
+        started = False
         try:
             with deferred_interrupt():
                 for number in range(workers):
@@ -220,9 +221,10 @@ class WorkerPool(Executor):
             self._collector = threading.Thread(target=self._collect, name="moveplan-pool",
                                                daemon=True)
             self._collector.start()
-        except BaseException:
-            self.terminate()
-            raise
+            started = True
+        finally:
+            if not started:  # (an error or Ctrl-C, which goes on up): no worker is left behind
+                self.terminate()
 
     # ----------------------------------------------------------------------- submitting
     def submit(self, fn, /, *args, **kwargs) -> Future:
@@ -321,11 +323,13 @@ class WorkerPool(Executor):
                                                           if w.task is not None]
         if not wait:
             return
+        waited = False
         try:
             wait_for(outstanding)
-        except BaseException:
-            self.terminate()
-            raise
+            waited = True
+        finally:
+            if not waited:  # (Ctrl-C while waiting, which goes on up): the workers stop at once
+                self.terminate()
         with deferred_interrupt():
             for worker in self._workers:
                 with contextlib.suppress(OSError):

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from moveplan.core.fmt import count_of
 from moveplan.errors import InputError, RobotDefinitionError
 
 __all__ = ["CertifiedAtlas", "certified_atlas"]
@@ -101,8 +102,9 @@ class CertifiedAtlas:
     def summary(self) -> str:
         ranges = ", ".join(f"{n} in [{lo:.6g}, {hi:.6g}]" for n, (lo, hi) in
                            zip(self.names, self.box))
-        lines = [f"certified design atlas over {ranges}: {_boxes(self.tree.n_leaves)} of "
-                 f"designs, {self.evaluations} asked about, {self.seconds:.1f} s with "
+        boxes = count_of(self.tree.n_leaves, "box", "boxes")
+        lines = [f"certified design atlas over {ranges}: {boxes} of designs, "
+                 f"{self.evaluations} asked about, {self.seconds:.1f} s with "
                  f"{self.jobs} worker(s)"]
         table = self.leaves()
         for name in self.paths:
@@ -206,7 +208,8 @@ def certified_figure(atlas: CertifiedAtlas, preset: dict | None = None):
         handles.append(plt.Line2D([], [], marker="*", ls="", ms=12, mfc="white", mec="black",
                                   label="the robot file's design"))
     figure.legend(handles=handles, loc="lower center", ncol=2, fontsize=8, frameon=False)
-    figure.suptitle(f"Certified design atlas: {_boxes(atlas.tree.n_leaves)} of designs, "
+    boxes = count_of(atlas.tree.n_leaves, "box", "boxes")
+    figure.suptitle(f"Certified design atlas: {boxes} of designs, "
                     f"{atlas.evaluations} asked about", fontsize=11)
     figure.tight_layout(rect=(0, 0.1, 1, 1))
     return figure
@@ -218,10 +221,6 @@ def _cell_robot(fixed: dict, names: list[str], lower, upper):
     from moveplan.sweep.parameters import set_values
 
     return load_robot(set_values(fixed, {n: (a, b) for n, a, b in zip(names, lower, upper)}))
-
-
-def _boxes(count: int) -> str:
-    return f"{count} box" if count == 1 else f"{count} boxes"
 
 
 def _classify_cell(task) -> tuple[int, int, bool]:
